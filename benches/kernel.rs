@@ -1,0 +1,70 @@
+//! Kernel benchmarks: one atmosphere evaluation, one right-hand side of Eqs. 7–12, and one full
+//! case (entry interface to splashdown) with each integrator.
+//!
+//! `cargo bench --bench kernel`; medians are quoted in the README with the machine.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use reentry::dynamics::entry::{AeroConfig, EntryDynamics, EntryState, Planet};
+use reentry::integrate::{IntegratorChoice, OdeSystem};
+use reentry::kernel::{simulate, EntryCase, EntryInterface, EntryVehicle, KernelSettings};
+use reentry::physics::atmosphere::standard_table;
+use reentry::physics::vehicle::builtin;
+
+fn paper_case() -> EntryCase {
+    EntryCase {
+        vehicle: EntryVehicle::at_alpha(
+            &builtin("truncated-sphere").unwrap(),
+            (-3.52f64).to_radians(),
+        ),
+        entry: EntryInterface::default(),
+        bank_rad: 0.0,
+    }
+}
+
+fn benches(c: &mut Criterion) {
+    let air = standard_table();
+    let mut h = 0.0;
+    c.bench_function("atmosphere_density_and_sound_speed", |b| {
+        b.iter(|| {
+            h = if h > 119_000.0 { 0.0 } else { h + 917.0 };
+            black_box(air.density_and_sound_speed(black_box(h)))
+        })
+    });
+
+    let case = paper_case();
+    let v = case.vehicle;
+    let dynamics = EntryDynamics {
+        planet: Planet::earth(true),
+        density: air,
+        mass_kg: v.mass_kg,
+        aero: AeroConfig {
+            cd_area_m2: v.c_d * v.reference_area_m2,
+            cl_area_m2: v.c_l * v.reference_area_m2,
+            cos_bank: 1.0,
+            sin_bank: 0.0,
+            canopy: None,
+        },
+        heat_coeff: 1.74153e-4 / v.nose_radius_m.sqrt(),
+    };
+    let y = EntryState::from([9000.0, -0.05, 0.2, 65_000.0, 0.3, 0.1, 1e7]);
+    c.bench_function("entry_rhs", |b| {
+        b.iter(|| black_box(dynamics.rhs(0.0, black_box(&y))))
+    });
+
+    let adaptive = KernelSettings::default();
+    c.bench_function("case_adaptive_default", |b| {
+        b.iter(|| black_box(simulate(black_box(&case), &adaptive, air)))
+    });
+    let rk4 = KernelSettings {
+        integrator: IntegratorChoice::Rk4 { dt_s: 0.1 },
+        ..KernelSettings::default()
+    };
+    c.bench_function("case_rk4_dt_0.1", |b| {
+        b.iter(|| black_box(simulate(black_box(&case), &rk4, air)))
+    });
+}
+
+criterion_group!(kernel, benches);
+criterion_main!(kernel);

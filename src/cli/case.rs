@@ -1,0 +1,301 @@
+//! `reentry case`: one entry, printed as a table or as JSON.
+
+use clap::{Args, ValueEnum};
+
+use super::{usage, EXIT_OK};
+use crate::integrate::{AdaptiveSettings, IntegratorChoice};
+use crate::kernel::{simulate, EntryCase, EntryInterface, EntryVehicle, KernelSettings};
+use crate::physics::atmosphere::standard_table;
+use crate::physics::heating::SUTTON_GRAVES_K_EARTH;
+use crate::physics::mass::crew_module_wet_mass_kg;
+use crate::physics::vehicle::{self, Parachutes, Shape, Vehicle, BUILTIN_NAMES};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum IntegratorName {
+    /// Dormand–Prince 5(4) with error control and dense output.
+    Adaptive,
+    /// The paper's fixed-step RK4 (Eq. 1).
+    Rk4,
+}
+
+#[derive(Args, Debug)]
+pub struct CaseArgs {
+    /// Vehicle: sphere-cone-45, sphere-cone-60, truncated-sphere, or custom (with --cd, --cl,
+    /// --area-m2, --nose-radius-m).
+    #[arg(long)]
+    vehicle: String,
+    /// Angle of attack, degrees (negative gives lift up for these blunt bodies).
+    #[arg(long, allow_hyphen_values = true)]
+    alpha_deg: f64,
+    /// Flight-path angle at the entry interface, degrees (negative below the horizon).
+    #[arg(long, allow_hyphen_values = true)]
+    gamma_deg: f64,
+    /// Earth-relative speed at the entry interface, m/s.
+    #[arg(long, default_value_t = 11_000.0)]
+    velocity_m_s: f64,
+    /// Entry-interface altitude, m.
+    #[arg(long, default_value_t = 120_000.0)]
+    altitude_m: f64,
+    /// Heading, degrees north from east.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    heading_deg: f64,
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    latitude_deg: f64,
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    longitude_deg: f64,
+    /// Entry mass, kg (default: the crew module's wet mass, Eq. 19).
+    #[arg(long)]
+    mass_kg: Option<f64>,
+    /// Bank angle, degrees (0 = full lift up; positive turns right).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    bank_deg: f64,
+    #[arg(long, value_enum, default_value_t = IntegratorName::Adaptive)]
+    integrator: IntegratorName,
+    /// Step of the rk4 integrator, s.
+    #[arg(long, default_value_t = 0.1)]
+    dt_s: f64,
+    /// Relative tolerance of the adaptive integrator.
+    #[arg(long, default_value_t = AdaptiveSettings::default().rtol)]
+    rtol: f64,
+    /// Turn Earth's rotation off (the planar reference model).
+    #[arg(long)]
+    no_rotation: bool,
+    /// Sutton–Graves constant, SI (Eq. 13).
+    #[arg(long, default_value_t = SUTTON_GRAVES_K_EARTH)]
+    heating_k: f64,
+    /// Survivability limit on the entry load, g.
+    #[arg(long, default_value_t = 9.0)]
+    g_limit: f64,
+    /// Custom vehicle: drag coefficient.
+    #[arg(long)]
+    cd: Option<f64>,
+    /// Custom vehicle: lift coefficient.
+    #[arg(long, allow_hyphen_values = true)]
+    cl: Option<f64>,
+    /// Custom vehicle: reference area, m².
+    #[arg(long)]
+    area_m2: Option<f64>,
+    /// Custom vehicle: nose radius, m.
+    #[arg(long)]
+    nose_radius_m: Option<f64>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
+    let vehicle = resolve_vehicle(&a)?;
+    check_finite_positive("--velocity-m-s", a.velocity_m_s)?;
+    check_finite_positive("--altitude-m", a.altitude_m)?;
+    check_finite_positive("--g-limit", a.g_limit)?;
+    check_finite_positive("--heating-k", a.heating_k)?;
+    if !(a.alpha_deg.is_finite() && a.alpha_deg.abs() < 90.0) {
+        return Err(usage(format!(
+            "--alpha-deg {}: must satisfy |alpha| < 90",
+            a.alpha_deg
+        )));
+    }
+    if !(a.gamma_deg.is_finite() && a.gamma_deg.abs() < 90.0) {
+        return Err(usage(format!(
+            "--gamma-deg {}: must satisfy |gamma| < 90",
+            a.gamma_deg
+        )));
+    }
+    if !(a.latitude_deg.is_finite() && a.latitude_deg.abs() < 90.0) {
+        return Err(usage(format!(
+            "--latitude-deg {}: must satisfy |latitude| < 90 (the equations are singular at the poles)",
+            a.latitude_deg
+        )));
+    }
+    for (flag, v) in [
+        ("--heading-deg", a.heading_deg),
+        ("--longitude-deg", a.longitude_deg),
+        ("--bank-deg", a.bank_deg),
+    ] {
+        if !v.is_finite() {
+            return Err(usage(format!("{flag} {v}: must be a finite number")));
+        }
+    }
+    let integrator = match a.integrator {
+        IntegratorName::Adaptive => {
+            if !(a.rtol.is_finite() && a.rtol > 0.0 && a.rtol < 1.0) {
+                return Err(usage(format!("--rtol {}: must be in (0, 1)", a.rtol)));
+            }
+            IntegratorChoice::Adaptive(AdaptiveSettings {
+                rtol: a.rtol,
+                ..AdaptiveSettings::default()
+            })
+        }
+        IntegratorName::Rk4 => {
+            if !(a.dt_s.is_finite() && a.dt_s > 0.0 && a.dt_s <= 10.0) {
+                return Err(usage(format!("--dt-s {}: must be in (0, 10] s", a.dt_s)));
+            }
+            IntegratorChoice::Rk4 { dt_s: a.dt_s }
+        }
+    };
+    let settings = KernelSettings {
+        integrator,
+        rotating_earth: !a.no_rotation,
+        heating_k: a.heating_k,
+        g_limit: a.g_limit,
+        ..KernelSettings::default()
+    };
+    if a.altitude_m >= settings.skip_out_altitude_m {
+        return Err(usage(format!(
+            "--altitude-m {}: must be below the skip-out altitude of {} m",
+            a.altitude_m, settings.skip_out_altitude_m
+        )));
+    }
+    let case = EntryCase {
+        vehicle: EntryVehicle::at_alpha(&vehicle, a.alpha_deg.to_radians()),
+        entry: EntryInterface {
+            altitude_m: a.altitude_m,
+            velocity_m_s: a.velocity_m_s,
+            gamma_rad: a.gamma_deg.to_radians(),
+            heading_rad: a.heading_deg.to_radians(),
+            latitude_rad: a.latitude_deg.to_radians(),
+            longitude_rad: a.longitude_deg.to_radians(),
+        },
+        bank_rad: a.bank_deg.to_radians(),
+    };
+    let result = simulate(&case, &settings, standard_table());
+    if a.json {
+        let mut obj = serde_json::to_value(&result)?;
+        let m = obj.as_object_mut().expect("result serializes to an object");
+        m.insert("vehicle".into(), vehicle.name.clone().into());
+        m.insert("alpha_deg".into(), a.alpha_deg.into());
+        m.insert("gamma_deg".into(), a.gamma_deg.into());
+        m.insert("c_d".into(), case.vehicle.c_d.into());
+        m.insert("c_l".into(), case.vehicle.c_l.into());
+        m.insert(
+            "ballistic_coefficient_kg_m2".into(),
+            case.vehicle.ballistic_coefficient().into(),
+        );
+        println!("{}", serde_json::to_string_pretty(&obj)?);
+    } else {
+        print_table(&vehicle, &a, &case, &result);
+    }
+    Ok(EXIT_OK)
+}
+
+fn check_finite_positive(flag: &str, v: f64) -> anyhow::Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(usage(format!("{flag} {v}: must be a positive number")))
+    }
+}
+
+fn resolve_vehicle(a: &CaseArgs) -> anyhow::Result<Vehicle> {
+    let custom_flags = [a.cd, a.cl, a.area_m2, a.nose_radius_m];
+    let mut v = if a.vehicle == "custom" {
+        let (Some(c_d), Some(c_l), Some(area_m2), Some(nose_radius_m)) =
+            (a.cd, a.cl, a.area_m2, a.nose_radius_m)
+        else {
+            return Err(usage(
+                "--vehicle custom needs all of --cd, --cl, --area-m2 and --nose-radius-m",
+            ));
+        };
+        for (flag, x) in [
+            ("--cd", c_d),
+            ("--area-m2", area_m2),
+            ("--nose-radius-m", nose_radius_m),
+        ] {
+            check_finite_positive(flag, x)?;
+        }
+        if !c_l.is_finite() {
+            return Err(usage(format!("--cl {c_l}: must be a finite number")));
+        }
+        Vehicle {
+            name: "custom".into(),
+            shape: Shape::Custom {
+                c_d,
+                c_l,
+                area_m2,
+                nose_radius_m,
+            },
+            mass_kg: crew_module_wet_mass_kg(),
+            cp_max: 2.0,
+            parachutes: Parachutes::default(),
+        }
+    } else {
+        if custom_flags.iter().any(Option::is_some) {
+            return Err(usage(format!(
+                "--cd, --cl, --area-m2 and --nose-radius-m apply to --vehicle custom only, not to '{}'",
+                a.vehicle
+            )));
+        }
+        vehicle::builtin(&a.vehicle).ok_or_else(|| {
+            usage(format!(
+                "--vehicle '{}': unknown vehicle; expected one of {}, custom",
+                a.vehicle,
+                BUILTIN_NAMES.join(", ")
+            ))
+        })?
+    };
+    if let Some(m) = a.mass_kg {
+        check_finite_positive("--mass-kg", m)?;
+        v.mass_kg = m;
+    }
+    Ok(v)
+}
+
+fn opt(v: Option<f64>, prec: usize) -> String {
+    v.map_or_else(|| "-".to_string(), |x| format!("{x:.prec$}"))
+}
+
+fn print_table(vehicle: &Vehicle, a: &CaseArgs, case: &EntryCase, r: &crate::kernel::CaseResult) {
+    let ev = &case.vehicle;
+    println!("vehicle               {}", vehicle.name);
+    println!(
+        "entry                 h {:.1} km, V {:.1} m/s, gamma {:.3} deg, heading {:.2} deg, lat {:.3} deg, lon {:.3} deg",
+        a.altitude_m / 1e3, a.velocity_m_s, a.gamma_deg, a.heading_deg, a.latitude_deg, a.longitude_deg
+    );
+    println!(
+        "aerodynamics          alpha {:.3} deg, C_D {:.4}, C_L {:.4}, L/D {:.4}, beta {:.1} kg/m2, mass {:.2} kg",
+        a.alpha_deg,
+        ev.c_d,
+        ev.c_l,
+        ev.c_l / ev.c_d,
+        ev.ballistic_coefficient(),
+        ev.mass_kg
+    );
+    println!("status                {}", r.status);
+    if let Some(m) = &r.message {
+        println!("message               {m}");
+    }
+    println!(
+        "g_max_entry           {:.4} g at {:.2} s",
+        r.g_max_entry, r.g_max_entry_time_s
+    );
+    println!("g_max                 {:.4} g", r.g_max);
+    println!("survivable            {}", r.survivable);
+    println!(
+        "peak_heat_rate_w_cm2  {:.3} at {:.2} s",
+        r.peak_heat_rate_w_cm2, r.peak_heat_rate_time_s
+    );
+    println!("heat_load_j_cm2       {:.2}", r.heat_load_j_cm2);
+    println!("tps_fraction_pct      {:.3}", r.tps_fraction_pct);
+    println!(
+        "drogue                t {} s, h {} m",
+        opt(r.drogue_time_s, 3),
+        opt(r.drogue_altitude_m, 1)
+    );
+    println!(
+        "main                  t {} s, h {} m",
+        opt(r.main_time_s, 3),
+        opt(r.main_altitude_m, 1)
+    );
+    println!(
+        "splash                t {} s, lat {} deg, lon {} deg, speed {} m/s",
+        opt(r.splash_time_s, 3),
+        opt(r.splash_latitude_deg, 4),
+        opt(r.splash_longitude_deg, 4),
+        opt(r.splash_speed_m_s, 2)
+    );
+    println!("downrange_km          {}", opt(r.downrange_km, 2));
+    println!(
+        "steps                 {} ({} rhs evaluations)",
+        r.steps, r.rhs_evals
+    );
+}

@@ -1,0 +1,62 @@
+//! The `reentry` command line. Parsing and dispatch only: every command is a thin shell over
+//! the library.
+
+mod case;
+
+use clap::{Parser, Subcommand};
+
+/// Exit codes: 0 success, 1 a run-time failure, 2 bad input (flag, spec or file).
+pub const EXIT_OK: i32 = 0;
+pub const EXIT_FAILURE: i32 = 1;
+pub const EXIT_USAGE: i32 = 2;
+
+/// A problem with what the user gave us (exit code 2), as opposed to a failure while working.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);
+
+pub fn usage(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(UsageError(msg.into()))
+}
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "reentry",
+    version,
+    about = "Batch Monte Carlo engine for atmospheric-entry trajectory analysis"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Fly one entry case from the entry interface to splashdown and print its results.
+    Case(case::CaseArgs),
+}
+
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_USAGE } else { EXIT_OK };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let result = match cli.command {
+        Command::Case(args) => case::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            if err.downcast_ref::<UsageError>().is_some() {
+                EXIT_USAGE
+            } else {
+                EXIT_FAILURE
+            }
+        }
+    }
+}

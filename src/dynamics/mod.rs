@@ -1,0 +1,3 @@
+//! Equations of motion.
+
+pub mod entry;

@@ -1,0 +1,79 @@
+//! What one case produces. Field names are the column names of the campaign tables; units
+//! are in the names (SI except degrees, km, W/cm² and J/cm² at this edge).
+
+use serde::Serialize;
+
+/// How a case ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Reached h = 0 under the mains.
+    Landed,
+    /// Climbed back out of the atmosphere (through the skip-out altitude, or still above the
+    /// entry interface at the time limit).
+    SkipOut,
+    /// Flight-time limit reached inside the atmosphere.
+    TimeLimit,
+    /// The integration broke down (non-finite state, step-size underflow, step budget).
+    Failed,
+}
+
+impl Status {
+    pub const ALL: [Status; 4] = [
+        Status::Landed,
+        Status::SkipOut,
+        Status::TimeLimit,
+        Status::Failed,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Landed => "landed",
+            Status::SkipOut => "skip_out",
+            Status::TimeLimit => "time_limit",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The kernel's per-case results. `None` (null in tables and JSON) where an event did not
+/// happen, never NaN.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CaseResult {
+    pub status: Status,
+    /// Why a case did not land (None when it did).
+    pub message: Option<String>,
+    /// Peak aerodynamic load √(L² + D²)/(m g0) before drogue deploy: the 9 G criterion.
+    pub g_max_entry: f64,
+    /// Peak load over the whole flight, parachute openings included.
+    pub g_max: f64,
+    /// g_max_entry below the limit (and the case landed).
+    pub survivable: bool,
+    pub peak_heat_rate_w_cm2: f64,
+    /// ∫ q̇ dt over the whole flight.
+    pub heat_load_j_cm2: f64,
+    /// Eq. 15 applied to the heat load.
+    pub tps_fraction_pct: f64,
+    pub g_max_entry_time_s: f64,
+    pub peak_heat_rate_time_s: f64,
+    pub drogue_time_s: Option<f64>,
+    pub drogue_altitude_m: Option<f64>,
+    pub main_time_s: Option<f64>,
+    pub main_altitude_m: Option<f64>,
+    pub splash_time_s: Option<f64>,
+    pub splash_latitude_deg: Option<f64>,
+    pub splash_longitude_deg: Option<f64>,
+    pub splash_speed_m_s: Option<f64>,
+    /// Great-circle distance from the entry interface to splashdown.
+    pub downrange_km: Option<f64>,
+    /// Flight time to the end of the case.
+    pub final_time_s: f64,
+    pub steps: u64,
+    pub rhs_evals: u64,
+}

@@ -1,0 +1,86 @@
+//! Time histories, on request. The kernel offers a sample at every accepted step end and at
+//! every event; a sink decides what to keep. The unit sink `()` keeps nothing and costs nothing.
+
+use serde::Serialize;
+
+/// Flight phase of the entry kernel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    Entry,
+    Drogue,
+    Main,
+}
+
+impl Phase {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Phase::Entry => "entry",
+            Phase::Drogue => "drogue",
+            Phase::Main => "main",
+        }
+    }
+}
+
+/// One point of a time history (edge units, like the result columns).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TrajectorySample {
+    pub time_s: f64,
+    pub phase: Phase,
+    pub altitude_m: f64,
+    pub velocity_m_s: f64,
+    pub gamma_deg: f64,
+    pub heading_deg: f64,
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    pub mach: f64,
+    pub load_factor_g: f64,
+    pub heat_rate_w_cm2: f64,
+    pub heat_load_j_cm2: f64,
+}
+
+pub trait TrajectorySink {
+    /// Whether samples are wanted at all (lets the kernel skip building them).
+    fn wants_samples(&self) -> bool;
+    fn record(&mut self, sample: TrajectorySample);
+}
+
+impl TrajectorySink for () {
+    #[inline]
+    fn wants_samples(&self) -> bool {
+        false
+    }
+    #[inline]
+    fn record(&mut self, _sample: TrajectorySample) {}
+}
+
+/// Keeps every sample offered, thinned to at most one per `min_interval_s` (events always kept).
+#[derive(Clone, Debug, Default)]
+pub struct TrajectoryRecorder {
+    pub min_interval_s: f64,
+    pub samples: Vec<TrajectorySample>,
+}
+
+impl TrajectoryRecorder {
+    pub fn new(min_interval_s: f64) -> Self {
+        Self {
+            min_interval_s,
+            samples: Vec::new(),
+        }
+    }
+}
+
+impl TrajectorySink for TrajectoryRecorder {
+    fn wants_samples(&self) -> bool {
+        true
+    }
+    fn record(&mut self, sample: TrajectorySample) {
+        if let Some(last) = self.samples.last() {
+            let phase_change = last.phase != sample.phase;
+            if !phase_change && sample.time_s - last.time_s < self.min_interval_s {
+                return;
+            }
+        }
+        self.samples.push(sample);
+    }
+}

@@ -1,0 +1,228 @@
+//! Precomputed table of the composite atmosphere for the integrator's inner loop.
+//!
+//! Per interval, `ln ρ` and the speed of sound are cubic Hermite polynomials in the local
+//! coordinate `t ∈ [0, 1]`, stored as Horner coefficients, built from the exact values and the
+//! analytic slopes at both ends. At a kink of the model the two intervals that meet there use
+//! the one-sided slopes of their own side, so no accuracy is lost at layer boundaries.
+//!
+//! Lookup: a uniform coarse index (one cell per nominal spacing) gives the interval containing
+//! the start of the cell; a short forward scan over the interval starts finishes it (at most a
+//! few steps, since intervals are at least half the nominal spacing except in the few short
+//! segments between close breakpoints).
+//!
+//! Outside the range: above the top, `ln ρ` continues linearly with the top slope and the speed
+//! of sound is held, which is exactly the composite model's own continuation above 700 km;
+//! below the bottom the bottom state is returned. NaN altitudes give NaN.
+
+use super::{composite, standard_breakpoints_m, AirState, BOTTOM_M, GAMMA, R_AIR, TOP_M};
+
+/// Default node spacing, m. The largest error against the exact composite is in the 75–80 km
+/// blend: 9.5e-6 in ρ at 1 km spacing (too close to the 1e-5 goal), 6.8e-7 at 500 m; elsewhere
+/// it is below 3e-8. 1 416 intervals, 113 kB.
+pub const DEFAULT_SPACING_M: f64 = 500.0;
+
+#[derive(Clone, Copy, Debug)]
+struct Cubic {
+    z0: f64,
+    inv_h: f64,
+    ln_rho: [f64; 4],
+    sound: [f64; 4],
+}
+
+#[inline(always)]
+fn horner(c: &[f64; 4], t: f64) -> f64 {
+    c[0] + t * (c[1] + t * (c[2] + t * c[3]))
+}
+
+/// Coefficients in `t = (z − z0)/h` of the cubic with values `f0, f1` and z-slopes `m0, m1`.
+fn hermite(f0: f64, m0: f64, f1: f64, m1: f64, h: f64) -> [f64; 4] {
+    let (d0, d1) = (m0 * h, m1 * h);
+    let df = f1 - f0;
+    [f0, d0, 3.0 * df - 2.0 * d0 - d1, -2.0 * df + d0 + d1]
+}
+
+/// Tabulated composite standard atmosphere. Immutable after construction, so it is `Send +
+/// Sync` and can be shared by reference between threads.
+#[derive(Clone, Debug)]
+pub struct AtmosphereTable {
+    bottom_m: f64,
+    top_m: f64,
+    spacing_m: f64,
+    /// Start of every interval, then the top: `cubics.len() + 1` entries.
+    starts: Vec<f64>,
+    cubics: Vec<Cubic>,
+    /// Coarse index: interval containing `bottom_m + i * spacing_m`.
+    cells: Vec<u32>,
+    inv_cell: f64,
+    top_ln_rho: f64,
+    top_dln_rho_dz: f64,
+    top_sound: f64,
+}
+
+impl AtmosphereTable {
+    /// The composite model tabulated at [`DEFAULT_SPACING_M`].
+    pub fn standard() -> Self {
+        Self::with_spacing(DEFAULT_SPACING_M)
+    }
+
+    /// The composite model from −5 km to 700 km with nodes at every breakpoint and uniform
+    /// sub-intervals no longer than `dz_m` between consecutive breakpoints.
+    ///
+    /// # Panics
+    /// If `dz_m` is not finite and positive, or so small that the table would not be indexable.
+    pub fn with_spacing(dz_m: f64) -> Self {
+        assert!(
+            dz_m.is_finite() && dz_m > 0.0,
+            "table spacing must be finite and positive, got {dz_m}"
+        );
+        let (bottom_m, top_m) = (BOTTOM_M, TOP_M);
+        assert!(
+            (top_m - bottom_m) / dz_m < 1e8,
+            "table spacing {dz_m} m is too small"
+        );
+        let breaks = standard_breakpoints_m();
+        let mut starts = Vec::new();
+        let mut cubics = Vec::new();
+        for pair in breaks.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            let n = ((b - a) / dz_m).ceil().max(1.0) as usize;
+            let h = (b - a) / n as f64;
+            for j in 0..n {
+                let z0 = a + j as f64 * h;
+                let z1 = if j + 1 == n {
+                    b
+                } else {
+                    a + (j + 1) as f64 * h
+                };
+                let mid = 0.5 * (z0 + z1);
+                let (p0, p1) = (composite(z0, mid), composite(z1, mid));
+                let hj = z1 - z0;
+                starts.push(z0);
+                cubics.push(Cubic {
+                    z0,
+                    inv_h: 1.0 / hj,
+                    ln_rho: hermite(p0.ln_rho, p0.dln_rho_dz, p1.ln_rho, p1.dln_rho_dz, hj),
+                    sound: hermite(
+                        p0.sound_speed(),
+                        p0.dsound_dz(),
+                        p1.sound_speed(),
+                        p1.dsound_dz(),
+                        hj,
+                    ),
+                });
+            }
+        }
+        starts.push(top_m);
+
+        let n_cells = ((top_m - bottom_m) / dz_m).floor() as usize + 1;
+        let last = cubics.len() - 1;
+        let cells = (0..n_cells)
+            .map(|i| {
+                let z = bottom_m + i as f64 * dz_m;
+                let k = starts.partition_point(|&s| s <= z).saturating_sub(1);
+                k.min(last) as u32
+            })
+            .collect();
+
+        let top = composite(top_m, top_m);
+        Self {
+            bottom_m,
+            top_m,
+            spacing_m: dz_m,
+            starts,
+            cubics,
+            cells,
+            inv_cell: 1.0 / dz_m,
+            top_ln_rho: top.ln_rho,
+            top_dln_rho_dz: top.dln_rho_dz,
+            top_sound: top.sound_speed(),
+        }
+    }
+
+    /// Interval containing `z` and the local coordinate in it; `bottom_m <= z <= top_m` or NaN.
+    #[inline(always)]
+    fn locate(&self, z: f64) -> (&Cubic, f64) {
+        let cell = (((z - self.bottom_m) * self.inv_cell) as usize).min(self.cells.len() - 1);
+        let mut k = self.cells[cell] as usize;
+        let last = self.cubics.len() - 1;
+        while k < last && z >= self.starts[k + 1] {
+            k += 1;
+        }
+        let c = &self.cubics[k];
+        (c, (z - c.z0) * c.inv_h)
+    }
+
+    /// ln ρ (ρ in kg/m³) at geometric altitude `z_m`; no transcendental functions.
+    #[inline]
+    pub fn log_density(&self, z_m: f64) -> f64 {
+        if z_m > self.top_m {
+            return self.top_ln_rho + self.top_dln_rho_dz * (z_m - self.top_m);
+        }
+        let z = if z_m < self.bottom_m {
+            self.bottom_m
+        } else {
+            z_m
+        };
+        let (c, t) = self.locate(z);
+        horner(&c.ln_rho, t)
+    }
+
+    /// Density, kg/m³.
+    #[inline]
+    pub fn density(&self, z_m: f64) -> f64 {
+        self.log_density(z_m).exp()
+    }
+
+    /// Density (kg/m³) and speed of sound (m/s) with one lookup.
+    #[inline]
+    pub fn density_and_sound_speed(&self, z_m: f64) -> (f64, f64) {
+        if z_m > self.top_m {
+            let ln_rho = self.top_ln_rho + self.top_dln_rho_dz * (z_m - self.top_m);
+            return (ln_rho.exp(), self.top_sound);
+        }
+        let z = if z_m < self.bottom_m {
+            self.bottom_m
+        } else {
+            z_m
+        };
+        let (c, t) = self.locate(z);
+        (horner(&c.ln_rho, t).exp(), horner(&c.sound, t))
+    }
+
+    /// Full state; temperature from the speed of sound, pressure from the gas law.
+    pub fn state(&self, z_m: f64) -> AirState {
+        let (rho, a) = self.density_and_sound_speed(z_m);
+        let t = a * a / (GAMMA * R_AIR);
+        AirState {
+            temperature_k: t,
+            pressure_pa: rho * R_AIR * t,
+            density_kg_m3: rho,
+            speed_of_sound_m_s: a,
+        }
+    }
+
+    /// Highest tabulated altitude, m.
+    pub fn top_m(&self) -> f64 {
+        self.top_m
+    }
+
+    /// Lowest tabulated altitude, m.
+    pub fn bottom_m(&self) -> f64 {
+        self.bottom_m
+    }
+
+    /// Nominal node spacing, m.
+    pub fn spacing_m(&self) -> f64 {
+        self.spacing_m
+    }
+
+    /// Number of Hermite intervals.
+    pub fn len(&self) -> usize {
+        self.cubics.len()
+    }
+
+    /// Always false: a table has at least one interval.
+    pub fn is_empty(&self) -> bool {
+        self.cubics.is_empty()
+    }
+}

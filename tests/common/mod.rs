@@ -1,0 +1,47 @@
+//! Shared helpers of the integration tests.
+#![allow(dead_code)]
+
+use reentry::physics::atmosphere::{ussa1976, AirState};
+use reentry::physics::density::DensityModel;
+
+/// Relative difference |a − b| / |b|.
+pub fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+/// The atmosphere of the third-party AMAT reference run (shared/reference/README.md): the
+/// `fluids` ATMOSPHERE_1976, which is the 1976 standard to 86 km and then holds the
+/// 84.852 km' isothermal layer (186.946 K) upward.
+pub struct Fluids1976;
+
+impl Fluids1976 {
+    pub fn state(z_m: f64) -> AirState {
+        const Z86: f64 = 86_000.0;
+        if z_m <= Z86 {
+            return ussa1976::state(z_m);
+        }
+        // Isothermal hydrostatics in geopotential altitude from 86 km (g0 M0 / R* per K).
+        let base = ussa1976::state(Z86);
+        let r0 = 6_356_766.0;
+        let geo = |z: f64| r0 * z / (r0 + z);
+        let k = 9.80665 * 28.9644 / 8314.32;
+        let t = base.temperature_k;
+        let f = (-k * (geo(z_m) - geo(Z86)) / t).exp();
+        AirState {
+            temperature_k: t,
+            pressure_pa: base.pressure_pa * f,
+            density_kg_m3: base.density_kg_m3 * f,
+            speed_of_sound_m_s: base.speed_of_sound_m_s,
+        }
+    }
+}
+
+impl DensityModel for Fluids1976 {
+    fn density(&self, altitude_m: f64) -> f64 {
+        Self::state(altitude_m).density_kg_m3
+    }
+    fn density_and_sound_speed(&self, altitude_m: f64) -> (f64, f64) {
+        let s = Self::state(altitude_m);
+        (s.density_kg_m3, s.speed_of_sound_m_s)
+    }
+}

@@ -1,0 +1,439 @@
+//! The entry kernel against independent references: the third-party AMAT run, converged
+//! reference runs, conservation laws and analytic limits.
+
+mod common;
+
+use common::{rel, Fluids1976};
+use reentry::dynamics::entry::{
+    AeroConfig, EntryDynamics, EntryState, Planet, GAMMA, H, LAT, LON, PSI, V,
+};
+use reentry::integrate::{
+    AdaptiveSettings, DormandPrince54, IntegratorChoice, OdeSystem, Propagator, State,
+};
+use reentry::kernel::{
+    simulate, simulate_recorded, EntryCase, EntryInterface, EntryVehicle, KernelSettings, Phase,
+    Status, TrajectoryRecorder,
+};
+use reentry::physics::atmosphere::standard_table;
+use reentry::physics::density::DensityModel;
+use reentry::physics::vehicle::builtin;
+
+/// The custom vehicle and entry of shared/reference/README.md.
+fn amat_case() -> (EntryCase, KernelSettings) {
+    let mut vehicle = EntryVehicle::at_alpha(&builtin("truncated-sphere").unwrap(), 0.0);
+    vehicle.mass_kg = 9229.57;
+    vehicle.reference_area_m2 = 17.7952;
+    vehicle.c_d = 1.818;
+    vehicle.c_l = 0.0557 * 1.818;
+    vehicle.nose_radius_m = 5.745;
+    // AMAT flies the capsule alone to the ground: no canopy ever opens.
+    vehicle.drogue.deploy_mach = 0.0;
+    vehicle.main.deploy_mach = 0.0;
+    let case = EntryCase {
+        vehicle,
+        entry: EntryInterface {
+            altitude_m: 120_000.0,
+            velocity_m_s: 11_000.0,
+            gamma_rad: (-6.13f64).to_radians(),
+            heading_rad: 0.0,
+            latitude_rad: 0.0,
+            longitude_rad: 0.0,
+        },
+        bank_rad: 0.0,
+    };
+    let settings = KernelSettings {
+        rotating_earth: false,
+        heating_k: 1.7415e-4,
+        ..KernelSettings::default()
+    };
+    (case, settings)
+}
+
+fn with_integrator(s: &KernelSettings, integrator: IntegratorChoice) -> KernelSettings {
+    KernelSettings { integrator, ..*s }
+}
+
+fn adaptive(rtol: f64) -> IntegratorChoice {
+    IntegratorChoice::Adaptive(AdaptiveSettings {
+        rtol,
+        ..AdaptiveSettings::default()
+    })
+}
+
+#[test]
+fn reproduces_amat_planar_reference() {
+    // AMAT 2.3.0, planar, non-rotating, fluids 1976 atmosphere (shared/reference/README.md).
+    let (case, settings) = amat_case();
+    let r = simulate(&case, &settings, &Fluids1976);
+    assert_eq!(r.status, Status::Landed, "{:?}", r.message);
+    eprintln!(
+        "AMAT case: g {} q {} Q {}",
+        r.g_max_entry, r.peak_heat_rate_w_cm2, r.heat_load_j_cm2
+    );
+    assert!(r.drogue_time_s.is_none());
+    assert!(rel(r.g_max_entry, 9.57959) < 1e-4, "g {}", r.g_max_entry);
+    assert!(
+        rel(r.peak_heat_rate_w_cm2, 144.463) < 1e-4,
+        "q {}",
+        r.peak_heat_rate_w_cm2
+    );
+    assert!(
+        rel(r.heat_load_j_cm2, 10653.68) < 1e-4,
+        "Q {}",
+        r.heat_load_j_cm2
+    );
+}
+
+#[test]
+fn amat_reference_time_to_10_km() {
+    // AMAT: 331.012 s from the entry interface to h = 10 km.
+    let (case, settings) = amat_case();
+    let mut rec = TrajectoryRecorder::new(0.0);
+    simulate_recorded(&case, &settings, &Fluids1976, &mut rec);
+    let s = &rec.samples;
+    let i = s.iter().position(|p| p.altitude_m <= 10_000.0).unwrap();
+    let (a, b) = (&s[i - 1], &s[i]);
+    let t10 = a.time_s
+        + (a.altitude_m - 10_000.0) / (a.altitude_m - b.altitude_m) * (b.time_s - a.time_s);
+    eprintln!("AMAT case: t(10 km) = {t10}");
+    assert!(rel(t10, 331.012) < 1e-4, "t(10 km) = {t10}");
+}
+
+/// Converged references: RK4 at a small step and the adaptive method at a tight tolerance are
+/// two independent discretisations; they must agree with each other, and the defaults with them.
+#[test]
+fn integrators_converge_to_the_same_answer() {
+    let vehicle = EntryVehicle::at_alpha(
+        &builtin("truncated-sphere").unwrap(),
+        (-3.52f64).to_radians(),
+    );
+    let case = EntryCase {
+        vehicle,
+        entry: EntryInterface::default(),
+        bank_rad: 0.0,
+    };
+    let base = KernelSettings::default();
+    let air = standard_table();
+    let rk4 = simulate(
+        &case,
+        &with_integrator(&base, IntegratorChoice::Rk4 { dt_s: 0.01 }),
+        air,
+    );
+    let tight = simulate(&case, &with_integrator(&base, adaptive(1e-11)), air);
+    let default = simulate(&case, &base, air);
+    for r in [&rk4, &tight, &default] {
+        assert_eq!(r.status, Status::Landed, "{:?}", r.message);
+    }
+    assert!(
+        rel(rk4.heat_load_j_cm2, tight.heat_load_j_cm2) < 1e-6,
+        "{} {}",
+        rk4.heat_load_j_cm2,
+        tight.heat_load_j_cm2
+    );
+    assert!(
+        rel(rk4.g_max_entry, tight.g_max_entry) < 1e-5,
+        "{} {}",
+        rk4.g_max_entry,
+        tight.g_max_entry
+    );
+    assert!(rel(default.heat_load_j_cm2, tight.heat_load_j_cm2) < 1e-4);
+    assert!(rel(default.g_max_entry, tight.g_max_entry) < 1e-4);
+    // Events located to better than 1 ms.
+    for (a, b) in [
+        (rk4.drogue_time_s, tight.drogue_time_s),
+        (rk4.main_time_s, tight.main_time_s),
+        (default.drogue_time_s, tight.drogue_time_s),
+        (default.main_time_s, tight.main_time_s),
+    ] {
+        assert!((a.unwrap() - b.unwrap()).abs() < 1e-3, "{a:?} {b:?}");
+    }
+    assert!((rk4.splash_time_s.unwrap() - tight.splash_time_s.unwrap()).abs() < 1e-2);
+}
+
+#[test]
+fn deploy_events_sit_on_their_mach_numbers() {
+    let vehicle =
+        EntryVehicle::at_alpha(&builtin("sphere-cone-60").unwrap(), (-5.0f64).to_radians());
+    let case = EntryCase {
+        vehicle,
+        entry: EntryInterface::default(),
+        bank_rad: 0.0,
+    };
+    let mut rec = TrajectoryRecorder::new(0.0);
+    let r = simulate_recorded(
+        &case,
+        &KernelSettings::default(),
+        standard_table(),
+        &mut rec,
+    );
+    assert_eq!(r.status, Status::Landed);
+    let first = |p: Phase| rec.samples.iter().find(|s| s.phase == p).unwrap();
+    // Mach changes by ~1e-2 per second here, so 1e-5 in Mach is ~1 ms in time.
+    assert!((first(Phase::Drogue).mach - 1.0).abs() < 1e-5);
+    assert!((first(Phase::Main).mach - 0.5).abs() < 1e-5);
+    let last = rec.samples.last().unwrap();
+    assert!(
+        last.altitude_m.abs() < 1e-3,
+        "splash at h = {}",
+        last.altitude_m
+    );
+}
+
+/// No air: Eqs. 7–12 must conserve the Jacobi integral ½V² − μ/r − ½ω²r²cos²φ of the rotating
+/// frame (Coriolis does no work), and with ω = 0 the angular momentum r V cos γ too.
+struct Vacuum;
+impl DensityModel for Vacuum {
+    fn density(&self, _: f64) -> f64 {
+        0.0
+    }
+    fn density_and_sound_speed(&self, _: f64) -> (f64, f64) {
+        (0.0, 300.0)
+    }
+}
+
+fn vacuum_dynamics(rotating: bool) -> EntryDynamics<'static, Vacuum> {
+    EntryDynamics {
+        planet: Planet::earth(rotating),
+        density: &Vacuum,
+        mass_kg: 1000.0,
+        aero: AeroConfig {
+            cd_area_m2: 1.0,
+            cl_area_m2: 0.5,
+            cos_bank: 1.0,
+            sin_bank: 0.0,
+            canopy: None,
+        },
+        heat_coeff: 0.0,
+    }
+}
+
+fn propagate<S: OdeSystem<7>>(sys: &S, y0: EntryState, t_end: f64) -> EntryState {
+    let atol = State::<7>::from([1e-6, 1e-12, 1e-12, 1e-6, 1e-12, 1e-12, 1e-6]);
+    let mut p = DormandPrince54::new(
+        AdaptiveSettings {
+            rtol: 1e-12,
+            ..AdaptiveSettings::default()
+        },
+        atol,
+    );
+    let (mut t, mut y) = (0.0, y0);
+    while t < t_end {
+        let s = p.step(sys, t, &y, t_end).unwrap();
+        t = s.t1();
+        y = s.y1;
+    }
+    y
+}
+
+/// Local up, east and north unit vectors at (lat, lon) in the Earth-fixed frame.
+fn basis(
+    lat: f64,
+    lon: f64,
+) -> (
+    nalgebra::Vector3<f64>,
+    nalgebra::Vector3<f64>,
+    nalgebra::Vector3<f64>,
+) {
+    use nalgebra::Vector3;
+    let up = Vector3::new(lat.cos() * lon.cos(), lat.cos() * lon.sin(), lat.sin());
+    let east = Vector3::new(-lon.sin(), lon.cos(), 0.0);
+    let north = Vector3::new(-lat.sin() * lon.cos(), -lat.sin() * lon.sin(), lat.cos());
+    (up, east, north)
+}
+
+#[test]
+fn vacuum_flight_conserves_the_jacobi_integral() {
+    let planet = Planet::earth(true);
+    let w = planet.omega_rad_s;
+    let jacobi = |y: &EntryState| {
+        let r = planet.radius_m + y[H];
+        0.5 * y[V] * y[V] - planet.mu_m3_s2 / r - 0.5 * w * w * r * r * y[LAT].cos().powi(2)
+    };
+    let y0 = EntryState::from([7600.0, 0.05, 0.7, 300_000.0, 0.3, 0.4, 0.0]);
+    let y1 = propagate(&vacuum_dynamics(true), y0, 3000.0);
+    assert!(((jacobi(&y1) - jacobi(&y0)) / jacobi(&y0)).abs() < 1e-10);
+    assert!(
+        (y1[LAT] - y0[LAT]).abs() > 0.1,
+        "the test must actually move"
+    );
+}
+
+#[test]
+fn vacuum_flight_without_rotation_conserves_energy_and_angular_momentum() {
+    let planet = Planet::earth(false);
+    let y0 = EntryState::from([7600.0, 0.05, 0.7, 300_000.0, 0.3, 0.4, 0.0]);
+    let y1 = propagate(&vacuum_dynamics(false), y0, 3000.0);
+    let energy = |y: &EntryState| 0.5 * y[V] * y[V] - planet.mu_m3_s2 / (planet.radius_m + y[H]);
+    let ang = |y: &EntryState| (planet.radius_m + y[H]) * y[V] * y[GAMMA].cos();
+    assert!(rel(energy(&y1), energy(&y0)) < 1e-10);
+    assert!(rel(ang(&y1), ang(&y0)) < 1e-10);
+    // Motion stays in the initial orbital plane: the plane's normal n = r × v is fixed.
+    let normal = |y: &EntryState| {
+        let (lat, lon, psi, g) = (y[LAT], y[LON], y[PSI], y[GAMMA]);
+        let (up, east, north) = basis(lat, lon);
+        let v = up * g.sin() + (east * psi.cos() + north * psi.sin()) * g.cos();
+        up.cross(&v).normalize()
+    };
+    assert!((normal(&y1) - normal(&y0)).norm() < 1e-9);
+}
+
+/// The rotating-frame equations against a propagation in the inertial frame: the same vacuum
+/// arc, flown as a Cartesian two-body problem and transformed back, must land on the same
+/// latitude, longitude, speed, γ and ψ. This checks every Coriolis and centrifugal term.
+#[test]
+fn rotating_frame_matches_inertial_two_body() {
+    use nalgebra::Vector3;
+    let planet = Planet::earth(true);
+    let w = planet.omega_rad_s;
+    let y0 = EntryState::from([7400.0, 0.02, 0.9, 250_000.0, 0.2, 0.3, 0.0]);
+    let t_end = 2500.0;
+    let y1 = propagate(&vacuum_dynamics(true), y0, t_end);
+
+    // Inertial frame coincident with the Earth-fixed one at t = 0.
+    let (up, east, north) = basis(y0[LAT], y0[LON]);
+    let r0 = up * (planet.radius_m + y0[H]);
+    let v_rel = up * (y0[V] * y0[GAMMA].sin())
+        + (east * y0[PSI].cos() + north * y0[PSI].sin()) * (y0[V] * y0[GAMMA].cos());
+    let omega = Vector3::new(0.0, 0.0, w);
+    let v0 = v_rel + omega.cross(&r0);
+    struct TwoBody(f64);
+    impl OdeSystem<6> for TwoBody {
+        fn rhs(&self, _t: f64, y: &State<6>) -> State<6> {
+            let r = Vector3::new(y[0], y[1], y[2]);
+            let a = r * (-self.0 / r.norm().powi(3));
+            State::<6>::from([y[3], y[4], y[5], a.x, a.y, a.z])
+        }
+    }
+    let mut p = DormandPrince54::new(
+        AdaptiveSettings {
+            rtol: 1e-12,
+            ..AdaptiveSettings::default()
+        },
+        State::<6>::from_element(1e-6),
+    );
+    let (mut t, mut y) = (0.0, State::<6>::from([r0.x, r0.y, r0.z, v0.x, v0.y, v0.z]));
+    while t < t_end {
+        let s = p.step(&TwoBody(planet.mu_m3_s2), t, &y, t_end).unwrap();
+        t = s.t1();
+        y = s.y1;
+    }
+    // Back to the Earth-fixed frame rotated by ω t.
+    let (c, s) = ((w * t_end).cos(), (w * t_end).sin());
+    let rot = |v: Vector3<f64>| Vector3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z);
+    let r_i = Vector3::new(y[0], y[1], y[2]);
+    let v_i = Vector3::new(y[3], y[4], y[5]);
+    let r_f = rot(r_i);
+    let v_f = rot(v_i - omega.cross(&r_i));
+    let lat = (r_f.z / r_f.norm()).asin();
+    let lon = r_f.y.atan2(r_f.x);
+    let (up, east, north) = basis(lat, lon);
+    let speed = v_f.norm();
+    let gamma = (v_f.dot(&up) / speed).asin();
+    let psi = v_f.dot(&north).atan2(v_f.dot(&east));
+    assert!((lat - y1[LAT]).abs() < 1e-8, "lat {lat} vs {}", y1[LAT]);
+    assert!((lon - y1[LON]).abs() < 1e-8, "lon {lon} vs {}", y1[LON]);
+    assert!(rel(speed, y1[V]) < 1e-9);
+    assert!((gamma - y1[GAMMA]).abs() < 1e-8);
+    assert!((psi - y1[PSI]).abs() < 1e-8);
+    assert!((r_f.norm() - planet.radius_m - y1[H]).abs() < 1e-3);
+}
+
+#[test]
+fn zero_angle_of_attack_gives_no_lift() {
+    for name in ["sphere-cone-45", "sphere-cone-60", "truncated-sphere"] {
+        let v = EntryVehicle::at_alpha(&builtin(name).unwrap(), 0.0);
+        assert_eq!(v.c_l, 0.0, "{name}");
+    }
+}
+
+#[test]
+fn shallow_lifting_entry_skips_out_and_steep_one_exceeds_the_limit() {
+    let vehicle = EntryVehicle::at_alpha(
+        &builtin("truncated-sphere").unwrap(),
+        (-8.0f64).to_radians(),
+    );
+    let air = standard_table();
+    let s = KernelSettings::default();
+    let shallow = EntryCase {
+        vehicle,
+        entry: EntryInterface {
+            gamma_rad: (-3.0f64).to_radians(),
+            ..EntryInterface::default()
+        },
+        bank_rad: 0.0,
+    };
+    let r = simulate(&shallow, &s, air);
+    assert_eq!(r.status, Status::SkipOut, "{r:?}");
+    assert!(!r.survivable);
+    let steep = EntryCase {
+        entry: EntryInterface {
+            gamma_rad: (-12.0f64).to_radians(),
+            ..EntryInterface::default()
+        },
+        ..shallow
+    };
+    let r = simulate(&steep, &s, air);
+    assert_eq!(r.status, Status::Landed);
+    assert!(r.g_max_entry > 9.0 && !r.survivable);
+}
+
+#[test]
+fn time_limit_is_a_status() {
+    let vehicle = EntryVehicle::at_alpha(&builtin("truncated-sphere").unwrap(), 0.0);
+    let case = EntryCase {
+        vehicle,
+        entry: EntryInterface::default(),
+        bank_rad: 0.0,
+    };
+    let s = KernelSettings {
+        max_time_s: 100.0,
+        ..KernelSettings::default()
+    };
+    let r = simulate(&case, &s, standard_table());
+    assert_eq!(r.status, Status::TimeLimit);
+    assert!(r.message.is_some());
+    assert!((r.final_time_s - 100.0).abs() < 1e-9);
+}
+
+/// Every case over a wide sweep ends with a status and finite numbers.
+#[test]
+fn sweep_never_hangs_panics_or_returns_nan() {
+    let air = standard_table();
+    for name in ["sphere-cone-45", "sphere-cone-60", "truncated-sphere"] {
+        let veh = builtin(name).unwrap();
+        for alpha in [-30.0f64, -10.0, -3.0, 0.0, 5.0, 20.0] {
+            for gamma in [-89.0f64, -30.0, -8.0, -6.0, -4.0, -1.0, 0.0, 2.0] {
+                for v in [2_000.0, 7_800.0, 11_000.0, 13_000.0] {
+                    let case = EntryCase {
+                        vehicle: EntryVehicle::at_alpha(&veh, alpha.to_radians()),
+                        entry: EntryInterface {
+                            velocity_m_s: v,
+                            gamma_rad: gamma.to_radians(),
+                            heading_rad: 0.6,
+                            latitude_rad: 0.5,
+                            ..EntryInterface::default()
+                        },
+                        bank_rad: 0.3,
+                    };
+                    let r = simulate(&case, &KernelSettings::default(), air);
+                    let json = serde_json::to_string(&r).unwrap();
+                    assert!(!json.contains("NaN") && !json.contains("inf"), "{json}");
+                    for x in [
+                        r.g_max,
+                        r.g_max_entry,
+                        r.heat_load_j_cm2,
+                        r.peak_heat_rate_w_cm2,
+                        r.tps_fraction_pct,
+                    ] {
+                        assert!(x.is_finite() && x >= 0.0);
+                    }
+                    if r.status == Status::Landed {
+                        assert!(r.splash_latitude_deg.is_some() && r.downrange_km.is_some());
+                    } else {
+                        assert!(r.message.is_some());
+                    }
+                }
+            }
+        }
+    }
+}
