@@ -7,8 +7,10 @@
 //! - [`kernel`]: one entry case, phase by phase, to its results;
 //! - [`cli`]: the `reentry` command.
 
+pub mod campaign;
 pub mod cli;
 pub mod dynamics;
 pub mod integrate;
 pub mod kernel;
+pub mod output;
 pub mod physics;

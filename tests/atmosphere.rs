@@ -128,9 +128,10 @@ fn ussa1976_matches_all_reference_groups_up_to_86_km() {
         let s = ussa1976::state(z);
         check_group("ussa1976", &s, &csv, r, "ussa1976", [TOL; 4]);
         check_group("ussa1976", &s, &csv, r, "fluids", [TOL; 4]);
-        check_group("ussa1976", &s, &csv, r, "ambiance", [TOL; 4]); // empty above 81 km
-                                                                    // pyatmos's p and ρ drift steadily below the other three implementations (by 4.9e-5 at
-                                                                    // 32 km, 1.0e-4 at 47–50 km, 4.5e-4 at 86 km); its temperature agrees everywhere.
+        // ambiance is empty above 81 km.
+        check_group("ussa1976", &s, &csv, r, "ambiance", [TOL; 4]);
+        // pyatmos's p and ρ drift steadily below the other three implementations (by 4.9e-5 at
+        // 32 km, 1.0e-4 at 47–50 km, 4.5e-4 at 86 km); its temperature agrees everywhere.
         let pyatmos_tol = if z <= 40_000.0 { TOL } else { 5e-4 };
         check_group(
             "ussa1976",

@@ -2,10 +2,11 @@
 //!
 //! # The composite model
 //!
-//! The paper (Sec. III.B) uses the US Standard Atmosphere 1976 below 80 km geometric altitude and the
-//! US Standard Atmosphere 1962 above. The two standards do not agree at 80 km (1976: 198.64 K,
-//! 1.846e-5 kg/m³; 1962: 180.65 K, 1.999e-5 kg/m³), so a hard switch would put an 8 % jump in
-//! density, and a kink in every trajectory, at 80 km. [`standard_state`] therefore is
+//! The paper (Sec. III.B) uses the US Standard Atmosphere 1976 below 80 km geometric altitude
+//! and the US Standard Atmosphere 1962 above. The two standards do not agree at 80 km
+//! (1976: 198.64 K, 1.846e-5 kg/m³; 1962: 180.65 K, 1.999e-5 kg/m³), so a hard switch would put
+//! an 8 % jump in density, and a kink in every trajectory, at 80 km. [`standard_state`] therefore
+//! is
 //!
 //! * below 75 km: exact 1976 ([`ussa1976`]);
 //! * 75–80 km: a C¹ blend. With the smoothstep weight `w = 3s² − 2s³`, `s = (z − 75 km)/5 km`
@@ -13,9 +14,9 @@
 //!   linearly in `w` between the two models and `p = ρ R T` is taken from the blended values, so
 //!   the gas law holds and `ρ`, `T`, `p` and their first derivatives are continuous;
 //! * from 80 km to 700 km: exact 1962 ([`ussa1962`]);
-//! * above 700 km (the top of the 1962 layers): `T` held, `ln ρ` continued linearly with the slope
-//!   it has at 700 km (constant scale height), so a skipping trajectory sees density keep falling
-//!   smoothly instead of a cliff or a floor.
+//! * above 700 km (the top of the 1962 layers): `T` held, `ln ρ` continued linearly with the
+//!   slope it has at 700 km (constant scale height), so a skipping trajectory sees density keep
+//!   falling smoothly instead of a cliff or a floor.
 //!
 //! Below 0 km the first 1976 layer is continued (the model is meant for −5 km … 700 km).
 //!
@@ -30,10 +31,11 @@
 //!
 //! # Accuracy against the references
 //!
-//! The 1976 part reproduces the reference implementations to ~1e-6. In the 1962 part the pressure
-//! is propagated continuously from the single tabulated base 1.0377 Pa at 79 km′ (see
-//! [`ussa1962`] for why); the other published base pressures (90–150 km) are then reproduced to
-//! better than 8e-5, within the rounding of the published five-digit values.
+//! The 1976 part matches `fluids` to 3e-10 and `ambiance` and `ussa1976` to 1.1e-5 (their own
+//! spread); `pyatmos` drifts away from all of them with altitude, to 4.6e-4 in p at 86 km. In the
+//! 1962 part the pressure is propagated continuously from the single published base 1.0377 Pa
+//! at 79 km′; the other published bases (90–150 km), which are not mutually consistent, are then
+//! reproduced to better than 8e-5 (see [`ussa1962`] for why this anchoring).
 //!
 //! # The table
 //!

@@ -1,14 +1,15 @@
 //! Precomputed table of the composite atmosphere for the integrator's inner loop.
 //!
-//! Per interval, `ln ρ` and the speed of sound are cubic Hermite polynomials in the local
-//! coordinate `t ∈ [0, 1]`, stored as Horner coefficients, built from the exact values and the
-//! analytic slopes at both ends. At a kink of the model the two intervals that meet there use
-//! the one-sided slopes of their own side, so no accuracy is lost at layer boundaries.
+//! Per interval, `ln ρ` and the speed of sound are cubic Hermite polynomials in `z − z_start`,
+//! stored as Horner coefficients (one 64-byte cache line per interval), built from the exact
+//! values and the analytic slopes at both ends. At a kink of the model the two intervals that
+//! meet there use the one-sided slopes of their own side, so no accuracy is lost at layer
+//! boundaries.
 //!
-//! Lookup: a uniform coarse index (one cell per nominal spacing) gives the interval containing
-//! the start of the cell; a short forward scan over the interval starts finishes it (at most a
-//! few steps, since intervals are at least half the nominal spacing except in the few short
-//! segments between close breakpoints).
+//! Lookup: a uniform coarse index with cells of half the nominal spacing gives the interval
+//! containing the start of the cell. Intervals are longer than a cell except in breakpoint
+//! segments shorter than a cell (at the default spacing only 79.994–80 km), so one branch-free
+//! step finishes the search; a loop covers the rare cells with more than one interval start.
 //!
 //! Outside the range: above the top, `ln ρ` continues linearly with the top slope and the speed
 //! of sound is held, which is exactly the composite model's own continuation above 700 km;
@@ -18,27 +19,32 @@ use super::{composite, standard_breakpoints_m, AirState, BOTTOM_M, GAMMA, R_AIR,
 
 /// Default node spacing, m. The largest error against the exact composite is in the 75–80 km
 /// blend: 9.5e-6 in ρ at 1 km spacing (too close to the 1e-5 goal), 6.8e-7 at 500 m; elsewhere
-/// it is below 3e-8. 1 416 intervals, 113 kB.
+/// it is below 3e-8. 1 416 intervals, about 113 kB in all.
 pub const DEFAULT_SPACING_M: f64 = 500.0;
 
+/// Coefficients of one interval, in powers of `z − z_start`.
 #[derive(Clone, Copy, Debug)]
+#[repr(align(64))]
 struct Cubic {
-    z0: f64,
-    inv_h: f64,
     ln_rho: [f64; 4],
     sound: [f64; 4],
 }
 
 #[inline(always)]
-fn horner(c: &[f64; 4], t: f64) -> f64 {
-    c[0] + t * (c[1] + t * (c[2] + t * c[3]))
+fn horner(c: &[f64; 4], x: f64) -> f64 {
+    c[0] + x * (c[1] + x * (c[2] + x * c[3]))
 }
 
-/// Coefficients in `t = (z − z0)/h` of the cubic with values `f0, f1` and z-slopes `m0, m1`.
+/// Coefficients in `x = z − z0` of the cubic on `[z0, z0 + h]` with values `f0, f1` and slopes
+/// `m0, m1` at its ends.
 fn hermite(f0: f64, m0: f64, f1: f64, m1: f64, h: f64) -> [f64; 4] {
-    let (d0, d1) = (m0 * h, m1 * h);
-    let df = f1 - f0;
-    [f0, d0, 3.0 * df - 2.0 * d0 - d1, -2.0 * df + d0 + d1]
+    let df = (f1 - f0) / h;
+    [
+        f0,
+        m0,
+        (3.0 * df - 2.0 * m0 - m1) / h,
+        (m0 + m1 - 2.0 * df) / (h * h),
+    ]
 }
 
 /// Tabulated composite standard atmosphere. Immutable after construction, so it is `Send +
@@ -48,10 +54,10 @@ pub struct AtmosphereTable {
     bottom_m: f64,
     top_m: f64,
     spacing_m: f64,
-    /// Start of every interval, then the top: `cubics.len() + 1` entries.
+    /// Start of every interval, then +∞ as a sentinel: `cubics.len() + 1` entries.
     starts: Vec<f64>,
     cubics: Vec<Cubic>,
-    /// Coarse index: interval containing `bottom_m + i * spacing_m`.
+    /// Coarse index: interval containing `bottom_m + i / inv_cell`.
     cells: Vec<u32>,
     inv_cell: f64,
     top_ln_rho: f64,
@@ -77,7 +83,7 @@ impl AtmosphereTable {
         );
         let (bottom_m, top_m) = (BOTTOM_M, TOP_M);
         assert!(
-            (top_m - bottom_m) / dz_m < 1e8,
+            (top_m - bottom_m) / dz_m <= 1e7,
             "table spacing {dz_m} m is too small"
         );
         let breaks = standard_breakpoints_m();
@@ -99,8 +105,6 @@ impl AtmosphereTable {
                 let hj = z1 - z0;
                 starts.push(z0);
                 cubics.push(Cubic {
-                    z0,
-                    inv_h: 1.0 / hj,
                     ln_rho: hermite(p0.ln_rho, p0.dln_rho_dz, p1.ln_rho, p1.dln_rho_dz, hj),
                     sound: hermite(
                         p0.sound_speed(),
@@ -112,15 +116,15 @@ impl AtmosphereTable {
                 });
             }
         }
-        starts.push(top_m);
+        starts.push(f64::INFINITY);
 
-        let n_cells = ((top_m - bottom_m) / dz_m).floor() as usize + 1;
-        let last = cubics.len() - 1;
+        let cell = 0.5 * dz_m;
+        let n_cells = ((top_m - bottom_m) / cell).floor() as usize + 1;
         let cells = (0..n_cells)
             .map(|i| {
-                let z = bottom_m + i as f64 * dz_m;
+                let z = bottom_m + i as f64 * cell;
                 let k = starts.partition_point(|&s| s <= z).saturating_sub(1);
-                k.min(last) as u32
+                k as u32
             })
             .collect();
 
@@ -132,24 +136,23 @@ impl AtmosphereTable {
             starts,
             cubics,
             cells,
-            inv_cell: 1.0 / dz_m,
+            inv_cell: 1.0 / cell,
             top_ln_rho: top.ln_rho,
             top_dln_rho_dz: top.dln_rho_dz,
             top_sound: top.sound_speed(),
         }
     }
 
-    /// Interval containing `z` and the local coordinate in it; `bottom_m <= z <= top_m` or NaN.
+    /// Interval containing `z` and `z` relative to its start; `bottom_m <= z <= top_m` or NaN.
     #[inline(always)]
     fn locate(&self, z: f64) -> (&Cubic, f64) {
         let cell = (((z - self.bottom_m) * self.inv_cell) as usize).min(self.cells.len() - 1);
         let mut k = self.cells[cell] as usize;
-        let last = self.cubics.len() - 1;
-        while k < last && z >= self.starts[k + 1] {
+        k += usize::from(z >= self.starts[k + 1]);
+        while z >= self.starts[k + 1] {
             k += 1;
         }
-        let c = &self.cubics[k];
-        (c, (z - c.z0) * c.inv_h)
+        (&self.cubics[k], z - self.starts[k])
     }
 
     /// ln ρ (ρ in kg/m³) at geometric altitude `z_m`; no transcendental functions.

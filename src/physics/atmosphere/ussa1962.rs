@@ -9,12 +9,13 @@
 //!
 //! Pressure anchoring. The standard publishes rounded base pressures (1.0377 Pa at 79 km′,
 //! 0.16438 Pa at 90 km, 0.030075 Pa at 100 km, …). They are not exactly consistent with each
-//! other: integrating from 1.0377 Pa reaches 0.164372 Pa at 90 km, 5e-5 below the published
-//! value, so restarting each layer from its published base (as hapsira does) makes the pressure
-//! jump up by 5e-5 at 90 km and down by 1e-5 … 3e-5 at 100, 120 and 150 km. We instead take
+//! other: integrating from 1.0377 Pa reaches 0.164372 Pa at 90 km, 4.8e-5 below the published
+//! value, so restarting each layer from its published base (as hapsira does) makes p and ρ jump
+//! by +4.8e-5 at 90 km, +0.9e-5 at 100, −0.7e-5 at 110, +2.8e-5 at 120 and −0.6e-5 at 150 km;
+//! the upward jumps would make density rise with altitude there. We instead take
 //! 1.0377 Pa at 79 km′ (the base hapsira uses from 80 to 90 km, the region the project uses
 //! first) and integrate continuously from there, up and down. The published bases at 90–150 km
-//! are then reproduced to better than 8e-5, and hapsira's values at every reference row to 1e-4.
+//! are then reproduced to better than 8e-5, and so are hapsira's values at every reference row.
 //! Gravity is the same as hapsira's (inverse square, `r0 = 6 356 766 m`): with the same base,
 //! its numeric quadrature and our closed form agree to 2e-7 at 95, 105 and 115 km.
 //!

@@ -1,0 +1,4 @@
+//! Campaign layer: spec → cases → kernel → rows → files.
+
+pub mod row;
+pub mod spec;

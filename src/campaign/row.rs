@@ -1,0 +1,51 @@
+//! One row of the `cases` table: a case's inputs (as flown, with every drawn dispersion) and
+//! the kernel's results. Plain numbers only, so that filling a batch allocates nothing per
+//! case; the vehicle is an index into the campaign's vehicle list.
+
+use crate::kernel::CaseResult;
+
+/// Grid of the density perturbation profile: nodes every `DENSITY_PROFILE_STEP_KM` from 0 km.
+pub const DENSITY_PROFILE_NODES: usize = 76;
+pub const DENSITY_PROFILE_STEP_KM: f64 = 2.0;
+
+/// A case's inputs, edge units as in the column names.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CaseInputs {
+    pub case_id: u64,
+    pub vehicle_index: u16,
+    /// Index of the design point within its vehicle (shared by all vehicles).
+    pub design_index: u64,
+    /// Design values of the factors.
+    pub alpha_deg: f64,
+    pub gamma_deg: f64,
+    pub bank_deg: f64,
+    /// The entry interface as flown (design value plus dispersion).
+    pub entry_altitude_m: f64,
+    pub entry_velocity_m_s: f64,
+    pub entry_gamma_deg: f64,
+    pub entry_heading_deg: f64,
+    pub entry_latitude_deg: f64,
+    pub entry_longitude_deg: f64,
+    /// The vehicle as flown.
+    pub mass_kg: f64,
+    pub c_d: f64,
+    pub c_l: f64,
+    pub ballistic_coefficient_kg_m2: f64,
+    /// Drawn dispersions (0 where not dispersed).
+    pub density_scale: f64,
+    pub d_mass_pct: f64,
+    pub d_cd_pct: f64,
+    pub d_cl_pct: f64,
+    pub d_gamma_deg: f64,
+    pub d_velocity_m_s: f64,
+    pub d_heading_deg: f64,
+    pub d_parachute_cd_pct: f64,
+    /// ln-density perturbation at the profile nodes (all 0 when the profile is off).
+    pub density_perturbation: [f32; DENSITY_PROFILE_NODES],
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseRow {
+    pub input: CaseInputs,
+    pub result: CaseResult,
+}

@@ -1,0 +1,192 @@
+//! The campaign spec as the rest of the program sees it: validated, typed, SI where the
+//! kernel needs SI. Parsing and validation live in `parse.rs`; this file is only the model.
+
+use std::path::PathBuf;
+
+use crate::kernel::KernelSettings;
+use crate::physics::vehicle::Vehicle;
+
+/// A probability distribution over one scalar, in the unit of the quantity it describes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Distribution {
+    Uniform { min: f64, max: f64 },
+    Normal { mean: f64, sd: f64 },
+    /// A normal restricted to [min, max] (renormalised, not clipped).
+    TruncatedNormal { mean: f64, sd: f64, min: f64, max: f64 },
+}
+
+/// How one factor varies across the cases of a design.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Factor {
+    /// One value for every case.
+    Fixed(f64),
+    /// Explicit levels (grid design) or equally likely choices (sampling designs).
+    Values(Vec<f64>),
+    /// `count` evenly spaced levels from `start` to `stop` inclusive (grid design only).
+    Grid { start: f64, stop: f64, count: usize },
+    /// Drawn per case (sampling designs only).
+    Distribution(Distribution),
+}
+
+/// The case inputs a factor can vary. Values are in the unit of the factor's name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum FactorName {
+    AlphaDeg,
+    GammaDeg,
+    BankDeg,
+    VelocityMS,
+    AltitudeKm,
+    HeadingDeg,
+    LatitudeDeg,
+    LongitudeDeg,
+    MassKg,
+}
+
+impl FactorName {
+    pub const ALL: [FactorName; 9] = [
+        FactorName::AlphaDeg,
+        FactorName::GammaDeg,
+        FactorName::BankDeg,
+        FactorName::VelocityMS,
+        FactorName::AltitudeKm,
+        FactorName::HeadingDeg,
+        FactorName::LatitudeDeg,
+        FactorName::LongitudeDeg,
+        FactorName::MassKg,
+    ];
+
+    /// The key in the spec's `[factors]` (and `[entry]`) table.
+    pub fn key(self) -> &'static str {
+        match self {
+            FactorName::AlphaDeg => "alpha_deg",
+            FactorName::GammaDeg => "gamma_deg",
+            FactorName::BankDeg => "bank_deg",
+            FactorName::VelocityMS => "velocity_m_s",
+            FactorName::AltitudeKm => "altitude_km",
+            FactorName::HeadingDeg => "heading_deg",
+            FactorName::LatitudeDeg => "latitude_deg",
+            FactorName::LongitudeDeg => "longitude_deg",
+            FactorName::MassKg => "mass_kg",
+        }
+    }
+
+    pub fn from_key(key: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.key() == key)
+    }
+}
+
+/// How the factor space is covered, per vehicle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Design {
+    /// Full factorial over every factor's levels.
+    Grid,
+    /// `samples` independent draws.
+    MonteCarlo { samples: u64 },
+    /// `samples` stratified draws, one per stratum of every factor.
+    LatinHypercube { samples: u64 },
+    /// The first `samples` points of a scrambled Sobol sequence.
+    Sobol { samples: u64 },
+}
+
+/// The altitude-correlated density perturbation profile (first-order Gauss–Markov in altitude).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DensityProfileSpec {
+    /// 1σ of ln ρ (as percent) at altitudes (km), linearly interpolated, held beyond the ends.
+    pub sigma_pct: Vec<(f64, f64)>,
+    /// Correlation length of the Gauss–Markov process, km.
+    pub correlation_km: f64,
+}
+
+/// Per-case random departures from the nominal case. `None` = not dispersed.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Dispersions {
+    /// Whole-profile density scale, percent departure from 1.
+    pub density_scale_pct: Option<Distribution>,
+    pub density_profile: Option<DensityProfileSpec>,
+    pub mass_pct: Option<Distribution>,
+    pub cd_pct: Option<Distribution>,
+    pub cl_pct: Option<Distribution>,
+    /// Additive, degrees.
+    pub gamma_deg: Option<Distribution>,
+    /// Additive, m/s.
+    pub velocity_m_s: Option<Distribution>,
+    /// Additive, degrees.
+    pub heading_deg: Option<Distribution>,
+    pub parachute_cd_pct: Option<Distribution>,
+}
+
+impl Dispersions {
+    pub fn any(&self) -> bool {
+        *self != Dispersions::default()
+    }
+}
+
+/// Which time histories to keep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrajectorySpec {
+    /// Every k-th case (by case_id), 0 = none.
+    pub every: u64,
+    /// The best survivable case of each vehicle (re-flown after the campaign).
+    pub best: bool,
+    /// Minimum spacing of the kept samples, s.
+    pub interval_s: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputSpec {
+    /// Cases per batch: the unit of parallel work, of checkpointing, and of a Parquet part file.
+    pub batch_size: u64,
+    pub trajectories: Option<TrajectorySpec>,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            batch_size: 4096,
+            trajectories: None,
+        }
+    }
+}
+
+/// The nominal entry interface and attitude, SI (angles in radians).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NominalEntry {
+    pub altitude_m: f64,
+    pub velocity_m_s: f64,
+    pub heading_rad: f64,
+    pub latitude_rad: f64,
+    pub longitude_rad: f64,
+    pub bank_rad: f64,
+}
+
+impl Default for NominalEntry {
+    fn default() -> Self {
+        Self {
+            altitude_m: 120_000.0,
+            velocity_m_s: 11_000.0,
+            heading_rad: 0.0,
+            latitude_rad: 0.0,
+            longitude_rad: 0.0,
+            bank_rad: 0.0,
+        }
+    }
+}
+
+/// A validated campaign.
+#[derive(Clone, Debug)]
+pub struct CampaignSpec {
+    pub name: String,
+    pub description: String,
+    pub seed: u64,
+    /// Where it was read from and its exact text (stored in every output file).
+    pub source_path: PathBuf,
+    pub source_text: String,
+    pub vehicles: Vec<Vehicle>,
+    pub entry: NominalEntry,
+    pub design: Design,
+    /// Factors in the order of [`FactorName::ALL`]; alpha_deg and gamma_deg are always present.
+    pub factors: Vec<(FactorName, Factor)>,
+    pub dispersions: Dispersions,
+    pub kernel: KernelSettings,
+    pub output: OutputSpec,
+}
