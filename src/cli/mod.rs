@@ -2,6 +2,7 @@
 //! the library.
 
 mod case;
+mod run;
 
 use clap::{Parser, Subcommand};
 
@@ -34,6 +35,10 @@ struct Cli {
 enum Command {
     /// Fly one entry case from the entry interface to splashdown and print its results.
     Case(case::CaseArgs),
+    /// Run (or resume) a campaign: expand its spec into cases, fly them in parallel, write Parquet.
+    Run(run::RunArgs),
+    /// Check a campaign spec and print its plan (cases per vehicle, factor ranges) without running.
+    Validate(run::ValidateArgs),
 }
 
 pub fn main() -> i32 {
@@ -47,6 +52,8 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Case(args) => case::run(args),
+        Command::Run(args) => run::run(args),
+        Command::Validate(args) => run::validate(args),
     };
     match result {
         Ok(code) => code,

@@ -1,2 +1,228 @@
+//! The campaign spec: one TOML file that says which vehicles fly which entries, how the
+//! cases are chosen, what is dispersed, how each case is integrated and judged, and what is
+//! written. [`load_spec`] reads a file and [`parse_spec`] a string; both return a validated
+//! [`CampaignSpec`] (the model, SI where the kernel needs SI) or a [`SpecError`] that names the
+//! file, the line and column, the dotted field and what is allowed. A spec is checked
+//! completely before anything runs.
+//!
+//! # Example
+//!
+//! Every key, with its default or an example value. Only `name`, `seed`, `vehicles`,
+//! `[design]` and `[factors]` (with `alpha_deg` and `gamma_deg`) are required.
+//!
+//! ```toml
+//! name = "paper-figs-8-10"          # required; letters, digits, . _ - (names the output directory)
+//! description = "alpha x gamma sweep"   # optional, free text
+//! seed = 20260326                   # required; integer 0 ..= 2^64 - 1, the root of every random draw
+//! vehicles = ["sphere-cone-45", "sphere-cone-60", "truncated-sphere", "my-cone"]
+//!                                   # required, non-empty, no duplicates; flown in this order
+//!
+//! [[vehicle]]                       # optional, repeatable: user-defined vehicles
+//! name = "my-cone"
+//! shape = "sphere-cone"
+//! half_angle_deg = 50.0
+//! nose_radius_m = 1.2
+//! base_radius_m = 2.3
+//!
+//! [entry]                           # nominal entry interface; all optional
+//! altitude_km = 120.0               # > 0
+//! velocity_m_s = 11000.0            # > 0, Earth-relative
+//! heading_deg = 0.0                 # measured north from east (0 = due east)
+//! latitude_deg = 0.0                # strictly between -90 and 90
+//! longitude_deg = 0.0
+//! bank_deg = 0.0                    # 0 = full lift up
+//!
+//! [design]
+//! kind = "grid"                     # "grid" | "monte-carlo" | "latin-hypercube" | "sobol"
+//! # samples = 1600                  # per vehicle: required for the sampling kinds, refused for "grid"
+//!
+//! [factors]                         # alpha_deg and gamma_deg required
+//! alpha_deg = { start = -10.0, stop = 0.0, count = 40 }   # grid range: evenly spaced, inclusive
+//! gamma_deg = [-7.0, -6.5, -6.0]                          # list of values
+//! bank_deg = 0.0                                          # fixed value
+//! # Sampling designs take distributions instead of grid ranges:
+//! # alpha_deg = { distribution = "uniform", min = -10.0, max = 0.0 }
+//! # gamma_deg = { distribution = "truncated-normal", mean = -6.1, sd = 0.2, min = -7.0, max = -5.0 }
+//! # heading_deg = { distribution = "normal", mean = 0.0, sd = 1.0 }
+//!
+//! [dispersions]                     # optional; per-case random departures from the nominal case
+//! density_scale_pct = { distribution = "normal", sd = 5.0 }   # mean defaults to 0 here
+//! density_profile = { sigma_pct = [[0.0, 1.0], [20.0, 2.0], [50.0, 4.0], [80.0, 8.0], [120.0, 15.0]], correlation_km = 10.0 }
+//! mass_pct = { distribution = "normal", sd = 1.0 }
+//! cd_pct = { distribution = "normal", sd = 3.0 }
+//! cl_pct = { distribution = "normal", sd = 5.0 }
+//! gamma_deg = { distribution = "normal", sd = 0.05 }
+//! velocity_m_s = { distribution = "normal", sd = 5.0 }
+//! heading_deg = { distribution = "normal", sd = 0.1 }
+//! parachute_cd_pct = { distribution = "uniform", min = -10.0, max = 10.0 }
+//!
+//! [integrator]                      # optional
+//! method = "adaptive"               # "adaptive" (Dormand–Prince 5(4), default) or "rk4"
+//! rtol = 1e-7                       # adaptive only: 0 < rtol < 1
+//! # dt_s = 0.1                      # rk4 only: 0 < dt_s <= 10 s (default 0.1)
+//!
+//! [limits]                          # optional
+//! g_limit = 9.0                     # survivability limit on the entry deceleration, g (> 0)
+//! max_time_s = 7200.0               # flight-time limit, s (> 0)
+//! skip_out_altitude_km = 200.0      # climbing through it ends a case as skip-out
+//!
+//! [physics]                         # optional
+//! rotating_earth = true             # false: the planar, non-rotating reference model
+//! heating_k = 1.74153e-4            # Sutton–Graves constant, SI (> 0)
+//!
+//! [output]                          # optional
+//! batch_size = 4096                 # cases per batch and per Parquet part, 1 ..= 1000000
+//! trajectories = { every = 0, best = true, interval_s = 1.0 }   # optional
+//! ```
+//!
+//! # Keys
+//!
+//! ## Top level
+//!
+//! * `name` (required): the campaign's name, 1 to 128 characters from `A-Z a-z 0-9 . _ -`
+//!   (not only dots); it names the output directory.
+//! * `description` (optional): free text, kept with the outputs.
+//! * `seed` (required): a non-negative integer. Every random draw of the campaign (sampling
+//!   designs and dispersions) is a function of the seed and the case, so the same spec gives
+//!   the same cases. (TOML itself only guarantees integers up to 2^63 − 1; larger seeds are
+//!   read, but other TOML tools may refuse them.)
+//! * `vehicles` (required): the vehicles to fly, by name, in order: the built-in vehicles
+//!   `"sphere-cone-45"`, `"sphere-cone-60"` and `"truncated-sphere"` (see
+//!   [`builtin`](crate::physics::vehicle::builtin)) or names defined with `[[vehicle]]`. Each
+//!   vehicle flies every design point.
+//!
+//! ## `[[vehicle]]`
+//!
+//! One table per user-defined vehicle, with the fields of
+//! [`VehicleDef`](crate::physics::vehicle::VehicleDef): `name`, `shape` (`"sphere-cone"`,
+//! `"truncated-sphere"` or `"custom"`) and the shape's parameters, or `base = "<built-in>"`
+//! to start from a built-in vehicle and override some fields; optional `mass_kg`, `cp_max`
+//! and `[vehicle.parachutes.drogue]` / `[vehicle.parachutes.main]` overrides. A user-defined
+//! vehicle needs a name of its own (not a built-in's, not another `[[vehicle]]`'s), so
+//! `base = "sphere-cone-45"` comes with e.g. `name = "light-45"`. Definitions are validated
+//! even if `vehicles` does not list them. Errors name the field inside the table, e.g.
+//! `vehicle[0].half_angle_deg` or `vehicle[1].parachutes.main.c_d`.
+//!
+//! ## `[entry]`
+//!
+//! The nominal entry interface, used by every case unless a factor varies the same quantity:
+//! `altitude_km` (default 120, > 0), `velocity_m_s` (11000, > 0), `heading_deg` (0, north
+//! from east), `latitude_deg` (0, strictly between −90 and 90), `longitude_deg` (0) and
+//! `bank_deg` (0). Altitude is converted to metres and angles to radians in
+//! [`NominalEntry`]. A quantity is given either here or in `[factors]`, not in both; the
+//! flight-path angle and the angle of attack are factors only.
+//!
+//! ## `[design]`
+//!
+//! * `kind = "grid"`: the full factorial of every factor's levels; its size per vehicle is
+//!   the product of the level counts. `samples` is refused.
+//! * `kind = "monte-carlo"`: `samples` independent draws per vehicle.
+//! * `kind = "latin-hypercube"`: `samples` stratified draws, one per stratum of every factor.
+//! * `kind = "sobol"`: the first `samples` points (at most 2^32) of a scrambled Sobol
+//!   sequence.
+//!
+//! `samples` (an integer ≥ 1) is required for the three sampling kinds. Every vehicle flies
+//! the same design points.
+//!
+//! ## `[factors]`
+//!
+//! The case inputs that vary over the design, each in the unit of its name: `alpha_deg`
+//! (angle of attack) and `gamma_deg` (entry flight-path angle, negative below the horizon)
+//! are required; `bank_deg`, `velocity_m_s`, `altitude_km`, `heading_deg`, `latitude_deg`,
+//! `longitude_deg` and `mass_kg` (replacing the vehicle's mass) are optional. Factors keep
+//! these units in the model (see [`FactorName`]) and are stored in the order of
+//! [`FactorName::ALL`], whatever the order in the file. Each factor is one of:
+//!
+//! | form | example | grid | sampling |
+//! |---|---|---|---|
+//! | fixed value | `bank_deg = 0.0` | yes | yes |
+//! | list of values | `gamma_deg = [-7.0, -6.5]` | the levels | equally likely choices |
+//! | grid range | `{ start = -10.0, stop = 0.0, count = 40 }` | `count` levels, both ends included | no: use `"uniform"` |
+//! | distribution | `{ distribution = "uniform", min = -10.0, max = 0.0 }` | no | drawn per design point |
+//!
+//! A grid range needs `start ≤ stop` and `count ≥ 1`; `start == stop` only with
+//! `count = 1`, and `count = 1` only with `start == stop`.
+//!
+//! Every value a factor can take must be physical: `alpha_deg`, `gamma_deg` and
+//! `latitude_deg` strictly between −90 and 90 degrees; `velocity_m_s`, `altitude_km` and
+//! `mass_kg` greater than 0. This is checked on fixed values, on every list value, on both
+//! ends of a grid range and on the bounds of `uniform` and `truncated-normal`. A plain
+//! `normal` is unbounded, so it is refused for these six factors: use `truncated-normal`
+//! with bounds inside the allowed range. `bank_deg`, `heading_deg` and `longitude_deg` take
+//! any finite value and any distribution.
+//!
+//! ## Distributions
+//!
+//! | `distribution` | keys | notes |
+//! |---|---|---|
+//! | `"uniform"` | `min`, `max` | `min < max` |
+//! | `"normal"` | `mean`, `sd` | `sd > 0` |
+//! | `"truncated-normal"` | `mean`, `sd`, `min`, `max` | `sd > 0`, `min < max`; renormalised to `[min, max]`, not clipped; the mean may lie outside the bounds |
+//!
+//! In `[factors]` the `mean` is required; in `[dispersions]` it defaults to 0.
+//!
+//! ## `[dispersions]`
+//!
+//! Per-case random departures from the case's design values, drawn independently for every
+//! case (also in a grid design). Each key is a distribution table, except
+//! `density_profile`:
+//!
+//! * `density_scale_pct`: the whole density profile scaled by (1 + x/100);
+//! * `density_profile`: an altitude-correlated perturbation of ln ρ, a first-order
+//!   Gauss–Markov process in altitude. `sigma_pct` is a table of `[altitude_km, sigma_pct]`
+//!   rows (1σ of ln ρ in percent, linearly interpolated, held beyond the ends), sorted by
+//!   strictly increasing altitude ≥ 0 with every sigma ≥ 0; `correlation_km` (> 0) is the
+//!   correlation length. Either key may be left out to take its default:
+//!   `[[0, 1], [20, 2], [50, 4], [80, 8], [120, 15]]` and 10 km
+//!   ([`gauss_markov::DEFAULT_SIGMA_PCT`](crate::campaign::sampling::gauss_markov::DEFAULT_SIGMA_PCT),
+//!   representative magnitudes, not Earth-GRAM output). `density_profile = true` takes both
+//!   defaults, `false` is the same as leaving the key out;
+//! * `mass_pct`, `cd_pct`, `cl_pct`, `parachute_cd_pct`: percent departures of the mass, the
+//!   drag and lift coefficients and the parachutes' drag coefficient;
+//! * `gamma_deg`, `velocity_m_s`, `heading_deg`: additive, in the unit of the name.
+//!
+//! For `density_scale_pct`, `mass_pct`, `cd_pct` and `parachute_cd_pct` the bounds of a
+//! `uniform` or `truncated-normal` must be above −100 %.
+//!
+//! ## `[integrator]`
+//!
+//! `method = "adaptive"` (the default: Dormand–Prince 5(4) with error control) takes `rtol`
+//! (0 < rtol < 1, default 1e-7); `method = "rk4"` (the paper's fixed-step RK4) takes `dt_s`
+//! (0 < dt_s ≤ 10 s, default 0.1). A key of the other method is refused as not applicable.
+//!
+//! ## `[limits]` and `[physics]`
+//!
+//! `g_limit` (> 0, default 9), `max_time_s` (> 0, default 7200) and `skip_out_altitude_km`
+//! (default 200, converted to metres), which must be above the entry altitude: the `[entry]`
+//! value, or the largest value of an `altitude_km` factor. `rotating_earth` (default true)
+//! and `heating_k` (> 0, default the Sutton–Graves constant for Earth, 1.74153e-4 SI).
+//! Anything not given keeps [`KernelSettings::default`](crate::kernel::KernelSettings).
+//!
+//! ## `[output]`
+//!
+//! `batch_size` (1 ..= 1 000 000, default 4096): cases per batch, the unit of parallel work,
+//! of checkpointing and of a Parquet part file. `trajectories` keeps time histories:
+//! `every` (keep every k-th case by case id; 0 = none, the default), `best` (re-fly and keep
+//! the best survivable case of each vehicle; default false) and `interval_s` (minimum
+//! spacing of the kept samples, > 0, default 1 s). A `trajectories` table that keeps nothing
+//! is the same as none.
+//!
+//! # General rules
+//!
+//! * Unknown keys are errors everywhere (with a suggestion for a likely misspelling), as are
+//!   values of the wrong type. Where a number is expected, an integer will do (`120` or
+//!   `120.0`); numbers must be finite (`inf` and `nan` are refused). Counts (`seed`,
+//!   `samples`, `count`, `batch_size`, `every`) must be integers.
+//! * Errors read `file:line:column: `field`: message`, e.g.
+//!   `campaigns/x.toml:12:5: `factors.alpha_deg.count`: must be at least 1, got 0`. The
+//!   location is the offending key or value; for something missing, the table it is missing
+//!   from (line 1 for the top level). The first error found is reported.
+//! * [`CampaignSpec::spec_hash`] identifies what a spec means: comments, layout, key order,
+//!   the description and the name do not change it, any value that reaches the run does.
+//!   Outputs record it, so a changed spec is recognised.
+
 pub mod model;
+mod parse;
+
 pub use model::*;
+pub use parse::{load_spec, parse_spec, SpecError};

@@ -9,10 +9,21 @@ use crate::physics::vehicle::Vehicle;
 /// A probability distribution over one scalar, in the unit of the quantity it describes.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Distribution {
-    Uniform { min: f64, max: f64 },
-    Normal { mean: f64, sd: f64 },
+    Uniform {
+        min: f64,
+        max: f64,
+    },
+    Normal {
+        mean: f64,
+        sd: f64,
+    },
     /// A normal restricted to [min, max] (renormalised, not clipped).
-    TruncatedNormal { mean: f64, sd: f64, min: f64, max: f64 },
+    TruncatedNormal {
+        mean: f64,
+        sd: f64,
+        min: f64,
+        max: f64,
+    },
 }
 
 /// How one factor varies across the cases of a design.

@@ -1,0 +1,301 @@
+//! Expansion: case_id → the case's inputs, as a pure function of the spec.
+//!
+//! Case ids are vehicle-major: `case_id = vehicle_index · cases_per_vehicle + design_index`.
+//! Every vehicle flies the same design points (the paper's 1600 α–γ combinations per vehicle),
+//! so vehicles are compared on common numbers. Factor values of design point k depend only on
+//! (seed, k); dispersions of a case only on (seed, case_id, purpose). Nothing is enumerated or
+//! stored: any case can be rebuilt alone, which is what makes sharding, resuming and
+//! bit-identical results independent of how the work was split.
+
+use super::row::{CaseInputs, DENSITY_PROFILE_NODES, DENSITY_PROFILE_STEP_KM};
+use super::sampling::{dist, gauss_markov, lhs, rng, sobol};
+use super::spec::{CampaignSpec, Design, Distribution, Factor, FactorName};
+use crate::kernel::{Chute, EntryCase, EntryInterface, EntryVehicle};
+
+const P_DENSITY_SCALE: u64 = rng::purpose("dispersion.density_scale_pct");
+const P_DENSITY_PROFILE: u64 = rng::purpose("dispersion.density_profile");
+const P_MASS: u64 = rng::purpose("dispersion.mass_pct");
+const P_CD: u64 = rng::purpose("dispersion.cd_pct");
+const P_CL: u64 = rng::purpose("dispersion.cl_pct");
+const P_GAMMA: u64 = rng::purpose("dispersion.gamma_deg");
+const P_VELOCITY: u64 = rng::purpose("dispersion.velocity_m_s");
+const P_HEADING: u64 = rng::purpose("dispersion.heading_deg");
+const P_CHUTE: u64 = rng::purpose("dispersion.parachute_cd_pct");
+const P_MONTE_CARLO: u64 = rng::purpose("design.monte-carlo");
+
+/// One expanded case: the row's inputs and what the kernel flies.
+#[derive(Clone, Debug)]
+pub struct ExpandedCase {
+    pub inputs: CaseInputs,
+    pub case: EntryCase,
+    /// Whole-profile density scale factor.
+    pub density_scale: f64,
+    /// ln-density perturbation at the nodes, exactly the f32 values stored in the row.
+    pub density_profile: Option<[f64; DENSITY_PROFILE_NODES]>,
+}
+
+/// The spec, prepared for random access by case_id.
+pub struct Expansion<'a> {
+    spec: &'a CampaignSpec,
+    per_vehicle: u64,
+    /// Grid design: (factor position, number of levels), slowest first.
+    radix: Vec<(usize, u64)>,
+    /// Sampling designs: the position of each factor among the varying ones (its dimension).
+    dims: Vec<Option<u64>>,
+    vehicle_names: Vec<String>,
+}
+
+impl<'a> Expansion<'a> {
+    pub fn new(spec: &'a CampaignSpec) -> Self {
+        let mut radix = Vec::new();
+        let mut dims = Vec::with_capacity(spec.factors.len());
+        let mut next_dim = 0u64;
+        for (pos, (_, f)) in spec.factors.iter().enumerate() {
+            let levels = match f {
+                Factor::Fixed(_) => 1,
+                Factor::Values(v) => v.len() as u64,
+                Factor::Grid { count, .. } => *count as u64,
+                Factor::Distribution(_) => 0,
+            };
+            if levels > 1 {
+                radix.push((pos, levels));
+            }
+            if matches!(f, Factor::Fixed(_)) {
+                dims.push(None);
+            } else {
+                dims.push(Some(next_dim));
+                next_dim += 1;
+            }
+        }
+        let per_vehicle = match spec.design {
+            Design::Grid => radix.iter().map(|&(_, n)| n).product(),
+            Design::MonteCarlo { samples }
+            | Design::LatinHypercube { samples }
+            | Design::Sobol { samples } => samples,
+        };
+        Self {
+            spec,
+            per_vehicle,
+            radix,
+            dims,
+            vehicle_names: spec.vehicles.iter().map(|v| v.name.clone()).collect(),
+        }
+    }
+
+    pub fn cases_per_vehicle(&self) -> u64 {
+        self.per_vehicle
+    }
+
+    pub fn total_cases(&self) -> u64 {
+        self.per_vehicle * self.spec.vehicles.len() as u64
+    }
+
+    pub fn vehicle_names(&self) -> &[String] {
+        &self.vehicle_names
+    }
+
+    /// The design value of factor `pos` at design point `k`.
+    fn factor_value(&self, pos: usize, k: u64) -> f64 {
+        let (_, f) = &self.spec.factors[pos];
+        let seed = self.spec.seed;
+        match f {
+            Factor::Fixed(v) => *v,
+            Factor::Values(_) | Factor::Grid { .. } if self.spec.design == Design::Grid => {
+                // Mixed-radix digit of k for this factor; the last factor varies fastest.
+                let mut rest = k;
+                let mut digit = 0;
+                for &(p, n) in self.radix.iter().rev() {
+                    if p == pos {
+                        digit = rest % n;
+                        break;
+                    }
+                    rest /= n;
+                }
+                match f {
+                    Factor::Values(levels) => levels[digit as usize],
+                    Factor::Grid { start, stop, count } => grid_level(*start, *stop, *count, digit),
+                    _ => unreachable!(),
+                }
+            }
+            _ => {
+                let dim = self.dims[pos].expect("varying factor has a dimension");
+                let u_raw = match self.spec.design {
+                    Design::MonteCarlo { .. } => rng::unit(seed, k, P_MONTE_CARLO, dim),
+                    Design::LatinHypercube { samples } => lhs::lhs_unit(k, samples, dim, seed),
+                    Design::Sobol { .. } => sobol::scrambled(k, dim as usize, seed),
+                    Design::Grid => unreachable!("distributions are refused in grid designs"),
+                };
+                // The uniforms are in [0, 1); keep 0 itself off an unbounded quantile.
+                let u = u_raw.max(f64::EPSILON / 2.0);
+                match f {
+                    Factor::Values(levels) => {
+                        let i = ((u * levels.len() as f64) as usize).min(levels.len() - 1);
+                        levels[i]
+                    }
+                    Factor::Distribution(d) => dist::quantile(d, u),
+                    Factor::Grid { start, stop, .. } => start + u * (stop - start),
+                    Factor::Fixed(_) => unreachable!(),
+                }
+            }
+        }
+    }
+
+    /// Builds case `case_id` (must be below [`Expansion::total_cases`]).
+    pub fn case(&self, case_id: u64) -> ExpandedCase {
+        let spec = self.spec;
+        let vehicle_index = (case_id / self.per_vehicle) as usize;
+        let k = case_id % self.per_vehicle;
+        let vehicle = &spec.vehicles[vehicle_index];
+        let nominal = &spec.entry;
+
+        let mut alpha_deg = 0.0;
+        let mut gamma_deg = 0.0;
+        let mut bank_deg = nominal.bank_rad.to_degrees();
+        let mut velocity = nominal.velocity_m_s;
+        let mut altitude = nominal.altitude_m;
+        let mut heading_deg = nominal.heading_rad.to_degrees();
+        let mut latitude_deg = nominal.latitude_rad.to_degrees();
+        let mut longitude_deg = nominal.longitude_rad.to_degrees();
+        let mut mass = vehicle.mass_kg;
+        for (pos, (name, _)) in spec.factors.iter().enumerate() {
+            let v = self.factor_value(pos, k);
+            match name {
+                FactorName::AlphaDeg => alpha_deg = v,
+                FactorName::GammaDeg => gamma_deg = v,
+                FactorName::BankDeg => bank_deg = v,
+                FactorName::VelocityMS => velocity = v,
+                FactorName::AltitudeKm => altitude = v * 1e3,
+                FactorName::HeadingDeg => heading_deg = v,
+                FactorName::LatitudeDeg => latitude_deg = v,
+                FactorName::LongitudeDeg => longitude_deg = v,
+                FactorName::MassKg => mass = v,
+            }
+        }
+
+        let d = &spec.dispersions;
+        let seed = spec.seed;
+        let draw = |dist: &Option<Distribution>, purpose: u64| match dist {
+            Some(dist) => dist::sample(dist, &mut rng::stream(seed, case_id, purpose)),
+            None => 0.0,
+        };
+        let d_density = draw(&d.density_scale_pct, P_DENSITY_SCALE);
+        let d_mass = draw(&d.mass_pct, P_MASS);
+        let d_cd = draw(&d.cd_pct, P_CD);
+        let d_cl = draw(&d.cl_pct, P_CL);
+        let d_gamma = draw(&d.gamma_deg, P_GAMMA);
+        let d_velocity = draw(&d.velocity_m_s, P_VELOCITY);
+        let d_heading = draw(&d.heading_deg, P_HEADING);
+        let d_chute = draw(&d.parachute_cd_pct, P_CHUTE);
+        // A scale factor must stay positive whatever the tail of the draw.
+        let density_scale = (1.0 + d_density / 100.0).max(0.01);
+
+        let mut stored = [0f32; DENSITY_PROFILE_NODES];
+        let density_profile = d.density_profile.as_ref().map(|p| {
+            let mut buf = [0f64; DENSITY_PROFILE_NODES];
+            let mut r = rng::stream(seed, case_id, P_DENSITY_PROFILE);
+            gauss_markov::fill_profile(
+                &mut r,
+                &p.sigma_pct,
+                p.correlation_km,
+                DENSITY_PROFILE_STEP_KM,
+                &mut buf,
+            );
+            // Fly exactly what the row stores.
+            for (s, b) in stored.iter_mut().zip(buf.iter_mut()) {
+                *s = *b as f32;
+                *b = f64::from(*s);
+            }
+            buf
+        });
+
+        let mut ev = EntryVehicle::at_alpha(vehicle, alpha_deg.to_radians());
+        ev.mass_kg = mass * (1.0 + d_mass / 100.0);
+        ev.c_d *= 1.0 + d_cd / 100.0;
+        ev.c_l *= 1.0 + d_cl / 100.0;
+        let chute = 1.0 + d_chute / 100.0;
+        ev.drogue = Chute::from_stage(&vehicle.parachutes.drogue, chute);
+        ev.main = Chute::from_stage(&vehicle.parachutes.main, chute);
+
+        let entry_gamma_deg = gamma_deg + d_gamma;
+        let entry_velocity = velocity + d_velocity;
+        let entry_heading_deg = heading_deg + d_heading;
+        let case = EntryCase {
+            vehicle: ev,
+            entry: EntryInterface {
+                altitude_m: altitude,
+                velocity_m_s: entry_velocity,
+                gamma_rad: entry_gamma_deg.to_radians(),
+                heading_rad: entry_heading_deg.to_radians(),
+                latitude_rad: latitude_deg.to_radians(),
+                longitude_rad: longitude_deg.to_radians(),
+            },
+            bank_rad: bank_deg.to_radians(),
+        };
+        let inputs = CaseInputs {
+            case_id,
+            vehicle_index: vehicle_index as u16,
+            design_index: k,
+            alpha_deg,
+            gamma_deg,
+            bank_deg,
+            entry_altitude_m: altitude,
+            entry_velocity_m_s: entry_velocity,
+            entry_gamma_deg,
+            entry_heading_deg,
+            entry_latitude_deg: latitude_deg,
+            entry_longitude_deg: longitude_deg,
+            mass_kg: ev.mass_kg,
+            c_d: ev.c_d,
+            c_l: ev.c_l,
+            ballistic_coefficient_kg_m2: ev.ballistic_coefficient(),
+            density_scale,
+            d_mass_pct: d_mass,
+            d_cd_pct: d_cd,
+            d_cl_pct: d_cl,
+            d_gamma_deg: d_gamma,
+            d_velocity_m_s: d_velocity,
+            d_heading_deg: d_heading,
+            d_parachute_cd_pct: d_chute,
+            density_perturbation: stored,
+        };
+        ExpandedCase {
+            inputs,
+            case,
+            density_scale,
+            density_profile,
+        }
+    }
+
+    /// Range (min, max) of a factor's design values, for `reentry validate`; distributions
+    /// report their support (or ±4σ for an untruncated normal).
+    pub fn factor_range(&self, pos: usize) -> (f64, f64) {
+        match &self.spec.factors[pos].1 {
+            Factor::Fixed(v) => (*v, *v),
+            Factor::Values(v) => v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                }),
+            Factor::Grid { start, stop, .. } => (start.min(*stop), start.max(*stop)),
+            Factor::Distribution(Distribution::Uniform { min, max })
+            | Factor::Distribution(Distribution::TruncatedNormal { min, max, .. }) => (*min, *max),
+            Factor::Distribution(Distribution::Normal { mean, sd }) => {
+                (mean - 4.0 * sd, mean + 4.0 * sd)
+            }
+        }
+    }
+}
+
+/// Level `i` of `count` evenly spaced values from `start` to `stop` inclusive, computed so that
+/// both ends are exact.
+fn grid_level(start: f64, stop: f64, count: usize, i: u64) -> f64 {
+    if count <= 1 {
+        return start;
+    }
+    let t = i as f64 / (count - 1) as f64;
+    if i as usize == count - 1 {
+        stop
+    } else {
+        start + t * (stop - start)
+    }
+}

@@ -1,0 +1,468 @@
+//! Inverse CDFs and draws for [`Distribution`], plus the standard normal CDF and
+//! quantile they are built on.
+//!
+//! Everything goes through the inverse CDF, so a uniform from any source — a keyed
+//! hash, a Latin-hypercube stratum, a scrambled Sobol' coordinate or a generator —
+//! maps to the distribution the same way, and [`sample`] is just [`quantile`] of one
+//! uniform. That keeps draws reproducible independently of `rand_distr`'s algorithms.
+//!
+//! Accuracy (checked against 50-digit references): [`normal_quantile`] is Wichura's
+//! AS241 (PPND16), < 1e-15 relative over (0, 1) down to subnormal p; [`normal_cdf`]
+//! uses Cody's rational Chebyshev approximations of erfc (Math. Comp. 23, 1969;
+//! coefficients of his CALERF), < 1e-15 relative in both tails until Φ underflows.
+
+// The published coefficients are kept digit for digit, beyond f64 precision.
+#![allow(clippy::excessive_precision)]
+
+use crate::campaign::spec::model::Distribution;
+
+use super::rng::bits_to_open_unit;
+
+const FRAC_1_SQRT_PI: f64 = 0.564_189_583_547_756_286_95;
+/// √(2/π).
+const SQRT_2_OVER_PI: f64 = 0.797_884_560_802_865_355_88;
+
+/// Evaluates a polynomial with coefficients in increasing order of power.
+#[inline]
+fn poly(c: &[f64], x: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, &ci| acc * x + ci)
+}
+
+// ---------------------------------------------------------------------------------
+// erfc (W. J. Cody, "Rational Chebyshev approximations for the error function",
+// Math. Comp. 23 (1969) 631–637; coefficients of his CALERF routine, 1990 version).
+// ---------------------------------------------------------------------------------
+
+/// |x| ≤ 0.46875: erf(x) = x·A(x²)/B(x²).
+const ERF_A: [f64; 5] = [
+    3.209_377_589_138_469_47e3,
+    3.774_852_376_853_020_21e2,
+    1.138_641_541_510_501_56e2,
+    3.161_123_743_870_565_60,
+    1.857_777_061_846_031_53e-1,
+];
+const ERF_B: [f64; 5] = [
+    2.844_236_833_439_170_62e3,
+    1.282_616_526_077_372_28e3,
+    2.440_246_379_344_441_73e2,
+    2.360_129_095_234_412_09e1,
+    1.0,
+];
+/// 0.46875 < x ≤ 4: erfc(x)·e^{x²} = C(x)/D(x).
+const ERFC_C: [f64; 9] = [
+    1.230_339_354_797_997_25e3,
+    2.051_078_377_826_071_47e3,
+    1.712_047_612_634_070_58e3,
+    8.819_522_212_417_690_90e2,
+    2.986_351_381_974_001_31e2,
+    6.611_919_063_714_162_95e1,
+    8.883_149_794_388_375_94,
+    5.641_884_969_886_700_89e-1,
+    2.153_115_354_744_038_46e-8,
+];
+const ERFC_D: [f64; 9] = [
+    1.230_339_354_803_749_42e3,
+    3.439_367_674_143_721_64e3,
+    4.362_619_090_143_247_16e3,
+    3.290_799_235_733_459_63e3,
+    1.621_389_574_566_690_19e3,
+    5.371_811_018_620_098_58e2,
+    1.176_939_508_913_124_99e2,
+    1.574_492_611_070_983_47e1,
+    1.0,
+];
+/// x > 4: erfc(x)·e^{x²} = (1/√π − z·P(z)/Q(z)) / x with z = 1/x².
+const ERFC_P: [f64; 6] = [
+    6.587_491_615_298_378_03e-4,
+    1.608_378_514_874_227_66e-2,
+    1.257_817_261_112_292_46e-1,
+    3.603_448_999_498_044_39e-1,
+    3.053_266_349_612_323_44e-1,
+    1.631_538_713_730_209_78e-2,
+];
+const ERFC_Q: [f64; 6] = [
+    2.335_204_976_268_691_85e-3,
+    6.051_834_131_244_131_91e-2,
+    5.279_051_029_514_284_12e-1,
+    1.872_952_849_923_460_47,
+    2.568_520_192_289_822_42,
+    1.0,
+];
+
+/// Scaled complementary error function e^{y²}·erfc(y) for y > 0.46875.
+#[inline]
+fn erfcx_tail(y: f64) -> f64 {
+    if y <= 4.0 {
+        poly(&ERFC_C, y) / poly(&ERFC_D, y)
+    } else {
+        let z = 1.0 / (y * y);
+        (FRAC_1_SQRT_PI - z * poly(&ERFC_P, z) / poly(&ERFC_Q, z)) / y
+    }
+}
+
+/// e^{-y²} without the error that rounding y² would bring: y² is split as
+/// ŷ² + (y − ŷ)(y + ŷ) with ŷ = y truncated to a multiple of 1/16 (ŷ² exact).
+#[inline]
+fn exp_neg_sq(y: f64) -> f64 {
+    let yh = (y * 16.0).trunc() / 16.0;
+    let del = (y - yh) * (y + yh);
+    (-yh * yh).exp() * (-del).exp()
+}
+
+/// erf(x) for |x| ≤ 0.46875 (relative accuracy, also near 0).
+#[inline]
+fn erf_small(x: f64) -> f64 {
+    let z = x * x;
+    x * poly(&ERF_A, z) / poly(&ERF_B, z)
+}
+
+/// Complementary error function erfc(x) = 1 − erf(x), accurate in relative terms in
+/// both tails (erfc(x) for large x is computed directly, never as 1 − erf).
+pub fn erfc(x: f64) -> f64 {
+    if x.is_nan() {
+        return f64::NAN;
+    }
+    let y = x.abs();
+    if y <= 0.46875 {
+        return 1.0 - erf_small(x);
+    }
+    let r = if y >= 27.3 {
+        0.0 // erfc(27.3) ≈ 1e-326 is below the smallest subnormal (and y may be ∞)
+    } else {
+        exp_neg_sq(y) * erfcx_tail(y)
+    };
+    if x < 0.0 {
+        2.0 - r
+    } else {
+        r
+    }
+}
+
+/// e^{y²}·erfc(y) for y ≥ 0 (finite for every y, ~1/(y√π) for large y).
+fn erfcx_pos(y: f64) -> f64 {
+    debug_assert!(y >= 0.0);
+    if y <= 0.46875 {
+        (1.0 - erf_small(y)) * (y * y).exp()
+    } else {
+        erfcx_tail(y)
+    }
+}
+
+/// Q(x) = 1 − Φ(x) for x ≥ 0.
+///
+/// Computed as ½·erfcx(x/√2)·e^{−x²/2} with e^{−x²/2} taken from x itself (split as
+/// in [`exp_neg_sq`]), so the rounding of x/√2 — which erfc(x/√2) would amplify by
+/// ~x² in the tail — only enters the slowly varying erfcx factor.
+fn sf_pos(x: f64) -> f64 {
+    let z = x * std::f64::consts::FRAC_1_SQRT_2;
+    if z <= 0.46875 {
+        return 0.5 - 0.5 * erf_small(z);
+    }
+    if x >= 38.5 {
+        return 0.0; // Q(38.5) ≈ 1e-324 underflows (and x may be ∞)
+    }
+    let xh = (x * 16.0).trunc() / 16.0;
+    let del = (x - xh) * (x + xh);
+    0.5 * erfcx_tail(z) * (-0.5 * xh * xh).exp() * (-0.5 * del).exp()
+}
+
+/// Standard normal CDF Φ(x), accurate in relative terms in both tails (~1e-15).
+pub fn normal_cdf(x: f64) -> f64 {
+    if x < 0.0 {
+        sf_pos(-x)
+    } else {
+        1.0 - sf_pos(x)
+    }
+}
+
+/// Standard normal upper tail Q(x) = 1 − Φ(x) = Φ(−x), accurate for large x.
+pub fn normal_sf(x: f64) -> f64 {
+    normal_cdf(-x)
+}
+
+/// (Φ(x), Q(x), Φ(x) − ½), each to full relative accuracy, from one evaluation.
+fn normal_parts(x: f64) -> (f64, f64, f64) {
+    let z = x * std::f64::consts::FRAC_1_SQRT_2;
+    if z.abs() <= 0.46875 {
+        let h = 0.5 * erf_small(z);
+        (0.5 + h, 0.5 - h, h)
+    } else if x < 0.0 {
+        let t = sf_pos(-x);
+        (t, 1.0 - t, t - 0.5)
+    } else {
+        let t = sf_pos(x);
+        (1.0 - t, t, 0.5 - t)
+    }
+}
+
+/// ln Q(x) for x ≥ 0, finite however far out x is.
+fn ln_normal_sf(x: f64) -> f64 {
+    (0.5 * erfcx_pos(x * std::f64::consts::FRAC_1_SQRT_2)).ln() - 0.5 * x * x
+}
+
+// ---------------------------------------------------------------------------------
+// Φ⁻¹: M. J. Wichura, "Algorithm AS 241: The percentage points of the normal
+// distribution", Applied Statistics 37 (1988) 477–484 (PPND16).
+// ---------------------------------------------------------------------------------
+
+const AS241_A: [f64; 8] = [
+    3.387_132_872_796_366_608_0,
+    1.331_416_678_917_843_774_5e2,
+    1.971_590_950_306_551_442_7e3,
+    1.373_169_376_550_946_112_5e4,
+    4.592_195_393_154_987_145_7e4,
+    6.726_577_092_700_870_085_3e4,
+    3.343_057_558_358_812_810_5e4,
+    2.509_080_928_730_122_672_7e3,
+];
+const AS241_B: [f64; 8] = [
+    1.0,
+    4.231_333_070_160_091_125_2e1,
+    6.871_870_074_920_579_083_0e2,
+    5.394_196_021_424_751_107_7e3,
+    2.121_379_430_158_659_586_7e4,
+    3.930_789_580_009_271_061_0e4,
+    2.872_908_573_572_194_267_4e4,
+    5.226_495_278_852_854_561_0e3,
+];
+const AS241_C: [f64; 8] = [
+    1.423_437_110_749_683_577_34,
+    4.630_337_846_156_545_295_90,
+    5.769_497_221_460_691_405_50,
+    3.647_848_324_763_204_605_04,
+    1.270_458_252_452_368_382_58,
+    2.417_807_251_774_506_117_70e-1,
+    2.272_384_498_926_918_458_33e-2,
+    7.745_450_142_783_414_076_40e-4,
+];
+const AS241_D: [f64; 8] = [
+    1.0,
+    2.053_191_626_637_758_821_87,
+    1.676_384_830_183_803_849_40,
+    6.897_673_349_851_000_045_50e-1,
+    1.481_039_764_274_800_745_90e-1,
+    1.519_866_656_361_645_719_66e-2,
+    5.475_938_084_995_344_946_00e-4,
+    1.050_750_071_644_416_843_24e-9,
+];
+const AS241_E: [f64; 8] = [
+    6.657_904_643_501_103_777_20,
+    5.463_784_911_164_114_369_90,
+    1.784_826_539_917_291_335_80,
+    2.965_605_718_285_048_912_30e-1,
+    2.653_218_952_657_612_309_30e-2,
+    1.242_660_947_388_078_438_60e-3,
+    2.711_555_568_743_487_578_15e-5,
+    2.010_334_399_292_288_132_65e-7,
+];
+const AS241_F: [f64; 8] = [
+    1.0,
+    5.998_322_065_558_879_376_90e-1,
+    1.369_298_809_227_358_053_10e-1,
+    1.487_536_129_085_061_485_25e-2,
+    7.868_691_311_456_132_591_00e-4,
+    1.846_318_317_510_054_681_80e-5,
+    1.421_511_758_316_445_888_70e-7,
+    2.044_263_103_389_939_785_64e-15,
+];
+
+/// Φ⁻¹(½ + q) for |q| ≤ 0.425.
+#[inline]
+fn as241_central(q: f64) -> f64 {
+    let r = 0.180625 - q * q;
+    q * poly(&AS241_A, r) / poly(&AS241_B, r)
+}
+
+/// −Φ⁻¹(p) for a lower-tail probability p < 0.075, given as r = √(−ln p) (> 1.6).
+#[inline]
+fn as241_tail(r: f64) -> f64 {
+    if r == f64::INFINITY {
+        r
+    } else if r <= 5.0 {
+        let t = r - 1.6;
+        poly(&AS241_C, t) / poly(&AS241_D, t)
+    } else {
+        let t = r - 5.0;
+        poly(&AS241_E, t) / poly(&AS241_F, t)
+    }
+}
+
+/// Inverse standard normal CDF Φ⁻¹(p) (Wichura's AS241, < 1e-15 relative).
+///
+/// Returns −∞ for p ≤ 0, +∞ for p ≥ 1 and NaN for NaN.
+pub fn normal_quantile(p: f64) -> f64 {
+    if p.is_nan() {
+        return f64::NAN;
+    }
+    if p <= 0.0 {
+        return f64::NEG_INFINITY;
+    }
+    if p >= 1.0 {
+        return f64::INFINITY;
+    }
+    let q = p - 0.5;
+    if q.abs() <= 0.425 {
+        as241_central(q)
+    } else if q < 0.0 {
+        -as241_tail((-p.ln()).sqrt())
+    } else {
+        // 1 − p is exact here (p ∈ [0.5, 1], Sterbenz).
+        as241_tail((-(1.0 - p).ln()).sqrt())
+    }
+}
+
+/// Q⁻¹ from ln q: the x ≥ 0 with ln Q(x) = `ln_q`, for tail masses too small for a
+/// double. AS241's tail formula gives the start; Newton on ln Q (smooth, concave, so
+/// monotone after the first step) polishes it to full precision.
+fn upper_quantile_from_ln(ln_q: f64) -> f64 {
+    if ln_q == f64::NEG_INFINITY {
+        return f64::INFINITY;
+    }
+    let mut x = as241_tail((-ln_q).sqrt());
+    for _ in 0..6 {
+        // d ln Q / dx = −φ(x)/Q(x) = −√(2/π) / erfcx(x/√2).
+        let slope = -SQRT_2_OVER_PI / erfcx_pos(x * std::f64::consts::FRAC_1_SQRT_2);
+        let step = (ln_normal_sf(x) - ln_q) / slope;
+        x -= step;
+        if step.abs() <= 1e-15 * x {
+            break;
+        }
+    }
+    x
+}
+
+/// Tail masses below this are handled in log space.
+const TINY_MASS: f64 = 1e-280;
+
+/// The truncated quantile for 0 ≤ a < b when even Q(a) is too small for a double:
+/// solves ln Q(x) = ln Q(a) + ln(1 − u(1 − R)), R = Q(b)/Q(a), for the quantile at
+/// `u` counted from a (`from_top = false`), or ln Q(x) = ln Q(a) + ln(R + u(1 − R)) for
+/// the quantile at `u` counted from b (`from_top = true`, for the mirrored lower tail).
+fn far_upper_truncated_quantile(a: f64, b: f64, u: f64, from_top: bool) -> f64 {
+    let ln_qa = ln_normal_sf(a);
+    let ln_qb = if b == f64::INFINITY {
+        f64::NEG_INFINITY
+    } else {
+        ln_normal_sf(b)
+    };
+    let d = ln_qb - ln_qa;
+    let one_minus_r = -d.exp_m1();
+    let ln_frac = if from_top {
+        (d.exp() + u * one_minus_r).ln()
+    } else {
+        (-u * one_minus_r).ln_1p()
+    };
+    upper_quantile_from_ln(ln_qa + ln_frac)
+}
+
+/// The quantile at `u` of N(0,1) truncated to [a, b] (a < b, either may be infinite).
+///
+/// With M = Φ(b) − Φ(a), the target Φ(x) = Φ(a) + uM is formed in whichever of three
+/// forms keeps its relative accuracy — centred (Φ − ½, near the middle), lower-tail
+/// mass Φ(a) + uM, or upper-tail mass Q(a) − uM — and fed to the matching branch of
+/// AS241, so no bound is ever lost to 1 − Φ cancellation: truncation to [5, 6] or
+/// [−6, −5] is as accurate as no truncation. Bounds so far out that the tail mass
+/// underflows (|bound| ≳ 37) are solved in log space.
+fn std_truncated_quantile(a: f64, b: f64, u: f64) -> f64 {
+    let (pa, qa, ca) = normal_parts(a);
+    let (pb, qb, cb) = normal_parts(b);
+    if a >= 0.0 && qa < TINY_MASS {
+        return far_upper_truncated_quantile(a, b, u, false).clamp(a, b);
+    }
+    if b <= 0.0 && pb < TINY_MASS {
+        return (-far_upper_truncated_quantile(-b, -a, u, true)).clamp(a, b);
+    }
+    let mass = if a >= 0.0 {
+        qa - qb
+    } else if b <= 0.0 {
+        pb - pa
+    } else {
+        cb - ca
+    };
+    let c = ca + u * mass;
+    let z = if c.abs() <= 0.425 {
+        as241_central(c)
+    } else if c < 0.0 {
+        -as241_tail((-(pa + u * mass).ln()).sqrt())
+    } else {
+        as241_tail((-(qa - u * mass).ln()).sqrt())
+    };
+    z.clamp(a, b)
+}
+
+/// The inverse CDF of `d` at `u` ∈ [0, 1].
+///
+/// * `Uniform`: `min + u (max − min)`.
+/// * `Normal`: `mean + sd Φ⁻¹(u)` (±∞ at u = 0 or 1, unless sd = 0).
+/// * `TruncatedNormal`: the normal's inverse CDF on [Φ(α), Φ(β)], α, β the
+///   standardised bounds, with the target probability formed on whichever side (lower
+///   tail, centre, upper tail) keeps it accurate, so truncation far out, e.g. to
+///   [mean + 5 sd, mean + 6 sd], loses nothing. Always within [min, max]; infinite
+///   bounds are allowed.
+///
+/// A zero sd gives the mean (clamped into [min, max] for the truncated normal).
+///
+/// # Panics
+/// For a truncated normal with min > max or a NaN bound.
+pub fn quantile(d: &Distribution, u: f64) -> f64 {
+    debug_assert!((0.0..=1.0).contains(&u), "u = {u} outside [0, 1]");
+    match *d {
+        Distribution::Uniform { min, max } => {
+            if min == max {
+                min
+            } else {
+                min + u * (max - min)
+            }
+        }
+        Distribution::Normal { mean, sd } => {
+            if sd == 0.0 {
+                mean
+            } else {
+                mean + sd * normal_quantile(u)
+            }
+        }
+        Distribution::TruncatedNormal { mean, sd, min, max } => {
+            assert!(min <= max, "truncation [{min}, {max}] is empty");
+            let sd = sd.abs();
+            if sd == 0.0 || min == max {
+                return mean.clamp(min, max);
+            }
+            let a = (min - mean) / sd;
+            let b = (max - mean) / sd;
+            (mean + sd * std_truncated_quantile(a, b, u)).clamp(min, max)
+        }
+    }
+}
+
+/// One Monte Carlo draw from `d`: [`quantile`] of a uniform in the open interval (0, 1)
+/// made from one `next_u64` of `rng` (52 bits, never 0 or 1, so never infinite).
+///
+/// Exactly one word is consumed per draw, whatever the variant, so the position of
+/// later draws in a stream never depends on which distributions came before.
+pub fn sample<R: rand::Rng + ?Sized>(d: &Distribution, rng: &mut R) -> f64 {
+    quantile(d, bits_to_open_unit(rng.next_u64()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn erfc_small_values() {
+        assert_eq!(erfc(0.0), 1.0);
+        assert!((erfc(1.0) / 0.157_299_207_050_285_13 - 1.0).abs() < 4e-16);
+        assert!((erfc(-1.0) - 1.842_700_792_949_714_9).abs() < 4e-16);
+    }
+
+    #[test]
+    fn ln_sf_matches_sf() {
+        for &x in &[0.0, 0.3, 1.0, 3.0, 8.0, 20.0, 37.0] {
+            let a = ln_normal_sf(x);
+            let b = normal_sf(x).ln();
+            assert!(
+                (a - b).abs() <= 1e-14 * b.abs().max(1.0),
+                "x={x}: {a} vs {b}"
+            );
+        }
+    }
+}

@@ -1,0 +1,274 @@
+//! `reentry run` and `reentry validate`.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::{usage, EXIT_OK};
+use crate::campaign::expand::Expansion;
+use crate::campaign::progress::fmt_duration;
+use crate::campaign::runner::{self, Refusal, RunOptions, RunSummary};
+use crate::campaign::shard::Shard;
+use crate::campaign::spec::{load_spec, CampaignSpec, Design, Factor};
+use crate::integrate::IntegratorChoice;
+use crate::kernel::Status;
+
+/// Some cases ended `failed` (every case has its row; the campaign itself completed).
+pub const EXIT_CASES_FAILED: i32 = 3;
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Campaign spec (TOML).
+    spec: PathBuf,
+    /// Output directory (default: outputs/NAME).
+    #[arg(long)]
+    output: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run one shard: I/N, or `auto` to take it from the array job's environment
+    /// (Slurm, Kubernetes Indexed Job with --shards, AWS Batch).
+    #[arg(long)]
+    shard: Option<String>,
+    /// Shard count for --shard auto where the environment does not give it.
+    #[arg(long)]
+    shards: Option<u64>,
+    /// Discard what the output directory holds and start over.
+    #[arg(long)]
+    fresh: bool,
+    /// No progress output (the summary is still printed).
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ValidateArgs {
+    /// Campaign spec (TOML).
+    spec: PathBuf,
+}
+
+fn load(path: &std::path::Path) -> anyhow::Result<CampaignSpec> {
+    load_spec(path).map_err(|e| usage(e.to_string()))
+}
+
+pub fn validate(a: ValidateArgs) -> anyhow::Result<i32> {
+    let spec = load(&a.spec)?;
+    print_plan(&spec);
+    Ok(EXIT_OK)
+}
+
+pub fn run(a: RunArgs) -> anyhow::Result<i32> {
+    let spec = load(&a.spec)?;
+    let shard = match a.shard.as_deref() {
+        None => {
+            if a.shards.is_some() {
+                return Err(usage("--shards applies to --shard auto only"));
+            }
+            Shard::WHOLE
+        }
+        Some("auto") => Shard::from_env(|k| std::env::var(k).ok(), a.shards).map_err(usage)?,
+        Some(s) => {
+            if a.shards.is_some() {
+                return Err(usage("--shards applies to --shard auto only"));
+            }
+            Shard::parse(s).map_err(usage)?
+        }
+    };
+    if a.threads == Some(0) {
+        return Err(usage("--threads 0: must be at least 1"));
+    }
+    let output_dir = a
+        .output
+        .unwrap_or_else(|| PathBuf::from("outputs").join(&spec.name));
+    let opts = RunOptions {
+        output_dir,
+        threads: a.threads,
+        shard,
+        fresh: a.fresh,
+        quiet: a.quiet,
+    };
+    if !a.quiet {
+        let exp = Expansion::new(&spec);
+        eprintln!(
+            "reentry run: {} ({} cases, {} vehicles) shard {} -> {}",
+            spec.name,
+            exp.total_cases(),
+            spec.vehicles.len(),
+            shard,
+            opts.output_dir.display()
+        );
+    }
+    let summary = match runner::run(&spec, &opts) {
+        Ok(s) => s,
+        Err(e) if e.downcast_ref::<Refusal>().is_some() => return Err(usage(e.to_string())),
+        Err(e) => return Err(e),
+    };
+    print_summary(
+        &summary,
+        opts.threads.unwrap_or_else(rayon::current_num_threads),
+    );
+    Ok(if summary.failed() > 0 {
+        EXIT_CASES_FAILED
+    } else {
+        EXIT_OK
+    })
+}
+
+fn print_summary(s: &RunSummary, threads: usize) {
+    println!("output      {}", s.output_dir.display());
+    println!(
+        "shard       {}: {} cases ({} computed now, {} already done)",
+        s.shard, s.shard_cases, s.computed_now, s.already_done
+    );
+    let counts: Vec<String> = Status::ALL
+        .iter()
+        .zip(s.status_counts)
+        .map(|(st, n)| format!("{st} {n}"))
+        .collect();
+    println!(
+        "status      {}; survivable {}",
+        counts.join(", "),
+        s.survivable
+    );
+    println!(
+        "wall        {} ({:.0} cases/s on {threads} threads)",
+        fmt_duration(s.wall_s),
+        s.cases_per_s
+    );
+    if s.best.is_empty() {
+        println!("best        no survivable case");
+    } else {
+        println!("best survivable case per vehicle (lowest TPS mass fraction):");
+        println!(
+            "  {:<20} {:>9} {:>10} {:>10} {:>17} {:>16} {:>12}",
+            "vehicle",
+            "case_id",
+            "alpha_deg",
+            "gamma_deg",
+            "tps_fraction_pct",
+            "heat_load_j_cm2",
+            "g_max_entry"
+        );
+        for (name, b) in &s.best {
+            println!(
+                "  {:<20} {:>9} {:>10.3} {:>10.3} {:>17.3} {:>16.1} {:>12.3}",
+                name,
+                b.case_id,
+                b.alpha_deg,
+                b.gamma_deg,
+                b.tps_fraction_pct,
+                b.heat_load_j_cm2,
+                b.g_max_entry
+            );
+        }
+    }
+    if s.campaign_complete {
+        println!("complete    all batches of the campaign are on disk");
+        println!(
+            "query       duckdb -c \"SELECT vehicle, min(tps_fraction_pct) FROM '{}/cases/*.parquet' WHERE survivable GROUP BY vehicle\"",
+            s.output_dir.display()
+        );
+    } else {
+        println!(
+            "incomplete  {} batches of other shards are not on disk yet",
+            s.batches_missing
+        );
+    }
+}
+
+fn describe_factor(f: &Factor) -> String {
+    use crate::campaign::spec::Distribution as D;
+    match f {
+        Factor::Fixed(v) => format!("fixed {v}"),
+        Factor::Values(v) => format!("{} values", v.len()),
+        Factor::Grid { start, stop, count } => format!("grid {start} .. {stop}, {count} levels"),
+        Factor::Distribution(D::Uniform { min, max }) => format!("uniform [{min}, {max}]"),
+        Factor::Distribution(D::Normal { mean, sd }) => format!("normal mean {mean}, sd {sd}"),
+        Factor::Distribution(D::TruncatedNormal { mean, sd, min, max }) => {
+            format!("truncated normal mean {mean}, sd {sd}, on [{min}, {max}]")
+        }
+    }
+}
+
+/// What `validate` prints: the plan of the campaign, before anything runs.
+pub fn print_plan(spec: &CampaignSpec) {
+    let exp = Expansion::new(spec);
+    println!("spec        {}", spec.source_path.display());
+    println!("name        {}", spec.name);
+    if !spec.description.is_empty() {
+        println!("description {}", spec.description.trim());
+    }
+    println!("spec hash   {}", spec.spec_hash());
+    let design = match spec.design {
+        Design::Grid => "full factorial grid".to_string(),
+        Design::MonteCarlo { samples } => format!("Monte Carlo, {samples} samples"),
+        Design::LatinHypercube { samples } => format!("Latin hypercube, {samples} samples"),
+        Design::Sobol { samples } => format!("scrambled Sobol, {samples} points"),
+    };
+    println!("design      {design}");
+    println!("vehicles    {}", spec.vehicles.len());
+    for v in &spec.vehicles {
+        println!("  {:<20} {} cases", v.name, exp.cases_per_vehicle());
+    }
+    let batches = exp.total_cases().div_ceil(spec.output.batch_size);
+    println!(
+        "total       {} cases in {batches} batches of up to {}",
+        exp.total_cases(),
+        spec.output.batch_size
+    );
+    println!("factors");
+    for (pos, (name, f)) in spec.factors.iter().enumerate() {
+        let (lo, hi) = exp.factor_range(pos);
+        println!(
+            "  {:<14} {:<44} range [{lo}, {hi}]",
+            name.key(),
+            describe_factor(f)
+        );
+    }
+    let d = &spec.dispersions;
+    if d.any() {
+        println!("dispersions");
+        let show = |name: &str, x: &Option<crate::campaign::spec::Distribution>| {
+            if let Some(x) = x {
+                println!(
+                    "  {:<18} {}",
+                    name,
+                    describe_factor(&Factor::Distribution(x.clone()))
+                );
+            }
+        };
+        show("density_scale_pct", &d.density_scale_pct);
+        if let Some(p) = &d.density_profile {
+            println!(
+                "  {:<18} Gauss-Markov, correlation {} km, sigma_pct {:?}",
+                "density_profile", p.correlation_km, p.sigma_pct
+            );
+        }
+        show("mass_pct", &d.mass_pct);
+        show("cd_pct", &d.cd_pct);
+        show("cl_pct", &d.cl_pct);
+        show("gamma_deg", &d.gamma_deg);
+        show("velocity_m_s", &d.velocity_m_s);
+        show("heading_deg", &d.heading_deg);
+        show("parachute_cd_pct", &d.parachute_cd_pct);
+    } else {
+        println!("dispersions none");
+    }
+    let k = &spec.kernel;
+    let integ = match k.integrator {
+        IntegratorChoice::Adaptive(a) => format!("adaptive Dormand-Prince 5(4), rtol {}", a.rtol),
+        IntegratorChoice::Rk4 { dt_s } => format!("fixed-step RK4, dt {dt_s} s"),
+    };
+    println!("integrator  {integ}");
+    println!(
+        "physics     Earth rotation {}, Sutton-Graves K {}",
+        if k.rotating_earth { "on" } else { "off" },
+        k.heating_k
+    );
+    println!(
+        "limits      g limit {} g, max time {} s, skip-out above {} km",
+        k.g_limit,
+        k.max_time_s,
+        k.skip_out_altitude_m / 1e3
+    );
+}

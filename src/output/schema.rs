@@ -1,0 +1,323 @@
+//! Arrow schemas of the campaign tables. Column names carry their units and are a contract
+//! with every reader (DuckDB queries, pandas notebooks, `reentry report`): renaming,
+//! reordering or retyping a column is a breaking change and bumps [`SCHEMA_VERSION`].
+//!
+//! # `cases`: one row per case
+//!
+//! Strings are dictionary-encoded (`Dictionary<Int32, Utf8>`: VARCHAR in DuckDB, `category`
+//! in pandas). All columns are non-null except where "nullable" is written; a nullable event
+//! column is null when the event did not happen (never NaN).
+//!
+//! | # | column | type | unit | meaning |
+//! |---|---|---|---|---|
+//! | 1 | `case_id` | UInt64 | – | campaign-wide case number, unique |
+//! | 2 | `vehicle` | Dictionary<Int32, Utf8> | – | vehicle name |
+//! | 3 | `design_index` | UInt64 | – | design point within its vehicle (shared by all vehicles) |
+//! | 4 | `alpha_deg` | Float64 | deg | design angle of attack |
+//! | 5 | `gamma_deg` | Float64 | deg | design entry flight-path angle |
+//! | 6 | `bank_deg` | Float64 | deg | design bank angle |
+//! | 7 | `entry_altitude_m` | Float64 | m | entry-interface altitude as flown |
+//! | 8 | `entry_velocity_m_s` | Float64 | m/s | entry velocity as flown |
+//! | 9 | `entry_gamma_deg` | Float64 | deg | entry flight-path angle as flown (design + dispersion) |
+//! | 10 | `entry_heading_deg` | Float64 | deg | entry heading as flown |
+//! | 11 | `entry_latitude_deg` | Float64 | deg | entry-interface latitude |
+//! | 12 | `entry_longitude_deg` | Float64 | deg | entry-interface longitude |
+//! | 13 | `mass_kg` | Float64 | kg | vehicle mass as flown |
+//! | 14 | `c_d` | Float64 | – | drag coefficient as flown |
+//! | 15 | `c_l` | Float64 | – | lift coefficient as flown |
+//! | 16 | `ballistic_coefficient_kg_m2` | Float64 | kg/m² | m / (C_D S) as flown |
+//! | 17 | `density_scale` | Float64 | – | drawn multiplicative density factor (1 = nominal) |
+//! | 18 | `d_mass_pct` | Float64 | % | drawn mass dispersion (0 when not dispersed) |
+//! | 19 | `d_cd_pct` | Float64 | % | drawn C_D dispersion |
+//! | 20 | `d_cl_pct` | Float64 | % | drawn C_L dispersion |
+//! | 21 | `d_gamma_deg` | Float64 | deg | drawn entry flight-path angle dispersion |
+//! | 22 | `d_velocity_m_s` | Float64 | m/s | drawn entry velocity dispersion |
+//! | 23 | `d_heading_deg` | Float64 | deg | drawn entry heading dispersion |
+//! | 24 | `d_parachute_cd_pct` | Float64 | % | drawn parachute C_D dispersion |
+//! | (25) | `density_perturbation` | FixedSizeList<Float32, 76> | – (ln ρ) | ln-density perturbation at altitude nodes 0, 2, …, 150 km; **present only when the campaign enables the density profile** |
+//! | 25 | `status` | Dictionary<Int32, Utf8> | – | how the case ended: `landed`, `skip_out`, `time_limit`, `failed` |
+//! | 26 | `message` | Utf8, nullable | – | why a case did not land (null when it did) |
+//! | 27 | `g_max_entry` | Float64 | g0 | peak aerodynamic load before drogue deploy (the survivability criterion) |
+//! | 28 | `g_max` | Float64 | g0 | peak load over the whole flight, parachute openings included |
+//! | 29 | `survivable` | Boolean | – | landed with `g_max_entry` below the limit |
+//! | 30 | `peak_heat_rate_w_cm2` | Float64 | W/cm² | peak stagnation heat rate |
+//! | 31 | `heat_load_j_cm2` | Float64 | J/cm² | ∫ q̇ dt over the whole flight |
+//! | 32 | `tps_fraction_pct` | Float64 | % | heat-shield mass fraction from the heat load |
+//! | 33 | `g_max_entry_time_s` | Float64 | s | time of `g_max_entry` |
+//! | 34 | `peak_heat_rate_time_s` | Float64 | s | time of `peak_heat_rate_w_cm2` |
+//! | 35 | `drogue_time_s` | Float64, nullable | s | drogue deploy time |
+//! | 36 | `drogue_altitude_m` | Float64, nullable | m | drogue deploy altitude |
+//! | 37 | `main_time_s` | Float64, nullable | s | main parachute deploy time |
+//! | 38 | `main_altitude_m` | Float64, nullable | m | main parachute deploy altitude |
+//! | 39 | `splash_time_s` | Float64, nullable | s | splashdown time |
+//! | 40 | `splash_latitude_deg` | Float64, nullable | deg | splashdown latitude |
+//! | 41 | `splash_longitude_deg` | Float64, nullable | deg | splashdown longitude |
+//! | 42 | `splash_speed_m_s` | Float64, nullable | m/s | speed at splashdown |
+//! | 43 | `downrange_km` | Float64, nullable | km | great-circle distance entry interface → splashdown |
+//! | 44 | `final_time_s` | Float64 | s | flight time at the end of the case |
+//! | 45 | `steps` | UInt64 | – | accepted integrator steps |
+//! | 46 | `rhs_evals` | UInt64 | – | right-hand-side evaluations |
+//!
+//! Times are from the entry interface. Numbers are those of the case with the density
+//! profile off; with it on, every column from `status` on moves one place to the right.
+//!
+//! # `trajectories`: one row per kept time-history sample
+//!
+//! | # | column | type | unit | meaning |
+//! |---|---|---|---|---|
+//! | 1 | `case_id` | UInt64 | – | case the sample belongs to (joins `cases.case_id`) |
+//! | 2 | `vehicle` | Dictionary<Int32, Utf8> | – | vehicle name |
+//! | 3 | `time_s` | Float64 | s | time from the entry interface |
+//! | 4 | `phase` | Dictionary<Int32, Utf8> | – | flight phase: `entry`, `drogue`, `main` |
+//! | 5 | `altitude_m` | Float64 | m | geometric altitude |
+//! | 6 | `velocity_m_s` | Float64 | m/s | speed relative to the atmosphere |
+//! | 7 | `gamma_deg` | Float64 | deg | flight-path angle |
+//! | 8 | `heading_deg` | Float64 | deg | heading |
+//! | 9 | `latitude_deg` | Float64 | deg | latitude |
+//! | 10 | `longitude_deg` | Float64 | deg | longitude |
+//! | 11 | `mach` | Float64 | – | Mach number |
+//! | 12 | `load_factor_g` | Float64 | g0 | aerodynamic load factor |
+//! | 13 | `heat_rate_w_cm2` | Float64 | W/cm² | stagnation heat rate |
+//! | 14 | `heat_load_j_cm2` | Float64 | J/cm² | heat load accumulated so far |
+//!
+//! All `trajectories` columns are non-null.
+//!
+//! # Metadata
+//!
+//! Both tables carry the caller's key-value pairs (spec text, spec hash, tool version, …) in
+//! the Parquet file's key-value metadata *and* in the Arrow schema metadata (the only place
+//! pyarrow/pandas show), plus [`TABLE_KEY`] and [`SCHEMA_VERSION_KEY`] added by the writers.
+
+use std::sync::Arc;
+
+use arrow_schema::{DataType, Field, Schema};
+
+use crate::campaign::row::{CaseInputs, DENSITY_PROFILE_NODES};
+use crate::kernel::{CaseResult, Phase, Status, TrajectorySample};
+
+/// Metadata key naming the table of a part file: `cases` or `trajectories`.
+pub const TABLE_KEY: &str = "reentry.table";
+/// Metadata key holding [`SCHEMA_VERSION`].
+pub const SCHEMA_VERSION_KEY: &str = "reentry.schema_version";
+/// Version of the column contract described in this module.
+pub const SCHEMA_VERSION: &str = "1";
+
+/// Value of [`TABLE_KEY`] in `cases` parts.
+pub const CASES_TABLE: &str = "cases";
+/// Value of [`TABLE_KEY`] in `trajectories` parts.
+pub const TRAJECTORIES_TABLE: &str = "trajectories";
+
+/// Name of the optional density-profile column of `cases`.
+pub const DENSITY_PERTURBATION: &str = "density_perturbation";
+
+/// Dictionary values of `cases.status`, indexed by [`status_key`] (the `Status::as_str`
+/// names; a unit test keeps them in step).
+pub const STATUS_VALUES: [&str; 4] = ["landed", "skip_out", "time_limit", "failed"];
+
+/// Dictionary values of `trajectories.phase`, indexed by [`phase_key`] (the `Phase::as_str`
+/// names).
+pub const PHASE_VALUES: [&str; 3] = ["entry", "drogue", "main"];
+
+/// Index of `status` in [`STATUS_VALUES`].
+pub const fn status_key(status: Status) -> i32 {
+    match status {
+        Status::Landed => 0,
+        Status::SkipOut => 1,
+        Status::TimeLimit => 2,
+        Status::Failed => 3,
+    }
+}
+
+/// Index of `phase` in [`PHASE_VALUES`].
+pub const fn phase_key(phase: Phase) -> i32 {
+    match phase {
+        Phase::Entry => 0,
+        Phase::Drogue => 1,
+        Phase::Main => 2,
+    }
+}
+
+/// Reads one Float64 input column of `cases` from a row's inputs.
+pub type InputF64 = fn(&CaseInputs) -> f64;
+/// Reads one Float64 result column of `cases` from a row's results.
+pub type ResultF64 = fn(&CaseResult) -> f64;
+/// Reads one nullable Float64 result column of `cases` from a row's results.
+pub type ResultOptF64 = fn(&CaseResult) -> Option<f64>;
+/// Reads one Float64 column of `trajectories` from a sample.
+pub type SampleF64 = fn(&TrajectorySample) -> f64;
+
+/// `cases` input columns that are non-null Float64, in table order (after `design_index`),
+/// each with the field it is read from. The schema and the writer are both built from
+/// this table, so a name cannot drift from its value.
+pub const CASES_INPUT_F64: [(&str, InputF64); 21] = [
+    ("alpha_deg", |i| i.alpha_deg),
+    ("gamma_deg", |i| i.gamma_deg),
+    ("bank_deg", |i| i.bank_deg),
+    ("entry_altitude_m", |i| i.entry_altitude_m),
+    ("entry_velocity_m_s", |i| i.entry_velocity_m_s),
+    ("entry_gamma_deg", |i| i.entry_gamma_deg),
+    ("entry_heading_deg", |i| i.entry_heading_deg),
+    ("entry_latitude_deg", |i| i.entry_latitude_deg),
+    ("entry_longitude_deg", |i| i.entry_longitude_deg),
+    ("mass_kg", |i| i.mass_kg),
+    ("c_d", |i| i.c_d),
+    ("c_l", |i| i.c_l),
+    ("ballistic_coefficient_kg_m2", |i| {
+        i.ballistic_coefficient_kg_m2
+    }),
+    ("density_scale", |i| i.density_scale),
+    ("d_mass_pct", |i| i.d_mass_pct),
+    ("d_cd_pct", |i| i.d_cd_pct),
+    ("d_cl_pct", |i| i.d_cl_pct),
+    ("d_gamma_deg", |i| i.d_gamma_deg),
+    ("d_velocity_m_s", |i| i.d_velocity_m_s),
+    ("d_heading_deg", |i| i.d_heading_deg),
+    ("d_parachute_cd_pct", |i| i.d_parachute_cd_pct),
+];
+
+/// `cases` Float64 result columns between `message` and `survivable`.
+pub const CASES_LOAD_F64: [(&str, ResultF64); 2] =
+    [("g_max_entry", |r| r.g_max_entry), ("g_max", |r| r.g_max)];
+
+/// `cases` Float64 result columns between `survivable` and the event columns.
+pub const CASES_PEAK_F64: [(&str, ResultF64); 5] = [
+    ("peak_heat_rate_w_cm2", |r| r.peak_heat_rate_w_cm2),
+    ("heat_load_j_cm2", |r| r.heat_load_j_cm2),
+    ("tps_fraction_pct", |r| r.tps_fraction_pct),
+    ("g_max_entry_time_s", |r| r.g_max_entry_time_s),
+    ("peak_heat_rate_time_s", |r| r.peak_heat_rate_time_s),
+];
+
+/// `cases` nullable Float64 event columns (null: the event did not happen).
+pub const CASES_EVENT_F64: [(&str, ResultOptF64); 9] = [
+    ("drogue_time_s", |r| r.drogue_time_s),
+    ("drogue_altitude_m", |r| r.drogue_altitude_m),
+    ("main_time_s", |r| r.main_time_s),
+    ("main_altitude_m", |r| r.main_altitude_m),
+    ("splash_time_s", |r| r.splash_time_s),
+    ("splash_latitude_deg", |r| r.splash_latitude_deg),
+    ("splash_longitude_deg", |r| r.splash_longitude_deg),
+    ("splash_speed_m_s", |r| r.splash_speed_m_s),
+    ("downrange_km", |r| r.downrange_km),
+];
+
+/// `trajectories` Float64 columns after `phase`, in table order.
+pub const TRAJECTORY_F64: [(&str, SampleF64); 10] = [
+    ("altitude_m", |s| s.altitude_m),
+    ("velocity_m_s", |s| s.velocity_m_s),
+    ("gamma_deg", |s| s.gamma_deg),
+    ("heading_deg", |s| s.heading_deg),
+    ("latitude_deg", |s| s.latitude_deg),
+    ("longitude_deg", |s| s.longitude_deg),
+    ("mach", |s| s.mach),
+    ("load_factor_g", |s| s.load_factor_g),
+    ("heat_rate_w_cm2", |s| s.heat_rate_w_cm2),
+    ("heat_load_j_cm2", |s| s.heat_load_j_cm2),
+];
+
+/// Columns written with Parquet dictionary encoding: the strings, plus the design factors,
+/// which take a handful of distinct values per campaign. Every other column is plain-encoded
+/// (a dictionary over continuous values only costs space and time).
+pub const DICTIONARY_ENCODED_COLUMNS: [&str; 8] = [
+    "vehicle",
+    "status",
+    "message",
+    "phase",
+    "design_index",
+    "alpha_deg",
+    "gamma_deg",
+    "bank_deg",
+];
+
+/// `Dictionary<Int32, Utf8>`: the type of every string column with few distinct values.
+pub fn dictionary_utf8() -> DataType {
+    DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8))
+}
+
+/// `FixedSizeList<Float32 (non-null), 76>`: the type of `density_perturbation`.
+pub fn density_perturbation_type() -> DataType {
+    DataType::FixedSizeList(
+        Arc::new(Field::new_list_field(DataType::Float32, false)),
+        DENSITY_PROFILE_NODES as i32,
+    )
+}
+
+/// Schema of the `cases` table (no metadata). `density_profile` adds the
+/// `density_perturbation` column after the inputs.
+pub fn cases_schema(density_profile: bool) -> Schema {
+    let mut fields = Vec::with_capacity(48);
+    fields.push(Field::new("case_id", DataType::UInt64, false));
+    fields.push(Field::new("vehicle", dictionary_utf8(), false));
+    fields.push(Field::new("design_index", DataType::UInt64, false));
+    for (name, _) in CASES_INPUT_F64 {
+        fields.push(Field::new(name, DataType::Float64, false));
+    }
+    if density_profile {
+        fields.push(Field::new(
+            DENSITY_PERTURBATION,
+            density_perturbation_type(),
+            false,
+        ));
+    }
+    fields.push(Field::new("status", dictionary_utf8(), false));
+    fields.push(Field::new("message", DataType::Utf8, true));
+    for (name, _) in CASES_LOAD_F64 {
+        fields.push(Field::new(name, DataType::Float64, false));
+    }
+    fields.push(Field::new("survivable", DataType::Boolean, false));
+    for (name, _) in CASES_PEAK_F64 {
+        fields.push(Field::new(name, DataType::Float64, false));
+    }
+    for (name, _) in CASES_EVENT_F64 {
+        fields.push(Field::new(name, DataType::Float64, true));
+    }
+    fields.push(Field::new("final_time_s", DataType::Float64, false));
+    fields.push(Field::new("steps", DataType::UInt64, false));
+    fields.push(Field::new("rhs_evals", DataType::UInt64, false));
+    Schema::new(fields)
+}
+
+/// Schema of the `trajectories` table (no metadata).
+pub fn trajectories_schema() -> Schema {
+    let mut fields = Vec::with_capacity(14);
+    fields.push(Field::new("case_id", DataType::UInt64, false));
+    fields.push(Field::new("vehicle", dictionary_utf8(), false));
+    fields.push(Field::new("time_s", DataType::Float64, false));
+    fields.push(Field::new("phase", dictionary_utf8(), false));
+    for (name, _) in TRAJECTORY_F64 {
+        fields.push(Field::new(name, DataType::Float64, false));
+    }
+    Schema::new(fields)
+}
+
+/// Column names of `schema`, in order.
+pub fn column_names(schema: &Schema) -> Vec<&str> {
+    schema.fields().iter().map(|f| f.name().as_str()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dictionary_values_are_the_kernel_names() {
+        for status in Status::ALL {
+            assert_eq!(STATUS_VALUES[status_key(status) as usize], status.as_str());
+        }
+        for phase in [Phase::Entry, Phase::Drogue, Phase::Main] {
+            assert_eq!(PHASE_VALUES[phase_key(phase) as usize], phase.as_str());
+        }
+    }
+
+    #[test]
+    fn dictionary_encoded_columns_exist() {
+        let cases = cases_schema(true);
+        let trajectories = trajectories_schema();
+        for name in DICTIONARY_ENCODED_COLUMNS {
+            assert!(
+                cases.field_with_name(name).is_ok() || trajectories.field_with_name(name).is_ok(),
+                "{name}"
+            );
+        }
+    }
+}

@@ -1,0 +1,446 @@
+//! The campaign runner end to end, through the `reentry` binary: determinism whatever the
+//! thread count, batch size, shard split or resume history; kill-and-resume; refusal of a
+//! changed spec; repair of a corrupt part; locking.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use arrow_array::RecordBatch;
+use reentry::output::parquet::read_parquet;
+
+const BIN: &str = env!("CARGO_BIN_EXE_reentry");
+
+fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("campaign-tests")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A small dispersed campaign: 2 vehicles × `samples` Latin-hypercube points.
+fn spec_text(samples: u64, batch_size: u64) -> String {
+    format!(
+        r#"
+name = "determinism"
+seed = 99
+vehicles = ["sphere-cone-60", "truncated-sphere"]
+[design]
+kind = "latin-hypercube"
+samples = {samples}
+[factors]
+alpha_deg = {{ distribution = "uniform", min = -8.0, max = 0.0 }}
+gamma_deg = {{ distribution = "uniform", min = -7.0, max = -5.8 }}
+[dispersions]
+density_scale_pct = {{ distribution = "normal", sd = 4.0 }}
+density_profile = true
+mass_pct = {{ distribution = "normal", sd = 1.0 }}
+cd_pct = {{ distribution = "normal", sd = 2.0 }}
+velocity_m_s = {{ distribution = "normal", sd = 5.0 }}
+[output]
+batch_size = {batch_size}
+trajectories = {{ every = 37, best = false, interval_s = 5.0 }}
+"#
+    )
+}
+
+fn write_spec(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("spec.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn reentry(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap()
+}
+
+fn run_ok(args: &[&str]) -> Output {
+    let o = reentry(args);
+    assert!(
+        o.status.success(),
+        "reentry {args:?} failed: {}\n{}",
+        String::from_utf8_lossy(&o.stderr),
+        String::from_utf8_lossy(&o.stdout)
+    );
+    o
+}
+
+/// All rows of a table directory, keyed by (case_id, ordinal of the row within its case), as
+/// one-row batches (schema metadata dropped: it carries the spec path).
+fn rows(dir: &Path) -> BTreeMap<(u64, usize), RecordBatch> {
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::UInt64Type;
+    let mut out = BTreeMap::new();
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    for f in files {
+        if f.extension().and_then(|e| e.to_str()) != Some("parquet") {
+            continue;
+        }
+        for b in read_parquet(&f).unwrap() {
+            let b = RecordBatch::try_new(
+                std::sync::Arc::new(arrow_schema::Schema::new(b.schema().fields().clone())),
+                b.columns().to_vec(),
+            )
+            .unwrap();
+            let ids = b
+                .column_by_name("case_id")
+                .unwrap()
+                .as_primitive::<UInt64Type>()
+                .clone();
+            for i in 0..b.num_rows() {
+                let id = ids.value(i);
+                let n = out.range((id, 0)..(id + 1, 0)).count();
+                out.insert((id, n), b.slice(i, 1));
+            }
+        }
+    }
+    out
+}
+
+fn assert_same_rows(a: &Path, b: &Path) {
+    let (ra, rb) = (rows(a), rows(b));
+    assert_eq!(ra.len(), rb.len(), "{} vs {}", a.display(), b.display());
+    for (id, x) in &ra {
+        assert_eq!(
+            Some(x),
+            rb.get(id),
+            "row {id:?} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+fn part_files(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().and_then(|e| e.to_str()) == Some("parquet"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn bit_identical_whatever_threads_batch_size_and_shards() {
+    let root = scratch("determinism");
+    let spec = write_spec(&root, &spec_text(150, 16));
+    let spec = spec.to_str().unwrap();
+    let out = |n: &str| root.join(n);
+    let o1 = out("t1");
+    let o2 = out("t2");
+    run_ok(&[
+        "run",
+        spec,
+        "--output",
+        o1.to_str().unwrap(),
+        "--threads",
+        "1",
+        "--quiet",
+    ]);
+    run_ok(&[
+        "run",
+        spec,
+        "--output",
+        o2.to_str().unwrap(),
+        "--threads",
+        "2",
+        "--quiet",
+    ]);
+    // Same threads or not, the part files are the same bytes.
+    let (f1, f2) = (part_files(&o1.join("cases")), part_files(&o2.join("cases")));
+    assert_eq!(f1.len(), 300usize.div_ceil(16));
+    for (a, b) in f1.iter().zip(&f2) {
+        assert_eq!(
+            std::fs::read(a).unwrap(),
+            std::fs::read(b).unwrap(),
+            "{}",
+            a.display()
+        );
+    }
+    assert_same_rows(&o1.join("trajectories"), &o2.join("trajectories"));
+
+    // Another batch size: another spec, same rows.
+    let other = root.join("batch7");
+    std::fs::create_dir_all(&other).unwrap();
+    let spec7 = write_spec(&other, &spec_text(150, 7));
+    let o7 = out("b7");
+    run_ok(&[
+        "run",
+        spec7.to_str().unwrap(),
+        "--output",
+        o7.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_same_rows(&o1.join("cases"), &o7.join("cases"));
+
+    // Three shards into one directory: the union is the whole.
+    let os = out("shards");
+    for i in 0..3 {
+        let o = run_ok(&[
+            "run",
+            spec,
+            "--output",
+            os.to_str().unwrap(),
+            "--shard",
+            &format!("{i}/3"),
+            "--quiet",
+        ]);
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(text.contains("complete    all batches"), i == 2, "{text}");
+    }
+    assert_same_rows(&o1.join("cases"), &os.join("cases"));
+    // The same through the Slurm environment of a 1-based array.
+    let oe = out("slurm");
+    for id in 1..=3 {
+        let o = Command::new(BIN)
+            .args([
+                "run",
+                spec,
+                "--output",
+                oe.to_str().unwrap(),
+                "--shard",
+                "auto",
+                "--quiet",
+            ])
+            .env("SLURM_ARRAY_TASK_ID", id.to_string())
+            .env("SLURM_ARRAY_TASK_MIN", "1")
+            .env("SLURM_ARRAY_TASK_COUNT", "3")
+            .env("SLURM_ARRAY_TASK_STEP", "1")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert_same_rows(&o1.join("cases"), &oe.join("cases"));
+}
+
+#[test]
+fn survives_sigkill_at_random_moments() {
+    let root = scratch("kill");
+    let spec = write_spec(&root, &spec_text(3000, 50));
+    let spec = spec.to_str().unwrap();
+    let reference = root.join("reference");
+    let t0 = Instant::now();
+    run_ok(&[
+        "run",
+        spec,
+        "--output",
+        reference.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let full = t0.elapsed();
+
+    let killed = root.join("killed");
+    // Deterministic "random" kill times (xorshift on a fixed seed), each within the first
+    // quarter of a full run's time, so every killed run leaves work for the next.
+    let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut kills = 0;
+    for _ in 0..12 {
+        if kills == 5 {
+            break;
+        }
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        let frac = 0.05 + 0.2 * (x % 1000) as f64 / 1000.0;
+        let mut child = Command::new(BIN)
+            .args([
+                "run",
+                spec,
+                "--output",
+                killed.to_str().unwrap(),
+                "--quiet",
+                "--threads",
+                "1",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(full.mul_f64(frac));
+        if child.try_wait().unwrap().is_none() {
+            child.kill().unwrap(); // SIGKILL
+            kills += 1;
+        }
+        child.wait().unwrap();
+    }
+    assert_eq!(kills, 5, "runs killed mid-way");
+    let o = run_ok(&["run", spec, "--output", killed.to_str().unwrap(), "--quiet"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("complete    all batches"));
+    assert_same_rows(&reference.join("cases"), &killed.join("cases"));
+    assert_same_rows(
+        &reference.join("trajectories"),
+        &killed.join("trajectories"),
+    );
+    // No temp file survives the final run.
+    for e in std::fs::read_dir(killed.join("cases")).unwrap() {
+        let n = e.unwrap().file_name();
+        assert!(!n.to_string_lossy().contains(".tmp-"), "{n:?}");
+    }
+}
+
+#[test]
+fn resume_runs_only_what_is_missing_and_repairs_corrupt_parts() {
+    let root = scratch("resume");
+    let spec = write_spec(&root, &spec_text(100, 20));
+    let spec = spec.to_str().unwrap();
+    let out = root.join("out");
+    let o = out.to_str().unwrap();
+    run_ok(&["run", spec, "--output", o, "--quiet"]);
+    let parts = part_files(&out.join("cases"));
+    let before = rows(&out.join("cases"));
+    assert!(before.keys().all(|&(_, n)| n == 0), "one row per case");
+    // Truncate one part (a torn write) and delete another.
+    let bytes = std::fs::read(&parts[2]).unwrap();
+    std::fs::write(&parts[2], &bytes[..bytes.len() / 2]).unwrap();
+    std::fs::remove_file(&parts[5]).unwrap();
+    let r = run_ok(&["run", spec, "--output", o, "--quiet"]);
+    let text = String::from_utf8_lossy(&r.stdout);
+    assert!(text.contains("40 computed now, 160 already done"), "{text}");
+    assert_eq!(rows(&out.join("cases")), before);
+    // Nothing left to do: a third run computes nothing.
+    let r = run_ok(&["run", spec, "--output", o, "--quiet"]);
+    assert!(String::from_utf8_lossy(&r.stdout).contains("0 computed now, 200 already done"));
+}
+
+#[test]
+fn a_changed_spec_is_refused_and_fresh_starts_over() {
+    let root = scratch("changed");
+    let spec = write_spec(&root, &spec_text(20, 10));
+    let s = spec.to_str().unwrap();
+    let out = root.join("out");
+    let o = out.to_str().unwrap();
+    run_ok(&["run", s, "--output", o, "--quiet"]);
+    let before = std::fs::read(part_files(&out.join("cases"))[0].clone()).unwrap();
+    std::fs::write(&spec, spec_text(20, 10).replace("seed = 99", "seed = 100")).unwrap();
+    let r = reentry(&["run", s, "--output", o, "--quiet"]);
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("different spec") && err.contains("--fresh"),
+        "{err}"
+    );
+    // Nothing was touched.
+    assert_eq!(
+        std::fs::read(part_files(&out.join("cases"))[0].clone()).unwrap(),
+        before
+    );
+    // A comment is not a change.
+    std::fs::write(&spec, format!("# a comment\n{}", spec_text(20, 10))).unwrap();
+    run_ok(&["run", s, "--output", o, "--quiet"]);
+    std::fs::write(&spec, spec_text(20, 10).replace("seed = 99", "seed = 100")).unwrap();
+    run_ok(&["run", s, "--output", o, "--quiet", "--fresh"]);
+    assert_ne!(
+        std::fs::read(part_files(&out.join("cases"))[0].clone()).unwrap(),
+        before
+    );
+}
+
+#[test]
+fn two_runs_cannot_write_one_directory() {
+    use reentry::campaign::checkpoint::OutputLock;
+    use reentry::campaign::shard::Shard;
+    let root = scratch("lock");
+    let whole = OutputLock::acquire(&root, Shard::WHOLE).unwrap();
+    assert!(OutputLock::acquire(&root, Shard { index: 0, count: 2 }).is_err());
+    drop(whole);
+    let s0 = OutputLock::acquire(&root, Shard { index: 0, count: 2 }).unwrap();
+    let _s1 = OutputLock::acquire(&root, Shard { index: 1, count: 2 }).unwrap();
+    assert!(OutputLock::acquire(&root, Shard { index: 0, count: 2 }).is_err());
+    assert!(OutputLock::acquire(&root, Shard::WHOLE).is_err());
+    drop(s0);
+    // And through the binary: a second run on a locked directory exits non-zero, touching nothing.
+    let spec = write_spec(&root, &spec_text(10, 5));
+    let _hold = OutputLock::acquire(&root.join("out"), Shard::WHOLE);
+    let r = reentry(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--output",
+        root.join("out").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("in use by another reentry run"));
+    assert!(!root.join("out/cases").exists() || part_files(&root.join("out/cases")).is_empty());
+}
+
+#[test]
+fn bad_flags_exit_2_with_a_message() {
+    let root = scratch("flags");
+    let spec = write_spec(&root, &spec_text(10, 5));
+    let s = spec.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["run", s, "--shard", "3/3"], "below the count"),
+        (vec!["run", s, "--shard", "auto"], "no array-job index"),
+        (vec!["run", s, "--threads", "0"], "--threads"),
+        (
+            vec!["run", "/nonexistent/spec.toml"],
+            "/nonexistent/spec.toml",
+        ),
+        (vec!["run", s, "--shards", "4"], "--shard auto"),
+    ] {
+        let r = Command::new(BIN)
+            .args(&args)
+            .env_remove("SLURM_ARRAY_TASK_ID")
+            .env_remove("JOB_COMPLETION_INDEX")
+            .env_remove("AWS_BATCH_JOB_ARRAY_INDEX")
+            .output()
+            .unwrap();
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    // Nothing written for any of them.
+    assert!(!Path::new("outputs/determinism").exists());
+}
+
+#[test]
+fn validate_prints_the_plan() {
+    let o = run_ok(&[
+        "validate",
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/campaigns/paper-figs-8-10.toml"
+        ),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("4800 cases"), "{text}");
+    for v in ["sphere-cone-45", "sphere-cone-60", "truncated-sphere"] {
+        assert!(text.contains(&format!("{v:<20} 1600 cases")), "{text}");
+    }
+    assert!(
+        text.contains("alpha_deg") && text.contains("[-10, 0]"),
+        "{text}"
+    );
+    assert!(
+        text.contains("gamma_deg") && text.contains("[-7.5, -5.5]"),
+        "{text}"
+    );
+}
+
+#[test]
+fn campaigns_shipped_are_valid_and_smoke_is_small() {
+    for name in ["smoke", "paper-figs-8-10"] {
+        let p = format!("{}/campaigns/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let spec = reentry::campaign::spec::load_spec(Path::new(&p)).unwrap();
+        let n = reentry::campaign::expand::Expansion::new(&spec).total_cases();
+        if name == "smoke" {
+            assert!(n <= 3000, "{n}");
+            assert!(spec.dispersions.any());
+        } else {
+            assert_eq!(n, 3 * 1600);
+        }
+    }
+    let _ = Duration::from_secs(0);
+}

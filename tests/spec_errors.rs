@@ -1,0 +1,709 @@
+//! Campaign spec validation: every malformed spec in `tests/specs/bad/` is rejected with the
+//! expected line, field and message, and the valid specs in `tests/specs/good/` are converted
+//! to the model with the right units.
+
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+use reentry::campaign::spec::{
+    load_spec, parse_spec, CampaignSpec, Design, Distribution, Factor, FactorName, NominalEntry,
+    OutputSpec, TrajectorySpec,
+};
+use reentry::integrate::{AdaptiveSettings, IntegratorChoice};
+use reentry::kernel::KernelSettings;
+use reentry::physics::vehicle::{builtin, Shape};
+
+fn specs_dir(kind: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/specs")
+        .join(kind)
+}
+
+fn close(actual: f64, expected: f64) {
+    assert!(
+        (actual - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+        "expected {expected}, got {actual}"
+    );
+}
+
+/// (file in tests/specs/bad, line, field, fragment of the message).
+const BAD: &[(&str, usize, Option<&str>, &str)] = &[
+    // Unknown keys.
+    ("unknown-key-top.toml", 4, Some("sede"), "unknown field `sede` (did you mean `seed`?)"),
+    ("unknown-key-entry.toml", 14, Some("entry.altitud_km"), "unknown field `altitud_km`"),
+    ("unknown-key-factors.toml", 12, Some("factors.alpha_rad"), "unknown field `alpha_rad`"),
+    (
+        "unknown-key-dispersions.toml",
+        14,
+        Some("dispersions.density_pct"),
+        "unknown field `density_pct`; allowed in `dispersions`: `density_scale_pct`",
+    ),
+    ("unknown-key-design.toml", 8, Some("design.seed"), "it belongs in the top level"),
+    // Wrong types and TOML syntax.
+    (
+        "wrong-type-string-for-number.toml",
+        14,
+        Some("entry.altitude_km"),
+        "wrong type: expected a number, found a string `\"120\"`",
+    ),
+    (
+        "wrong-type-seed.toml",
+        3,
+        Some("seed"),
+        "expected a non-negative integer, found a float `1.5`",
+    ),
+    (
+        "wrong-type-vehicles-table.toml",
+        12,
+        Some("vehicles"),
+        "expected an array of vehicle names",
+    ),
+    ("syntax-error.toml", 2, None, "TOML syntax error"),
+    ("syntax-duplicate-key.toml", 5, Some("seed"), "duplicate key `seed`"),
+    ("empty.toml", 1, None, "the spec is empty"),
+    ("comments-only.toml", 1, None, "the spec is empty"),
+    // Required keys and tables.
+    ("missing-name.toml", 1, Some("name"), "missing required key `name`"),
+    ("missing-seed.toml", 1, Some("seed"), "missing required key `seed`"),
+    ("missing-vehicles.toml", 1, Some("vehicles"), "missing required key `vehicles`"),
+    ("missing-design.toml", 1, Some("design"), "missing required table [design]"),
+    ("missing-factors.toml", 1, Some("factors"), "missing required table [factors]"),
+    ("missing-gamma.toml", 9, Some("factors.gamma_deg"), "missing required factor `gamma_deg`"),
+    // Name and vehicles.
+    (
+        "bad-name-characters.toml",
+        2,
+        Some("name"),
+        "only ASCII letters, digits, `.`, `_` and `-` are allowed",
+    ),
+    ("empty-vehicles.toml", 4, Some("vehicles"), "must list at least one vehicle"),
+    ("duplicate-vehicle.toml", 4, Some("vehicles[2]"), "duplicate vehicle \"sphere-cone-45\""),
+    (
+        "unknown-vehicle.toml",
+        4,
+        Some("vehicles[1]"),
+        "unknown vehicle \"sphere-cone-50\" (did you mean \"sphere-cone-60\"?); allowed: \
+         built-in \"sphere-cone-45\", \"sphere-cone-60\", \"truncated-sphere\"",
+    ),
+    (
+        "invalid-inline-vehicle.toml",
+        16,
+        Some("vehicle[0].half_angle_deg"),
+        "vehicle field `half_angle_deg` = 95 is not allowed; it must be between 0 and 90",
+    ),
+    (
+        "inline-vehicle-unknown-field.toml",
+        17,
+        Some("vehicle[0].nose_radius"),
+        "unknown field `nose_radius`",
+    ),
+    (
+        "inline-vehicle-builtin-name.toml",
+        14,
+        Some("vehicle[0].name"),
+        "is the name of a built-in vehicle",
+    ),
+    // Grid ranges.
+    (
+        "reversed-range.toml",
+        10,
+        Some("factors.alpha_deg.start"),
+        "the range is reversed: start = 0 is greater than stop = -10",
+    ),
+    ("empty-range.toml", 10, Some("factors.alpha_deg.count"), "must be at least 1, got 0"),
+    (
+        "degenerate-range.toml",
+        10,
+        Some("factors.alpha_deg.count"),
+        "start = stop = -5 gives a single level, but count = 3",
+    ),
+    // Distributions.
+    (
+        "negative-sd.toml",
+        15,
+        Some("dispersions.mass_pct.sd"),
+        "the standard deviation must be greater than 0, got -1",
+    ),
+    (
+        "uniform-min-ge-max.toml",
+        11,
+        Some("factors.alpha_deg.min"),
+        "min = 0 must be less than max = 0",
+    ),
+    (
+        "truncated-min-ge-max.toml",
+        12,
+        Some("factors.gamma_deg.min"),
+        "min = -5 must be less than max = -7",
+    ),
+    (
+        "unknown-distribution.toml",
+        11,
+        Some("factors.alpha_deg.distribution"),
+        "unknown value \"gaussian\"; allowed: \"uniform\", \"normal\", \"truncated-normal\"",
+    ),
+    (
+        "percent-dispersion-below-minus-100.toml",
+        14,
+        Some("dispersions.mass_pct.min"),
+        "must be greater than -100 %",
+    ),
+    // Physical ranges.
+    (
+        "alpha-grid-90.toml",
+        10,
+        Some("factors.alpha_deg.start"),
+        "must be strictly between -90 and 90 degrees, got -90",
+    ),
+    (
+        "alpha-list-90.toml",
+        10,
+        Some("factors.alpha_deg[2]"),
+        "must be strictly between -90 and 90 degrees, got 120",
+    ),
+    (
+        "alpha-uniform-90.toml",
+        11,
+        Some("factors.alpha_deg.max"),
+        "must be strictly between -90 and 90 degrees, got 90",
+    ),
+    (
+        "alpha-truncated-90.toml",
+        11,
+        Some("factors.alpha_deg.min"),
+        "must be strictly between -90 and 90 degrees, got -95",
+    ),
+    (
+        "alpha-normal-unbounded.toml",
+        11,
+        Some("factors.alpha_deg.distribution"),
+        "an untruncated normal is unbounded; use distribution = \"truncated-normal\"",
+    ),
+    (
+        "gamma-90.toml",
+        11,
+        Some("factors.gamma_deg"),
+        "must be strictly between -90 and 90 degrees, got -90",
+    ),
+    (
+        "latitude-90.toml",
+        14,
+        Some("entry.latitude_deg"),
+        "must be strictly between -90 and 90 degrees, got 90",
+    ),
+    ("velocity-nonpositive.toml", 14, Some("entry.velocity_m_s"), "must be greater than 0 m/s, got 0"),
+    ("altitude-nonpositive.toml", 12, Some("factors.altitude_km[1]"), "must be greater than 0 km, got -5"),
+    ("mass-nonpositive.toml", 12, Some("factors.mass_kg"), "must be greater than 0 kg, got 0"),
+    ("not-finite.toml", 14, Some("limits.max_time_s"), "must be a finite number, got `inf`"),
+    // Design.
+    ("zero-samples.toml", 8, Some("design.samples"), "must be at least 1, got 0"),
+    (
+        "samples-for-grid.toml",
+        8,
+        Some("design.samples"),
+        "not applicable to kind = \"grid\"",
+    ),
+    (
+        "samples-missing.toml",
+        6,
+        Some("design.samples"),
+        "kind = \"sobol\" needs `samples`",
+    ),
+    (
+        "distribution-in-grid.toml",
+        10,
+        Some("factors.alpha_deg"),
+        "kind = \"grid\" needs values (a list), a grid range { start, stop, count } or a fixed value",
+    ),
+    (
+        "range-in-sampling.toml",
+        11,
+        Some("factors.alpha_deg"),
+        "use distribution = \"uniform\" with min and max",
+    ),
+    (
+        "unknown-design-kind.toml",
+        7,
+        Some("design.kind"),
+        "unknown value \"random\"; allowed: \"grid\", \"monte-carlo\", \"latin-hypercube\", \"sobol\"",
+    ),
+    (
+        "entry-factor-overlap.toml",
+        12,
+        Some("factors.velocity_m_s"),
+        "`velocity_m_s` is given both in [entry] (`entry.velocity_m_s`, line 15) and in [factors]",
+    ),
+    // Integrator, limits, output.
+    (
+        "rtol-out-of-range.toml",
+        15,
+        Some("integrator.rtol"),
+        "must be between 0 and 1, both excluded",
+    ),
+    ("dt-with-adaptive.toml", 15, Some("integrator.dt_s"), "not applicable: `dt_s`"),
+    ("rtol-with-rk4.toml", 15, Some("integrator.rtol"), "not applicable: `rtol`"),
+    (
+        "unknown-integrator.toml",
+        14,
+        Some("integrator.method"),
+        "unknown value \"euler\"; allowed: \"adaptive\", \"rk4\"",
+    ),
+    ("batch-size-zero.toml", 14, Some("output.batch_size"), "must be at least 1, got 0"),
+    (
+        "skip-out-below-entry.toml",
+        17,
+        Some("limits.skip_out_altitude_km"),
+        "must be above the entry altitude `entry.altitude_km` (120 km), got 100 km",
+    ),
+    (
+        "skip-out-below-altitude-factor.toml",
+        12,
+        Some("factors.altitude_km"),
+        "250 km is not below the skip-out altitude, 200 km",
+    ),
+    (
+        "density-profile-unsorted.toml",
+        14,
+        Some("dispersions.density_profile.sigma_pct[2][0]"),
+        "rows not sorted by altitude: 20 km follows 50 km",
+    ),
+    (
+        "density-profile-negative-sigma.toml",
+        14,
+        Some("dispersions.density_profile.sigma_pct[1][1]"),
+        "sigma must be ≥ 0 %, got -2",
+    ),
+    (
+        "density-profile-correlation.toml",
+        14,
+        Some("dispersions.density_profile.correlation_km"),
+        "must be greater than 0 km, got 0",
+    ),
+];
+
+/// Whether the parts of `fragment` separated by `; ` all occur in `message`, in that order (so
+/// a fragment can skip the middle of a long message).
+fn contains_fragment(message: &str, fragment: &str) -> bool {
+    let mut rest = message;
+    for part in fragment.split("; ") {
+        match rest.find(part) {
+            Some(i) => rest = &rest[i + part.len()..],
+            None => return false,
+        }
+    }
+    true
+}
+
+#[test]
+fn every_bad_spec_is_rejected_with_line_field_and_message() {
+    let dir = specs_dir("bad");
+    let mut failures = Vec::new();
+    for &(file, line, field, fragment) in BAD {
+        let path = dir.join(file);
+        assert!(path.exists(), "corpus file {file} is missing");
+        let err = match load_spec(&path) {
+            Ok(_) => {
+                failures.push(format!("{file}: accepted"));
+                continue;
+            }
+            Err(e) => e,
+        };
+        let shown = err.to_string();
+        let mut problems = Vec::new();
+        if err.path != path {
+            problems.push(format!("path {:?}", err.path));
+        }
+        if err.line != Some(line) {
+            problems.push(format!("line {:?}, expected {line}", err.line));
+        }
+        if err.column.is_none_or(|c| c < 1) {
+            problems.push(format!("column {:?}", err.column));
+        }
+        if err.field.as_deref() != field {
+            problems.push(format!("field {:?}, expected {field:?}", err.field));
+        }
+        if !contains_fragment(&err.message, fragment) {
+            problems.push(format!("message lacks {fragment:?}"));
+        }
+        let prefix = format!("{}:{line}:{}: ", path.display(), err.column.unwrap_or(0));
+        if !shown.starts_with(&prefix) {
+            problems.push(format!("display does not start with {prefix:?}"));
+        }
+        if let Some(f) = field {
+            if !shown.contains(&format!("`{f}`: ")) {
+                problems.push("display does not name the field".to_string());
+            }
+        }
+        if !problems.is_empty() {
+            failures.push(format!("{file}: {} — got: {shown}", problems.join("; ")));
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+#[test]
+fn the_bad_corpus_and_the_table_agree() {
+    let mut on_disk: Vec<String> = std::fs::read_dir(specs_dir("bad"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    on_disk.sort();
+    let mut listed: Vec<String> = BAD.iter().map(|(f, ..)| f.to_string()).collect();
+    listed.sort();
+    let before = listed.len();
+    listed.dedup();
+    assert_eq!(listed.len(), before, "a corpus file is listed twice");
+    assert_eq!(
+        on_disk, listed,
+        "every file in tests/specs/bad must be checked, and only those"
+    );
+    assert!(listed.len() >= 24);
+}
+
+#[test]
+fn an_unreadable_file_is_a_spec_error() {
+    let path = specs_dir("bad").join("does-not-exist.toml");
+    let err = load_spec(&path).unwrap_err();
+    assert_eq!(err.path, path);
+    assert_eq!(
+        (err.line, err.column, err.field.as_deref()),
+        (None, None, None)
+    );
+    assert!(
+        err.message.starts_with("cannot read the spec file"),
+        "{err}"
+    );
+    assert!(err
+        .to_string()
+        .starts_with(&format!("{}: ", path.display())));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Valid specs
+// ---------------------------------------------------------------------------------------------
+
+fn good(file: &str) -> CampaignSpec {
+    let path = specs_dir("good").join(file);
+    load_spec(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn factor(spec: &CampaignSpec, name: FactorName) -> &Factor {
+    &spec
+        .factors
+        .iter()
+        .find(|(n, _)| *n == name)
+        .unwrap_or_else(|| panic!("no factor {name:?}"))
+        .1
+}
+
+#[test]
+fn every_good_spec_parses() {
+    let mut n = 0;
+    for entry in std::fs::read_dir(specs_dir("good")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let spec = load_spec(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(spec.source_path, path);
+            assert_eq!(spec.source_text, std::fs::read_to_string(&path).unwrap());
+            let names: Vec<FactorName> = spec.factors.iter().map(|(n, _)| *n).collect();
+            let mut sorted = names.clone();
+            sorted.sort_by_key(|n| FactorName::ALL.iter().position(|a| a == n));
+            assert_eq!(names, sorted, "{}: factors out of order", path.display());
+            assert_eq!(&names[..2], &[FactorName::AlphaDeg, FactorName::GammaDeg]);
+            n += 1;
+        }
+    }
+    assert!(n >= 3);
+}
+
+#[test]
+fn paper_grid_spec_converts_units() {
+    let s = good("paper-figs-8-10.toml");
+    assert_eq!(s.name, "paper-figs-8-10");
+    assert_eq!(s.seed, 20260326);
+    assert_eq!(s.design, Design::Grid);
+
+    let names: Vec<&str> = s.vehicles.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "sphere-cone-45",
+            "sphere-cone-60",
+            "truncated-sphere",
+            "my-cone"
+        ]
+    );
+    assert_eq!(s.vehicles[0], builtin("sphere-cone-45").unwrap());
+    match s.vehicles[3].shape {
+        Shape::SphereCone {
+            half_angle_rad,
+            nose_radius_m,
+            base_radius_m,
+        } => {
+            close(half_angle_rad, 50.0 * PI / 180.0);
+            assert_eq!((nose_radius_m, base_radius_m), (1.2, 2.3));
+        }
+        other => panic!("{other:?}"),
+    }
+
+    // [entry]: km → m, degrees → radians.
+    close(s.entry.altitude_m, 120_000.0);
+    close(s.entry.velocity_m_s, 11_000.0);
+    close(s.entry.heading_rad, PI / 2.0);
+    close(s.entry.latitude_rad, 28.5 * PI / 180.0);
+    close(s.entry.longitude_rad, -80.6 * PI / 180.0);
+    assert_eq!(s.entry.bank_rad, 0.0);
+
+    // Factors keep their edge units, in FactorName::ALL order.
+    assert_eq!(
+        s.factors,
+        vec![
+            (
+                FactorName::AlphaDeg,
+                Factor::Grid {
+                    start: -10.0,
+                    stop: 0.0,
+                    count: 41
+                }
+            ),
+            (FactorName::GammaDeg, Factor::Values(vec![-7.0, -6.5, -6.0])),
+            (FactorName::BankDeg, Factor::Fixed(0.0)),
+        ]
+    );
+
+    let d = &s.dispersions;
+    assert_eq!(
+        d.density_scale_pct,
+        Some(Distribution::Normal { mean: 0.0, sd: 5.0 })
+    );
+    assert_eq!(
+        d.gamma_deg,
+        Some(Distribution::Normal {
+            mean: 0.0,
+            sd: 0.05
+        })
+    );
+    assert_eq!(
+        d.parachute_cd_pct,
+        Some(Distribution::Uniform {
+            min: -10.0,
+            max: 10.0
+        })
+    );
+    let profile = d.density_profile.as_ref().unwrap();
+    assert_eq!(profile.sigma_pct[4], (120.0, 15.0));
+    assert_eq!(profile.correlation_km, 10.0);
+
+    assert_eq!(
+        s.kernel,
+        KernelSettings {
+            integrator: IntegratorChoice::Adaptive(AdaptiveSettings {
+                rtol: 1e-8,
+                ..AdaptiveSettings::default()
+            }),
+            ..KernelSettings::default()
+        }
+    );
+    close(s.kernel.skip_out_altitude_m, 200_000.0);
+    assert_eq!(
+        s.output,
+        OutputSpec {
+            batch_size: 4096,
+            trajectories: Some(TrajectorySpec {
+                every: 0,
+                best: true,
+                interval_s: 1.0
+            }),
+        }
+    );
+}
+
+#[test]
+fn monte_carlo_spec_converts_units() {
+    let s = good("monte-carlo.toml");
+    assert_eq!(s.design, Design::MonteCarlo { samples: 5000 });
+    assert_eq!(s.vehicles.len(), 1);
+    // Unspecified entry values keep the defaults; given ones are converted.
+    close(s.entry.altitude_m, 120_000.0);
+    close(s.entry.velocity_m_s, 11_000.0);
+    close(s.entry.latitude_rad, -12.5 * PI / 180.0);
+    assert_eq!(s.entry.heading_rad, NominalEntry::default().heading_rad);
+
+    let names: Vec<FactorName> = s.factors.iter().map(|(n, _)| *n).collect();
+    assert_eq!(
+        names,
+        [
+            FactorName::AlphaDeg,
+            FactorName::GammaDeg,
+            FactorName::AltitudeKm,
+            FactorName::MassKg
+        ]
+    );
+    // The altitude factor stays in km.
+    assert_eq!(
+        factor(&s, FactorName::AltitudeKm),
+        &Factor::Values(vec![120.0, 125.0])
+    );
+    // A truncated normal whose mean lies outside its bounds is allowed.
+    assert_eq!(
+        factor(&s, FactorName::GammaDeg),
+        &Factor::Distribution(Distribution::TruncatedNormal {
+            mean: -4.0,
+            sd: 0.3,
+            min: -6.5,
+            max: -5.5
+        })
+    );
+
+    // density_profile = true: the documented defaults.
+    let profile = s.dispersions.density_profile.as_ref().unwrap();
+    assert_eq!(
+        profile.sigma_pct,
+        vec![
+            (0.0, 1.0),
+            (20.0, 2.0),
+            (50.0, 4.0),
+            (80.0, 8.0),
+            (120.0, 15.0)
+        ]
+    );
+    assert_eq!(profile.correlation_km, 10.0);
+    assert_eq!(
+        s.dispersions.cd_pct,
+        Some(Distribution::TruncatedNormal {
+            mean: 0.0,
+            sd: 3.0,
+            min: -9.0,
+            max: 9.0
+        })
+    );
+    assert_eq!(s.dispersions.mass_pct, None);
+
+    assert_eq!(s.kernel.integrator, IntegratorChoice::Rk4 { dt_s: 0.05 });
+    close(s.kernel.skip_out_altitude_m, 180_000.0);
+    assert!(!s.kernel.rotating_earth);
+    assert_eq!(s.kernel.g_limit, KernelSettings::default().g_limit);
+    assert_eq!(s.output.batch_size, 1000);
+    assert_eq!(
+        s.output.trajectories,
+        Some(TrajectorySpec {
+            every: 500,
+            best: false,
+            interval_s: 1.0
+        })
+    );
+}
+
+#[test]
+fn minimal_spec_takes_the_defaults() {
+    let s = good("minimal.toml");
+    assert_eq!(s.description, "");
+    assert_eq!(s.entry, NominalEntry::default());
+    assert_eq!(s.kernel, KernelSettings::default());
+    assert_eq!(s.output, OutputSpec::default());
+    assert!(!s.dispersions.any());
+    assert_eq!(
+        s.factors,
+        vec![
+            (FactorName::AlphaDeg, Factor::Fixed(-20.0)),
+            (FactorName::GammaDeg, Factor::Fixed(-6.13)),
+        ]
+    );
+}
+
+#[test]
+fn user_defined_vehicles_are_resolved() {
+    let s = good("sobol-custom-vehicles.toml");
+    assert_eq!(s.design, Design::Sobol { samples: 1024 });
+    let light = &s.vehicles[0];
+    let base = builtin("sphere-cone-45").unwrap();
+    assert_eq!(light.name, "light-45");
+    assert_eq!(light.shape, base.shape);
+    assert_eq!(light.mass_kg, 8000.0);
+    assert_eq!(light.parachutes.main.fill_time_s, 0.0);
+    assert_eq!(light.parachutes.drogue, base.parachutes.drogue);
+    assert_eq!(
+        s.vehicles[1].shape,
+        Shape::Custom {
+            c_d: 1.3,
+            c_l: 0.35,
+            area_m2: 19.6,
+            nose_radius_m: 6.0
+        }
+    );
+    let profile = s.dispersions.density_profile.as_ref().unwrap();
+    assert_eq!(profile.correlation_km, 6.0);
+    assert_eq!(profile.sigma_pct.len(), 5);
+    assert_eq!(
+        factor(&s, FactorName::BankDeg),
+        &Factor::Values(vec![0.0, 30.0, 60.0])
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// spec_hash
+// ---------------------------------------------------------------------------------------------
+
+fn hash_of(text: &str) -> String {
+    parse_spec(text, Path::new("h.toml"))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .spec_hash()
+}
+
+#[test]
+fn spec_hash_follows_meaning_not_text() {
+    let path = specs_dir("good").join("paper-figs-8-10.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let h = hash_of(&text);
+    assert_eq!(h.len(), 32);
+    assert!(h
+        .chars()
+        .all(|c| c.is_ascii_hexdigit() && !c.is_ascii_uppercase()));
+    assert_eq!(h, hash_of(&text), "not deterministic");
+    // The stored path does not enter it either.
+    assert_eq!(h, load_spec(&path).unwrap().spec_hash());
+
+    // Comments, blank lines, description, number spelling: same meaning, same hash.
+    let cosmetic = format!("# a new comment at the top\n\n{text}\n# and one at the end\n")
+        .replace(
+            "description = \"alpha x gamma sweep, three built-in vehicles and a 50-degree cone\"",
+            "description = \"a different description\"",
+        )
+        .replace("altitude_km = 120.0", "altitude_km   =   120")
+        .replace("count = 41 }", "count = 41 }   # 0.25 degree steps");
+    assert_ne!(cosmetic, text);
+    assert_eq!(hash_of(&cosmetic), h);
+    // Leaving out a value that equals its default changes nothing either.
+    assert_eq!(hash_of(&text.replace("g_limit = 9.0\n", "")), h);
+
+    // Any value change does.
+    let changes = [
+        ("seed = 20260326", "seed = 20260327"),
+        ("count = 41", "count = 40"),
+        ("gamma_deg = [-7.0, -6.5, -6.0]", "gamma_deg = [-7.0, -6.5]"),
+        ("rtol = 1e-8", "rtol = 1e-9"),
+        ("half_angle_deg = 50.0", "half_angle_deg = 51.0"),
+        ("latitude_deg = 28.5", "latitude_deg = 28.6"),
+        (
+            "cd_pct = { distribution = \"normal\", sd = 3.0 }",
+            "cd_pct = { distribution = \"normal\", sd = 3.5 }",
+        ),
+        ("batch_size = 4096", "batch_size = 4095"),
+        ("rotating_earth = true", "rotating_earth = false"),
+        ("every = 0, best = true", "every = 10, best = true"),
+        (
+            "vehicles = [\"sphere-cone-45\", \"sphere-cone-60\"",
+            "vehicles = [\"sphere-cone-60\", \"sphere-cone-45\"",
+        ),
+    ];
+    for (from, to) in changes {
+        assert!(text.contains(from), "{from}");
+        let changed = text.replace(from, to);
+        assert_ne!(
+            hash_of(&changed),
+            h,
+            "changing `{from}` to `{to}` kept the hash"
+        );
+    }
+}
