@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The whole test suite, from a fresh clone: builds in release (the physics tests fly thousands
-# of trajectories) and runs every test. Needs only cargo; later stages install their own tools.
+# The whole test suite, from a fresh clone. Installs what it needs itself:
+#   - the Rust tests, in release mode (the physics tests fly thousands of trajectories);
+#   - a Python venv with duckdb, pandas and pyarrow (scripts/python-env.sh) for the interop test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -9,3 +10,10 @@ cargo build --release --locked
 
 echo "== cargo test (release)"
 cargo test --release --locked
+
+echo "== Python venv (duckdb, pandas, pyarrow)"
+REENTRY_PYTHON="$(scripts/python-env.sh)"
+export REENTRY_PYTHON
+
+echo "== interop: DuckDB and pandas read a campaign"
+cargo test --release --locked --test interop -- --ignored --nocapture

@@ -117,7 +117,8 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
     // Batches on disk but not journalled (crash between rename and append, or another split).
     for &b in &on_disk {
         if let std::collections::btree_map::Entry::Vacant(slot) = journalled.entry(b) {
-            let rec = record_from_part(&cases_dir.join(batch_file_name(b)), b, exp.vehicle_names())?;
+            let rec =
+                record_from_part(&cases_dir.join(batch_file_name(b)), b, exp.vehicle_names())?;
             journal.append(&rec)?;
             slot.insert(rec);
         }
@@ -249,7 +250,7 @@ fn prepare_directory(dir: &Path, id: &CampaignIdentity, fresh: bool) -> Result<(
 }
 
 /// Key-value metadata of every part file: enough to know what produced it.
-fn part_metadata(spec: &CampaignSpec, hash: &str) -> Vec<(String, String)> {
+pub fn part_metadata(spec: &CampaignSpec, hash: &str) -> Vec<(String, String)> {
     vec![
         ("reentry.campaign".into(), spec.name.clone()),
         ("reentry.spec_hash".into(), hash.to_string()),
