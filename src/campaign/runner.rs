@@ -195,6 +195,10 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
         }
     }
     let all_on_disk = checkpoint::finished_batches(dir, &id, |_| true, false)?;
+    let complete = all_on_disk.len() as u64 == id.batch_count;
+    if complete && spec.output.trajectories.as_ref().is_some_and(|t| t.best) {
+        write_best_trajectories(spec, &exp, &id, dir, &writer_opts.metadata)?;
+    }
     let computed_now = computed.load(Ordering::Relaxed);
     let summary = RunSummary {
         shard: opts.shard,
@@ -211,7 +215,7 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
             .enumerate()
             .filter_map(|(i, b)| b.map(|b| (exp.vehicle_names()[i].clone(), b)))
             .collect(),
-        campaign_complete: all_on_disk.len() as u64 == id.batch_count,
+        campaign_complete: complete,
         batches_missing: id.batch_count - all_on_disk.len() as u64,
     };
     Ok(summary)
@@ -384,6 +388,47 @@ pub fn fly_case(
         },
         samples,
     )
+}
+
+/// Re-flies the best survivable case of each vehicle over the whole campaign (all shards) with
+/// its time history kept, into `trajectories/best.parquet`. Run by whichever shard completes
+/// the campaign; two shards finishing together write the same bytes.
+fn write_best_trajectories(
+    spec: &CampaignSpec,
+    exp: &Expansion<'_>,
+    id: &CampaignIdentity,
+    dir: &Path,
+    metadata: &[(String, String)],
+) -> Result<()> {
+    let mut records = checkpoint::read_journals(dir)?;
+    let cases_dir = checkpoint::cases_dir(dir);
+    for b in 0..id.batch_count {
+        if let std::collections::btree_map::Entry::Vacant(slot) = records.entry(b) {
+            slot.insert(record_from_part(&cases_dir.join(batch_file_name(b)), b, exp.vehicle_names())?);
+        }
+    }
+    let mut best: Vec<Option<BestCase>> = vec![None; spec.vehicles.len()];
+    for c in records.values().flat_map(|r| r.best.iter()) {
+        let slot = &mut best[c.vehicle_index as usize];
+        if slot.is_none_or(|s| better(c, &s)) {
+            *slot = Some(*c);
+        }
+    }
+    let interval = spec.output.trajectories.as_ref().map_or(1.0, |t| t.interval_s);
+    let names = exp.vehicle_names();
+    let mut samples: Vec<(u64, &str, TrajectorySample)> = Vec::new();
+    for b in best.iter().flatten() {
+        let (_, s) = fly_case(exp, spec, b.case_id, true, interval);
+        let v = names[b.vehicle_index as usize].as_str();
+        samples.extend(s.unwrap_or_default().into_iter().map(|x| (b.case_id, v, x)));
+    }
+    if samples.is_empty() {
+        return Ok(());
+    }
+    let tdir = checkpoint::trajectories_dir(dir);
+    std::fs::create_dir_all(&tdir)?;
+    write_trajectories_part(&tdir, "best.parquet", &samples, metadata)?;
+    Ok(())
 }
 
 /// Rebuilds a batch's aggregates from its part file.
