@@ -2,7 +2,11 @@
 //! the library.
 
 mod case;
+mod mission;
+mod plot;
+mod report;
 mod run;
+mod status;
 
 use clap::{Parser, Subcommand};
 
@@ -39,6 +43,14 @@ enum Command {
     Run(run::RunArgs),
     /// Check a campaign spec and print its plan (cases per vehicle, factor ranges) without running.
     Validate(run::ValidateArgs),
+    /// Report which shards and cases of a campaign directory are done, missing or failed.
+    Status(status::StatusArgs),
+    /// Summarise a campaign's tables: per-vehicle statistics, best cases, ranking.
+    Report(report::ReportArgs),
+    /// Draw a campaign's figures from its tables.
+    Plot(plot::PlotArgs),
+    /// Fly the whole mission: lunar orbit, escape, coast, correction, entry, splashdown.
+    Mission(mission::MissionArgs),
 }
 
 pub fn main() -> i32 {
@@ -54,6 +66,10 @@ pub fn main() -> i32 {
         Command::Case(args) => case::run(args),
         Command::Run(args) => run::run(args),
         Command::Validate(args) => run::validate(args),
+        Command::Status(args) => status::run(args),
+        Command::Report(args) => report::run(args),
+        Command::Plot(args) => plot::run(args),
+        Command::Mission(args) => mission::run(args),
     };
     match result {
         Ok(code) => code,
