@@ -10,5 +10,6 @@
 //! The files read as they are in DuckDB (`SELECT … FROM 'DIR/cases/*.parquet'`), pyarrow and
 //! pandas (`pd.read_parquet('DIR/cases')`); `tests/python/check_cases.py` checks that.
 
+pub mod fonts;
 pub mod parquet;
 pub mod schema;
