@@ -437,3 +437,47 @@ fn sweep_never_hangs_panics_or_returns_nan() {
         }
     }
 }
+
+/// The default settings against a converged reference (rtol 1e-11) over the paper's vehicles
+/// and the corridor: heat load within 1e-5, g_max_entry within 1e-4 (the performance targets
+/// are only worth meeting at this accuracy).
+#[test]
+fn default_settings_are_within_the_accuracy_targets() {
+    let air = standard_table();
+    let tight = with_integrator(&KernelSettings::default(), adaptive(1e-11));
+    let mut worst = (0.0f64, 0.0f64);
+    for name in ["sphere-cone-45", "sphere-cone-60", "truncated-sphere"] {
+        let veh = builtin(name).unwrap();
+        for alpha in [-8.0f64, -3.52, 0.0] {
+            for gamma in [-7.2f64, -6.6, -6.13, -5.8] {
+                let case = EntryCase {
+                    vehicle: EntryVehicle::at_alpha(&veh, alpha.to_radians()),
+                    entry: EntryInterface {
+                        gamma_rad: gamma.to_radians(),
+                        ..EntryInterface::default()
+                    },
+                    bank_rad: 0.0,
+                };
+                let a = simulate(&case, &KernelSettings::default(), air);
+                let b = simulate(&case, &tight, air);
+                assert_eq!(a.status, b.status, "{name} {alpha} {gamma}");
+                // A skip-out ends at another entry; the targets are for the entries that land.
+                if a.status != Status::Landed {
+                    continue;
+                }
+                let eq = rel(a.heat_load_j_cm2, b.heat_load_j_cm2);
+                let eg = rel(a.g_max_entry, b.g_max_entry);
+                worst = (worst.0.max(eq), worst.1.max(eg));
+                assert!(eq < 1e-5, "{name} {alpha} {gamma}: heat load off by {eq:e}");
+                assert!(
+                    eg < 1e-4,
+                    "{name} {alpha} {gamma}: g_max_entry off by {eg:e}"
+                );
+            }
+        }
+    }
+    eprintln!(
+        "default vs converged: worst heat load {:.2e}, worst g_max_entry {:.2e}",
+        worst.0, worst.1
+    );
+}

@@ -4,7 +4,9 @@ use clap::{Args, ValueEnum};
 
 use super::{usage, EXIT_OK};
 use crate::integrate::{AdaptiveSettings, IntegratorChoice};
-use crate::kernel::{simulate, EntryCase, EntryInterface, EntryVehicle, KernelSettings};
+use crate::kernel::{
+    simulate, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings, DEFAULT_RTOL,
+};
 use crate::physics::atmosphere::standard_table;
 use crate::physics::heating::SUTTON_GRAVES_K_EARTH;
 use crate::physics::mass::crew_module_wet_mass_kg;
@@ -55,8 +57,12 @@ pub struct CaseArgs {
     #[arg(long, default_value_t = 0.1)]
     dt_s: f64,
     /// Relative tolerance of the adaptive integrator.
-    #[arg(long, default_value_t = AdaptiveSettings::default().rtol)]
+    #[arg(long, default_value_t = DEFAULT_RTOL)]
     rtol: f64,
+    /// Integrate Eqs. 7–12 all the way to the water instead of the quasi-steady descent under
+    /// the open mains.
+    #[arg(long)]
+    full_descent: bool,
     /// Turn Earth's rotation off (the planar reference model).
     #[arg(long)]
     no_rotation: bool,
@@ -138,6 +144,11 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
         rotating_earth: !a.no_rotation,
         heating_k: a.heating_k,
         g_limit: a.g_limit,
+        descent: if a.full_descent {
+            Descent::Full
+        } else {
+            Descent::QuasiSteady
+        },
         ..KernelSettings::default()
     };
     if a.altitude_m >= settings.skip_out_altitude_m {

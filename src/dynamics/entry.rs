@@ -94,7 +94,32 @@ pub struct EntryDynamics<'a, D: DensityModel> {
     pub heat_coeff: f64,
 }
 
+/// What the kernel watches along a trajectory, from one atmosphere lookup.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observables {
+    pub mach: f64,
+    /// √(L² + D²)/(m g0), g.
+    pub load_factor: f64,
+    /// Stagnation heat rate, W/m² (Eq. 14).
+    pub heat_rate: f64,
+}
+
 impl<D: DensityModel> EntryDynamics<'_, D> {
+    /// Mach number, load factor and heat rate at `(t, y)`.
+    #[inline]
+    pub fn observe(&self, t: f64, y: &EntryState) -> Observables {
+        let (rho, a) = self.density.density_and_sound_speed(y[H]);
+        let v = y[V];
+        let q = 0.5 * rho * v * v;
+        let cd = self.aero.drag_area_m2(t);
+        let cl = self.aero.cl_area_m2;
+        Observables {
+            mach: v / a,
+            load_factor: q * (cd * cd + cl * cl).sqrt() / (self.mass_kg * G0_M_S2),
+            heat_rate: self.heat_coeff * rho.sqrt() * v * v * v,
+        }
+    }
+
     /// Aerodynamic load factor √(L² + D²) / (m g0), in g.
     #[inline]
     pub fn load_factor(&self, t: f64, y: &EntryState) -> f64 {
@@ -138,20 +163,28 @@ impl<D: DensityModel> OdeSystem<N> for EntryDynamics<'_, D> {
         let drag = q_over_m * self.aero.drag_area_m2(t); // D/m
         let lift = q_over_m * self.aero.cl_area_m2; // L/m
 
+        // Reciprocals once: the equations divide by r, V, cos γ and cos φ again and again.
+        let inv_r = 1.0 / r;
+        let inv_v = 1.0 / v;
+        let inv_cg = 1.0 / cg;
+        let tan_f = sf / cf;
+        let wwr = w * w * r;
         // Eq. 7 (thrust zero during entry).
-        let dv = -drag - g * sg + w * w * r * cf * (sg * cf - cg * sf * sp);
+        let dv = -drag - g * sg + wwr * cf * (sg * cf - cg * sf * sp);
         // Eq. 8, lift term L cos σ / (m V) = ρ V (L/D) cos σ / (2β).
-        let dgamma = v * cg / r + lift * self.aero.cos_bank / v - g * cg / v
+        let dgamma = (v * cg * inv_r - g * cg * inv_v)
+            + lift * self.aero.cos_bank * inv_v
             + 2.0 * w * cf * cp
-            + w * w * r / v * cf * (cg * cf + sg * sf * sp);
+            + wwr * inv_v * cf * (cg * cf + sg * sf * sp);
         // Eq. 9, with the bank term −L sin σ / (m V cos γ) (see module docs for the sign).
-        let dpsi = -lift * self.aero.sin_bank / (v * cg) - v * cg * cp * sf / (cf * r)
-            + 2.0 * w * (sg / cg * cf * sp - sf)
-            - w * w * r / (v * cg) * sf * cf * cp;
+        let dpsi = -lift * self.aero.sin_bank * inv_v * inv_cg - v * cg * cp * tan_f * inv_r
+            + 2.0 * w * (sg * inv_cg * cf * sp - sf)
+            - wwr * inv_v * inv_cg * sf * cf * cp;
         // Eqs. 10–12.
         let dh = v * sg;
-        let dlon = v * cg * cp / (r * cf);
-        let dlat = v * cg * sp / r;
+        let vh_r = v * cg * inv_r;
+        let dlon = vh_r * cp / cf;
+        let dlat = vh_r * sp;
         // Eq. 14: dQ/dt = q̇.
         let dq = self.heat_coeff * rho.sqrt() * v * v * v;
         EntryState::from([dv, dgamma, dpsi, dh, dlon, dlat, dq])

@@ -90,6 +90,17 @@ impl EntryVehicle {
     }
 }
 
+/// How the descent under the open mains is flown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Descent {
+    /// Quasi-steady terminal descent once the canopy is open and settled (see
+    /// `kernel::descent`): about 15 steps instead of about 800.
+    #[default]
+    QuasiSteady,
+    /// Eqs. 7–12 all the way to the water.
+    Full,
+}
+
 /// How a case is flown and judged; shared by every case of a campaign.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KernelSettings {
@@ -105,12 +116,21 @@ pub struct KernelSettings {
     /// Climbing through this altitude ends the case as `skip_out`: above it the density is
     /// below 1e-9 of sea level, so what follows is a Kepler arc and a different entry.
     pub skip_out_altitude_m: f64,
+    pub descent: Descent,
 }
+
+/// Default relative tolerance of the entry kernel: the loosest that keeps heat load within
+/// 1e-5 and g_max_entry within 1e-4 of a converged run over the paper's corridor (measured in
+/// `tests/kernel.rs`).
+pub const DEFAULT_RTOL: f64 = 1e-7;
 
 impl Default for KernelSettings {
     fn default() -> Self {
         Self {
-            integrator: IntegratorChoice::default(),
+            integrator: IntegratorChoice::Adaptive(crate::integrate::AdaptiveSettings {
+                rtol: DEFAULT_RTOL,
+                ..crate::integrate::AdaptiveSettings::default()
+            }),
             rotating_earth: true,
             heating_k: SUTTON_GRAVES_K_EARTH,
             g_limit: 9.0,
@@ -118,6 +138,7 @@ impl Default for KernelSettings {
             // skipping trajectory that comes back.
             max_time_s: 7200.0,
             skip_out_altitude_m: 200_000.0,
+            descent: Descent::default(),
         }
     }
 }

@@ -9,12 +9,15 @@
 //! The kernel allocates nothing per step; per case it allocates only a failure message.
 
 mod case;
+pub mod descent;
 mod peak;
 mod result;
 mod simulate;
 mod trajectory;
 
-pub use case::{Chute, EntryCase, EntryInterface, EntryVehicle, KernelSettings};
+pub use case::{
+    Chute, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings, DEFAULT_RTOL,
+};
 pub use result::{CaseResult, Status};
 pub use simulate::{simulate, simulate_recorded};
 pub use trajectory::{Phase, TrajectoryRecorder, TrajectorySample, TrajectorySink};

@@ -8,7 +8,8 @@ use crate::dynamics::entry::N;
 use crate::integrate::{events, Step};
 
 /// Peak times are found to this precision, s.
-const PEAK_TIME_TOL_S: f64 = 1e-6;
+// A peak's value is flat to second order: 1e-4 s off a peak 10 s wide changes it by ~1e-10.
+const PEAK_TIME_TOL_S: f64 = 1e-4;
 
 #[derive(Clone, Copy, Debug)]
 pub struct PeakTracker {

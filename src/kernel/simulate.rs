@@ -1,7 +1,8 @@
 //! The case loop: step, look for events on the step's dense output, refine peaks, change
 //! phase at events, until splashdown or another ending.
 
-use super::case::{EntryCase, KernelSettings};
+use super::case::{Descent, EntryCase, KernelSettings};
+use super::descent;
 use super::peak::PeakTracker;
 use super::result::{CaseResult, Status};
 use super::trajectory::{Phase, TrajectorySample, TrajectorySink};
@@ -9,7 +10,7 @@ use crate::dynamics::entry::{
     AeroConfig, Canopy, EntryDynamics, EntryState, Planet, GAMMA, H, HEAT, LAT, LON, N, PSI, V,
 };
 use crate::integrate::events::locate_zero;
-use crate::integrate::{DormandPrince54, IntegratorChoice, Propagator, Rk4, State, Step};
+use crate::integrate::{DormandPrince54, IntegratorChoice, Propagator, Rk4, State, Stats, Step};
 use crate::physics::density::DensityModel;
 use crate::physics::heating::{tps_mass_fraction_pct, J_M2_PER_J_CM2};
 
@@ -46,15 +47,17 @@ pub fn simulate_recorded<D: DensityModel, S: TrajectorySink>(
 }
 
 /// Per-component absolute tolerance: rtol times the size at which each component's error
-/// starts to matter. Under the canopies γ and ψ of a near-vertical descent no longer move
-/// the splash point, so they are held loosely there.
+/// starts to matter. Under the canopies the speed is tens of m/s and the flight turns vertical:
+/// γ and ψ barely move the splash point and 1e-3 m/s of speed is far below what the loads
+/// need, so the scales there give (at the default rtol) 1 mm/s, 3 mrad, 1 cm, 6 mm of
+/// position and 1e-2 J/cm² of heat load.
 fn abs_tolerance(rtol: f64, phase: Phase) -> State<N> {
-    let angle = match phase {
-        Phase::Entry => 1.0,
-        Phase::Drogue | Phase::Main => 1.0e3,
-    };
     // V (m/s), γ, ψ (rad), h (m), θ, φ (rad), Q (J/m²)
-    State::<N>::from([1.0e3, angle, angle, 1.0e4, 1.0, 1.0, 1.0e6]) * rtol
+    let scale = match phase {
+        Phase::Entry => [1.0e3, 1.0, 1.0, 1.0e4, 1.0, 1.0, 1.0e6],
+        Phase::Drogue | Phase::Main => [3.0e4, 1.0e4, 1.0e9, 3.0e4, 3.0e-3, 3.0e-3, 3.0e8],
+    };
+    State::<N>::from(scale) * rtol
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -129,13 +132,18 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
     if sink.wants_samples() {
         sink.record(sample(&dyn_, phase, t, &y));
     }
+    // Work of the quasi-steady descent, when it is used.
+    let mut extra = Stats::default();
+    // Observables at the current point (carried from the end of the last step).
+    let mut here = dyn_.observe(t, &y);
 
     loop {
         // A deploy condition already met when a phase starts (e.g. a case that begins
         // subsonic) fires at once rather than never.
         if let Some(m) = deploy_mach(phase, case) {
-            if dyn_.mach(&y) <= m {
+            if here.mach <= m {
                 phase = deploy(phase, t, &y, case, capsule_cd_area, &mut dyn_, &mut r);
+                here = dyn_.observe(t, &y);
                 prop.restart();
                 prop.set_abs_tolerance(abs_tolerance(rtol_of(settings), phase));
                 prev = None;
@@ -201,9 +209,9 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
             let te = locate_zero(g, t0, t1, y[H] - skip, y1[H] - skip, EVENT_TIME_TOL_S);
             consider(te, Event::SkipOut);
         }
+        let at_t1 = dyn_.observe(t1, &y1);
         if let Some(m) = deploy_mach(phase, case) {
-            let g0 = dyn_.mach(&y) - m;
-            let g1 = dyn_.mach(&y1) - m;
+            let (g0, g1) = (here.mach - m, at_t1.mach - m);
             if g0 > 0.0 && g1 <= 0.0 {
                 let g = |t: f64| dyn_.mach(&step.eval(t)) - m;
                 consider(
@@ -212,14 +220,17 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
                 );
             }
         }
-        let (t_end, y_end) = match event {
-            Some((te, _)) => (te, step.eval(te)),
-            None => (t1, y1),
+        let (t_end, y_end, at_end) = match event {
+            Some((te, _)) => {
+                let ye = step.eval(te);
+                (te, ye, dyn_.observe(te, &ye))
+            }
+            None => (t1, y1, at_t1),
         };
 
         // Peaks over the part of the step actually flown in this phase.
         let load = |t: f64, s: &EntryState| dyn_.load_factor(t, s);
-        let (l0, l1) = (load(t0, &y), load(t_end, &y_end));
+        let (l0, l1) = (here.load_factor, at_end.load_factor);
         if phase == Phase::Entry {
             g_entry.observe(prev.as_ref(), &step, t_end, l0, l1, load);
         }
@@ -229,10 +240,11 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
             prev.as_ref(),
             &step,
             t_end,
-            dyn_.heat_rate(&y),
-            dyn_.heat_rate(&y_end),
+            here.heat_rate,
+            at_end.heat_rate,
             qdot,
         );
+        here = at_end;
 
         prev = Some(step);
         t = t_end;
@@ -242,18 +254,38 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
         }
 
         match event {
-            None => {}
+            None => {
+                if phase == Phase::Main
+                    && settings.descent == Descent::QuasiSteady
+                    && descent::ready(&dyn_, t, &y)
+                {
+                    let rtol = match settings.integrator {
+                        IntegratorChoice::Adaptive(a) => a.rtol,
+                        IntegratorChoice::Rk4 { .. } => 1e-9,
+                    };
+                    let wants = sink.wants_samples();
+                    let done = descent::descend(&dyn_, t, &y, rtol, |ts, ys| {
+                        if wants {
+                            sink.record(sample(&dyn_, phase, ts, ys));
+                        }
+                    });
+                    match done {
+                        Ok(s) => {
+                            extra = s.stats;
+                            t = s.time_s;
+                            y = s.state;
+                            land(&mut r, t, &y, e, dyn_.planet.radius_m);
+                        }
+                        Err(err) => {
+                            r.status = Status::Failed;
+                            r.message = Some(format!("quasi-steady descent failed: {err}"));
+                        }
+                    }
+                    break;
+                }
+            }
             Some((_, Event::Splash)) => {
-                r.status = Status::Landed;
-                r.splash_time_s = Some(t);
-                r.splash_latitude_deg = Some(y[LAT].to_degrees());
-                r.splash_longitude_deg = Some(wrap_deg(y[LON].to_degrees()));
-                r.splash_speed_m_s = Some(y[V]);
-                r.downrange_km = Some(
-                    great_circle_rad(e.latitude_rad, e.longitude_rad, y[LAT], y[LON])
-                        * dyn_.planet.radius_m
-                        / 1e3,
-                );
+                land(&mut r, t, &y, e, dyn_.planet.radius_m);
                 break;
             }
             Some((_, Event::SkipOut)) => {
@@ -267,6 +299,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
             }
             Some((_, Event::Deploy)) => {
                 phase = deploy(phase, t, &y, case, capsule_cd_area, &mut dyn_, &mut r);
+                here = dyn_.observe(t, &y);
                 prop.restart();
                 prop.set_abs_tolerance(abs_tolerance(rtol_of(settings), phase));
                 prev = None;
@@ -281,8 +314,8 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
     }
 
     let stats = prop.stats();
-    r.steps = stats.accepted;
-    r.rhs_evals = stats.rhs_evals;
+    r.steps = stats.accepted + extra.accepted;
+    r.rhs_evals = stats.rhs_evals + extra.rhs_evals;
     r.final_time_s = t;
     r.g_max_entry = g_entry.value;
     r.g_max_entry_time_s = g_entry.time_s;
@@ -294,6 +327,23 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
     r.survivable = r.status == Status::Landed && r.g_max_entry < settings.g_limit;
     sanitize(&mut r);
     r
+}
+
+/// Records splashdown at `(t, y)`.
+fn land(
+    r: &mut CaseResult,
+    t: f64,
+    y: &EntryState,
+    e: &super::case::EntryInterface,
+    radius_m: f64,
+) {
+    r.status = Status::Landed;
+    r.splash_time_s = Some(t);
+    r.splash_latitude_deg = Some(y[LAT].to_degrees());
+    r.splash_longitude_deg = Some(wrap_deg(y[LON].to_degrees()));
+    r.splash_speed_m_s = Some(y[V]);
+    r.downrange_km =
+        Some(great_circle_rad(e.latitude_rad, e.longitude_rad, y[LAT], y[LON]) * radius_m / 1e3);
 }
 
 fn rtol_of(settings: &KernelSettings) -> f64 {

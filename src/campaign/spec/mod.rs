@@ -69,6 +69,7 @@
 //! [physics]                         # optional
 //! rotating_earth = true             # false: the planar, non-rotating reference model
 //! heating_k = 1.74153e-4            # Sutton–Graves constant, SI (> 0)
+//! descent = "quasi-steady"          # or "full": Eqs. 7–12 all the way to the water
 //!
 //! [output]                          # optional
 //! batch_size = 4096                 # cases per batch and per Parquet part, 1 ..= 1000000
@@ -195,7 +196,9 @@
 //! `g_limit` (> 0, default 9), `max_time_s` (> 0, default 7200) and `skip_out_altitude_km`
 //! (default 200, converted to metres), which must be above the entry altitude: the `[entry]`
 //! value, or the largest value of an `altitude_km` factor. `rotating_earth` (default true)
-//! and `heating_k` (> 0, default the Sutton–Graves constant for Earth, 1.74153e-4 SI).
+//! and `heating_k` (> 0, default the Sutton–Graves constant for Earth, 1.74153e-4 SI), and
+//! `descent`: `"quasi-steady"` (default; the terminal descent under the open mains as a
+//! quasi-steady model, see `kernel::descent`) or `"full"`.
 //! Anything not given keeps [`KernelSettings::default`](crate::kernel::KernelSettings).
 //!
 //! ## `[output]`

@@ -27,7 +27,7 @@ use super::model::{
 use crate::campaign::sampling::gauss_markov::{DEFAULT_CORRELATION_KM, DEFAULT_SIGMA_PCT};
 use crate::campaign::sampling::sobol::MAX_POINTS as MAX_SOBOL_POINTS;
 use crate::integrate::{AdaptiveSettings, IntegratorChoice};
-use crate::kernel::KernelSettings;
+use crate::kernel::{Descent, KernelSettings};
 use crate::physics::vehicle::{builtin, Vehicle, VehicleDef, VehicleError, BUILTIN_NAMES};
 
 // ---------------------------------------------------------------------------------------------
@@ -175,7 +175,7 @@ const DENSITY_PROFILE_KEYS: &[&str] = &["sigma_pct", "correlation_km"];
 const INTEGRATOR_KEYS: &[&str] = &["method", "rtol", "dt_s"];
 const INTEGRATOR_METHODS: &[&str] = &["adaptive", "rk4"];
 const LIMITS_KEYS: &[&str] = &["g_limit", "max_time_s", "skip_out_altitude_km"];
-const PHYSICS_KEYS: &[&str] = &["rotating_earth", "heating_k"];
+const PHYSICS_KEYS: &[&str] = &["rotating_earth", "heating_k", "descent"];
 const OUTPUT_KEYS: &[&str] = &["batch_size", "trajectories"];
 const TRAJECTORY_KEYS: &[&str] = &["every", "best", "interval_s"];
 
@@ -1600,7 +1600,10 @@ impl<'a> Cx<'a> {
                         ),
                     ));
                 }
-                let mut settings = AdaptiveSettings::default();
+                let mut settings = match KernelSettings::default().integrator {
+                    IntegratorChoice::Adaptive(a) => a,
+                    IntegratorChoice::Rk4 { .. } => AdaptiveSettings::default(),
+                };
                 if let Some(n) = t.get("rtol") {
                     let rtol = self.number(&n)?;
                     if !(rtol > 0.0 && rtol < 1.0) {
@@ -1734,6 +1737,12 @@ impl<'a> Cx<'a> {
         }
         if let Some(n) = t.get("heating_k") {
             kernel.heating_k = self.number_in(&n, Domain::Positive, " (SI)")?;
+        }
+        if let Some(n) = t.get("descent") {
+            kernel.descent = match self.choice(&n, &["quasi-steady", "full"])? {
+                "full" => Descent::Full,
+                _ => Descent::QuasiSteady,
+            };
         }
         Ok(())
     }

@@ -1,6 +1,6 @@
 //! Precomputed table of the composite atmosphere for the integrator's inner loop.
 //!
-//! Per interval, `ln ρ` and the speed of sound are cubic Hermite polynomials in `z − z_start`,
+//! Per interval, ρ and the speed of sound are cubic Hermite polynomials in `z − z_start`,
 //! stored as Horner coefficients (one 64-byte cache line per interval), built from the exact
 //! values and the analytic slopes at both ends. At a kink of the model the two intervals that
 //! meet there use the one-sided slopes of their own side, so no accuracy is lost at layer
@@ -22,11 +22,14 @@ use super::{composite, standard_breakpoints_m, AirState, BOTTOM_M, GAMMA, R_AIR,
 /// it is below 3e-8. 1 416 intervals, about 113 kB in all.
 pub const DEFAULT_SPACING_M: f64 = 500.0;
 
-/// Coefficients of one interval, in powers of `z − z_start`.
+/// Coefficients of one interval, in powers of `z − z_start`. ρ itself rather than ln ρ is
+/// interpolated: over a 500 m interval a cubic follows the exponential to ~(h/H)⁴/384 ≈ 1e-7
+/// (H the scale height), and the lookup needs no `exp`, the single most expensive operation of
+/// a right-hand-side evaluation.
 #[derive(Clone, Copy, Debug)]
 #[repr(align(64))]
 struct Cubic {
-    ln_rho: [f64; 4],
+    rho: [f64; 4],
     sound: [f64; 4],
 }
 
@@ -105,7 +108,13 @@ impl AtmosphereTable {
                 let hj = z1 - z0;
                 starts.push(z0);
                 cubics.push(Cubic {
-                    ln_rho: hermite(p0.ln_rho, p0.dln_rho_dz, p1.ln_rho, p1.dln_rho_dz, hj),
+                    rho: hermite(
+                        p0.ln_rho.exp(),
+                        p0.ln_rho.exp() * p0.dln_rho_dz,
+                        p1.ln_rho.exp(),
+                        p1.ln_rho.exp() * p1.dln_rho_dz,
+                        hj,
+                    ),
                     sound: hermite(
                         p0.sound_speed(),
                         p0.dsound_dz(),
@@ -155,11 +164,17 @@ impl AtmosphereTable {
         (&self.cubics[k], z - self.starts[k])
     }
 
-    /// ln ρ (ρ in kg/m³) at geometric altitude `z_m`; no transcendental functions.
+    /// ln ρ (ρ in kg/m³) at geometric altitude `z_m`.
     #[inline]
     pub fn log_density(&self, z_m: f64) -> f64 {
+        self.density(z_m).ln()
+    }
+
+    /// Density, kg/m³; no transcendental function inside the table's range.
+    #[inline]
+    pub fn density(&self, z_m: f64) -> f64 {
         if z_m > self.top_m {
-            return self.top_ln_rho + self.top_dln_rho_dz * (z_m - self.top_m);
+            return (self.top_ln_rho + self.top_dln_rho_dz * (z_m - self.top_m)).exp();
         }
         let z = if z_m < self.bottom_m {
             self.bottom_m
@@ -167,13 +182,7 @@ impl AtmosphereTable {
             z_m
         };
         let (c, t) = self.locate(z);
-        horner(&c.ln_rho, t)
-    }
-
-    /// Density, kg/m³.
-    #[inline]
-    pub fn density(&self, z_m: f64) -> f64 {
-        self.log_density(z_m).exp()
+        horner(&c.rho, t)
     }
 
     /// Density (kg/m³) and speed of sound (m/s) with one lookup.
@@ -189,7 +198,7 @@ impl AtmosphereTable {
             z_m
         };
         let (c, t) = self.locate(z);
-        (horner(&c.ln_rho, t).exp(), horner(&c.sound, t))
+        (horner(&c.rho, t), horner(&c.sound, t))
     }
 
     /// Full state; temperature from the speed of sound, pressure from the gas law.

@@ -1,0 +1,92 @@
+//! The quasi-steady terminal descent against the full integration of Eqs. 7–12 to the water
+//! (the converged reference): splashdown time, place and speed, and everything before the
+//! switch unchanged.
+
+use reentry::kernel::{
+    simulate, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings, Status,
+};
+use reentry::physics::atmosphere::standard_table;
+use reentry::physics::vehicle::builtin;
+
+/// Great-circle distance in m between two (lat, lon) in degrees.
+fn distance_m(a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (p1, l1, p2, l2) = (
+        a.0.to_radians(),
+        a.1.to_radians(),
+        b.0.to_radians(),
+        b.1.to_radians(),
+    );
+    let s = ((p2 - p1) / 2.0).sin().powi(2) + p1.cos() * p2.cos() * ((l2 - l1) / 2.0).sin().powi(2);
+    2.0 * 6_378_137.0 * s.sqrt().asin()
+}
+
+#[test]
+fn quasi_steady_descent_matches_the_full_integration() {
+    let air = standard_table();
+    // Same integrator settings on both sides, so the difference is the descent model's alone.
+    let full = KernelSettings {
+        descent: Descent::Full,
+        ..KernelSettings::default()
+    };
+    let fast = KernelSettings::default();
+    let (mut worst_t, mut worst_d, mut n) = (0.0f64, 0.0f64, 0);
+    for name in ["sphere-cone-45", "sphere-cone-60", "truncated-sphere"] {
+        let veh = builtin(name).unwrap();
+        for (alpha, gamma, lat, heading) in [
+            (-3.52, -6.13, 0.0, 0.0),
+            (0.0, -7.0, 30.0, 45.0),
+            (-8.0, -6.8, -50.0, 200.0),
+            (-2.0, -8.5, 60.0, 90.0),
+            (-5.0, -6.6, 5.7, 300.0),
+        ] {
+            let case = EntryCase {
+                vehicle: EntryVehicle::at_alpha(&veh, f64::to_radians(alpha)),
+                entry: EntryInterface {
+                    gamma_rad: f64::to_radians(gamma),
+                    latitude_rad: f64::to_radians(lat),
+                    heading_rad: f64::to_radians(heading),
+                    ..EntryInterface::default()
+                },
+                bank_rad: 0.0,
+            };
+            let a = simulate(&case, &full, air);
+            let b = simulate(&case, &fast, air);
+            if a.status != Status::Landed {
+                assert_eq!(b.status, a.status);
+                continue;
+            }
+            assert_eq!(b.status, Status::Landed);
+            n += 1;
+            let dt = (a.splash_time_s.unwrap() - b.splash_time_s.unwrap()).abs();
+            let dd = distance_m(
+                (
+                    a.splash_latitude_deg.unwrap(),
+                    a.splash_longitude_deg.unwrap(),
+                ),
+                (
+                    b.splash_latitude_deg.unwrap(),
+                    b.splash_longitude_deg.unwrap(),
+                ),
+            );
+            worst_t = worst_t.max(dt);
+            worst_d = worst_d.max(dd);
+            assert!(
+                dt < 1.0,
+                "{name} {alpha} {gamma}: splash time differs by {dt} s"
+            );
+            assert!(
+                dd < 10.0,
+                "{name} {alpha} {gamma}: splash point differs by {dd} m"
+            );
+            assert!((a.splash_speed_m_s.unwrap() - b.splash_speed_m_s.unwrap()).abs() < 0.01);
+            // Everything up to the switch is flown identically.
+            assert_eq!(a.g_max_entry, b.g_max_entry);
+            assert_eq!(a.main_time_s, b.main_time_s);
+            assert!(((a.heat_load_j_cm2 - b.heat_load_j_cm2) / a.heat_load_j_cm2).abs() < 1e-9);
+            assert!(((a.g_max - b.g_max) / a.g_max).abs() < 1e-9);
+            assert!(b.steps * 4 < a.steps, "the model must actually save work");
+        }
+    }
+    assert!(n >= 10, "only {n} cases landed");
+    eprintln!("quasi-steady descent: worst splash time error {worst_t:.3} s, worst position error {worst_d:.2} m over {n} cases");
+}
