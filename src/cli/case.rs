@@ -87,6 +87,10 @@ pub struct CaseArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// Fly the case this many times and report the median wall time per trajectory (for
+    /// comparisons with other tools; the results are those of the last flight).
+    #[arg(long, default_value_t = 1)]
+    repeat: u32,
 }
 
 pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
@@ -169,7 +173,21 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
         },
         bank_rad: a.bank_deg.to_radians(),
     };
-    let result = simulate(&case, &settings, standard_table());
+    if a.repeat == 0 {
+        return Err(usage("--repeat 0: must be at least 1"));
+    }
+    let air = standard_table();
+    let mut times = Vec::with_capacity(a.repeat as usize);
+    let mut result = simulate(&case, &settings, air);
+    if a.repeat > 1 {
+        for _ in 0..a.repeat {
+            let t0 = std::time::Instant::now();
+            result = simulate(std::hint::black_box(&case), &settings, air);
+            times.push(t0.elapsed().as_secs_f64());
+        }
+        times.sort_by(f64::total_cmp);
+    }
+    let median_us = (!times.is_empty()).then(|| times[times.len() / 2] * 1e6);
     if a.json {
         let mut obj = serde_json::to_value(&result)?;
         let m = obj.as_object_mut().expect("result serializes to an object");
@@ -185,6 +203,12 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
         println!("{}", serde_json::to_string_pretty(&obj)?);
     } else {
         print_table(&vehicle, &a, &case, &result);
+        if let Some(us) = median_us {
+            println!(
+                "time                  {us:.1} us per trajectory (median of {})",
+                a.repeat
+            );
+        }
     }
     Ok(EXIT_OK)
 }
