@@ -53,7 +53,9 @@ fn benches(c: &mut Criterion) {
         fresh: true,
         quiet: true,
     };
-    g.bench_function("runner_to_parquet", |b| b.iter(|| black_box(run(&spec, &opts).unwrap())));
+    g.bench_function("runner_to_parquet", |b| {
+        b.iter(|| black_box(run(&spec, &opts).unwrap()))
+    });
     g.finish();
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -112,7 +112,7 @@ fn landed(k: f64, g_max_entry: f64) -> CaseResult {
 fn not_landed(status: Status, k: f64, message: &str) -> CaseResult {
     CaseResult {
         status,
-        message: Some(message.to_owned()),
+        message: Some(message.to_owned().into()),
         survivable: false,
         drogue_time_s: None,
         drogue_altitude_m: None,
@@ -303,7 +303,10 @@ fn check_cases_columns(batch: &RecordBatch, rows: &[CaseRow], names: &[String], 
         .iter()
         .map(|m| m.map(str::to_owned))
         .collect();
-    let expected: Vec<Option<String>> = rows.iter().map(|r| r.result.message.clone()).collect();
+    let expected: Vec<Option<String>> = rows
+        .iter()
+        .map(|r| r.result.message.as_ref().map(|m| m.to_string()))
+        .collect();
     assert_eq!(messages, expected);
 
     let survivable: Vec<bool> = col(batch, "survivable")

@@ -1,6 +1,8 @@
 //! What one case produces. Field names are the column names of the campaign tables; units
 //! are in the names (SI except degrees, km, W/cm² and J/cm² at this edge).
 
+use std::borrow::Cow;
+
 use serde::Serialize;
 
 /// How a case ended.
@@ -47,8 +49,9 @@ impl std::fmt::Display for Status {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CaseResult {
     pub status: Status,
-    /// Why a case did not land (None when it did).
-    pub message: Option<String>,
+    /// Why a case did not land (None when it did). Static text for the physical endings
+    /// (skip-out, time limit), so flying a case allocates nothing; formatted only for failures.
+    pub message: Option<Cow<'static, str>>,
     /// Peak aerodynamic load √(L² + D²)/(m g0) before drogue deploy: the 9 G criterion.
     pub g_max_entry: f64,
     /// Peak load over the whole flight, parachute openings included.

@@ -1,6 +1,8 @@
 //! The case loop: step, look for events on the step's dense output, refine peaks, change
 //! phase at events, until splashdown or another ending.
 
+use std::borrow::Cow;
+
 use super::case::{Descent, EntryCase, KernelSettings};
 use super::descent;
 use super::peak::PeakTracker;
@@ -156,18 +158,10 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
         if t >= settings.max_time_s {
             if y[H] > e.altitude_m {
                 r.status = Status::SkipOut;
-                r.message = Some(format!(
-                    "still above the entry interface ({:.1} km) at the time limit of {:.0} s",
-                    y[H] / 1e3,
-                    settings.max_time_s
-                ));
+                r.message = Some("still above the entry interface at the time limit".into());
             } else {
                 r.status = Status::TimeLimit;
-                r.message = Some(format!(
-                    "time limit of {:.0} s reached at {:.1} km altitude",
-                    settings.max_time_s,
-                    y[H] / 1e3
-                ));
+                r.message = Some("flight-time limit reached inside the atmosphere".into());
             }
             break;
         }
@@ -175,10 +169,10 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
             Ok(s) => s,
             Err(err) => {
                 r.status = Status::Failed;
-                r.message = Some(format!(
+                r.message = Some(Cow::Owned(format!(
                     "integration failed in the {} phase: {err}",
                     phase.as_str()
-                ));
+                )));
                 break;
             }
         };
@@ -278,7 +272,8 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
                         }
                         Err(err) => {
                             r.status = Status::Failed;
-                            r.message = Some(format!("quasi-steady descent failed: {err}"));
+                            r.message =
+                                Some(Cow::Owned(format!("quasi-steady descent failed: {err}")));
                         }
                     }
                     break;
@@ -290,11 +285,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
             }
             Some((_, Event::SkipOut)) => {
                 r.status = Status::SkipOut;
-                r.message = Some(format!(
-                    "climbed through the skip-out altitude of {:.0} km at t = {:.1} s",
-                    skip / 1e3,
-                    t
-                ));
+                r.message = Some("climbed through the skip-out altitude".into());
                 break;
             }
             Some((_, Event::Deploy)) => {
@@ -468,7 +459,7 @@ fn sanitize(r: &mut CaseResult) {
         r.survivable = false;
         if r.status != Status::Failed {
             r.status = Status::Failed;
-            r.message = Some("non-finite result".to_string());
+            r.message = Some("non-finite result".into());
         }
     }
     for x in [

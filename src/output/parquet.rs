@@ -318,7 +318,7 @@ fn cases_batch_with_schema(
     let mut status = Int32Builder::with_capacity(n);
     let message_bytes = rows
         .iter()
-        .map(|r| r.result.message.as_ref().map_or(0, String::len))
+        .map(|r| r.result.message.as_ref().map_or(0, |m| m.len()))
         .sum();
     let mut message = StringBuilder::with_capacity(n, message_bytes);
     for row in rows {
