@@ -8,3 +8,4 @@ pub mod runner;
 pub mod sampling;
 pub mod shard;
 pub mod spec;
+pub mod status;
