@@ -71,7 +71,7 @@ if command -v cargo >/dev/null 2>&1; then
 fi
 [ -x "$BIN" ] || die "$BIN is missing (cargo build --release)"
 export REENTRY=$BIN
-PY=$(scripts/python-env.sh)
+PY=${REENTRY_PYTHON:-$(scripts/python-env.sh)}
 
 # ---- scratch directory, cleanup -------------------------------------------------------------
 S=$(mktemp -d /tmp/reentry-slurm-test.XXXXXX)
