@@ -17,3 +17,6 @@ export REENTRY_PYTHON
 
 echo "== interop: DuckDB and pandas read a campaign"
 cargo test --release --locked --test interop -- --ignored --nocapture
+
+echo "== Slurm: campaigns as job arrays on a real single-node cluster (root)"
+scripts/slurm/test-local-cluster.sh

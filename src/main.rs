@@ -1,3 +1,11 @@
 fn main() {
+    // Stop quietly when the reader of our output goes away (`reentry validate spec | head`), as
+    // Unix tools do, instead of panicking in println!. Nothing is lost by it: results go to
+    // files, each written atomically.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of one signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     std::process::exit(reentry::cli::main());
 }
