@@ -1,3 +1,4 @@
 //! Equations of motion.
 
+pub mod cislunar;
 pub mod entry;
