@@ -12,5 +12,6 @@ pub mod cli;
 pub mod dynamics;
 pub mod integrate;
 pub mod kernel;
+pub mod mission;
 pub mod output;
 pub mod physics;

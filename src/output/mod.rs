@@ -11,5 +11,6 @@
 //! pandas (`pd.read_parquet('DIR/cases')`); `tests/python/check_cases.py` checks that.
 
 pub mod fonts;
+pub mod mission_plots;
 pub mod parquet;
 pub mod schema;

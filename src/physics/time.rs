@@ -196,6 +196,7 @@ pub fn earth_rotation_angle(jd_ut1: f64) -> f64 {
 }
 
 /// Rate of the Earth rotation angle, rad/s (2π · 1.00273781191135448 per UT1 day).
+#[allow(clippy::excessive_precision)] // the published constant, as published
 pub const EARTH_ROTATION_ANGLE_RATE_RAD_S: f64 =
     std::f64::consts::TAU * 1.002_737_811_911_354_48 / SECONDS_PER_DAY;
 
@@ -206,7 +207,7 @@ pub const EARTH_ROTATION_ANGLE_RATE_RAD_S: f64 =
 pub fn cip_xys(t: f64) -> (f64, f64, f64) {
     let (dpsi, deps) = nutation_leading(t);
     let eps0 = 84_381.406 * ARCSEC;
-    let x_arcsec = -0.016_617 + 2004.191_898 * t - 0.429_782_9 * t * t - 0.198_618_34 * t * t * t;
+    let x_arcsec = -0.016_617 + 2_004.191_898 * t - 0.429_782_9 * t * t - 0.198_618_34 * t * t * t;
     let y_arcsec = -0.006_951 - 0.025_896 * t - 22.407_274_7 * t * t + 0.001_900_59 * t * t * t;
     let x = x_arcsec * ARCSEC + dpsi * eps0.sin();
     let y = y_arcsec * ARCSEC + deps;
@@ -221,7 +222,7 @@ pub fn nutation_leading(t: f64) -> (f64, f64) {
     // Meeus ch. 22 fundamental arguments, degrees.
     let d = (297.850_36 + 445_267.111_480 * t) * deg;
     let f = (93.271_91 + 483_202.017_538 * t) * deg;
-    let om = (125.044_52 - 1934.136_261 * t) * deg;
+    let om = (125.044_52 - 1_934.136_261 * t) * deg;
     // (argument, Δψ sin coeff, Δψ T-rate, Δε cos coeff, Δε T-rate)
     let terms = [
         (om, -171_996.0, -174.2, 92_025.0, 8.9),

@@ -1,0 +1,431 @@
+//! Parquet tables of a mission run:
+//!
+//! ```text
+//! DIR/mission/summary.parquet      one row: the mission's numbers (columns in SUMMARY_COLUMNS)
+//! DIR/mission/cislunar.parquet     time history from the lunar orbit to the entry interface
+//! DIR/trajectories/entry.parquet   the entry kernel's samples (the campaign trajectories schema)
+//! DIR/sweep/cases.parquet          the correction-burn sweep (Fig. 7), one row per ΔV
+//! DIR/mission/escape_scan.parquet  the escape-phase search: vacuum perigee per phase
+//! ```
+//!
+//! Each file is written whole to a hidden temporary name, fsynced and renamed (as the campaign
+//! parts are, [`crate::output::parquet`]); zstd, page statistics; the spec text and tool
+//! version in the key-value metadata. The entry samples go through
+//! [`write_trajectories_part`], so they read like a campaign's `trajectories` table.
+
+use std::collections::HashMap;
+use std::fs::{self, File};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use ::parquet::arrow::ArrowWriter;
+use ::parquet::basic::{Compression, ZstdLevel};
+use ::parquet::file::metadata::KeyValue;
+use ::parquet::file::properties::{EnabledStatistics, WriterProperties};
+use anyhow::{Context, Result};
+use arrow_array::builder::{Float64Builder, StringBuilder, UInt64Builder};
+use arrow_array::{ArrayRef, RecordBatch};
+use arrow_schema::{DataType, Field, Schema};
+
+use super::flight::{BurnKind, CisSample};
+use super::spec::MissionSpec;
+use super::MissionOutcome;
+use crate::dynamics::cislunar::{position, velocity, MASS};
+use crate::output::parquet::{write_trajectories_part, ZSTD_LEVEL};
+use crate::physics::constants::EARTH_RADIUS_M;
+use crate::physics::gravity::MOON_RADIUS_M;
+
+/// A column under construction.
+pub enum Column {
+    F64(&'static str, Vec<Option<f64>>),
+    Str(&'static str, Vec<Option<String>>),
+    U64(&'static str, Vec<Option<u64>>),
+}
+
+impl Column {
+    fn name(&self) -> &'static str {
+        match self {
+            Column::F64(n, _) | Column::Str(n, _) | Column::U64(n, _) => n,
+        }
+    }
+
+    fn field_and_array(&self) -> (Field, ArrayRef) {
+        match self {
+            Column::F64(n, v) => {
+                let mut b = Float64Builder::with_capacity(v.len());
+                for x in v {
+                    b.append_option(x.filter(|x| x.is_finite()));
+                }
+                let nullable = v.iter().any(|x| x.is_none_or(|x| !x.is_finite()));
+                (
+                    Field::new(*n, DataType::Float64, nullable),
+                    Arc::new(b.finish()),
+                )
+            }
+            Column::Str(n, v) => {
+                let mut b = StringBuilder::new();
+                for x in v {
+                    b.append_option(x.as_deref());
+                }
+                let nullable = v.iter().any(Option::is_none);
+                (
+                    Field::new(*n, DataType::Utf8, nullable),
+                    Arc::new(b.finish()),
+                )
+            }
+            Column::U64(n, v) => {
+                let mut b = UInt64Builder::with_capacity(v.len());
+                for x in v {
+                    b.append_option(*x);
+                }
+                let nullable = v.iter().any(Option::is_none);
+                (
+                    Field::new(*n, DataType::UInt64, nullable),
+                    Arc::new(b.finish()),
+                )
+            }
+        }
+    }
+}
+
+/// Writes `columns` as one Parquet file `dir/file_name`, atomically.
+pub fn write_table(
+    dir: &Path,
+    file_name: &str,
+    table: &str,
+    columns: &[Column],
+    metadata: &[(String, String)],
+) -> Result<PathBuf> {
+    let mut meta: HashMap<String, String> = metadata.iter().cloned().collect();
+    meta.insert("reentry.table".into(), table.into());
+    let (fields, arrays): (Vec<Field>, Vec<ArrayRef>) =
+        columns.iter().map(Column::field_and_array).unzip();
+    let schema = Arc::new(Schema::new(fields).with_metadata(meta.clone()));
+    let batch = RecordBatch::try_new(schema.clone(), arrays)
+        .with_context(|| format!("building {table}"))?;
+    let mut kv: Vec<KeyValue> = meta
+        .iter()
+        .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
+        .collect();
+    kv.sort_by(|a, b| a.key.cmp(&b.key));
+    let props = WriterProperties::builder()
+        .set_compression(Compression::ZSTD(
+            ZstdLevel::try_new(ZSTD_LEVEL).expect("a valid zstd level"),
+        ))
+        .set_statistics_enabled(EnabledStatistics::Page)
+        .set_created_by(format!("reentry {}", env!("CARGO_PKG_VERSION")))
+        .set_key_value_metadata(Some(kv))
+        .build();
+    let final_path = dir.join(file_name);
+    let tmp = dir.join(format!(".{file_name}.tmp-{}", std::process::id()));
+    let write = || -> Result<()> {
+        let mut file = File::create(&tmp)?;
+        let mut w = ArrowWriter::try_new(&mut file, schema.clone(), Some(props))?;
+        w.write(&batch)?;
+        w.close()?;
+        file.sync_all()?;
+        fs::rename(&tmp, &final_path)?;
+        File::open(dir)?.sync_all()?;
+        Ok(())
+    };
+    write()
+        .map_err(|e| {
+            let _ = fs::remove_file(&tmp);
+            e
+        })
+        .with_context(|| format!("writing {}", final_path.display()))?;
+    Ok(final_path)
+}
+
+/// Columns of the one-row summary, in order (see `docs/lunar-return.md` for units).
+pub const SUMMARY_COLUMNS: &[&str] = &[
+    "name",
+    "status",
+    "message",
+    "epoch_utc",
+    "ephemeris",
+    "third_body",
+    "patched_conic_dv_m_s",
+    "patched_conic_dv_epoch_distance_m_s",
+    "eq3_burn_time_s",
+    "escape_dv_m_s",
+    "escape_phase_deg",
+    "escape_burn_s",
+    "escape_perigee_altitude_km",
+    "correction_dv_m_s",
+    "correction_start_time_s",
+    "correction_burn_s",
+    "propellant_kg",
+    "fig6_time_s",
+    "entry_time_s",
+    "entry_utc",
+    "entry_velocity_m_s",
+    "entry_inertial_velocity_m_s",
+    "entry_gamma_deg",
+    "entry_heading_deg",
+    "entry_latitude_deg",
+    "entry_longitude_deg",
+    "entry_mass_kg",
+    "g_max_entry",
+    "peak_heat_rate_w_cm2",
+    "heat_load_j_cm2",
+    "tps_fraction_pct",
+    "splash_time_s",
+    "splash_latitude_deg",
+    "splash_longitude_deg",
+    "downrange_km",
+    "wall_s",
+];
+
+fn metadata(spec: &MissionSpec, outcome: &MissionOutcome) -> Vec<(String, String)> {
+    vec![
+        ("reentry.mission_spec".into(), spec.text.clone()),
+        ("reentry.mission_name".into(), spec.name.clone()),
+        ("reentry.ephemeris".into(), outcome.moon_source.clone()),
+        ("reentry.version".into(), env!("CARGO_PKG_VERSION").into()),
+    ]
+}
+
+/// The summary row's columns.
+pub fn summary_columns(spec: &MissionSpec, o: &MissionOutcome) -> Vec<Column> {
+    let burn = |k: BurnKind| o.flight.burns.iter().find(|b| b.kind == k);
+    let esc = burn(BurnKind::Escape);
+    let cor = burn(BurnKind::Correction);
+    let propellant: f64 = o.flight.burns.iter().map(|b| b.propellant_kg).sum();
+    let r = o.entry_result.as_ref();
+    let e = o.entry.as_ref();
+    let f = |n: &'static str, v: Option<f64>| Column::F64(n, vec![v]);
+    let s = |n: &'static str, v: Option<String>| Column::Str(n, vec![v]);
+    let cols = vec![
+        s("name", Some(spec.name.clone())),
+        s("status", Some(o.status.clone())),
+        s("message", o.message.clone()),
+        s("epoch_utc", Some(spec.epoch.to_calendar_string())),
+        s("ephemeris", Some(o.moon_source.clone())),
+        s("third_body", Some(spec.third_body.as_str().into())),
+        f("patched_conic_dv_m_s", Some(o.conic.dv_m_s)),
+        f(
+            "patched_conic_dv_epoch_distance_m_s",
+            Some(o.conic_at_epoch.dv_m_s),
+        ),
+        f("eq3_burn_time_s", Some(o.eq3_burn_time_s)),
+        f("escape_dv_m_s", Some(o.escape_dv_m_s)),
+        f("escape_phase_deg", Some(o.escape_phase_rad.to_degrees())),
+        f("escape_burn_s", esc.map(|b| b.t_end - b.t_start)),
+        f(
+            "escape_perigee_altitude_km",
+            o.escape_perigee_altitude_m.map(|h| h / 1e3),
+        ),
+        f("correction_dv_m_s", o.correction_dv_m_s),
+        f(
+            "correction_start_time_s",
+            o.correction_ignition.map(|(t, _)| t),
+        ),
+        f("correction_burn_s", cor.map(|b| b.t_end - b.t_start)),
+        f("propellant_kg", Some(propellant)),
+        f("fig6_time_s", o.flight.fig6_mark.map(|(t, _)| t)),
+        f("entry_time_s", e.map(|_| o.flight.t)),
+        s("entry_utc", o.entry_epoch.map(|x| x.to_calendar_string())),
+        f("entry_velocity_m_s", e.map(|e| e.velocity_m_s)),
+        f("entry_inertial_velocity_m_s", o.entry_inertial_speed_m_s),
+        f("entry_gamma_deg", e.map(|e| e.gamma_rad.to_degrees())),
+        f("entry_heading_deg", e.map(|e| e.heading_rad.to_degrees())),
+        f("entry_latitude_deg", e.map(|e| e.latitude_rad.to_degrees())),
+        f(
+            "entry_longitude_deg",
+            e.map(|e| e.longitude_rad.to_degrees()),
+        ),
+        f("entry_mass_kg", e.map(|_| spec.entry_mass_kg)),
+        f("g_max_entry", r.map(|r| r.g_max_entry)),
+        f("peak_heat_rate_w_cm2", r.map(|r| r.peak_heat_rate_w_cm2)),
+        f("heat_load_j_cm2", r.map(|r| r.heat_load_j_cm2)),
+        f("tps_fraction_pct", r.map(|r| r.tps_fraction_pct)),
+        f("splash_time_s", r.and_then(|r| r.splash_time_s)),
+        f("splash_latitude_deg", r.and_then(|r| r.splash_latitude_deg)),
+        f(
+            "splash_longitude_deg",
+            r.and_then(|r| r.splash_longitude_deg),
+        ),
+        f("downrange_km", r.and_then(|r| r.downrange_km)),
+        f("wall_s", Some(o.wall_s)),
+    ];
+    debug_assert!(cols
+        .iter()
+        .map(Column::name)
+        .eq(SUMMARY_COLUMNS.iter().copied()));
+    cols
+}
+
+/// The cislunar time history's columns.
+pub fn cislunar_columns(samples: &[CisSample]) -> Vec<Column> {
+    let f = |n: &'static str, g: &dyn Fn(&CisSample) -> f64| {
+        Column::F64(n, samples.iter().map(|s| Some(g(s))).collect())
+    };
+    vec![
+        f("t_s", &|s| s.t),
+        Column::Str(
+            "phase",
+            samples
+                .iter()
+                .map(|s| Some(s.phase.as_str().to_string()))
+                .collect(),
+        ),
+        f("x_m", &|s| s.y[0]),
+        f("y_m", &|s| s.y[1]),
+        f("z_m", &|s| s.y[2]),
+        f("vx_m_s", &|s| s.y[3]),
+        f("vy_m_s", &|s| s.y[4]),
+        f("vz_m_s", &|s| s.y[5]),
+        f("mass_kg", &|s| s.y[MASS]),
+        f("earth_distance_m", &|s| position(&s.y).norm()),
+        f("earth_altitude_m", &|s| {
+            position(&s.y).norm() - EARTH_RADIUS_M
+        }),
+        f("moon_distance_m", &|s| (position(&s.y) - s.moon).norm()),
+        f("moon_altitude_m", &|s| {
+            (position(&s.y) - s.moon).norm() - MOON_RADIUS_M
+        }),
+        f("speed_m_s", &|s| velocity(&s.y).norm()),
+        f("moon_x_m", &|s| s.moon.x),
+        f("moon_y_m", &|s| s.moon.y),
+        f("moon_z_m", &|s| s.moon.z),
+    ]
+}
+
+/// The sweep table's columns.
+pub fn sweep_columns(spec: &MissionSpec, o: &MissionOutcome) -> Vec<Column> {
+    let cases = o.sweep.as_ref().map_or(&[][..], |s| &s.cases[..]);
+    let f = |n: &'static str, g: &dyn Fn(&super::sweep::SweepCase) -> Option<f64>| {
+        Column::F64(n, cases.iter().map(g).collect())
+    };
+    vec![
+        Column::U64("case_id", (0..cases.len() as u64).map(Some).collect()),
+        f("correction_dv_m_s", &|c| Some(c.dv_m_s)),
+        Column::Str(
+            "status",
+            cases
+                .iter()
+                .map(|c| {
+                    Some(match &c.result {
+                        Some(r) => r.status.as_str().to_string(),
+                        None => c.status.as_str().to_string(),
+                    })
+                })
+                .collect(),
+        ),
+        f("entry_time_s", &|c| c.entry_time_s),
+        f("entry_velocity_m_s", &|c| c.entry.map(|e| e.velocity_m_s)),
+        f("entry_gamma_deg", &|c| {
+            c.entry.map(|e| e.gamma_rad.to_degrees())
+        }),
+        f("entry_heading_deg", &|c| {
+            c.entry.map(|e| e.heading_rad.to_degrees())
+        }),
+        f("entry_latitude_deg", &|c| {
+            c.entry.map(|e| e.latitude_rad.to_degrees())
+        }),
+        f("entry_longitude_deg", &|c| {
+            c.entry.map(|e| e.longitude_rad.to_degrees())
+        }),
+        f("miss_perigee_altitude_km", &|c| {
+            c.miss_perigee_altitude_m.map(|h| h / 1e3)
+        }),
+        f("g_max_entry", &|c| c.result.as_ref().map(|r| r.g_max_entry)),
+        f("heat_load_j_cm2", &|c| {
+            c.result.as_ref().map(|r| r.heat_load_j_cm2)
+        }),
+        f("tps_fraction_pct", &|c| {
+            c.result.as_ref().map(|r| r.tps_fraction_pct)
+        }),
+        f("splash_latitude_deg", &|c| {
+            c.result.as_ref().and_then(|r| r.splash_latitude_deg)
+        }),
+        f("splash_longitude_deg", &|c| {
+            c.result.as_ref().and_then(|r| r.splash_longitude_deg)
+        }),
+        f("target_gamma_deg", &|_| {
+            Some(spec.target_gamma_rad.to_degrees())
+        }),
+        f("target_dv_m_s", &|_| {
+            o.sweep.as_ref().and_then(|s| s.target).map(|t| t.dv_m_s)
+        }),
+    ]
+}
+
+/// Writes every table of a mission run under `dir`; returns the files written.
+pub fn write_mission(dir: &Path, spec: &MissionSpec, o: &MissionOutcome) -> Result<Vec<PathBuf>> {
+    let meta = metadata(spec, o);
+    let mission = dir.join("mission");
+    fs::create_dir_all(&mission).with_context(|| format!("creating {}", mission.display()))?;
+    let mut files = vec![
+        write_table(
+            &mission,
+            "summary.parquet",
+            "mission_summary",
+            &summary_columns(spec, o),
+            &meta,
+        )?,
+        write_table(
+            &mission,
+            "cislunar.parquet",
+            "mission_cislunar",
+            &cislunar_columns(&o.samples),
+            &meta,
+        )?,
+    ];
+    if !o.escape_scan.is_empty() {
+        let scan = &o.escape_scan;
+        let cols = vec![
+            Column::F64(
+                "escape_phase_deg",
+                scan.iter()
+                    .map(|p| Some(p.phase_rad.to_degrees()))
+                    .collect(),
+            ),
+            Column::F64(
+                "perigee_altitude_km",
+                scan.iter()
+                    .map(|p| p.perigee_altitude_m.map(|h| h / 1e3))
+                    .collect(),
+            ),
+            Column::Str(
+                "status",
+                scan.iter()
+                    .map(|p| Some(p.status.as_str().to_string()))
+                    .collect(),
+            ),
+        ];
+        files.push(write_table(
+            &mission,
+            "escape_scan.parquet",
+            "mission_escape_scan",
+            &cols,
+            &meta,
+        )?);
+    }
+    let traj = dir.join("trajectories");
+    fs::create_dir_all(&traj).with_context(|| format!("creating {}", traj.display()))?;
+    let rows: Vec<_> = o
+        .entry_samples
+        .iter()
+        .map(|s| (0u64, spec.entry_vehicle.as_str(), *s))
+        .collect();
+    files.push(write_trajectories_part(
+        &traj,
+        "entry.parquet",
+        &rows,
+        &meta,
+    )?);
+    if o.sweep.is_some() {
+        let sw = dir.join("sweep");
+        fs::create_dir_all(&sw).with_context(|| format!("creating {}", sw.display()))?;
+        files.push(write_table(
+            &sw,
+            "cases.parquet",
+            "mission_sweep",
+            &sweep_columns(spec, o),
+            &meta,
+        )?);
+    }
+    Ok(files)
+}

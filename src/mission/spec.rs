@@ -1,0 +1,760 @@
+//! The mission spec: a TOML file (e.g. `campaigns/lunar-return.toml`), parsed with serde
+//! (unknown keys refused, with toml's line and column) and then checked value by value, each
+//! error naming its dotted field. Every key, its default and meaning is in
+//! `docs/lunar-return.md`; the defaults are the paper's mission.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::flight::{Engine, Pointing};
+use crate::dynamics::cislunar::Body;
+use crate::physics::ephemeris::interp::Interpolation;
+use crate::physics::gravity::{ThirdBody, EARTH_J2, MOON_MU_M3_S2};
+use crate::physics::mass::{crew_module_wet_mass_kg, MassInputs};
+use crate::physics::time::{EarthOrientation, Epoch};
+use crate::physics::vehicle::BUILTIN_NAMES;
+
+/// A number, or a word naming how the number is found.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum NumberOr {
+    Number(f64),
+    Word(String),
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpec {
+    name: Option<String>,
+    description: Option<String>,
+    epoch: Option<String>,
+    ephemeris: Option<RawEphemeris>,
+    gravity: Option<RawGravity>,
+    lunar_orbit: Option<RawLunarOrbit>,
+    vehicle: Option<RawVehicle>,
+    engines: Option<RawEngines>,
+    escape: Option<RawEscape>,
+    correction: Option<RawCorrection>,
+    sweep: Option<RawSweep>,
+    entry: Option<RawEntry>,
+    integrator: Option<RawIntegrator>,
+    output: Option<RawOutput>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEphemeris {
+    source: Option<String>,
+    file: Option<String>,
+    interpolation: Option<String>,
+    table_step_h: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGravity {
+    third_body: Option<String>,
+    earth_j2: Option<f64>,
+    moon_mu_m3_s2: Option<f64>,
+    earth_orientation: Option<String>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLunarOrbit {
+    altitude_km: Option<f64>,
+    revolutions_before_burn: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawVehicle {
+    mass_kg: Option<f64>,
+    entry_mass_kg: Option<f64>,
+    entry_vehicle: Option<String>,
+    alpha_deg: Option<f64>,
+    bank_deg: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEngine {
+    thrust_n: Option<f64>,
+    isp_s: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEngines {
+    oms: Option<RawEngine>,
+    auxiliary: Option<RawEngine>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEscape {
+    dv_m_s: Option<NumberOr>,
+    phase_deg: Option<NumberOr>,
+    engine: Option<String>,
+    direction: Option<String>,
+    relative_to: Option<String>,
+    vector: Option<[f64; 3]>,
+    target_perigee_altitude_km: Option<f64>,
+    search_step_deg: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCorrection {
+    start_altitude_km: Option<f64>,
+    dv_m_s: Option<NumberOr>,
+    target_gamma_deg: Option<f64>,
+    engine: Option<String>,
+    direction: Option<String>,
+    relative_to: Option<String>,
+    vector: Option<[f64; 3]>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSweep {
+    dv_min_m_s: Option<f64>,
+    dv_max_m_s: Option<f64>,
+    count: Option<u64>,
+    fly_entry: Option<bool>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEntry {
+    altitude_km: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawIntegrator {
+    rtol: Option<f64>,
+    max_step_s: Option<f64>,
+    max_days: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawOutput {
+    sample_interval_s: Option<f64>,
+    entry_interval_s: Option<f64>,
+}
+
+/// Where the Moon comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EphemerisSource {
+    Analytic,
+    Horizons(PathBuf),
+}
+
+/// How the escape burn's ΔV is chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EscapeDv {
+    /// Eq. 2 (patched conics).
+    PatchedConic,
+    Fixed(f64),
+}
+
+/// How the escape burn's place in the lunar orbit is chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EscapePhase {
+    /// The argument of latitude whose vacuum perigee is nearest the target.
+    Search,
+    Fixed(f64),
+}
+
+/// How the correction burn's ΔV is chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CorrectionDv {
+    /// Root-finding on ΔV for the target γ at the entry interface.
+    Target,
+    Fixed(f64),
+}
+
+/// The validated mission spec (SI, radians).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MissionSpec {
+    pub path: PathBuf,
+    pub text: String,
+    pub name: String,
+    pub description: String,
+    pub epoch: Epoch,
+    pub epoch_text: String,
+    pub ephemeris: EphemerisSource,
+    pub interpolation: Interpolation,
+    pub table_step_s: f64,
+    pub third_body: ThirdBody,
+    pub earth_j2: f64,
+    pub moon_mu: f64,
+    pub earth_orientation: EarthOrientation,
+    pub lunar_orbit_altitude_m: f64,
+    pub revolutions_before_burn: f64,
+    pub stack_mass_kg: f64,
+    pub entry_mass_kg: f64,
+    pub entry_vehicle: String,
+    pub alpha_rad: f64,
+    pub bank_rad: f64,
+    pub oms: Engine,
+    pub auxiliary: Engine,
+    pub escape_dv: EscapeDv,
+    pub escape_phase: EscapePhase,
+    pub escape_engine: Engine,
+    pub escape_pointing: Pointing,
+    pub target_perigee_altitude_m: f64,
+    pub search_step_rad: f64,
+    pub correction_start_altitude_m: f64,
+    pub correction_dv: CorrectionDv,
+    pub target_gamma_rad: f64,
+    pub correction_engine: Engine,
+    pub correction_pointing: Pointing,
+    pub sweep: Option<SweepSpec>,
+    pub entry_altitude_m: f64,
+    pub rtol: f64,
+    pub max_step_s: f64,
+    pub max_time_s: f64,
+    pub sample_interval_s: f64,
+    pub entry_interval_s: f64,
+}
+
+/// The correction-burn sweep (Fig. 7).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweepSpec {
+    pub dv_min_m_s: f64,
+    pub dv_max_m_s: f64,
+    pub count: usize,
+    pub fly_entry: bool,
+}
+
+/// A rejected spec: file, field, message. Displayed as `path: `field`: message`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{path}: {}{message}", field.as_ref().map(|f| format!("`{f}`: ")).unwrap_or_default())]
+pub struct MissionSpecError {
+    pub path: String,
+    pub field: Option<String>,
+    pub message: String,
+}
+
+/// OMS engine thrust, N (Section V.F).
+pub const OMS_THRUST_N: f64 = 26_689.3;
+/// OMS engine specific impulse, s: about 316 s published for the AJ10-190 (OMS-E).
+pub const OMS_ISP_S: f64 = 316.0;
+/// Auxiliary engine thrust, N (Section V.F).
+pub const AUXILIARY_THRUST_N: f64 = 444.822;
+/// Auxiliary engine specific impulse, s: about 309 s published for the R-4D-11 class.
+pub const AUXILIARY_ISP_S: f64 = 309.0;
+
+/// Reads and checks a mission spec.
+pub fn load_mission_spec(path: &Path) -> Result<MissionSpec, MissionSpecError> {
+    let text = std::fs::read_to_string(path).map_err(|e| MissionSpecError {
+        path: path.display().to_string(),
+        field: None,
+        message: format!("cannot read the spec: {e}"),
+    })?;
+    parse_mission_spec(&text, path)
+}
+
+/// Checks the text of a mission spec; relative file names in it are relative to `path`'s
+/// directory.
+pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, MissionSpecError> {
+    let p = path.display().to_string();
+    let err = |field: &str, message: String| MissionSpecError {
+        path: p.clone(),
+        field: Some(field.to_string()),
+        message,
+    };
+    let raw: RawSpec = toml::from_str(text).map_err(|e| MissionSpecError {
+        path: p.clone(),
+        field: None,
+        message: e.to_string().trim_end().replace('\n', "\n  "),
+    })?;
+
+    let positive = |field: &str, v: Option<f64>, default: f64| -> Result<f64, MissionSpecError> {
+        let x = v.unwrap_or(default);
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(err(field, format!("{x} must be a positive number")))
+        }
+    };
+    let finite = |field: &str, v: Option<f64>, default: f64| -> Result<f64, MissionSpecError> {
+        let x = v.unwrap_or(default);
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(err(field, format!("{x} must be a finite number")))
+        }
+    };
+    let word = |field: &str, v: &Option<String>, allowed: &[&str], default: &str| {
+        let w = v.clone().unwrap_or_else(|| default.to_string());
+        if allowed.contains(&w.as_str()) {
+            Ok(w)
+        } else {
+            Err(err(
+                field,
+                format!(
+                    "{w:?} is not allowed; use one of {}",
+                    allowed
+                        .iter()
+                        .map(|a| format!("\"{a}\""))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ))
+        }
+    };
+
+    let name = raw.name.clone().unwrap_or_else(|| {
+        path.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "mission".into())
+    });
+    if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
+        return Err(err(
+            "name",
+            format!("{name:?} must be a plain, non-empty directory name"),
+        ));
+    }
+    let epoch_text = raw
+        .epoch
+        .clone()
+        .unwrap_or_else(|| "2026-03-26T00:00:00".into());
+    let epoch = Epoch::parse_utc(&epoch_text).map_err(|m| err("epoch", m))?;
+
+    let e = raw.ephemeris.clone().unwrap_or_default();
+    let source = word(
+        "ephemeris.source",
+        &e.source,
+        &["analytic", "horizons"],
+        "analytic",
+    )?;
+    let ephemeris = if source == "horizons" {
+        let f = e.file.clone().ok_or_else(|| {
+            err(
+                "ephemeris.file",
+                "a Horizons source needs `file = \"PATH\"` (a VECTORS export)".into(),
+            )
+        })?;
+        let fp = Path::new(&f);
+        let fp = if fp.is_absolute() {
+            fp.to_path_buf()
+        } else {
+            path.parent().unwrap_or(Path::new(".")).join(fp)
+        };
+        EphemerisSource::Horizons(fp)
+    } else {
+        if e.file.is_some() {
+            return Err(err(
+                "ephemeris.file",
+                "only a Horizons source reads a file; set `source = \"horizons\"` or remove `file`"
+                    .into(),
+            ));
+        }
+        EphemerisSource::Analytic
+    };
+    let interpolation = match word(
+        "ephemeris.interpolation",
+        &e.interpolation,
+        &["hermite", "linear"],
+        "hermite",
+    )?
+    .as_str()
+    {
+        "linear" => Interpolation::Linear,
+        _ => Interpolation::Hermite,
+    };
+    let table_step_s = positive("ephemeris.table_step_h", e.table_step_h, 1.0)? * 3600.0;
+
+    let g = raw.gravity.clone().unwrap_or_default();
+    let third_body = match word(
+        "gravity.third_body",
+        &g.third_body,
+        &["correct", "paper"],
+        "correct",
+    )?
+    .as_str()
+    {
+        "paper" => ThirdBody::Paper,
+        _ => ThirdBody::Correct,
+    };
+    let earth_j2 = finite("gravity.earth_j2", g.earth_j2, EARTH_J2)?;
+    if !(0.0..0.01).contains(&earth_j2) {
+        return Err(err(
+            "gravity.earth_j2",
+            format!("{earth_j2} must be in [0, 0.01)"),
+        ));
+    }
+    let moon_mu = positive("gravity.moon_mu_m3_s2", g.moon_mu_m3_s2, MOON_MU_M3_S2)?;
+    let earth_orientation = match word(
+        "gravity.earth_orientation",
+        &g.earth_orientation,
+        &["precession-nutation", "rotation-angle"],
+        "precession-nutation",
+    )?
+    .as_str()
+    {
+        "rotation-angle" => EarthOrientation::RotationAngleOnly,
+        _ => EarthOrientation::PrecessionNutation,
+    };
+
+    let lo = raw.lunar_orbit.clone().unwrap_or_default();
+    let lunar_orbit_altitude_m = positive("lunar_orbit.altitude_km", lo.altitude_km, 100.0)? * 1e3;
+    if lunar_orbit_altitude_m > 10_000e3 {
+        return Err(err(
+            "lunar_orbit.altitude_km",
+            "must be at most 10000 km".into(),
+        ));
+    }
+    let revolutions_before_burn = finite(
+        "lunar_orbit.revolutions_before_burn",
+        lo.revolutions_before_burn,
+        1.0,
+    )?;
+    if !(0.0..=20.0).contains(&revolutions_before_burn) {
+        return Err(err(
+            "lunar_orbit.revolutions_before_burn",
+            format!("{revolutions_before_burn} must be in [0, 20]"),
+        ));
+    }
+
+    let v = raw.vehicle.clone().unwrap_or_default();
+    let stack_mass_kg = positive(
+        "vehicle.mass_kg",
+        v.mass_kg,
+        MassInputs::default().chain().total_kg,
+    )?;
+    let entry_mass_kg = positive(
+        "vehicle.entry_mass_kg",
+        v.entry_mass_kg,
+        crew_module_wet_mass_kg(),
+    )?;
+    if entry_mass_kg >= stack_mass_kg {
+        return Err(err(
+            "vehicle.entry_mass_kg",
+            format!("{entry_mass_kg} kg must be below the stack's mass_kg = {stack_mass_kg} kg (the service module is jettisoned at entry)"),
+        ));
+    }
+    let entry_vehicle = word(
+        "vehicle.entry_vehicle",
+        &v.entry_vehicle,
+        &BUILTIN_NAMES,
+        "truncated-sphere",
+    )?;
+    let alpha_deg = finite("vehicle.alpha_deg", v.alpha_deg, -3.52)?;
+    if alpha_deg.abs() >= 90.0 {
+        return Err(err(
+            "vehicle.alpha_deg",
+            format!("{alpha_deg} must satisfy |alpha| < 90"),
+        ));
+    }
+    let bank_deg = finite("vehicle.bank_deg", v.bank_deg, 0.0)?;
+
+    let en = raw.engines.clone().unwrap_or_default();
+    let engine =
+        |key: &str, e: &Option<RawEngine>, t: f64, isp: f64| -> Result<Engine, MissionSpecError> {
+            let e = e.clone().unwrap_or_default();
+            Ok(Engine {
+                thrust_n: positive(&format!("engines.{key}.thrust_n"), e.thrust_n, t)?,
+                isp_s: positive(&format!("engines.{key}.isp_s"), e.isp_s, isp)?,
+            })
+        };
+    let oms = engine("oms", &en.oms, OMS_THRUST_N, OMS_ISP_S)?;
+    let auxiliary = engine(
+        "auxiliary",
+        &en.auxiliary,
+        AUXILIARY_THRUST_N,
+        AUXILIARY_ISP_S,
+    )?;
+    let pick_engine =
+        |field: &str, w: &Option<String>, default: &str| -> Result<Engine, MissionSpecError> {
+            Ok(
+                match word(field, w, &["oms", "auxiliary"], default)?.as_str() {
+                    "oms" => oms,
+                    _ => auxiliary,
+                },
+            )
+        };
+    let pointing = |section: &str,
+                    direction: &Option<String>,
+                    relative_to: &Option<String>,
+                    vector: &Option<[f64; 3]>,
+                    default_body: &str|
+     -> Result<Pointing, MissionSpecError> {
+        let d = word(
+            &format!("{section}.direction"),
+            direction,
+            &["velocity", "anti-velocity", "inertial"],
+            "velocity",
+        )?;
+        let body = match word(
+            &format!("{section}.relative_to"),
+            relative_to,
+            &["earth", "moon"],
+            default_body,
+        )?
+        .as_str()
+        {
+            "moon" => Body::Moon,
+            _ => Body::Earth,
+        };
+        match d.as_str() {
+            "inertial" => {
+                let u = vector.ok_or_else(|| {
+                    err(
+                        &format!("{section}.vector"),
+                        "direction = \"inertial\" needs `vector = [x, y, z]` (ICRF axes)".into(),
+                    )
+                })?;
+                let n = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+                if !(n.is_finite() && n > 0.0) {
+                    return Err(err(
+                        &format!("{section}.vector"),
+                        "must be a finite, non-zero vector".into(),
+                    ));
+                }
+                Ok(Pointing::Inertial(
+                    nalgebra::Vector3::new(u[0], u[1], u[2]) / n,
+                ))
+            }
+            _ => {
+                if vector.is_some() {
+                    return Err(err(
+                        &format!("{section}.vector"),
+                        format!(
+                            "only direction = \"inertial\" takes a vector (direction is {d:?})"
+                        ),
+                    ));
+                }
+                Ok(Pointing::Velocity {
+                    relative_to: body,
+                    sign: if d == "velocity" { 1.0 } else { -1.0 },
+                })
+            }
+        }
+    };
+
+    let es = raw.escape.clone().unwrap_or_default();
+    let escape_dv = match &es.dv_m_s {
+        None => EscapeDv::PatchedConic,
+        Some(NumberOr::Word(w)) if w == "patched-conic" => EscapeDv::PatchedConic,
+        Some(NumberOr::Number(x)) if x.is_finite() && *x > 0.0 && *x < 5000.0 => {
+            EscapeDv::Fixed(*x)
+        }
+        Some(other) => {
+            return Err(err(
+                "escape.dv_m_s",
+                format!("{other:?}: use a number of m/s in (0, 5000) or \"patched-conic\" (Eq. 2)"),
+            ))
+        }
+    };
+    let escape_phase = match &es.phase_deg {
+        None => EscapePhase::Search,
+        Some(NumberOr::Word(w)) if w == "search" => EscapePhase::Search,
+        Some(NumberOr::Number(x)) if x.is_finite() => EscapePhase::Fixed(x.to_radians()),
+        Some(other) => {
+            return Err(err(
+                "escape.phase_deg",
+                format!("{other:?}: use an argument of latitude in degrees or \"search\""),
+            ))
+        }
+    };
+    let escape_engine = pick_engine("escape.engine", &es.engine, "oms")?;
+    let escape_pointing = pointing("escape", &es.direction, &es.relative_to, &es.vector, "moon")?;
+    let target_perigee_altitude_m = finite(
+        "escape.target_perigee_altitude_km",
+        es.target_perigee_altitude_km,
+        45.0,
+    )? * 1e3;
+    if !(-6000e3..=1.0e9).contains(&target_perigee_altitude_m) {
+        return Err(err(
+            "escape.target_perigee_altitude_km",
+            "must be in [-6000, 1e6] km".into(),
+        ));
+    }
+    let search_step_deg = positive("escape.search_step_deg", es.search_step_deg, 5.0)?;
+    if search_step_deg > 45.0 {
+        return Err(err(
+            "escape.search_step_deg",
+            format!("{search_step_deg} must be at most 45"),
+        ));
+    }
+
+    let co = raw.correction.clone().unwrap_or_default();
+    let correction_start_altitude_m = positive(
+        "correction.start_altitude_km",
+        co.start_altitude_km,
+        100_000.0,
+    )? * 1e3;
+    let correction_dv = match &co.dv_m_s {
+        None => CorrectionDv::Target,
+        Some(NumberOr::Word(w)) if w == "target" => CorrectionDv::Target,
+        Some(NumberOr::Number(x)) if x.is_finite() && x.abs() < 2000.0 => CorrectionDv::Fixed(*x),
+        Some(other) => {
+            return Err(err(
+                "correction.dv_m_s",
+                format!("{other:?}: use a number of m/s in (−2000, 2000) (negative reverses the direction) or \"target\""),
+            ))
+        }
+    };
+    let target_gamma_deg = finite("correction.target_gamma_deg", co.target_gamma_deg, -6.13)?;
+    if !(-60.0..0.0).contains(&target_gamma_deg) {
+        return Err(err(
+            "correction.target_gamma_deg",
+            format!("{target_gamma_deg} must be in [−60, 0)"),
+        ));
+    }
+    let correction_engine = pick_engine("correction.engine", &co.engine, "auxiliary")?;
+    let correction_pointing = pointing(
+        "correction",
+        &co.direction,
+        &co.relative_to,
+        &co.vector,
+        "earth",
+    )?;
+
+    let sweep = match &raw.sweep {
+        None => None,
+        Some(s) => {
+            let lo = finite("sweep.dv_min_m_s", s.dv_min_m_s, 0.0)?;
+            let hi = finite("sweep.dv_max_m_s", s.dv_max_m_s, 300.0)?;
+            if hi <= lo {
+                return Err(err(
+                    "sweep.dv_max_m_s",
+                    format!("{hi} must be above dv_min_m_s = {lo}"),
+                ));
+            }
+            if lo.abs() >= 2000.0 || hi.abs() >= 2000.0 {
+                return Err(err(
+                    "sweep.dv_max_m_s",
+                    "the range must lie within (−2000, 2000) m/s".into(),
+                ));
+            }
+            let count = s.count.unwrap_or(21);
+            if !(2..=10_000).contains(&count) {
+                return Err(err("sweep.count", format!("{count} must be in [2, 10000]")));
+            }
+            Some(SweepSpec {
+                dv_min_m_s: lo,
+                dv_max_m_s: hi,
+                count: count as usize,
+                fly_entry: s.fly_entry.unwrap_or(true),
+            })
+        }
+    };
+    if correction_dv == CorrectionDv::Target && sweep.is_none() {
+        return Err(err(
+            "correction.dv_m_s",
+            "\"target\" needs a [sweep] section: its ΔV range brackets the root".into(),
+        ));
+    }
+
+    let en2 = raw.entry.clone().unwrap_or_default();
+    let entry_altitude_m = positive("entry.altitude_km", en2.altitude_km, 120.0)? * 1e3;
+    if entry_altitude_m >= 199e3 {
+        return Err(err(
+            "entry.altitude_km",
+            "must be below the kernel's 200 km skip-out altitude".into(),
+        ));
+    }
+    let ig = raw.integrator.clone().unwrap_or_default();
+    let rtol = positive("integrator.rtol", ig.rtol, 1e-11)?;
+    if rtol >= 1e-4 {
+        return Err(err("integrator.rtol", format!("{rtol} must be below 1e-4")));
+    }
+    let max_step_s = positive("integrator.max_step_s", ig.max_step_s, 3600.0)?;
+    let max_time_s = positive("integrator.max_days", ig.max_days, 12.0)? * 86_400.0;
+    let out = raw.output.clone().unwrap_or_default();
+    let sample_interval_s = positive("output.sample_interval_s", out.sample_interval_s, 120.0)?;
+    let entry_interval_s = positive("output.entry_interval_s", out.entry_interval_s, 1.0)?;
+
+    Ok(MissionSpec {
+        path: path.to_path_buf(),
+        text: text.to_string(),
+        name,
+        description: raw.description.clone().unwrap_or_default(),
+        epoch,
+        epoch_text,
+        ephemeris,
+        interpolation,
+        table_step_s,
+        third_body,
+        earth_j2,
+        moon_mu,
+        earth_orientation,
+        lunar_orbit_altitude_m,
+        revolutions_before_burn,
+        stack_mass_kg,
+        entry_mass_kg,
+        entry_vehicle,
+        alpha_rad: alpha_deg.to_radians(),
+        bank_rad: bank_deg.to_radians(),
+        oms,
+        auxiliary,
+        escape_dv,
+        escape_phase,
+        escape_engine,
+        escape_pointing,
+        target_perigee_altitude_m,
+        search_step_rad: search_step_deg.to_radians(),
+        correction_start_altitude_m,
+        correction_dv,
+        target_gamma_rad: target_gamma_deg.to_radians(),
+        correction_engine,
+        correction_pointing,
+        sweep,
+        entry_altitude_m,
+        rtol,
+        max_step_s,
+        max_time_s,
+        sample_interval_s,
+        entry_interval_s,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<MissionSpec, MissionSpecError> {
+        parse_mission_spec(text, Path::new("campaigns/x.toml"))
+    }
+
+    #[test]
+    fn defaults_are_the_papers_mission() {
+        let s = parse("[sweep]\n").unwrap();
+        assert_eq!(s.epoch.jd_utc, 2_461_125.5);
+        assert_eq!(s.oms.thrust_n, 26_689.3);
+        assert_eq!(s.auxiliary.thrust_n, 444.822);
+        assert!((s.stack_mass_kg - 23_053.8).abs() < 0.05);
+        assert!((s.entry_mass_kg - 9_229.57).abs() < 0.005);
+        assert!((s.alpha_rad.to_degrees() + 3.52).abs() < 1e-12);
+        assert_eq!(s.escape_dv, EscapeDv::PatchedConic);
+        assert_eq!(s.correction_dv, CorrectionDv::Target);
+    }
+
+    #[test]
+    fn errors_name_the_field() {
+        let e = parse("[escape]\ndv_m_s = \"lots\"\n").unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("escape.dv_m_s"), "{e}");
+        let e = parse("[gravity]\nthird_body = \"wrong\"\n").unwrap_err();
+        assert!(e.to_string().contains("`gravity.third_body`"), "{e}");
+        let e = parse("[escape]\ndv = 3\n").unwrap_err();
+        assert!(e.to_string().contains("unknown field `dv`"), "{e}");
+        let e = parse("[correction]\ndv_m_s = 10\n[sweep]\ndv_min_m_s = 5\ndv_max_m_s = 1\n")
+            .unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("sweep.dv_max_m_s"));
+        let e = parse("epoch = \"2026-13-01\"\n").unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("epoch"));
+        let e = parse("").unwrap_err();
+        assert_eq!(
+            e.field.as_deref(),
+            Some("correction.dv_m_s"),
+            "target needs a sweep"
+        );
+    }
+}
