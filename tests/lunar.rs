@@ -16,7 +16,7 @@ use reentry::mission::spec::{load_mission_spec, parse_mission_spec};
 use reentry::mission::{environment, moon_table, run_mission};
 use reentry::physics::constants::{EARTH_MU_M3_S2, EARTH_OMEGA_RAD_S, EARTH_RADIUS_M};
 use reentry::physics::ephemeris::{HermiteTable, MeeusMoon};
-use reentry::physics::gravity::{EarthMoonGravity, MOON_MU_M3_S2, MOON_RADIUS_M};
+use reentry::physics::gravity::{EarthMoonGravity, MOON_RADIUS_M};
 use reentry::physics::mass::MassInputs;
 use reentry::physics::time::{EarthOrientation, Epoch, J2000_JD};
 
@@ -235,7 +235,6 @@ fn a_spacecraft_falling_onto_the_moon_gets_a_status() {
     assert_eq!(end.status, FlightStatus::MoonImpact);
     let rel = position(&end.y) - env.moon_state(end.t).0;
     assert!((rel.norm() - MOON_RADIUS_M).abs() < 1.0);
-    assert!(MOON_MU_M3_S2 > 0.0);
 }
 
 #[test]
@@ -272,7 +271,8 @@ fn the_shipped_mission_reaches_the_entry_interface_and_lands() {
 fn without_the_correction_the_return_misses_the_earth_and_says_so() {
     let text = std::fs::read_to_string(spec_path())
         .unwrap()
-        .replace("[correction]\n", "[correction]\ndv_m_s = 0.0\n");
+        .replace("dv_m_s = \"target\"", "dv_m_s = 0.0");
+    assert!(text.contains("dv_m_s = 0.0"));
     let spec = parse_mission_spec(&text, &spec_path()).unwrap();
     let o = run_mission(&spec, &mut |_| {}).unwrap();
     assert_eq!(o.status, "missed_earth", "{:?}", o.message);

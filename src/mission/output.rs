@@ -129,9 +129,8 @@ pub fn write_table(
         Ok(())
     };
     write()
-        .map_err(|e| {
+        .inspect_err(|_| {
             let _ = fs::remove_file(&tmp);
-            e
         })
         .with_context(|| format!("writing {}", final_path.display()))?;
     Ok(final_path)

@@ -153,6 +153,15 @@ pub enum EphemerisSource {
     Horizons(PathBuf),
 }
 
+impl std::fmt::Display for NumberOr {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NumberOr::Number(x) => write!(f, "{x}"),
+            NumberOr::Word(w) => write!(f, "{w:?}"),
+        }
+    }
+}
+
 /// How the escape burn's ΔV is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum EscapeDv {
@@ -548,7 +557,7 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
         Some(other) => {
             return Err(err(
                 "escape.dv_m_s",
-                format!("{other:?}: use a number of m/s in (0, 5000) or \"patched-conic\" (Eq. 2)"),
+                format!("{other}: use a number of m/s in (0, 5000) or \"patched-conic\" (Eq. 2)"),
             ))
         }
     };
@@ -559,7 +568,7 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
         Some(other) => {
             return Err(err(
                 "escape.phase_deg",
-                format!("{other:?}: use an argument of latitude in degrees or \"search\""),
+                format!("{other}: use an argument of latitude in degrees or \"search\""),
             ))
         }
     };
@@ -597,7 +606,7 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
         Some(other) => {
             return Err(err(
                 "correction.dv_m_s",
-                format!("{other:?}: use a number of m/s in (−2000, 2000) (negative reverses the direction) or \"target\""),
+                format!("{other}: use a number of m/s in (−2000, 2000) (negative reverses the direction) or \"target\""),
             ))
         }
     };

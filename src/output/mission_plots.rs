@@ -244,8 +244,8 @@ fn fig6<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, d: &Data) -> Result<()
 
     // Left: the Earth–Moon plane, thousands of km.
     let mut pts: Vec<(f64, f64)> = idx.iter().map(|&i| proj(i)).collect();
-    pts.push((0.0, 0.0));
-    let ((x0, x1), (y0, y1)) = equal_aspect(&pts, 0.12, 790.0, 690.0);
+    pts.extend(disc(0.0, 0.0, (EARTH_RADIUS_M + 1e8) * 1e-6));
+    let ((x0, x1), (y0, y1)) = equal_aspect(&pts, 0.08, 790.0, 690.0);
     let mut chart = ChartBuilder::on(&left)
         .caption(
             "Fig. 6: lunar orbit to 100,000 km altitude (Earth–Moon plane)",
@@ -365,6 +365,13 @@ fn fig7<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, d: &Data) -> Result<()
     let vel = sw.f64("entry_velocity_m_s")?;
     let target_g = sw.f64("target_gamma_deg")?.first().copied().flatten();
     let target_dv = sw.f64("target_dv_m_s")?.first().copied().flatten();
+    let status = sw.str("status")?;
+    let misses: Vec<f64> = dv
+        .iter()
+        .zip(status.iter())
+        .filter(|(_, s)| s.as_deref() == Some("missed_earth"))
+        .map(|(&x, _)| x)
+        .collect();
     let (top, bottom) = root.split_vertically(450);
     let xr = (
         dv.iter().cloned().fold(f64::INFINITY, f64::min),
@@ -432,6 +439,16 @@ fn fig7<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, d: &Data) -> Result<()
             .map_err(pe)?
             .label("sweep cases reaching 120 km")
             .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+        if is_gamma && !misses.is_empty() {
+            let ym = y1 + 0.5 * yp;
+            chart
+                .draw_series(misses.iter().map(|&x| {
+                    TriangleMarker::new((x, ym), 5, RGBColor(120, 120, 120).stroke_width(1))
+                }))
+                .map_err(pe)?
+                .label("misses the Earth (no entry)")
+                .legend(|(x, y)| TriangleMarker::new((x + 10, y), 5, RGBColor(120, 120, 120)));
+        }
         if is_gamma {
             if let Some(g) = target_g {
                 chart
