@@ -334,6 +334,25 @@ $$EOE
     }
 
     #[test]
+    fn ecliptic_tables_are_rotated_to_the_equator() {
+        let ecl = TEXT.replace(
+            "Output units    : KM-S",
+            "Output units    : KM-S\nReference plane : Ecliptic of J2000.0",
+        );
+        let (a, b) = (
+            parse_horizons(TEXT, "eq").unwrap(),
+            parse_horizons(&ecl, "ecl").unwrap(),
+        );
+        let (_, pe, _) = a.node(0);
+        let (_, pq, _) = b.node(0);
+        // y_eq = y cos ε − z sin ε, z_eq = y sin ε + z cos ε with ε = 84381.448″ = 23.43929111°.
+        let (s, c) = (84_381.448f64 / 3600.0).to_radians().sin_cos();
+        assert!((pq.x - pe.x).abs() < 1e-6);
+        assert!((pq.y - (pe.y * c - pe.z * s)).abs() < 1e-2);
+        assert!((pq.z - (pe.y * s + pe.z * c)).abs() < 1e-2);
+    }
+
+    #[test]
     fn errors_name_the_line() {
         let e = parse_horizons("no table here\n", "x").unwrap_err();
         assert!(e.to_string().contains("$$SOE"), "{e}");
