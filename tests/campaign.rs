@@ -454,46 +454,18 @@ fn best_trajectories_are_the_best_survivable_cases() {
     let spec = write_spec(&root, &text);
     let out = root.join("out");
     // Two shards: only the one that completes the campaign writes best.parquet.
-    run_ok(&[
-        "run",
-        spec.to_str().unwrap(),
-        "--output",
-        out.to_str().unwrap(),
-        "--shard",
-        "0/2",
-        "--quiet",
-    ]);
+    run_ok(&["run", spec.to_str().unwrap(), "--output", out.to_str().unwrap(), "--shard", "0/2", "--quiet"]);
     assert!(!out.join("trajectories/best.parquet").exists());
-    run_ok(&[
-        "run",
-        spec.to_str().unwrap(),
-        "--output",
-        out.to_str().unwrap(),
-        "--shard",
-        "1/2",
-        "--quiet",
-    ]);
+    run_ok(&["run", spec.to_str().unwrap(), "--output", out.to_str().unwrap(), "--shard", "1/2", "--quiet"]);
     // The minimum over the cases table, found here independently of the runner's bookkeeping.
     let mut best: BTreeMap<String, (f64, u64)> = BTreeMap::new();
     for f in part_files(&out.join("cases")) {
         for b in read_parquet(&f).unwrap() {
-            let ids = b
-                .column_by_name("case_id")
-                .unwrap()
-                .as_primitive::<UInt64Type>()
-                .clone();
-            let veh = b
-                .column_by_name("vehicle")
-                .unwrap()
-                .as_dictionary::<Int32Type>()
-                .clone();
+            let ids = b.column_by_name("case_id").unwrap().as_primitive::<UInt64Type>().clone();
+            let veh = b.column_by_name("vehicle").unwrap().as_dictionary::<Int32Type>().clone();
             let names = veh.values().as_string::<i32>().clone();
             let surv = b.column_by_name("survivable").unwrap().as_boolean().clone();
-            let tps = b
-                .column_by_name("tps_fraction_pct")
-                .unwrap()
-                .as_primitive::<Float64Type>()
-                .clone();
+            let tps = b.column_by_name("tps_fraction_pct").unwrap().as_primitive::<Float64Type>().clone();
             for i in 0..b.num_rows() {
                 if surv.value(i) {
                     let v = names.value(veh.keys().value(i) as usize).to_string();
@@ -509,10 +481,7 @@ fn best_trajectories_are_the_best_survivable_cases() {
     let traj = read_parquet(&out.join("trajectories/best.parquet")).unwrap();
     let mut seen = std::collections::BTreeSet::new();
     for b in &traj {
-        let ids = b
-            .column_by_name("case_id")
-            .unwrap()
-            .as_primitive::<UInt64Type>();
+        let ids = b.column_by_name("case_id").unwrap().as_primitive::<UInt64Type>();
         seen.extend(ids.values().iter().copied());
     }
     let want: std::collections::BTreeSet<u64> = best.values().map(|&(_, id)| id).collect();

@@ -404,11 +404,7 @@ fn write_best_trajectories(
     let cases_dir = checkpoint::cases_dir(dir);
     for b in 0..id.batch_count {
         if let std::collections::btree_map::Entry::Vacant(slot) = records.entry(b) {
-            slot.insert(record_from_part(
-                &cases_dir.join(batch_file_name(b)),
-                b,
-                exp.vehicle_names(),
-            )?);
+            slot.insert(record_from_part(&cases_dir.join(batch_file_name(b)), b, exp.vehicle_names())?);
         }
     }
     let mut best: Vec<Option<BestCase>> = vec![None; spec.vehicles.len()];
@@ -418,11 +414,7 @@ fn write_best_trajectories(
             *slot = Some(*c);
         }
     }
-    let interval = spec
-        .output
-        .trajectories
-        .as_ref()
-        .map_or(1.0, |t| t.interval_s);
+    let interval = spec.output.trajectories.as_ref().map_or(1.0, |t| t.interval_s);
     let names = exp.vehicle_names();
     let mut samples: Vec<(u64, &str, TrajectorySample)> = Vec::new();
     for b in best.iter().flatten() {
