@@ -488,7 +488,7 @@ pub fn run_mission(spec: &MissionSpec, progress: &mut dyn FnMut(&str)) -> Result
         let mut rec = TrajectoryRecorder::new(spec.entry_interval_s);
         let r = fly_entry(spec, &ei, &mut rec);
         outcome.status = r.status.as_str().to_string();
-        outcome.message = r.message.clone();
+        outcome.message = r.message.as_ref().map(|m| m.to_string());
         outcome.entry_epoch = Some(epoch);
         outcome.entry = Some(ei);
         outcome.entry_inertial_speed_m_s = Some(velocity(&flight.y).norm());
