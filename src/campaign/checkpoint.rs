@@ -106,22 +106,15 @@ pub fn read_identity(dir: &Path) -> Result<Option<CampaignIdentity>> {
     }
 }
 
-/// Writes `bytes` to `path` so that a reader sees the old file or the new one, never a part:
-/// temp file in the same directory, fsync, rename, fsync the directory.
+/// Writes `bytes` to `path` so that a reader sees the old file or the new one, never a part
+/// (the same temp file, fsync, rename, fsync protocol as the Parquet parts).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("file");
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    {
-        let mut f = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        f.write_all(bytes)
-            .with_context(|| format!("writing {}", tmp.display()))?;
-        f.sync_all()
-            .with_context(|| format!("syncing {}", tmp.display()))?;
-    }
-    fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-    sync_dir(dir);
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .context("a file name")?;
+    crate::output::parquet::write_part_atomically(dir, name, |f| Ok(f.write_all(bytes)?))?;
     Ok(())
 }
 

@@ -14,7 +14,7 @@
 //! [`write_trajectories_part`], so they read like a campaign's `trajectories` table.
 
 use std::collections::HashMap;
-use std::fs::{self, File};
+use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -31,7 +31,7 @@ use super::flight::{BurnKind, CisSample};
 use super::spec::MissionSpec;
 use super::MissionOutcome;
 use crate::dynamics::cislunar::{position, velocity, MASS};
-use crate::output::parquet::{write_trajectories_part, ZSTD_LEVEL};
+use crate::output::parquet::{write_part_atomically, write_trajectories_part, ZSTD_LEVEL};
 use crate::physics::constants::EARTH_RADIUS_M;
 use crate::physics::gravity::MOON_RADIUS_M;
 
@@ -116,24 +116,13 @@ pub fn write_table(
         .set_created_by(format!("reentry {}", env!("CARGO_PKG_VERSION")))
         .set_key_value_metadata(Some(kv))
         .build();
-    let final_path = dir.join(file_name);
-    let tmp = dir.join(format!(".{file_name}.tmp-{}", std::process::id()));
-    let write = || -> Result<()> {
-        let mut file = File::create(&tmp)?;
-        let mut w = ArrowWriter::try_new(&mut file, schema.clone(), Some(props))?;
+    write_part_atomically(dir, file_name, |file| {
+        let mut w = ArrowWriter::try_new(file, schema.clone(), Some(props))?;
         w.write(&batch)?;
         w.close()?;
-        file.sync_all()?;
-        fs::rename(&tmp, &final_path)?;
-        File::open(dir)?.sync_all()?;
         Ok(())
-    };
-    write()
-        .inspect_err(|_| {
-            let _ = fs::remove_file(&tmp);
-        })
-        .with_context(|| format!("writing {}", final_path.display()))?;
-    Ok(final_path)
+    })
+    .with_context(|| format!("writing {table}"))
 }
 
 /// Columns of the one-row summary, in order (see `docs/lunar-return.md` for units).

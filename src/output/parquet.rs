@@ -524,7 +524,7 @@ fn properties(metadata: &HashMap<String, String>) -> WriterProperties {
 /// renames it to `<dir>/<file_name>` and fsyncs `dir`. The temporary file is removed if
 /// anything fails before the rename; an error from the final directory fsync leaves the
 /// complete part in place (but not known to be durable).
-fn write_part_atomically(
+pub(crate) fn write_part_atomically(
     dir: &Path,
     file_name: &str,
     write: impl FnOnce(&mut File) -> Result<()>,
