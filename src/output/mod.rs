@@ -12,4 +12,7 @@
 
 pub mod fonts;
 pub mod parquet;
+pub mod plot;
+pub mod report;
 pub mod schema;
+pub mod tables;

@@ -1,0 +1,515 @@
+//! `reentry report`: a campaign's per-vehicle summary from its `cases` table alone.
+//!
+//! One pass over the parts ([`CasesTable::scan`]), one small accumulator per vehicle: case
+//! and status counts, survivable and over-limit counts, the best survivable case (lowest
+//! `tps_fraction_pct`, ties to the lower `case_id`), the survivable TPS mean and maximum,
+//! and the case nearest to the paper's flown entry. Memory does not grow with the table.
+//!
+//! Beside our numbers the report prints the paper's headline: the truncated sphere is best
+//! at 14.65 % TPS mass fraction, the ranking is truncated sphere < 60° cone < 45° cone, and
+//! the entry flown was α = −3.52°, γ = −6.13°, ending at 15.19 % (splashdown 5.74° N,
+//! 148.44° E). The ranking we print is computed from the table, never assumed.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Result;
+use serde::Serialize;
+
+use super::tables::{CaseRecord, CasesTable};
+use crate::campaign::spec::Design;
+use crate::kernel::Status;
+
+/// The paper's headline results (Section VI.B), printed beside ours.
+pub mod paper {
+    /// Best survivable TPS mass fraction of the truncated sphere (Fig. 10), %.
+    pub const BEST_TRUNCATED_SPHERE_TPS_PCT: f64 = 14.65;
+    /// The vehicles from best (lowest best TPS) to worst.
+    pub const RANKING: [&str; 3] = ["truncated-sphere", "sphere-cone-60", "sphere-cone-45"];
+    /// The entry flown after the selection ("moved 0.1 degree into the safe region").
+    pub const FLOWN_ALPHA_DEG: f64 = -3.52;
+    pub const FLOWN_GAMMA_DEG: f64 = -6.13;
+    /// TPS mass fraction of the flown entry, %.
+    pub const FLOWN_TPS_PCT: f64 = 15.19;
+    /// Splashdown of the flown entry.
+    pub const FLOWN_SPLASH_LATITUDE_DEG: f64 = 5.74;
+    pub const FLOWN_SPLASH_LONGITUDE_DEG: f64 = 148.44;
+    /// The vehicle the paper flew.
+    pub const FLOWN_VEHICLE: &str = "truncated-sphere";
+}
+
+/// One case as the report shows it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CaseSummary {
+    pub case_id: u64,
+    pub alpha_deg: f64,
+    pub gamma_deg: f64,
+    pub status: &'static str,
+    pub survivable: bool,
+    pub tps_fraction_pct: f64,
+    pub heat_load_j_cm2: f64,
+    pub g_max_entry: f64,
+    pub peak_heat_rate_w_cm2: f64,
+}
+
+impl CaseSummary {
+    fn of(r: &CaseRecord) -> Self {
+        Self {
+            case_id: r.case_id,
+            alpha_deg: r.alpha_deg,
+            gamma_deg: r.gamma_deg,
+            status: r.status.as_str(),
+            survivable: r.survivable,
+            tps_fraction_pct: r.tps_fraction_pct,
+            heat_load_j_cm2: r.heat_load_j_cm2,
+            g_max_entry: r.g_max_entry,
+            peak_heat_rate_w_cm2: r.peak_heat_rate_w_cm2,
+        }
+    }
+}
+
+/// Cases per status.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct StatusCounts {
+    pub landed: u64,
+    pub skip_out: u64,
+    pub time_limit: u64,
+    pub failed: u64,
+}
+
+impl StatusCounts {
+    fn add(&mut self, s: Status) {
+        match s {
+            Status::Landed => self.landed += 1,
+            Status::SkipOut => self.skip_out += 1,
+            Status::TimeLimit => self.time_limit += 1,
+            Status::Failed => self.failed += 1,
+        }
+    }
+}
+
+/// The summary of one vehicle.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct VehicleSummary {
+    pub vehicle: String,
+    pub cases: u64,
+    pub status_counts: StatusCounts,
+    /// Landed with `g_max_entry` below the limit (the table's `survivable` column).
+    pub survivable: u64,
+    /// `g_max_entry >= g_limit`, whatever the status.
+    pub over_g_limit: u64,
+    /// Lowest `tps_fraction_pct` among survivable cases (ties: lower case_id).
+    pub best: Option<CaseSummary>,
+    /// Mean and largest `tps_fraction_pct` over the survivable cases.
+    pub survivable_tps_mean_pct: Option<f64>,
+    pub survivable_tps_max_pct: Option<f64>,
+    /// The case whose design (α, γ) is nearest (in degrees) to the paper's flown entry
+    /// α = −3.52°, γ = −6.13° (ties: lower case_id). On a grid it is the nearest level of each.
+    pub nearest_to_paper_flown_case: Option<CaseSummary>,
+}
+
+/// One place of the ranking.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RankEntry {
+    pub rank: usize,
+    pub vehicle: String,
+    pub best_tps_fraction_pct: f64,
+}
+
+/// The paper's headline numbers.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PaperHeadline {
+    pub best_truncated_sphere_tps_pct: f64,
+    pub ranking: Vec<String>,
+    pub flown_vehicle: String,
+    pub flown_alpha_deg: f64,
+    pub flown_gamma_deg: f64,
+    pub flown_tps_pct: f64,
+    pub flown_splash_latitude_deg: f64,
+    pub flown_splash_longitude_deg: f64,
+}
+
+impl Default for PaperHeadline {
+    fn default() -> Self {
+        Self {
+            best_truncated_sphere_tps_pct: paper::BEST_TRUNCATED_SPHERE_TPS_PCT,
+            ranking: paper::RANKING.iter().map(|s| s.to_string()).collect(),
+            flown_vehicle: paper::FLOWN_VEHICLE.into(),
+            flown_alpha_deg: paper::FLOWN_ALPHA_DEG,
+            flown_gamma_deg: paper::FLOWN_GAMMA_DEG,
+            flown_tps_pct: paper::FLOWN_TPS_PCT,
+            flown_splash_latitude_deg: paper::FLOWN_SPLASH_LATITUDE_DEG,
+            flown_splash_longitude_deg: paper::FLOWN_SPLASH_LONGITUDE_DEG,
+        }
+    }
+}
+
+/// Our numbers for the paper's headline.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Comparison {
+    /// Our best survivable truncated-sphere TPS, if the campaign flew it.
+    pub best_truncated_sphere_tps_pct: Option<f64>,
+    /// Our ranking of the paper's vehicles (those with a survivable case, best first).
+    pub ranking_of_paper_vehicles: Vec<String>,
+    /// Whether that ranking is the paper's (None unless all three have a survivable case).
+    pub ranking_matches_paper: Option<bool>,
+    /// Our case nearest to the paper's flown entry, for the paper's vehicle.
+    pub nearest_to_paper_flown_case: Option<CaseSummary>,
+}
+
+/// The whole report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    pub campaign: String,
+    pub dir: PathBuf,
+    pub spec_hash: Option<String>,
+    pub design: Option<&'static str>,
+    pub g_limit: f64,
+    pub parts: usize,
+    pub rows: u64,
+    /// From `campaign.json`, when present.
+    pub expected_rows: Option<u64>,
+    /// Every expected case is in the table (None when the expected count is unknown).
+    pub complete: Option<bool>,
+    pub vehicles: Vec<VehicleSummary>,
+    /// Vehicles with a survivable case, by best TPS (lowest first; ties by name).
+    pub ranking: Vec<RankEntry>,
+    pub no_survivable_case: Vec<String>,
+    pub paper: PaperHeadline,
+    pub ours: Comparison,
+    /// Wall time of the scan, s (not part of the JSON).
+    #[serde(skip)]
+    pub scan_seconds: f64,
+}
+
+#[derive(Default)]
+struct Acc {
+    cases: u64,
+    status: StatusCounts,
+    survivable: u64,
+    over_g: u64,
+    best: Option<CaseRecord>,
+    tps_sum: f64,
+    tps_max: f64,
+    nearest: Option<(f64, CaseRecord)>,
+}
+
+impl Acc {
+    fn add(&mut self, r: &CaseRecord, g_limit: f64) {
+        self.cases += 1;
+        self.status.add(r.status);
+        if r.g_max_entry >= g_limit {
+            self.over_g += 1;
+        }
+        if r.survivable {
+            self.survivable += 1;
+            self.tps_sum += r.tps_fraction_pct;
+            self.tps_max = if self.survivable == 1 {
+                r.tps_fraction_pct
+            } else {
+                self.tps_max.max(r.tps_fraction_pct)
+            };
+            if self
+                .best
+                .is_none_or(|b| (r.tps_fraction_pct, r.case_id) < (b.tps_fraction_pct, b.case_id))
+            {
+                self.best = Some(*r);
+            }
+        }
+        let d = (r.alpha_deg - paper::FLOWN_ALPHA_DEG).hypot(r.gamma_deg - paper::FLOWN_GAMMA_DEG);
+        if self
+            .nearest
+            .is_none_or(|(bd, b)| (d, r.case_id) < (bd, b.case_id))
+        {
+            self.nearest = Some((d, *r));
+        }
+    }
+}
+
+fn design_name(d: Design) -> &'static str {
+    match d {
+        Design::Grid => "grid",
+        Design::MonteCarlo { .. } => "monte-carlo",
+        Design::LatinHypercube { .. } => "latin-hypercube",
+        Design::Sobol { .. } => "sobol",
+    }
+}
+
+/// Reads the campaign in `dir` once and summarises it.
+pub fn build_report(dir: &Path) -> Result<Report> {
+    let start = Instant::now();
+    let mut table = CasesTable::open(dir)?;
+    let g_limit = table.g_limit();
+    let mut accs: Vec<Acc> = Vec::new();
+    let stats = table.scan(false, |rows, vehicles| {
+        if accs.len() < vehicles.len() {
+            accs.resize_with(vehicles.len(), Acc::default);
+        }
+        for r in rows {
+            accs[usize::from(r.vehicle)].add(r, g_limit);
+        }
+        Ok(())
+    })?;
+    accs.resize_with(table.vehicles.len(), Acc::default);
+    let scan_seconds = start.elapsed().as_secs_f64();
+
+    let vehicles: Vec<VehicleSummary> = table
+        .vehicles
+        .iter()
+        .zip(&accs)
+        .filter(|(_, a)| a.cases > 0)
+        .map(|(name, a)| VehicleSummary {
+            vehicle: name.clone(),
+            cases: a.cases,
+            status_counts: a.status,
+            survivable: a.survivable,
+            over_g_limit: a.over_g,
+            best: a.best.as_ref().map(CaseSummary::of),
+            survivable_tps_mean_pct: (a.survivable > 0).then(|| a.tps_sum / a.survivable as f64),
+            survivable_tps_max_pct: (a.survivable > 0).then_some(a.tps_max),
+            nearest_to_paper_flown_case: a.nearest.as_ref().map(|(_, r)| CaseSummary::of(r)),
+        })
+        .collect();
+
+    let mut ranked: Vec<&VehicleSummary> = vehicles.iter().filter(|v| v.best.is_some()).collect();
+    ranked.sort_by(|a, b| {
+        let (ta, tb) = (best_tps(a), best_tps(b));
+        ta.total_cmp(&tb).then_with(|| a.vehicle.cmp(&b.vehicle))
+    });
+    let ranking: Vec<RankEntry> = ranked
+        .iter()
+        .enumerate()
+        .map(|(i, v)| RankEntry {
+            rank: i + 1,
+            vehicle: v.vehicle.clone(),
+            best_tps_fraction_pct: best_tps(v),
+        })
+        .collect();
+    let no_survivable_case = vehicles
+        .iter()
+        .filter(|v| v.best.is_none())
+        .map(|v| v.vehicle.clone())
+        .collect();
+
+    let ranking_of_paper_vehicles: Vec<String> = ranking
+        .iter()
+        .filter(|r| paper::RANKING.contains(&r.vehicle.as_str()))
+        .map(|r| r.vehicle.clone())
+        .collect();
+    let ranking_matches_paper = (ranking_of_paper_vehicles.len() == paper::RANKING.len())
+        .then(|| ranking_of_paper_vehicles.iter().eq(paper::RANKING.iter()));
+    let flown = vehicles.iter().find(|v| v.vehicle == paper::FLOWN_VEHICLE);
+    let ours = Comparison {
+        best_truncated_sphere_tps_pct: flown
+            .and_then(|v| v.best.as_ref())
+            .map(|b| b.tps_fraction_pct),
+        ranking_of_paper_vehicles,
+        ranking_matches_paper,
+        nearest_to_paper_flown_case: flown.and_then(|v| v.nearest_to_paper_flown_case.clone()),
+    };
+
+    let expected_rows = table.identity.as_ref().map(|id| id.total_cases);
+    Ok(Report {
+        campaign: table.campaign_name(),
+        dir: dir.to_path_buf(),
+        spec_hash: table.metadata.get(super::tables::SPEC_HASH_KEY).cloned(),
+        design: table.spec.as_ref().map(|s| design_name(s.design)),
+        g_limit,
+        parts: stats.parts,
+        rows: stats.rows,
+        expected_rows,
+        complete: expected_rows.map(|n| n == stats.rows),
+        vehicles,
+        ranking,
+        no_survivable_case,
+        paper: PaperHeadline::default(),
+        ours,
+        scan_seconds,
+    })
+}
+
+fn best_tps(v: &VehicleSummary) -> f64 {
+    v.best
+        .as_ref()
+        .map_or(f64::INFINITY, |b| b.tps_fraction_pct)
+}
+
+impl Report {
+    /// The report as pretty JSON (the `--json` output).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a report serialises")
+    }
+
+    /// The report as aligned text (the default output).
+    pub fn to_text(&self) -> String {
+        let mut s = String::new();
+        let _ = self.write_text(&mut s);
+        s
+    }
+
+    fn write_text(&self, s: &mut String) -> std::fmt::Result {
+        writeln!(s, "campaign    {} ({})", self.campaign, self.dir.display())?;
+        let completeness = match (self.expected_rows, self.complete) {
+            (Some(n), Some(true)) => format!("complete ({n} cases)"),
+            (Some(n), _) => format!("INCOMPLETE: {} of {n} cases on disk", self.rows),
+            (None, _) => "expected case count unknown (no campaign.json)".into(),
+        };
+        writeln!(
+            s,
+            "table       {} rows in {} parts, read in {:.2} s; {completeness}",
+            self.rows, self.parts, self.scan_seconds
+        )?;
+        writeln!(
+            s,
+            "design      {}; survivable = landed and g_max_entry < {} g",
+            self.design.unwrap_or("unknown"),
+            self.g_limit
+        )?;
+        writeln!(s)?;
+        writeln!(s, "cases per vehicle and status:")?;
+        writeln!(
+            s,
+            "  {:<20} {:>8} {:>8} {:>8} {:>10} {:>7} {:>10} {:>12}",
+            "vehicle",
+            "cases",
+            "landed",
+            "skip_out",
+            "time_limit",
+            "failed",
+            "survivable",
+            "over_g_limit"
+        )?;
+        for v in &self.vehicles {
+            let c = v.status_counts;
+            writeln!(
+                s,
+                "  {:<20} {:>8} {:>8} {:>8} {:>10} {:>7} {:>10} {:>12}",
+                v.vehicle,
+                v.cases,
+                c.landed,
+                c.skip_out,
+                c.time_limit,
+                c.failed,
+                v.survivable,
+                v.over_g_limit
+            )?;
+        }
+        writeln!(s)?;
+        writeln!(
+            s,
+            "best survivable case per vehicle (lowest TPS mass fraction):"
+        )?;
+        writeln!(
+            s,
+            "  {:<20} {:>8} {:>9} {:>9} {:>8} {:>12} {:>9} {:>13}",
+            "vehicle",
+            "case_id",
+            "alpha_deg",
+            "gamma_deg",
+            "tps_pct",
+            "heat_J_cm2",
+            "g_entry",
+            "q_peak_W_cm2"
+        )?;
+        for v in &self.vehicles {
+            match &v.best {
+                Some(b) => writeln!(
+                    s,
+                    "  {:<20} {:>8} {:>9.3} {:>9.3} {:>8.3} {:>12.1} {:>9.3} {:>13.2}",
+                    v.vehicle,
+                    b.case_id,
+                    b.alpha_deg,
+                    b.gamma_deg,
+                    b.tps_fraction_pct,
+                    b.heat_load_j_cm2,
+                    b.g_max_entry,
+                    b.peak_heat_rate_w_cm2
+                )?,
+                None => writeln!(s, "  {:<20} no survivable case", v.vehicle)?,
+            }
+        }
+        writeln!(s)?;
+        let ranking: Vec<String> = self
+            .ranking
+            .iter()
+            .map(|r| format!("{} ({:.2} %)", r.vehicle, r.best_tps_fraction_pct))
+            .collect();
+        writeln!(
+            s,
+            "ranking     {}",
+            if ranking.is_empty() {
+                "no vehicle has a survivable case".into()
+            } else {
+                ranking.join(" < ")
+            }
+        )?;
+        if !self.no_survivable_case.is_empty() {
+            writeln!(
+                s,
+                "            no survivable case: {}",
+                self.no_survivable_case.join(", ")
+            )?;
+        }
+        writeln!(s)?;
+        writeln!(s, "the paper beside ours:")?;
+        let p = &self.paper;
+        let o = &self.ours;
+        let ours_best = o
+            .best_truncated_sphere_tps_pct
+            .map_or("- (not flown, or no survivable case)".into(), |t| {
+                format!("{t:.2} %")
+            });
+        writeln!(
+            s,
+            "  best truncated-sphere TPS   paper {:.2} %",
+            p.best_truncated_sphere_tps_pct
+        )?;
+        writeln!(s, "                              ours  {ours_best}")?;
+        let our_rank = if o.ranking_of_paper_vehicles.is_empty() {
+            "-".to_string()
+        } else {
+            o.ranking_of_paper_vehicles.join(" < ")
+        };
+        let verdict = match o.ranking_matches_paper {
+            Some(true) => " (the paper's)",
+            Some(false) => " (DIFFERS from the paper's)",
+            None => "",
+        };
+        writeln!(
+            s,
+            "  ranking                     paper {}",
+            p.ranking.join(" < ")
+        )?;
+        writeln!(s, "                              ours  {our_rank}{verdict}")?;
+        writeln!(
+            s,
+            "  flown entry                 paper {}: alpha {:.2}, gamma {:.2} deg: TPS {:.2} %, splashdown {:.2} N {:.2} E",
+            p.flown_vehicle,
+            p.flown_alpha_deg,
+            p.flown_gamma_deg,
+            p.flown_tps_pct,
+            p.flown_splash_latitude_deg,
+            p.flown_splash_longitude_deg
+        )?;
+        let ours_flown = o.nearest_to_paper_flown_case.as_ref().map_or("-".into(), |c| {
+            format!(
+                "nearest case {}: alpha {:.3}, gamma {:.3} deg: TPS {:.2} %, g_max_entry {:.2} g, {}",
+                c.case_id,
+                c.alpha_deg,
+                c.gamma_deg,
+                c.tps_fraction_pct,
+                c.g_max_entry,
+                if c.survivable {
+                    "survivable"
+                } else if c.g_max_entry >= self.g_limit {
+                    "over the g limit"
+                } else {
+                    c.status
+                }
+            )
+        });
+        writeln!(s, "                              ours  {ours_flown}")?;
+        Ok(())
+    }
+}
