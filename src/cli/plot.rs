@@ -1,14 +1,55 @@
-//! `reentry plot` (being written).
+//! `reentry plot DIR [--out FIGDIR] [--format png|svg]`: a campaign's figures from its tables.
 use std::path::PathBuf;
+use std::time::Instant;
 
-use clap::Args;
+use clap::{Args, ValueEnum};
+
+use super::{usage, EXIT_OK};
+use crate::output::plot::{plot_campaign, Format};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// Bitmap images (the default).
+    Png,
+    /// Vector images.
+    Svg,
+}
 
 #[derive(Args, Debug)]
 pub struct PlotArgs {
-    /// Campaign output directory.
+    /// Campaign output directory (holding cases/*.parquet).
     dir: PathBuf,
+    /// Where to write the figures (default: DIR/figures).
+    #[arg(long, value_name = "FIGDIR")]
+    out: Option<PathBuf>,
+    /// Image format.
+    #[arg(long, value_enum, default_value_t = FormatArg::Png)]
+    format: FormatArg,
 }
 
-pub fn run(_a: PlotArgs) -> anyhow::Result<i32> {
-    anyhow::bail!("reentry plot is not available in this build")
+pub fn run(a: PlotArgs) -> anyhow::Result<i32> {
+    if !a.dir.is_dir() {
+        return Err(usage(format!("{} is not a directory", a.dir.display())));
+    }
+    let format = match a.format {
+        FormatArg::Png => Format::Png,
+        FormatArg::Svg => Format::Svg,
+    };
+    let start = Instant::now();
+    let written = plot_campaign(&a.dir, a.out.as_deref(), format)?;
+    for w in &written {
+        println!(
+            "wrote       {} ({}×{}): {}",
+            w.path.display(),
+            w.width,
+            w.height,
+            w.what
+        );
+    }
+    println!(
+        "figures     {} in {:.1} s",
+        written.len(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(EXIT_OK)
 }

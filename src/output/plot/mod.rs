@@ -1,1 +1,364 @@
-//! Figures (being written).
+//! `reentry plot`: a campaign's figures, drawn from its `cases` table alone (no case is
+//! re-flown), as PNG or SVG, with the font embedded in the binary
+//! ([`ensure_fonts`](crate::output::fonts::ensure_fonts)), so it works on a headless machine
+//! without system fonts.
+//!
+//! Figures (file names in `FIGDIR`, default `DIR/figures/`):
+//!
+//! | file | what |
+//! |---|---|
+//! | `tps-map-<vehicle>.{png,svg}` | the paper's Figs. 8–10: α against γ, one point per case, coloured by TPS mass fraction (survivable cases), black over the g limit, hollow grey for skip-outs, the best survivable case marked |
+//! | `tps-map-combined.*` | the vehicles side by side on one colour scale |
+//! | `corridor.*` | the entry corridor of each vehicle: g-limit and skip-out boundaries in (α, γ) |
+//! | `hist-heat-load.*`, `hist-g-max-entry.*`, `hist-tps.*` | histograms per vehicle (dispersed campaigns) |
+//! | `splash.*` | splashdown points with 1σ, 2σ, 3σ ellipses (dispersed campaigns) |
+//!
+//! "Dispersed" means a sampling design or any dispersion in the spec. The classification
+//! of a case: survivable (the table's `survivable`: landed, `g_max_entry` below the limit);
+//! over the limit (`g_max_entry ≥ g_limit`, whatever the status); skip-out; time limit or
+//! failed. The limit is the spec's `limits.g_limit` (9 g by default).
+
+mod corridor;
+mod dispersion;
+mod maps;
+mod style;
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Context, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+pub use corridor::{corridor_boundaries, BoundaryPoint};
+pub use dispersion::{ellipse_coverage, DispersionEllipse};
+
+use super::fonts::ensure_fonts;
+use super::tables::{CaseRecord, CasesTable};
+use crate::campaign::spec::{Factor, FactorName};
+use crate::kernel::Status;
+
+/// Output image format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Png,
+    Svg,
+}
+
+impl Format {
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Png => "png",
+            Format::Svg => "svg",
+        }
+    }
+}
+
+/// One figure written.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Written {
+    pub path: PathBuf,
+    pub width: u32,
+    pub height: u32,
+    /// What it shows, one line.
+    pub what: String,
+}
+
+/// How a case is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Class {
+    /// Landed, `g_max_entry` below the limit: coloured by TPS mass fraction.
+    Survivable,
+    /// `g_max_entry ≥ g_limit`: black.
+    OverLimit,
+    /// Climbed out of the atmosphere: hollow grey.
+    SkipOut,
+    /// Time limit, failed, or otherwise neither (red cross).
+    Other,
+}
+
+impl Class {
+    pub fn of(r: &CaseRecord, g_limit: f64) -> Self {
+        if r.survivable {
+            Class::Survivable
+        } else if r.g_max_entry >= g_limit {
+            Class::OverLimit
+        } else if r.status == Status::SkipOut {
+            Class::SkipOut
+        } else {
+            Class::Other
+        }
+    }
+}
+
+/// A case as the figures need it (compact: a million of them fit in 40 MB).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pt {
+    pub alpha: f64,
+    pub gamma: f64,
+    pub tps: f32,
+    pub g: f32,
+    pub heat: f32,
+    pub class: Class,
+    pub landed: bool,
+    /// Splashdown point, NaN unless landed.
+    pub lat: f32,
+    pub lon: f32,
+}
+
+/// The cases of one vehicle.
+#[derive(Clone, Debug)]
+pub struct VehicleData {
+    pub name: String,
+    pub points: Vec<Pt>,
+    /// Best survivable case: lowest TPS, ties to the lower case_id.
+    pub best: Option<CaseRecord>,
+}
+
+impl VehicleData {
+    pub fn count(&self, class: Class) -> usize {
+        self.points.iter().filter(|p| p.class == class).count()
+    }
+}
+
+/// Everything the figures draw.
+#[derive(Clone, Debug)]
+pub struct CampaignData {
+    pub name: String,
+    pub g_limit: f64,
+    pub grid: bool,
+    pub dispersed: bool,
+    /// Levels of α and γ of a grid design (sorted), empty otherwise.
+    pub alpha_levels: Vec<f64>,
+    pub gamma_levels: Vec<f64>,
+    /// Nominal entry speed, when it is the same for every case.
+    pub entry_velocity_m_s: Option<f64>,
+    pub rows: u64,
+    pub vehicles: Vec<VehicleData>,
+}
+
+impl CampaignData {
+    /// Reads the campaign's cases table (one pass).
+    pub fn load(dir: &Path) -> Result<Self> {
+        let mut table = CasesTable::open(dir)?;
+        let g_limit = table.g_limit();
+        let mut vehicles: Vec<VehicleData> = Vec::new();
+        let stats = table.scan(true, |rows, names| {
+            while vehicles.len() < names.len() {
+                vehicles.push(VehicleData {
+                    name: names[vehicles.len()].clone(),
+                    points: Vec::new(),
+                    best: None,
+                });
+            }
+            for r in rows {
+                let v = &mut vehicles[usize::from(r.vehicle)];
+                let (lat, lon) = match (r.splash_latitude_deg, r.splash_longitude_deg) {
+                    (Some(a), Some(b)) => (a as f32, b as f32),
+                    _ => (f32::NAN, f32::NAN),
+                };
+                v.points.push(Pt {
+                    alpha: r.alpha_deg,
+                    gamma: r.gamma_deg,
+                    tps: r.tps_fraction_pct as f32,
+                    g: r.g_max_entry as f32,
+                    heat: r.heat_load_j_cm2 as f32,
+                    class: Class::of(r, g_limit),
+                    landed: r.status == Status::Landed,
+                    lat,
+                    lon,
+                });
+                if r.survivable
+                    && v.best.is_none_or(|b| {
+                        (r.tps_fraction_pct, r.case_id) < (b.tps_fraction_pct, b.case_id)
+                    })
+                {
+                    v.best = Some(*r);
+                }
+            }
+            Ok(())
+        })?;
+        vehicles.retain(|v| !v.points.is_empty());
+        let grid = table.is_grid();
+        let levels = |name: FactorName| -> Vec<f64> {
+            let mut l: Vec<f64> = match table.spec.as_ref().and_then(|s| {
+                s.factors
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .map(|(_, f)| f.clone())
+            }) {
+                Some(Factor::Grid { start, stop, count }) => (0..count)
+                    .map(|i| {
+                        if count == 1 {
+                            start
+                        } else {
+                            start + (stop - start) * i as f64 / (count - 1) as f64
+                        }
+                    })
+                    .collect(),
+                Some(Factor::Values(v)) => v,
+                Some(Factor::Fixed(v)) => vec![v],
+                _ => Vec::new(),
+            };
+            l.sort_by(f64::total_cmp);
+            l.dedup();
+            l
+        };
+        let (alpha_levels, gamma_levels) = if grid {
+            (levels(FactorName::AlphaDeg), levels(FactorName::GammaDeg))
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let entry_velocity_m_s = table.spec.as_ref().and_then(|s| {
+            let varied = s
+                .factors
+                .iter()
+                .any(|(n, f)| *n == FactorName::VelocityMS && !matches!(f, Factor::Fixed(_)))
+                || s.dispersions.velocity_m_s.is_some();
+            (!varied).then_some(
+                s.factors
+                    .iter()
+                    .find_map(|(n, f)| match (n, f) {
+                        (FactorName::VelocityMS, Factor::Fixed(v)) => Some(*v),
+                        _ => None,
+                    })
+                    .unwrap_or(s.entry.velocity_m_s),
+            )
+        });
+        Ok(Self {
+            name: table.campaign_name(),
+            g_limit,
+            grid,
+            dispersed: table.is_dispersed(),
+            alpha_levels,
+            gamma_levels,
+            entry_velocity_m_s,
+            rows: stats.rows,
+            vehicles,
+        })
+    }
+
+    /// The (α, γ) axis ranges shared by every map of the campaign: the cases' extent, padded
+    /// by half a grid step (or 2 %).
+    pub fn axis_ranges(&self) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+        let mut a = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut g = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in self.vehicles.iter().flat_map(|v| &v.points) {
+            a = (a.0.min(p.alpha), a.1.max(p.alpha));
+            g = (g.0.min(p.gamma), g.1.max(p.gamma));
+        }
+        if a.0 > a.1 {
+            return (-1.0..1.0, -1.0..1.0);
+        }
+        let pad = |(lo, hi): (f64, f64), levels: usize| {
+            let span = hi - lo;
+            if span <= 1e-9 {
+                return (lo - 0.5)..(hi + 0.5);
+            }
+            let p = if levels > 1 {
+                0.5 * span / (levels - 1) as f64
+            } else {
+                0.02 * span
+            };
+            (lo - p)..(hi + p)
+        };
+        (
+            pad(a, self.alpha_levels.len()),
+            pad(g, self.gamma_levels.len()),
+        )
+    }
+
+    /// A line saying what the campaign is, for subtitles.
+    pub fn describe(&self) -> String {
+        let per_vehicle = self.vehicles.first().map_or(0, |v| v.points.len());
+        let design = if self.grid {
+            format!(
+                "{} × {} grid",
+                self.alpha_levels.len(),
+                self.gamma_levels.len()
+            )
+        } else {
+            "sampled".into()
+        };
+        let mut s = format!(
+            "campaign {}: {} cases per vehicle ({design})",
+            self.name, per_vehicle
+        );
+        if let Some(v) = self.entry_velocity_m_s {
+            s.push_str(&format!(", entry {:.2} km/s at 120 km", v / 1000.0));
+        }
+        s
+    }
+}
+
+/// A figure that can be drawn on any plotters backend.
+pub(crate) trait Figure {
+    /// File name without extension.
+    fn stem(&self) -> String;
+    fn size(&self) -> (u32, u32);
+    fn what(&self) -> String;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>;
+}
+
+/// Turns a plotters error (whose type depends on the backend) into an [`anyhow::Error`].
+pub(crate) trait PlotResult<T> {
+    fn plot(self) -> Result<T>;
+}
+
+impl<T, E: std::fmt::Display> PlotResult<T> for std::result::Result<T, E> {
+    fn plot(self) -> Result<T> {
+        self.map_err(|e| anyhow!("drawing: {e}"))
+    }
+}
+
+fn save(fig: &impl Figure, dir: &Path, format: Format) -> Result<Written> {
+    let path = dir.join(format!("{}.{}", fig.stem(), format.extension()));
+    let (width, height) = fig.size();
+    let draw = || -> Result<()> {
+        match format {
+            Format::Png => {
+                let root = BitMapBackend::new(&path, (width, height)).into_drawing_area();
+                fig.draw(&root)?;
+                root.present().plot()?;
+            }
+            Format::Svg => {
+                let root = SVGBackend::new(&path, (width, height)).into_drawing_area();
+                fig.draw(&root)?;
+                root.present().plot()?;
+            }
+        }
+        Ok(())
+    };
+    draw().with_context(|| format!("writing {}", path.display()))?;
+    Ok(Written {
+        path,
+        width,
+        height,
+        what: fig.what(),
+    })
+}
+
+/// Draws every figure of the campaign in `dir` into `out` (default `dir/figures`).
+pub fn plot_campaign(dir: &Path, out: Option<&Path>, format: Format) -> Result<Vec<Written>> {
+    ensure_fonts();
+    let data = CampaignData::load(dir)?;
+    let out = out.map_or_else(|| dir.join("figures"), Path::to_path_buf);
+    fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let mut written = Vec::new();
+    for (i, _) in data.vehicles.iter().enumerate() {
+        written.push(save(&maps::VehicleMap::new(&data, i), &out, format)?);
+    }
+    written.push(save(&maps::CombinedMap::new(&data), &out, format)?);
+    written.push(save(&corridor::CorridorFigure::new(&data), &out, format)?);
+    if data.dispersed {
+        for q in dispersion::Quantity::ALL {
+            written.push(save(
+                &dispersion::HistogramFigure::new(&data, q),
+                &out,
+                format,
+            )?);
+        }
+        written.push(save(&dispersion::SplashFigure::new(&data), &out, format)?);
+    }
+    Ok(written)
+}

@@ -1,0 +1,706 @@
+//! Figures of dispersed campaigns: histograms of heat load, `g_max_entry` and TPS mass
+//! fraction per vehicle, and splashdown points with dispersion ellipses.
+//!
+//! Ellipses: the splashdown points of a vehicle are projected to local east/north
+//! kilometres about their mean (an equirectangular projection on the kernel's sphere,
+//! R = 6378.137 km); the sample covariance Σ of those gives the curves
+//! dᵀ Σ⁻¹ d = k² (Mahalanobis distance k = 1, 2, 3), drawn back in latitude and longitude.
+//! For a 2-D normal the probability inside distance k is 1 − exp(−k²/2): 39.3 %, 86.5 %,
+//! 98.9 % ([`ellipse_coverage`]).
+
+use std::f64::consts::PI;
+
+use anyhow::Result;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::style::*;
+use super::{CampaignData, Class, Figure, PlotResult, Pt};
+
+/// Earth radius of the kernel's spherical Earth, km.
+const R_KM: f64 = 6378.137;
+
+/// Probability that a 2-D normal falls within Mahalanobis distance `k` of its mean.
+pub fn ellipse_coverage(k: f64) -> f64 {
+    1.0 - (-0.5 * k * k).exp()
+}
+
+/// The sample mean and covariance of splashdown points, in local km.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DispersionEllipse {
+    pub n: usize,
+    pub mean_latitude_deg: f64,
+    pub mean_longitude_deg: f64,
+    /// Covariance of (east, north), km².
+    pub cov_ee: f64,
+    pub cov_en: f64,
+    pub cov_nn: f64,
+}
+
+/// `x` wrapped into (−180, 180].
+fn wrap180(x: f64) -> f64 {
+    let y = (x + 180.0).rem_euclid(360.0) - 180.0;
+    if y == -180.0 {
+        180.0
+    } else {
+        y
+    }
+}
+
+impl DispersionEllipse {
+    /// From (latitude, longitude) points in degrees; None for fewer than 3 points.
+    /// Longitudes are unwrapped about the first point, so a footprint across ±180° works.
+    pub fn fit(points: &[(f64, f64)]) -> Option<Self> {
+        let n = points.len();
+        if n < 3 {
+            return None;
+        }
+        let lon_ref = points[0].1;
+        let mean_lat = points.iter().map(|p| p.0).sum::<f64>() / n as f64;
+        let mean_dlon = points.iter().map(|p| wrap180(p.1 - lon_ref)).sum::<f64>() / n as f64;
+        let mean_lon = wrap180(lon_ref + mean_dlon);
+        let e = Self {
+            n,
+            mean_latitude_deg: mean_lat,
+            mean_longitude_deg: mean_lon,
+            cov_ee: 0.0,
+            cov_en: 0.0,
+            cov_nn: 0.0,
+        };
+        let (mut see, mut sen, mut snn) = (0.0, 0.0, 0.0);
+        for &(lat, lon) in points {
+            let (x, y) = e.to_local(lat, lon);
+            see += x * x;
+            sen += x * y;
+            snn += y * y;
+        }
+        let m = (n - 1) as f64;
+        Some(Self {
+            cov_ee: see / m,
+            cov_en: sen / m,
+            cov_nn: snn / m,
+            ..e
+        })
+    }
+
+    /// (east, north) km of a point about the mean.
+    pub fn to_local(&self, lat: f64, lon: f64) -> (f64, f64) {
+        let k = PI / 180.0 * R_KM;
+        (
+            k * self.mean_latitude_deg.to_radians().cos() * wrap180(lon - self.mean_longitude_deg),
+            k * (lat - self.mean_latitude_deg),
+        )
+    }
+
+    /// (latitude, longitude) of a local (east, north) km offset, longitude continuous about
+    /// the mean (not wrapped).
+    pub fn from_local(&self, x: f64, y: f64) -> (f64, f64) {
+        let k = PI / 180.0 * R_KM;
+        (
+            self.mean_latitude_deg + y / k,
+            self.mean_longitude_deg + x / (k * self.mean_latitude_deg.to_radians().cos()),
+        )
+    }
+
+    /// Semi-major and semi-minor axes of the 1σ ellipse (km) and the major axis' angle
+    /// from east towards north (rad).
+    pub fn axes(&self) -> (f64, f64, f64) {
+        let (a, b, c) = (self.cov_ee, self.cov_en, self.cov_nn);
+        let mid = 0.5 * (a + c);
+        let r = (0.25 * (a - c) * (a - c) + b * b).sqrt();
+        let (l1, l2) = (mid + r, (mid - r).max(0.0));
+        (l1.sqrt(), l2.sqrt(), 0.5 * (2.0 * b).atan2(a - c))
+    }
+
+    /// Squared Mahalanobis distance of a point from the mean (None if Σ is singular).
+    pub fn mahalanobis2(&self, lat: f64, lon: f64) -> Option<f64> {
+        let (x, y) = self.to_local(lat, lon);
+        let det = self.cov_ee * self.cov_nn - self.cov_en * self.cov_en;
+        if det <= 0.0 || !det.is_finite() {
+            return None;
+        }
+        Some((self.cov_nn * x * x - 2.0 * self.cov_en * x * y + self.cov_ee * y * y) / det)
+    }
+
+    /// Fractions of `points` within Mahalanobis distance 1, 2 and 3.
+    pub fn fractions_inside(&self, points: &[(f64, f64)]) -> Option<[f64; 3]> {
+        let mut inside = [0usize; 3];
+        for &(lat, lon) in points {
+            let d2 = self.mahalanobis2(lat, lon)?;
+            for (k, n) in inside.iter_mut().enumerate() {
+                let r = (k + 1) as f64;
+                if d2 <= r * r {
+                    *n += 1;
+                }
+            }
+        }
+        let n = points.len().max(1) as f64;
+        Some(inside.map(|c| c as f64 / n))
+    }
+
+    /// The k-σ ellipse as `n` (latitude, longitude) points (closed).
+    pub fn outline(&self, k: f64, n: usize) -> Vec<(f64, f64)> {
+        let (s1, s2, th) = self.axes();
+        (0..=n)
+            .map(|i| {
+                let t = 2.0 * PI * i as f64 / n as f64;
+                let (u, v) = (k * s1 * t.cos(), k * s2 * t.sin());
+                let x = u * th.cos() - v * th.sin();
+                let y = u * th.sin() + v * th.cos();
+                self.from_local(x, y)
+            })
+            .collect()
+    }
+}
+
+/// A histogrammed quantity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    HeatLoad,
+    GMaxEntry,
+    Tps,
+}
+
+impl Quantity {
+    pub const ALL: [Quantity; 3] = [Quantity::HeatLoad, Quantity::GMaxEntry, Quantity::Tps];
+
+    fn stem(self) -> &'static str {
+        match self {
+            Quantity::HeatLoad => "hist-heat-load",
+            Quantity::GMaxEntry => "hist-g-max-entry",
+            Quantity::Tps => "hist-tps",
+        }
+    }
+
+    fn label(self) -> &'static str {
+        match self {
+            Quantity::HeatLoad => "heat load (J/cm²)",
+            Quantity::GMaxEntry => "g_max_entry: peak entry load (g)",
+            Quantity::Tps => "TPS mass fraction (%)",
+        }
+    }
+
+    fn unit(self) -> &'static str {
+        match self {
+            Quantity::HeatLoad => " J/cm²",
+            Quantity::GMaxEntry => " g",
+            Quantity::Tps => " %",
+        }
+    }
+
+    fn value(self, p: &Pt) -> f64 {
+        f64::from(match self {
+            Quantity::HeatLoad => p.heat,
+            Quantity::GMaxEntry => p.g,
+            Quantity::Tps => p.tps,
+        })
+    }
+
+    fn decimals(self) -> usize {
+        match self {
+            Quantity::HeatLoad => 0,
+            Quantity::GMaxEntry => 2,
+            Quantity::Tps => 2,
+        }
+    }
+}
+
+/// Histograms of one quantity, one panel per vehicle, over the landed cases.
+pub struct HistogramFigure<'a> {
+    data: &'a CampaignData,
+    q: Quantity,
+}
+
+impl<'a> HistogramFigure<'a> {
+    pub fn new(data: &'a CampaignData, q: Quantity) -> Self {
+        Self { data, q }
+    }
+}
+
+const BINS: usize = 60;
+/// Room above the tallest bar for the panel's statistics.
+const HEADROOM: f64 = 1.28;
+
+impl Figure for HistogramFigure<'_> {
+    fn stem(&self) -> String {
+        self.q.stem().into()
+    }
+
+    fn size(&self) -> (u32, u32) {
+        let n = self.data.vehicles.len().max(1) as u32;
+        (1200, (200 + 240 * n).max(900))
+    }
+
+    fn what(&self) -> String {
+        format!("histograms of {}", self.q.label())
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        root.fill(&WHITE).plot()?;
+        let d = self.data;
+        let q = self.q;
+        let any_over = d
+            .vehicles
+            .iter()
+            .flat_map(|v| &v.points)
+            .any(|p| p.landed && p.class != Class::Survivable);
+        let population = if any_over {
+            "landed cases only (a skip-out has no complete heat load); bars stack survivable and over the g limit"
+        } else {
+            "landed cases only (a skip-out has no complete heat load); every landed case is survivable"
+        };
+        let head = draw_title(
+            root,
+            &format!("Distribution of {} per vehicle", q.label()),
+            &[d.describe(), population.into()],
+        )?;
+        let (_, h) = root.dim_in_pixel();
+        let legend_h = 56;
+        let (_, body) = root.split_vertically(head);
+        let (main, legend) = body.split_vertically(h - head as u32 - legend_h);
+
+        let landed = |v: &'_ super::VehicleData| -> Vec<(f64, bool)> {
+            v.points
+                .iter()
+                .filter(|p| p.landed)
+                .map(|p| (q.value(p), p.class == Class::Survivable))
+                .collect()
+        };
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for v in &d.vehicles {
+            for (x, _) in landed(v) {
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+        if lo > hi {
+            (lo, hi) = (0.0, 1.0);
+        }
+        if q == Quantity::GMaxEntry {
+            // Show the limit in context.
+            lo = lo.min(d.g_limit);
+            hi = hi.max(d.g_limit);
+        }
+        if hi - lo < 1e-9 {
+            (lo, hi) = (lo - 0.5, hi + 0.5);
+        }
+        let width = (hi - lo) / BINS as f64;
+        let (lo, hi) = (lo - 0.5 * width, hi + 0.5 * width);
+        let width = (hi - lo) / BINS as f64;
+
+        let n = d.vehicles.len().max(1);
+        let panels = main.split_evenly((n, 1));
+        for (i, (panel, v)) in panels.iter().zip(&d.vehicles).enumerate() {
+            let values = landed(v);
+            let mut ok = vec![0u32; BINS];
+            let mut over = vec![0u32; BINS];
+            for &(x, surv) in &values {
+                let b = (((x - lo) / width) as usize).min(BINS - 1);
+                if surv {
+                    ok[b] += 1;
+                } else {
+                    over[b] += 1;
+                }
+            }
+            let top = ok
+                .iter()
+                .zip(&over)
+                .map(|(a, b)| a + b)
+                .max()
+                .unwrap_or(1)
+                .max(1);
+            let colour = vehicle_colour(i);
+            let last = i + 1 == n;
+            let mut chart = ChartBuilder::on(panel)
+                .margin(10)
+                .margin_right(40)
+                .x_label_area_size(if last { 60 } else { 30 })
+                .y_label_area_size(90)
+                .build_cartesian_2d(lo..hi, 0.0..f64::from(top) * HEADROOM)
+                .plot()?;
+            let dec = q.decimals().min(1);
+            let x_fmt = |v: &f64| format!("{v:.dec$}");
+            let y_fmt = |v: &f64| format!("{v:.0}");
+            let mut mesh = chart.configure_mesh();
+            mesh.y_desc("cases")
+                .axis_desc_style(font(AXIS_DESC_PX))
+                .label_style(font(TICK_PX))
+                .x_labels(12)
+                .y_labels(5)
+                .x_label_formatter(&x_fmt)
+                .y_label_formatter(&y_fmt)
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(LIGHT_GREY);
+            if last {
+                mesh.x_desc(q.label());
+            }
+            mesh.draw().plot()?;
+            chart
+                .draw_series((0..BINS).filter(|&b| ok[b] > 0).map(|b| {
+                    let x0 = lo + b as f64 * width;
+                    Rectangle::new([(x0, 0.0), (x0 + width, f64::from(ok[b]))], colour.filled())
+                }))
+                .plot()?;
+            chart
+                .draw_series((0..BINS).filter(|&b| over[b] > 0).map(|b| {
+                    let x0 = lo + b as f64 * width;
+                    let y0 = f64::from(ok[b]);
+                    Rectangle::new(
+                        [(x0, y0), (x0 + width, y0 + f64::from(over[b]))],
+                        RGBColor(70, 70, 70).filled(),
+                    )
+                }))
+                .plot()?;
+            if q == Quantity::GMaxEntry {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        vec![(d.g_limit, 0.0), (d.g_limit, f64::from(top) * HEADROOM)],
+                        10,
+                        6,
+                        BEST.stroke_width(3),
+                    ))
+                    .plot()?;
+            }
+            // Statistics of the panel.
+            let m = values.len();
+            let (mean, sd) = if m > 1 {
+                let mean = values.iter().map(|x| x.0).sum::<f64>() / m as f64;
+                let var = values.iter().map(|x| (x.0 - mean).powi(2)).sum::<f64>() / (m - 1) as f64;
+                (mean, var.sqrt())
+            } else {
+                (values.first().map_or(f64::NAN, |x| x.0), f64::NAN)
+            };
+            let surv = values.iter().filter(|x| x.1).count();
+            let dp = q.decimals();
+            let text = format!(
+                "{}: {m} landed ({surv} survivable); mean {mean:.dp$}{u}, σ {sd:.dp$}{u}",
+                display_name(&v.name),
+                u = q.unit()
+            );
+            let (px, py) = chart.plotting_area().get_pixel_range();
+            let (ox, oy) = panel.get_base_pixel();
+            panel
+                .draw(&Text::new(
+                    text,
+                    (px.end - ox - 10, py.start - oy + 8),
+                    bold(LEGEND_PX).pos(Pos::new(HPos::Right, VPos::Top)),
+                ))
+                .plot()?;
+        }
+        let mut entries: Vec<(Marker, String)> = d
+            .vehicles
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                (
+                    Marker::Swatch(vehicle_colour(i)),
+                    format!("{}: survivable", display_name(&v.name)),
+                )
+            })
+            .collect();
+        if any_over {
+            entries.push((
+                Marker::Swatch(RGBColor(70, 70, 70)),
+                format!("landed over the {} g limit", d.g_limit),
+            ));
+        }
+        if q == Quantity::GMaxEntry {
+            entries.push((Marker::Line(BEST, true), format!("g limit {} g", d.g_limit)));
+        }
+        draw_legend_strip(&legend, &entries)?;
+        Ok(())
+    }
+}
+
+/// A vehicle's splashdown points (latitude, longitude) and their fit.
+type Footprint = (Vec<(f64, f64)>, Option<DispersionEllipse>);
+
+/// Splashdown points and their 1σ, 2σ, 3σ ellipses, every vehicle on one map.
+pub struct SplashFigure<'a> {
+    data: &'a CampaignData,
+}
+
+impl<'a> SplashFigure<'a> {
+    pub fn new(data: &'a CampaignData) -> Self {
+        Self { data }
+    }
+}
+
+impl Figure for SplashFigure<'_> {
+    fn stem(&self) -> String {
+        "splash".into()
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (1200, 900)
+    }
+
+    fn what(&self) -> String {
+        "splashdown points with 1σ, 2σ, 3σ dispersion ellipses".into()
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        root.fill(&WHITE).plot()?;
+        let d = self.data;
+        let head = draw_title(
+            root,
+            "Splashdown points and dispersion ellipses",
+            &[
+                d.describe(),
+                format!(
+                    "ellipses: Mahalanobis distance 1, 2, 3 from the sample covariance in local km; a 2-D normal puts {:.0} %, {:.0} %, {:.0} % inside",
+                    100.0 * ellipse_coverage(1.0),
+                    100.0 * ellipse_coverage(2.0),
+                    100.0 * ellipse_coverage(3.0)
+                ),
+            ],
+        )?;
+        let (_, h) = root.dim_in_pixel();
+        let legend_h = 100;
+        let (_, body) = root.split_vertically(head);
+        let (main, legend) = body.split_vertically(h - head as u32 - legend_h);
+
+        // Points per vehicle, longitudes continuous about each footprint's mean.
+        let fits: Vec<Footprint> = d
+            .vehicles
+            .iter()
+            .map(|v| {
+                let pts: Vec<(f64, f64)> = v
+                    .points
+                    .iter()
+                    .filter(|p| p.landed && p.lat.is_finite() && p.lon.is_finite())
+                    .map(|p| (f64::from(p.lat), f64::from(p.lon)))
+                    .collect();
+                let fit = DispersionEllipse::fit(&pts);
+                let pts = match &fit {
+                    Some(e) => pts
+                        .into_iter()
+                        .map(|(la, lo)| {
+                            (
+                                la,
+                                e.mean_longitude_deg + wrap180(lo - e.mean_longitude_deg),
+                            )
+                        })
+                        .collect(),
+                    None => pts,
+                };
+                (pts, fit)
+            })
+            .collect();
+        let outlines: Vec<Vec<Vec<(f64, f64)>>> = fits
+            .iter()
+            .map(|(_, f)| {
+                f.as_ref().map_or_else(Vec::new, |e| {
+                    [1.0, 2.0, 3.0].iter().map(|&k| e.outline(k, 180)).collect()
+                })
+            })
+            .collect();
+        let mut lat = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut lon = (f64::INFINITY, f64::NEG_INFINITY);
+        for (la, lo) in fits
+            .iter()
+            .flat_map(|(p, _)| p.iter())
+            .chain(outlines.iter().flatten().flatten())
+        {
+            lat = (lat.0.min(*la), lat.1.max(*la));
+            lon = (lon.0.min(*lo), lon.1.max(*lo));
+        }
+        if lat.0 > lat.1 {
+            (lat, lon) = ((-1.0, 1.0), (-1.0, 1.0));
+        }
+        let pad = |(a, b): (f64, f64)| {
+            let s = (b - a).max(0.02);
+            (a - 0.05 * s)..(b + 0.05 * s)
+        };
+        let mut chart = ChartBuilder::on(&main)
+            .margin(18)
+            .margin_right(40)
+            .x_label_area_size(70)
+            .y_label_area_size(100)
+            .build_cartesian_2d(pad(lon), pad(lat))
+            .plot()?;
+        let span = |r: (f64, f64)| r.1 - r.0;
+        let dec = |s: f64| {
+            if s >= 20.0 {
+                0
+            } else if s >= 2.0 {
+                1
+            } else if s >= 0.2 {
+                2
+            } else {
+                3
+            }
+        };
+        let (dx, dy) = (dec(span(lon)), dec(span(lat)));
+        chart
+            .configure_mesh()
+            .x_desc("splashdown longitude (deg E)")
+            .y_desc("splashdown latitude (deg N)")
+            .axis_desc_style(font(AXIS_DESC_PX))
+            .label_style(font(TICK_PX))
+            .x_labels(11)
+            .y_labels(9)
+            .x_label_formatter(&|v| format!("{:.dx$}", wrap180(*v)))
+            .y_label_formatter(&|v| signed(*v, dy))
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(LIGHT_GREY)
+            .draw()
+            .plot()?;
+        let n_all: usize = fits.iter().map(|f| f.0.len()).sum();
+        let r = if n_all > 20_000 {
+            1
+        } else if n_all > 3_000 {
+            2
+        } else {
+            3
+        };
+        for (i, (pts, _)) in fits.iter().enumerate() {
+            let c = vehicle_colour(i);
+            chart
+                .draw_series(
+                    pts.iter()
+                        .map(|&(la, lo)| Circle::new((lo, la), r, c.mix(0.45).filled())),
+                )
+                .plot()?;
+        }
+        let mut entries = Vec::new();
+        for (i, ((pts, fit), rings)) in fits.iter().zip(&outlines).enumerate() {
+            let c = vehicle_colour(i);
+            let name = display_name(&d.vehicles[i].name);
+            for (k, ring) in rings.iter().enumerate() {
+                let pts: Vec<(f64, f64)> = ring.iter().map(|&(la, lo)| (lo, la)).collect();
+                let style = c.stroke_width(3 - k as u32 / 2);
+                if k == 0 {
+                    chart.draw_series(LineSeries::new(pts, style)).plot()?;
+                } else {
+                    chart
+                        .draw_series(DashedLineSeries::new(pts, 10 - 3 * k as i32, 6, style))
+                        .plot()?;
+                }
+            }
+            match fit {
+                Some(e) => {
+                    let m = (e.mean_longitude_deg, e.mean_latitude_deg);
+                    chart
+                        .draw_series([
+                            Cross::new(m, 9, BLACK.stroke_width(4)),
+                            Cross::new(m, 8, c.stroke_width(2)),
+                        ])
+                        .plot()?;
+                    let (a, b, _) = e.axes();
+                    let inside = e.fractions_inside(pts).map_or(String::new(), |f| {
+                        format!(
+                            "; inside 1σ/2σ/3σ: {:.0}/{:.0}/{:.0} %",
+                            100.0 * f[0],
+                            100.0 * f[1],
+                            100.0 * f[2]
+                        )
+                    });
+                    entries.push((
+                        Marker::Swatch(c),
+                        format!(
+                            "{name}: n = {}, 1σ semi-axes {:.0} km × {:.1} km{inside}",
+                            e.n, a, b
+                        ),
+                    ));
+                }
+                None => entries.push((
+                    Marker::Swatch(c),
+                    format!("{name}: too few landings for an ellipse"),
+                )),
+            }
+        }
+        entries.push((Marker::Line(GREY, false), "1σ".into()));
+        entries.push((Marker::Line(GREY, true), "2σ, 3σ".into()));
+        entries.push((Marker::Cross(BLACK), "mean".into()));
+        draw_legend_strip(&legend, &entries)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coverage_of_the_2d_normal() {
+        // 1 − e^(−1/2), 1 − e^(−2), 1 − e^(−9/2), by hand.
+        assert!((ellipse_coverage(1.0) - 0.393_469).abs() < 1e-6);
+        assert!((ellipse_coverage(2.0) - 0.864_665).abs() < 1e-6);
+        assert!((ellipse_coverage(3.0) - 0.988_891).abs() < 1e-6);
+    }
+
+    #[test]
+    fn axes_of_a_known_covariance() {
+        let mut e = DispersionEllipse {
+            n: 10,
+            mean_latitude_deg: 0.0,
+            mean_longitude_deg: 0.0,
+            cov_ee: 4.0,
+            cov_en: 0.0,
+            cov_nn: 1.0,
+        };
+        let (a, b, th) = e.axes();
+        assert!((a - 2.0).abs() < 1e-12 && (b - 1.0).abs() < 1e-12 && th.abs() < 1e-12);
+        // [[2, 1], [1, 2]]: eigenvalues 3 and 1, major axis at 45°.
+        (e.cov_ee, e.cov_en, e.cov_nn) = (2.0, 1.0, 2.0);
+        let (a, b, th) = e.axes();
+        assert!((a - 3f64.sqrt()).abs() < 1e-12);
+        assert!((b - 1.0).abs() < 1e-12);
+        assert!((th.to_degrees() - 45.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn fit_of_four_points_by_hand() {
+        // At the equator 1 deg = 111.3195 km (π/180 · 6378.137). Points ±1 deg east and
+        // ±0.5 deg north of (0, 10): mean (0, 10); east variance (2 · 111.3195²)/3,
+        // north variance (2 · 55.6597²)/3, no correlation.
+        let pts = [(0.0, 11.0), (0.0, 9.0), (0.5, 10.0), (-0.5, 10.0)];
+        let e = DispersionEllipse::fit(&pts).unwrap();
+        let k = PI / 180.0 * 6378.137;
+        assert!(e.mean_latitude_deg.abs() < 1e-12);
+        assert!((e.mean_longitude_deg - 10.0).abs() < 1e-12);
+        assert!((e.cov_ee - 2.0 * k * k / 3.0).abs() < 1e-6);
+        assert!((e.cov_nn - 2.0 * (0.5 * k).powi(2) / 3.0).abs() < 1e-6);
+        assert!(e.cov_en.abs() < 1e-9);
+        // The 1σ outline passes through the mean ± one σ along east.
+        let ring = e.outline(1.0, 4);
+        let sd_deg = (2.0f64 / 3.0).sqrt();
+        assert!((ring[0].1 - (10.0 + sd_deg)).abs() < 1e-9);
+        assert!(ring[0].0.abs() < 1e-9);
+    }
+
+    #[test]
+    fn footprint_across_the_date_line() {
+        let pts = [(0.0, 179.5), (0.0, -179.5), (0.1, 180.0), (-0.1, 180.0)];
+        let e = DispersionEllipse::fit(&pts).unwrap();
+        assert!((wrap180(e.mean_longitude_deg) - 180.0).abs() < 1e-9);
+        let k = PI / 180.0 * 6378.137;
+        assert!((e.cov_ee - 2.0 * (0.5 * k).powi(2) / 3.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn mahalanobis_by_hand() {
+        let e = DispersionEllipse {
+            n: 10,
+            mean_latitude_deg: 0.0,
+            mean_longitude_deg: 0.0,
+            cov_ee: 4.0,
+            cov_en: 0.0,
+            cov_nn: 1.0,
+        };
+        let k = PI / 180.0 * 6378.137;
+        // 2 km east is one σ east; 1 km north one σ north: d² = 1 + 1.
+        let d2 = e.mahalanobis2(1.0 / k, 2.0 / k).unwrap();
+        assert!((d2 - 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn wraps() {
+        assert_eq!(wrap180(190.0), -170.0);
+        assert_eq!(wrap180(-180.0), 180.0);
+        assert_eq!(wrap180(45.0), 45.0);
+    }
+}

@@ -1,0 +1,439 @@
+//! Fonts, colours, names and small drawing helpers shared by the figures.
+
+use anyhow::Result;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::colors::colormaps::ViridisRGB;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::PlotResult;
+
+/// The embedded font's family (registered by `ensure_fonts`).
+pub const FAMILY: &str = "sans-serif";
+
+pub const TITLE_PX: u32 = 30;
+pub const SUBTITLE_PX: u32 = 19;
+pub const AXIS_DESC_PX: u32 = 23;
+pub const TICK_PX: u32 = 19;
+pub const LEGEND_PX: u32 = 18;
+pub const NOTE_PX: u32 = 17;
+
+pub fn font(px: u32) -> TextStyle<'static> {
+    (FAMILY, px).into_font().color(&BLACK)
+}
+
+pub fn bold(px: u32) -> TextStyle<'static> {
+    (FAMILY, px, FontStyle::Bold).into_font().color(&BLACK)
+}
+
+pub const GREY: RGBColor = RGBColor(140, 140, 140);
+pub const LIGHT_GREY: RGBColor = RGBColor(225, 225, 225);
+/// Marks the best survivable case.
+pub const BEST: RGBColor = RGBColor(220, 20, 60);
+/// Marks the paper's flown entry.
+pub const PAPER: RGBColor = RGBColor(255, 0, 255);
+/// Time-limit and failed cases.
+pub const OTHER: RGBColor = RGBColor(230, 0, 0);
+
+/// One colour per vehicle (Okabe–Ito, distinguishable with the common colour-vision
+/// deficiencies).
+pub fn vehicle_colour(i: usize) -> RGBColor {
+    const C: [RGBColor; 7] = [
+        RGBColor(0, 114, 178),
+        RGBColor(213, 94, 0),
+        RGBColor(0, 158, 115),
+        RGBColor(204, 121, 167),
+        RGBColor(230, 159, 0),
+        RGBColor(86, 180, 233),
+        RGBColor(120, 120, 0),
+    ];
+    C[i % C.len()]
+}
+
+/// How a built-in vehicle is called in titles.
+pub fn display_name(vehicle: &str) -> String {
+    match vehicle {
+        "sphere-cone-45" => "45° sphere-cone".into(),
+        "sphere-cone-60" => "60° sphere-cone".into(),
+        "truncated-sphere" => "truncated sphere".into(),
+        other => other.into(),
+    }
+}
+
+/// The paper's figure of a built-in vehicle's α–γ map.
+pub fn paper_figure(vehicle: &str) -> Option<u32> {
+    match vehicle {
+        "sphere-cone-45" => Some(8),
+        "sphere-cone-60" => Some(9),
+        "truncated-sphere" => Some(10),
+        _ => None,
+    }
+}
+
+/// A signed number with a real minus sign.
+pub fn signed(v: f64, decimals: usize) -> String {
+    let s = format!("{:.*}", decimals, v.abs());
+    if v < 0.0 && s.chars().any(|c| c.is_ascii_digit() && c != '0') {
+        format!("−{s}")
+    } else {
+        s
+    }
+}
+
+/// A continuous colour scale for TPS mass fraction: viridis, without its darkest end (which
+/// would be hard to tell from the black of the cases over the g limit).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColourScale {
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl ColourScale {
+    const START: f64 = 0.12;
+
+    /// A scale covering `lo..=hi`, widened to multiples of a round step.
+    pub fn covering(lo: f64, hi: f64) -> Self {
+        let (lo, hi) = if hi - lo < 1e-9 {
+            (lo - 0.5, hi + 0.5)
+        } else {
+            (lo, hi)
+        };
+        let step = nice_step((hi - lo) / 8.0) / 2.0;
+        Self {
+            lo: (lo / step).floor() * step,
+            hi: (hi / step).ceil() * step,
+        }
+    }
+
+    pub fn colour(&self, v: f64) -> RGBColor {
+        let t = ((v - self.lo) / (self.hi - self.lo)).clamp(0.0, 1.0);
+        ViridisRGB::get_color(Self::START + (1.0 - Self::START) * t)
+    }
+}
+
+/// 1, 2 or 5 times a power of ten, at least `x`.
+pub fn nice_step(x: f64) -> f64 {
+    if x <= 0.0 || !x.is_finite() {
+        return 1.0;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    for m in [1.0, 2.0, 5.0, 10.0] {
+        if m * p >= x * (1.0 - 1e-9) {
+            return m * p;
+        }
+    }
+    10.0 * p
+}
+
+/// Title (bold) and subtitle lines centred at the top of `area`; returns the height used.
+pub fn draw_title<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    subtitles: &[String],
+) -> Result<i32> {
+    let (w, _) = area.dim_in_pixel();
+    let centre = Pos::new(HPos::Center, VPos::Top);
+    area.draw(&Text::new(
+        title.to_string(),
+        (w as i32 / 2, 12),
+        bold(TITLE_PX).pos(centre),
+    ))
+    .plot()?;
+    let mut y = 12 + TITLE_PX as i32 + 10;
+    for s in subtitles {
+        area.draw(&Text::new(
+            s.clone(),
+            (w as i32 / 2, y),
+            font(SUBTITLE_PX).color(&RGBColor(60, 60, 60)).pos(centre),
+        ))
+        .plot()?;
+        y += SUBTITLE_PX as i32 + 7;
+    }
+    Ok(y + 4)
+}
+
+/// A text box with a white background and a thin border, its top-left corner at `at`
+/// (pixels of `area`), one line per element of `lines`.
+pub fn draw_text_box<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    at: (i32, i32),
+    lines: &[String],
+    style: &TextStyle<'_>,
+    border: RGBColor,
+) -> Result<()> {
+    let (w, h) = text_box_size(area, lines, style)?;
+    area.draw(&Rectangle::new(
+        [at, (at.0 + w, at.1 + h)],
+        WHITE.mix(0.92).filled(),
+    ))
+    .plot()?;
+    area.draw(&Rectangle::new(
+        [at, (at.0 + w, at.1 + h)],
+        border.stroke_width(2),
+    ))
+    .plot()?;
+    let line_h = style.font.get_size() as i32 + 6;
+    for (i, line) in lines.iter().enumerate() {
+        area.draw(&Text::new(
+            line.clone(),
+            (at.0 + 8, at.1 + 6 + i as i32 * line_h),
+            style.clone(),
+        ))
+        .plot()?;
+    }
+    Ok(())
+}
+
+/// Size in pixels of [`draw_text_box`]'s box.
+pub fn text_box_size<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    lines: &[String],
+    style: &TextStyle<'_>,
+) -> Result<(i32, i32)> {
+    let mut w = 0;
+    for line in lines {
+        let (lw, _) = area.estimate_text_size(line, style).plot()?;
+        w = w.max(lw as i32);
+    }
+    let line_h = style.font.get_size() as i32 + 6;
+    Ok((w + 16, lines.len() as i32 * line_h + 8))
+}
+
+/// Width in pixels of `text` in `style`.
+pub fn text_width<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    text: &str,
+    style: &TextStyle<'_>,
+) -> Result<i32> {
+    Ok(area.estimate_text_size(text, style).plot()?.0 as i32)
+}
+
+/// A legend marker.
+#[derive(Clone, Copy, Debug)]
+pub enum Marker {
+    Filled(RGBColor),
+    Hollow(RGBColor),
+    Ring(RGBColor),
+    Cross(RGBColor),
+    /// Three dots from the colour scale.
+    Gradient(ColourScale),
+    Line(RGBColor, bool),
+    Swatch(RGBColor),
+}
+
+/// Draws a legend marker centred at `c` (pixels).
+pub fn draw_marker<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    c: (i32, i32),
+    m: Marker,
+) -> Result<()> {
+    match m {
+        Marker::Filled(col) => area.draw(&Circle::new(c, 6, col.filled())).plot()?,
+        Marker::Hollow(col) => area.draw(&Circle::new(c, 6, col.stroke_width(2))).plot()?,
+        Marker::Ring(col) => area.draw(&Circle::new(c, 9, col.stroke_width(3))).plot()?,
+        Marker::Cross(col) => draw_cross(area, c, 7, col)?,
+        Marker::Gradient(scale) => {
+            for (i, f) in [0.0, 0.5, 1.0].into_iter().enumerate() {
+                let v = scale.lo + f * (scale.hi - scale.lo);
+                area.draw(&Circle::new(
+                    (c.0 - 14 + 14 * i as i32, c.1),
+                    6,
+                    scale.colour(v).filled(),
+                ))
+                .plot()?;
+            }
+        }
+        Marker::Line(col, dashed) => {
+            if dashed {
+                for k in 0..3 {
+                    let x = c.0 - 16 + k * 12;
+                    area.draw(&PathElement::new(
+                        vec![(x, c.1), (x + 7, c.1)],
+                        col.stroke_width(3),
+                    ))
+                    .plot()?;
+                }
+            } else {
+                area.draw(&PathElement::new(
+                    vec![(c.0 - 16, c.1), (c.0 + 16, c.1)],
+                    col.stroke_width(3),
+                ))
+                .plot()?;
+            }
+        }
+        Marker::Swatch(col) => area
+            .draw(&Rectangle::new(
+                [(c.0 - 12, c.1 - 7), (c.0 + 12, c.1 + 7)],
+                col.filled(),
+            ))
+            .plot()?,
+    }
+    Ok(())
+}
+
+/// An "×" of half-size `r` pixels.
+pub fn draw_cross<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    c: (i32, i32),
+    r: i32,
+    col: RGBColor,
+) -> Result<()> {
+    let s = col.stroke_width(3);
+    area.draw(&PathElement::new(
+        vec![(c.0 - r, c.1 - r), (c.0 + r, c.1 + r)],
+        s,
+    ))
+    .plot()?;
+    area.draw(&PathElement::new(
+        vec![(c.0 - r, c.1 + r), (c.0 + r, c.1 - r)],
+        s,
+    ))
+    .plot()?;
+    Ok(())
+}
+
+/// A row of legend entries centred in `area` (a strip), wrapping onto a second row when
+/// they do not fit.
+pub fn draw_legend_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(Marker, String)],
+) -> Result<()> {
+    let style = font(LEGEND_PX);
+    let (w, h) = area.dim_in_pixel();
+    let marker_w = 44;
+    let gap = 30;
+    let widths: Vec<i32> = entries
+        .iter()
+        .map(|(_, t)| Ok(marker_w + text_width(area, t, &style)?))
+        .collect::<Result<_>>()?;
+    // Greedy rows.
+    let mut rows: Vec<Vec<usize>> = vec![Vec::new()];
+    let mut row_w = 0;
+    for (i, &ew) in widths.iter().enumerate() {
+        let extra = if rows.last().unwrap().is_empty() {
+            ew
+        } else {
+            gap + ew
+        };
+        if row_w + extra > w as i32 - 20 && !rows.last().unwrap().is_empty() {
+            rows.push(vec![i]);
+            row_w = ew;
+        } else {
+            rows.last_mut().unwrap().push(i);
+            row_w += extra;
+        }
+    }
+    let row_h = LEGEND_PX as i32 + 14;
+    let top = (h as i32 - row_h * rows.len() as i32) / 2;
+    for (r, row) in rows.iter().enumerate() {
+        let total: i32 = row.iter().map(|&i| widths[i]).sum::<i32>() + gap * (row.len() as i32 - 1);
+        let mut x = (w as i32 - total) / 2;
+        let y = top + r as i32 * row_h + row_h / 2;
+        for &i in row {
+            draw_marker(area, (x + 18, y), entries[i].0)?;
+            area.draw(&Text::new(
+                entries[i].1.clone(),
+                (x + marker_w, y),
+                style.pos(Pos::new(HPos::Left, VPos::Center)),
+            ))
+            .plot()?;
+            x += widths[i] + gap;
+        }
+    }
+    Ok(())
+}
+
+/// A vertical colour bar for `scale` in `area`, its bar spanning pixels `top..bottom` of
+/// the area (to line up with a neighbouring plot), labelled `label`.
+pub fn draw_colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    scale: ColourScale,
+    label: &str,
+    top: u32,
+    bottom: u32,
+) -> Result<()> {
+    let (_, h) = area.dim_in_pixel();
+    let mut chart = ChartBuilder::on(area)
+        .margin_top(top)
+        .margin_bottom(h.saturating_sub(bottom))
+        .margin_left(8)
+        .margin_right(4)
+        .set_label_area_size(LabelAreaPosition::Right, 100)
+        .build_cartesian_2d(0.0..1.0, scale.lo..scale.hi)
+        .plot()?;
+    let n = 256;
+    let dv = (scale.hi - scale.lo) / n as f64;
+    chart
+        .draw_series((0..n).map(|i| {
+            let v0 = scale.lo + i as f64 * dv;
+            Rectangle::new(
+                [(0.0, v0), (1.0, v0 + dv * 1.02)],
+                scale.colour(v0 + 0.5 * dv).filled(),
+            )
+        }))
+        .plot()?;
+    let step = nice_step((scale.hi - scale.lo) / 10.0);
+    let decimals = if step >= 1.0 {
+        0
+    } else if step >= 0.1 {
+        1
+    } else {
+        2
+    };
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels(((scale.hi - scale.lo) / step).round() as usize + 1)
+        .y_label_formatter(&|v| format!("{v:.decimals$}"))
+        .y_label_style(font(TICK_PX))
+        .y_desc(label)
+        .axis_desc_style(font(AXIS_DESC_PX))
+        .draw()
+        .plot()?;
+    chart
+        .plotting_area()
+        .draw(&Rectangle::new(
+            [(0.0, scale.lo), (1.0, scale.hi)],
+            BLACK.stroke_width(1),
+        ))
+        .plot()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nice_steps() {
+        assert_eq!(nice_step(0.3), 0.5);
+        assert_eq!(nice_step(1.0), 1.0);
+        assert_eq!(nice_step(1.2), 2.0);
+        assert_eq!(nice_step(37.0), 50.0);
+        assert_eq!(nice_step(0.07), 0.1);
+    }
+
+    #[test]
+    fn colour_scale_covers_and_is_monotone_in_lightness() {
+        let s = ColourScale::covering(10.87, 14.47);
+        assert!(s.lo <= 10.87 && s.hi >= 14.47);
+        assert!(s.hi - s.lo < 5.0);
+        let lum = |c: RGBColor| 0.2126 * c.0 as f64 + 0.7152 * c.1 as f64 + 0.0722 * c.2 as f64;
+        let mut last = -1.0;
+        for i in 0..=20 {
+            let l = lum(s.colour(s.lo + (s.hi - s.lo) * i as f64 / 20.0));
+            assert!(l >= last - 1.0, "viridis gets lighter");
+            last = l;
+        }
+        // The darkest colour used is clearly not black.
+        assert!(lum(s.colour(s.lo)) > 40.0);
+    }
+
+    #[test]
+    fn signs() {
+        assert_eq!(signed(-3.52, 2), "−3.52");
+        assert_eq!(signed(0.5, 1), "0.5");
+        assert_eq!(signed(-0.001, 2), "0.00");
+    }
+}
