@@ -246,9 +246,9 @@ impl Figure for HistogramFigure<'_> {
             .flat_map(|v| &v.points)
             .any(|p| p.landed && p.class != Class::Survivable);
         let population = if any_over {
-            "landed cases only (a skip-out has no complete heat load); bars stack survivable and over the g limit"
+            "landed cases only (a skip-out has no complete heat load); bars stack survivable and over the g limit; each panel its own range"
         } else {
-            "landed cases only (a skip-out has no complete heat load); every landed case is survivable"
+            "landed cases only (a skip-out has no complete heat load), all survivable; each panel its own range"
         };
         let head = draw_title(
             root,
@@ -267,33 +267,27 @@ impl Figure for HistogramFigure<'_> {
                 .map(|p| (q.value(p), p.class == Class::Survivable))
                 .collect()
         };
-        let mut lo = f64::INFINITY;
-        let mut hi = f64::NEG_INFINITY;
-        for v in &d.vehicles {
-            for (x, _) in landed(v) {
-                lo = lo.min(x);
-                hi = hi.max(x);
-            }
-        }
-        if lo > hi {
-            (lo, hi) = (0.0, 1.0);
-        }
-        if q == Quantity::GMaxEntry {
-            // Show the limit in context.
-            lo = lo.min(d.g_limit);
-            hi = hi.max(d.g_limit);
-        }
-        if hi - lo < 1e-9 {
-            (lo, hi) = (lo - 0.5, hi + 0.5);
-        }
-        let width = (hi - lo) / BINS as f64;
-        let (lo, hi) = (lo - 0.5 * width, hi + 0.5 * width);
-        let width = (hi - lo) / BINS as f64;
-
         let n = d.vehicles.len().max(1);
         let panels = main.split_evenly((n, 1));
         for (i, (panel, v)) in panels.iter().zip(&d.vehicles).enumerate() {
             let values = landed(v);
+            // Each panel its own range (the vehicles' distributions barely overlap), the g
+            // limit kept in view.
+            let mut lo = values.iter().map(|x| x.0).fold(f64::INFINITY, f64::min);
+            let mut hi = values.iter().map(|x| x.0).fold(f64::NEG_INFINITY, f64::max);
+            if lo > hi {
+                (lo, hi) = (0.0, 1.0);
+            }
+            if q == Quantity::GMaxEntry {
+                lo = lo.min(d.g_limit);
+                hi = hi.max(d.g_limit);
+            }
+            if hi - lo < 1e-9 {
+                (lo, hi) = (lo - 0.5, hi + 0.5);
+            }
+            let pad = 0.5 * (hi - lo) / BINS as f64;
+            let (lo, hi) = (lo - pad, hi + pad);
+            let width = (hi - lo) / BINS as f64;
             let mut ok = vec![0u32; BINS];
             let mut over = vec![0u32; BINS];
             for &(x, surv) in &values {

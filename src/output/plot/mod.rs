@@ -13,7 +13,9 @@
 //! | `hist-heat-load.*`, `hist-g-max-entry.*`, `hist-tps.*` | histograms per vehicle (dispersed campaigns) |
 //! | `splash.*` | splashdown points with 1σ, 2σ, 3σ ellipses (dispersed campaigns) |
 //!
-//! "Dispersed" means a sampling design or any dispersion in the spec. The classification
+//! The maps and the corridor need cases at more than one (α, γ); a campaign that flies one
+//! design point only gets the histograms and the splashdown figure. "Dispersed" means a
+//! sampling design or any dispersion in the spec. The classification
 //! of a case: survivable (the table's `survivable`: landed, `g_max_entry` below the limit);
 //! over the limit (`g_max_entry ≥ g_limit`, whatever the status); skip-out; time limit or
 //! failed. The limit is the spec's `limits.g_limit` (9 g by default).
@@ -268,17 +270,39 @@ impl CampaignData {
         )
     }
 
+    /// False when every case has the same design α and γ: the maps and the corridor would
+    /// be a single point, so they are not drawn.
+    pub fn varies_alpha_or_gamma(&self) -> bool {
+        let mut points = self.vehicles.iter().flat_map(|v| &v.points);
+        let Some(first) = points.next() else {
+            return false;
+        };
+        points.any(|p| p.alpha != first.alpha || p.gamma != first.gamma)
+    }
+
     /// A line saying what the campaign is, for subtitles.
     pub fn describe(&self) -> String {
         let per_vehicle = self.vehicles.first().map_or(0, |v| v.points.len());
-        let design = if self.grid {
-            format!(
+        let first = self.vehicles.first().and_then(|v| v.points.first());
+        let design = match first {
+            Some(p) if !self.varies_alpha_or_gamma() => format!(
+                "all at α = {}°, γ = {}°",
+                style::signed(p.alpha, 2),
+                style::signed(p.gamma, 2)
+            ),
+            _ if self.grid => format!(
                 "{} × {} grid",
                 self.alpha_levels.len(),
                 self.gamma_levels.len()
-            )
+            ),
+            _ => "sampled α and γ".into(),
+        };
+        let design = if self.dispersed && !self.grid {
+            format!("{design}, dispersed")
+        } else if self.dispersed {
+            format!("{design}, with dispersions")
         } else {
-            "sampled".into()
+            design
         };
         let mut s = format!(
             "campaign {}: {} cases per vehicle ({design})",
@@ -345,11 +369,13 @@ pub fn plot_campaign(dir: &Path, out: Option<&Path>, format: Format) -> Result<V
     let out = out.map_or_else(|| dir.join("figures"), Path::to_path_buf);
     fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let mut written = Vec::new();
-    for (i, _) in data.vehicles.iter().enumerate() {
-        written.push(save(&maps::VehicleMap::new(&data, i), &out, format)?);
+    if data.varies_alpha_or_gamma() {
+        for (i, _) in data.vehicles.iter().enumerate() {
+            written.push(save(&maps::VehicleMap::new(&data, i), &out, format)?);
+        }
+        written.push(save(&maps::CombinedMap::new(&data), &out, format)?);
+        written.push(save(&corridor::CorridorFigure::new(&data), &out, format)?);
     }
-    written.push(save(&maps::CombinedMap::new(&data), &out, format)?);
-    written.push(save(&corridor::CorridorFigure::new(&data), &out, format)?);
     if data.dispersed {
         for q in dispersion::Quantity::ALL {
             written.push(save(
