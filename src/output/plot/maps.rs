@@ -66,7 +66,7 @@ fn best_lines(v: &VehicleData, compact: bool) -> Vec<String> {
                 signed(b.alpha_deg, 2),
                 signed(b.gamma_deg, 2)
             ),
-            format!("g_max_entry {:.2} g, case {}", b.g_max_entry, b.case_id),
+            format!("g_max_entry {:.3} g, case {}", b.g_max_entry, b.case_id),
         ],
         None => vec!["no survivable case".into()],
     }
