@@ -119,7 +119,7 @@ fn row(
         },
         result: CaseResult {
             status,
-            message: (!landed).then(|| "not landed".to_string()),
+            message: (!landed).then(|| "not landed".into()),
             g_max_entry: g,
             g_max: g,
             // The limit of the stored spec is 8 g.
