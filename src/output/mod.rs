@@ -13,4 +13,7 @@
 pub mod fonts;
 pub mod mission_plots;
 pub mod parquet;
+pub mod plot;
+pub mod report;
 pub mod schema;
+pub mod tables;
