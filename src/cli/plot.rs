@@ -36,6 +36,20 @@ pub fn run(a: PlotArgs) -> anyhow::Result<i32> {
         FormatArg::Svg => Format::Svg,
     };
     let start = Instant::now();
+    // A mission directory (`reentry mission`) gets Figs. 6, 7 and 11 instead.
+    if a.dir.join("mission").join("summary.parquet").is_file() {
+        let out = a.out.clone().unwrap_or_else(|| a.dir.join("figures"));
+        let ext = match format {
+            Format::Png => "png",
+            Format::Svg => "svg",
+        };
+        let paths = crate::output::mission_plots::draw_mission_figures(&a.dir, &out, ext)?;
+        for p in &paths {
+            println!("wrote       {}", p.display());
+        }
+        println!("figures     {} in {:.1} s", paths.len(), start.elapsed().as_secs_f64());
+        return Ok(EXIT_OK);
+    }
     let written = plot_campaign(&a.dir, a.out.as_deref(), format)?;
     for w in &written {
         println!(
