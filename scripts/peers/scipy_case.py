@@ -41,7 +41,7 @@ def make_problem(rho):
     sin, cos, sqrt = math.sin, math.cos, math.sqrt
 
     def rhs(t, y):
-        v, gam, h = y[0], y[1], y[2]
+        v, gam, h, _, _ = y.tolist()  # plain floats: numpy scalars are slower in scalar code
         r = re + h
         g = mu / (r * r)
         d = rho(h)
