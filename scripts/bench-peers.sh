@@ -53,6 +53,9 @@ results="$out/results.jsonl"
 bench() { env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE PYTHONPATH=scripts/peers "$py" "$@"; }
 
 load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
+if awk -v n="$(nproc)" '{ exit !($1 >= n / 2) }' /proc/loadavg; then
+    echo "bench-peers: warning: load average $load_before on $(nproc) cores: other work is running, timings will be inflated" >&2
+fi
 echo "== reentry (load average $load_before)" >&2
 bench scripts/peers/reentry_case.py target/release/reentry 1e-7 "$reentry_repeats" baseline >> "$results"
 bench scripts/peers/reentry_case.py target/release/reentry 1e-10 "$reentry_repeats" >> "$results"
