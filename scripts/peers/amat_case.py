@@ -82,12 +82,13 @@ def main():
             "samples": int(len(v.tc)),
         }
 
-    med, times, res = common.time_runs(fly, repeats)
+    med, times, cpu, res = common.time_runs(fly, repeats)
     res.update(
         tool="AMAT",
         method=f"odeint LSODA, tol {tol:g}, dt {dt:g} s",
         median_time_s=med,
         min_time_s=min(times),
+        median_cpu_s=cpu,
         repeats=repeats,
         versions={
             "amat": metadata.version("amat"),

@@ -103,17 +103,19 @@ class DensitySpline:
 
 
 def time_runs(fn, repeats, warmup=1):
-    """Median wall-clock seconds of fn() over `repeats` runs (time.perf_counter), after
-    `warmup` unmeasured runs; returns (median_s, all_s, last_result)."""
+    """Time fn() over `repeats` runs after `warmup` unmeasured ones. Returns (median wall
+    seconds by time.perf_counter, all wall seconds, median CPU seconds of this process by
+    time.process_time, last result). CPU time is what a loaded machine distorts least."""
     result = None
     for _ in range(warmup):
         result = fn()
-    times = []
+    times, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         result = fn()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times), times, result
+        cpu.append(time.process_time() - c0)
+    return statistics.median(times), times, statistics.median(cpu), result
 
 
 def emit(record):

@@ -9,6 +9,7 @@ Usage: reentry_case.py BINARY RTOL REPEATS [baseline]   (prints one JSON line)
 
 import json
 import re
+import resource
 import subprocess
 import sys
 
@@ -24,7 +25,19 @@ CASE = [
 def main():
     binary, rtol, repeats = sys.argv[1], sys.argv[2], int(sys.argv[3])
     args = [binary, *CASE, "--rtol", rtol, "--repeat", str(repeats)]
-    out = json.loads(subprocess.run(args + ["--json"], check=True, capture_output=True, text=True).stdout)
+    # CPU time of the flights: a run with N timed flights (and one warm-up) less a run with
+    # one flight, over N (the mean, not the median; process start and setup cancel out).
+    def run(cmd):
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        text = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return text, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+
+    one = [binary, *CASE, "--rtol", rtol, "--repeat", "1", "--json"]
+    cpu_one = min(run(one)[1] for _ in range(3))
+    text, cpu_all = run(args + ["--json"])
+    out = json.loads(text)
+    cpu_s = max(cpu_all - cpu_one, 0.0) / repeats
     us = out.get("median_time_per_trajectory_us")
     if us is None:
         # Older builds print the median only in the table form.
@@ -40,6 +53,7 @@ def main():
             "method": f"Dormand–Prince 5(4), rtol {float(rtol):g}",
             "stop": "splashdown",
             "median_time_s": us * 1e-6,
+            "mean_cpu_s": cpu_s,
             "repeats": repeats,
             "heat_load_j_cm2": out["heat_load_j_cm2"],
             "peak_g": out["g_max_entry"],

@@ -43,6 +43,8 @@ def main():
     for r in results + [REFERENCE]:
         t = r.get("median_time_s")
         ratio = "–" if t is None else fmt_ratio(t / base["median_time_s"])
+        c = r.get("median_cpu_s", r.get("mean_cpu_s"))
+        cpu_ratio = "–" if c is None else fmt_ratio(c / base["mean_cpu_s"])
         rows.append(
             [
                 r["tool"],
@@ -50,6 +52,8 @@ def main():
                 r.get("stop", "h = 10 km"),
                 fmt_time(t),
                 ratio,
+                fmt_time(c),
+                cpu_ratio,
                 f"{r['heat_load_j_cm2']:.2f}",
                 f"{r['peak_g']:.5f}",
                 f"{r['peak_heat_rate_w_cm2']:.3f}",
@@ -61,8 +65,10 @@ def main():
         "tool",
         "method, tolerance",
         "flown to",
-        "time / trajectory",
+        "wall / trajectory",
         "× reentry",
+        "CPU / trajectory",
+        "× reentry (CPU)",
         "heat load J/cm²",
         "peak g",
         "peak q̇ W/cm²",

@@ -121,12 +121,13 @@ def main():
         solve_times.append(r.pop("solve_ivp_s"))
         return r
 
-    med, times, res = common.time_runs(run, repeats)
+    med, times, cpu, res = common.time_runs(run, repeats)
     res.update(
         tool="scipy",
         method=f"solve_ivp {method}, rtol {rtol:g}",
         median_time_s=med,
         min_time_s=min(times),
+        median_cpu_s=cpu,
         solve_ivp_median_s=statistics.median(solve_times[-repeats:]),
         repeats=repeats,
         versions={"scipy": scipy.__version__, "numpy": np.__version__},
