@@ -5,7 +5,7 @@
 # table and as Markdown between marker lines (for docs/performance.md). A benchmark, not a
 # test: scripts/test.sh does not run it. See docs/performance.md.
 #
-#   scripts/bench-peers.sh            # about 2 minutes once built and installed
+#   scripts/bench-peers.sh   # about 10 s once built and installed; the first run adds ~1 min of pip
 #
 # It builds target/release/reentry, creates the venv .venv-peers (scripts/peers/requirements.txt
 # from PyPI; nothing else is downloaded: the atmosphere is a table made from `fluids`), and
