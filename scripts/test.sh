@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh clone. Installs what it needs itself:
 #   - the Rust tests, in release mode (the physics tests fly thousands of trajectories);
-#   - a Python venv with duckdb, pandas and pyarrow (scripts/python-env.sh) for the interop test.
+#   - a Python venv with duckdb, pandas, pyarrow, jplephem and de421 (scripts/python-env.sh) for
+#     the interop, report and ephemeris checks;
+#   - a real single-node Slurm (Debian packages, needs root) for the job-array test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -17,6 +19,12 @@ export REENTRY_PYTHON
 
 echo "== interop: DuckDB and pandas read a campaign"
 cargo test --release --locked --test interop -- --ignored --nocapture
+
+echo "== report vs DuckDB, figures decoded"
+cargo test --release --locked --test plot_report -- --ignored --nocapture
+
+echo "== lunar ephemeris: the analytic Moon against JPL DE421 over 2026"
+cargo test --release --locked --test ephemeris -- --ignored --nocapture
 
 echo "== Slurm: campaigns as job arrays on a real single-node cluster (root)"
 scripts/slurm/test-local-cluster.sh

@@ -200,6 +200,10 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
             "ballistic_coefficient_kg_m2".into(),
             case.vehicle.ballistic_coefficient().into(),
         );
+        if let Some(us) = median_us {
+            m.insert("median_time_per_trajectory_us".into(), us.into());
+            m.insert("repeat".into(), a.repeat.into());
+        }
         println!("{}", serde_json::to_string_pretty(&obj)?);
     } else {
         print_table(&vehicle, &a, &case, &result);

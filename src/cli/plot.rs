@@ -47,7 +47,11 @@ pub fn run(a: PlotArgs) -> anyhow::Result<i32> {
         for p in &paths {
             println!("wrote       {}", p.display());
         }
-        println!("figures     {} in {:.1} s", paths.len(), start.elapsed().as_secs_f64());
+        println!(
+            "figures     {} in {:.1} s",
+            paths.len(),
+            start.elapsed().as_secs_f64()
+        );
         return Ok(EXIT_OK);
     }
     let written = plot_campaign(&a.dir, a.out.as_deref(), format)?;
