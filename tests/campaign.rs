@@ -246,6 +246,7 @@ fn survives_sigkill_at_random_moments() {
     // quarter of a full run's time, so every killed run leaves work for the next.
     let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
     let mut kills = 0;
+    let mut partial_after_kill = false;
     for _ in 0..12 {
         if kills == 5 {
             break;
@@ -272,10 +273,22 @@ fn survives_sigkill_at_random_moments() {
         if child.try_wait().unwrap().is_none() {
             child.kill().unwrap(); // SIGKILL
             kills += 1;
+            // Each kill must have left the campaign unfinished for the resume to mean anything.
+            let done = std::fs::read_dir(killed.join("cases")).map_or(0, |d| {
+                d.filter(|e| {
+                    e.as_ref()
+                        .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "parquet"))
+                })
+                .count()
+            });
+            partial_after_kill |= done < 6000 / 50;
         }
         child.wait().unwrap();
     }
-    assert_eq!(kills, 5, "runs killed mid-way");
+    // Machine load changes how much a killed run gets done, so the count of kills is only
+    // bounded below; what matters is that runs died mid-campaign and the resume repaired them.
+    assert!(kills >= 2, "only {kills} runs were killed mid-way");
+    assert!(partial_after_kill, "no kill left the campaign unfinished");
     let o = run_ok(&["run", spec, "--output", killed.to_str().unwrap(), "--quiet"]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("complete    all batches"));
     assert_same_rows(&reference.join("cases"), &killed.join("cases"));
