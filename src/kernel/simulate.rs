@@ -253,10 +253,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
                     && settings.descent == Descent::QuasiSteady
                     && descent::ready(&dyn_, t, &y)
                 {
-                    let rtol = match settings.integrator {
-                        IntegratorChoice::Adaptive(a) => a.rtol,
-                        IntegratorChoice::Rk4 { .. } => 1e-9,
-                    };
+                    let rtol = rtol_of(settings);
                     let wants = sink.wants_samples();
                     let done = descent::descend(&dyn_, t, &y, rtol, |ts, ys| {
                         if wants {
@@ -337,10 +334,12 @@ fn land(
         Some(great_circle_rad(e.latitude_rad, e.longitude_rad, y[LAT], y[LON]) * radius_m / 1e3);
 }
 
+/// The relative tolerance of the case's adaptive pieces. RK4 has none of its own (it ignores
+/// absolute tolerances too), so the quasi-steady descent flown after it uses a tight one.
 fn rtol_of(settings: &KernelSettings) -> f64 {
     match settings.integrator {
         IntegratorChoice::Adaptive(a) => a.rtol,
-        IntegratorChoice::Rk4 { .. } => 1.0,
+        IntegratorChoice::Rk4 { .. } => 1e-9,
     }
 }
 

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use arrow_array::{Array, Float64Array, RecordBatch, StringArray};
 use nalgebra::Vector3;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -232,6 +233,30 @@ fn draw_phases<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Axes of the Earth–Moon plane in thousands of km, shared by Figs. 6 and 11.
+fn plane_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(pe)?;
+    chart
+        .configure_mesh()
+        .x_desc("x, towards the Moon at the epoch (1000 km)")
+        .y_desc("y (1000 km)")
+        .light_line_style(WHITE)
+        .draw()
+        .map_err(pe)?;
+    Ok(chart)
+}
+
 fn fig6<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, d: &Data) -> Result<()> {
     root.fill(&WHITE).map_err(pe)?;
     let fig6_t = d.summary.f64("fig6_time_s")?.first().copied().flatten();
@@ -246,23 +271,12 @@ fn fig6<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, d: &Data) -> Result<()
     let mut pts: Vec<(f64, f64)> = idx.iter().map(|&i| proj(i)).collect();
     pts.extend(disc(0.0, 0.0, (EARTH_RADIUS_M + 1e8) * 1e-6));
     let ((x0, x1), (y0, y1)) = equal_aspect(&pts, 0.08, 790.0, 690.0);
-    let mut chart = ChartBuilder::on(&left)
-        .caption(
-            "Fig. 6: lunar orbit to 100,000 km altitude (Earth–Moon plane)",
-            ("sans-serif", 20),
-        )
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(pe)?;
-    chart
-        .configure_mesh()
-        .x_desc("x, towards the Moon at the epoch (1000 km)")
-        .y_desc("y (1000 km)")
-        .light_line_style(WHITE)
-        .draw()
-        .map_err(pe)?;
+    let mut chart = plane_chart(
+        &left,
+        "Fig. 6: lunar orbit to 100,000 km altitude (Earth–Moon plane)",
+        (x0, x1),
+        (y0, y1),
+    )?;
     let s = 1e-6;
     chart
         .draw_series(std::iter::once(Polygon::new(
@@ -497,23 +511,12 @@ fn fig11<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, d: &Data) -> Result<(
     let mut pts: Vec<(f64, f64)> = all.iter().map(|&i| proj(i)).collect();
     pts.push((0.0, 0.0));
     let ((x0, x1), (y0, y1)) = equal_aspect(&pts, 0.1, 700.0, 690.0);
-    let mut chart = ChartBuilder::on(&left)
-        .caption(
-            "Fig. 11: the whole return (Earth–Moon plane)",
-            ("sans-serif", 20),
-        )
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(pe)?;
-    chart
-        .configure_mesh()
-        .x_desc("x, towards the Moon at the epoch (1000 km)")
-        .y_desc("y (1000 km)")
-        .light_line_style(WHITE)
-        .draw()
-        .map_err(pe)?;
+    let mut chart = plane_chart(
+        &left,
+        "Fig. 11: the whole return (Earth–Moon plane)",
+        (x0, x1),
+        (y0, y1),
+    )?;
     chart
         .draw_series(std::iter::once(Polygon::new(
             disc(0.0, 0.0, EARTH_RADIUS_M * s),
