@@ -36,6 +36,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from checks import Checks
+
 REL_TOL = 1e-12
 
 UINT64_COLUMNS = {"case_id", "design_index", "steps", "rhs_evals"}
@@ -43,29 +45,6 @@ CATEGORY_COLUMNS = {"vehicle", "status"}
 BOOL_COLUMNS = {"survivable"}
 STRING_COLUMNS = {"message"}
 LIST_COLUMNS = {"density_perturbation"}
-
-
-class Checks:
-    def __init__(self):
-        self.passed = 0
-        self.failed = 0
-
-    def check(self, name, ok, detail=""):
-        if ok:
-            self.passed += 1
-            print(f"ok    {name}")
-        else:
-            self.failed += 1
-            print(f"FAIL  {name}" + (f": {detail}" if detail else ""))
-        return ok
-
-    def run(self, name, fn):
-        """Runs fn() -> (ok, detail); an exception is a failure, not a crash."""
-        try:
-            ok, detail = fn()
-        except Exception as e:  # noqa: BLE001 - report and go on with the other checks
-            ok, detail = False, f"{type(e).__name__}: {e}"
-        return self.check(name, ok, detail)
 
 
 def sql_string(s):
@@ -282,8 +261,7 @@ def main(argv):
 
         c.run("duckdb parquet key-value metadata of every part", duck_meta)
 
-    print(f"{c.passed} passed, {c.failed} failed")
-    return 0 if c.failed == 0 else 1
+    return c.summary()
 
 
 def column_difference(got, want):

@@ -35,23 +35,12 @@ import zlib
 
 import duckdb
 
+from checks import Checks
+
 PAPER_FLOWN = (-3.52, -6.13)
 
 
-class Checks:
-    def __init__(self):
-        self.passed = 0
-        self.failed = 0
-
-    def check(self, name, ok, detail=""):
-        if ok:
-            self.passed += 1
-            print(f"ok    {name}")
-        else:
-            self.failed += 1
-            print(f"FAIL  {name}" + (f": {detail}" if detail else ""))
-        return ok
-
+class ReportChecks(Checks):
     def equal(self, name, got, want):
         return self.check(name, got == want, f"report {got!r}, DuckDB {want!r}")
 
@@ -240,12 +229,11 @@ def main():
         sys.exit(2)
     d, report_path = sys.argv[1], sys.argv[2]
     report = json.load(open(report_path))
-    c = Checks()
+    c = ReportChecks()
     check_report(c, d, report)
     if len(sys.argv) == 4:
         check_figures(c, sys.argv[3])
-    print(f"{c.passed} passed, {c.failed} failed")
-    sys.exit(1 if c.failed else 0)
+    sys.exit(c.summary())
 
 
 if __name__ == "__main__":
