@@ -642,3 +642,27 @@ fn table_is_shared_and_thread_safe() {
 fn table_rejects_bad_spacing() {
     let _ = AtmosphereTable::with_spacing(0.0);
 }
+
+/// The table reports its kinks where the standards put them: the 1976 layer bases at 11, 20,
+/// 32, 47, 51 and 71 km geopotential (z = r₀H / (r₀ − H), r₀ = 6,356,766 m), the ends of the
+/// 1976–1962 blend at 75 and 80 km, and the 1962 bases above.
+#[test]
+fn the_table_reports_the_standards_layer_boundaries_as_kinks() {
+    let kinks = reentry::physics::atmosphere::standard_table().kinks_m();
+    let r0 = 6_356_766.0;
+    for h_km in [11.0, 20.0, 32.0, 47.0, 51.0, 71.0] {
+        let h: f64 = h_km * 1e3;
+        let z = r0 * h / (r0 - h);
+        assert!(
+            kinks.iter().any(|&k| (k - z).abs() < 0.5),
+            "no kink at {z} m (H = {h_km} km) in {kinks:?}"
+        );
+    }
+    for z in [75e3, 80e3, 90e3, 100e3, 110e3] {
+        assert!(
+            kinks.iter().any(|&k| (k - z).abs() < 0.5),
+            "no kink at {z} m"
+        );
+    }
+    assert!(kinks.windows(2).all(|w| w[0] < w[1]), "not ascending");
+}

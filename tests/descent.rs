@@ -2,6 +2,7 @@
 //! (the converged reference): splashdown time, place and speed, and everything before the
 //! switch unchanged.
 
+use reentry::integrate::{AdaptiveSettings, IntegratorChoice};
 use reentry::kernel::{
     simulate, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings, Status,
 };
@@ -29,7 +30,14 @@ fn quasi_steady_descent_matches_the_full_integration() {
         ..KernelSettings::default()
     };
     let fast = KernelSettings::default();
-    let (mut worst_t, mut worst_d, mut n) = (0.0f64, 0.0f64, 0);
+    let converged = KernelSettings {
+        integrator: IntegratorChoice::Adaptive(AdaptiveSettings {
+            rtol: 1e-10,
+            ..AdaptiveSettings::default()
+        }),
+        ..full
+    };
+    let (mut worst_t, mut worst_d, mut worst_v, mut n) = (0.0f64, 0.0f64, 0.0f64, 0);
     for name in ["sphere-cone-45", "sphere-cone-60", "truncated-sphere"] {
         let veh = builtin(name).unwrap();
         for (alpha, gamma, lat, heading) in [
@@ -78,7 +86,16 @@ fn quasi_steady_descent_matches_the_full_integration() {
                 dd < 10.0,
                 "{name} {alpha} {gamma}: splash point differs by {dd} m"
             );
-            assert!((a.splash_speed_m_s.unwrap() - b.splash_speed_m_s.unwrap()).abs() < 0.01);
+            // The splash speed against a converged full integration: at the default tolerance
+            // the full integration's own speed error under the canopies (atol ~1e-2 m/s) would
+            // hide the model's.
+            let c = simulate(&case, &converged, air);
+            let dv = (b.splash_speed_m_s.unwrap() - c.splash_speed_m_s.unwrap()).abs();
+            worst_v = worst_v.max(dv);
+            assert!(
+                dv < 1e-3,
+                "{name} {alpha} {gamma}: splash speed differs by {dv} m/s"
+            );
             // Everything up to the switch is flown identically.
             assert_eq!(a.g_max_entry, b.g_max_entry);
             assert_eq!(a.main_time_s, b.main_time_s);
@@ -88,5 +105,8 @@ fn quasi_steady_descent_matches_the_full_integration() {
         }
     }
     assert!(n >= 10, "only {n} cases landed");
-    eprintln!("quasi-steady descent: worst splash time error {worst_t:.3} s, worst position error {worst_d:.2} m over {n} cases");
+    eprintln!(
+        "quasi-steady descent over {n} cases: worst splash time error {worst_t:.3} s, position \
+         {worst_d:.2} m, speed {worst_v:.1e} m/s"
+    );
 }

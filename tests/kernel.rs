@@ -138,14 +138,16 @@ fn integrators_converge_to_the_same_answer() {
     );
     assert!(rel(default.heat_load_j_cm2, tight.heat_load_j_cm2) < 1e-4);
     assert!(rel(default.g_max_entry, tight.g_max_entry) < 1e-4);
-    // Events located to better than 1 ms.
-    for (a, b) in [
-        (rk4.drogue_time_s, tight.drogue_time_s),
-        (rk4.main_time_s, tight.main_time_s),
-        (default.drogue_time_s, tight.drogue_time_s),
-        (default.main_time_s, tight.main_time_s),
+    // Events of the two converged runs agree to better than 1 ms. The defaults locate theirs
+    // as finely, on a trajectory that is itself off by its tolerance: within 1e-5 of the
+    // event time (4 ms at the drogue deploy, 440 s in).
+    for (a, b, tol) in [
+        (rk4.drogue_time_s, tight.drogue_time_s, 1e-3),
+        (rk4.main_time_s, tight.main_time_s, 1e-3),
+        (default.drogue_time_s, tight.drogue_time_s, 1e-5 * 440.0),
+        (default.main_time_s, tight.main_time_s, 1e-5 * 470.0),
     ] {
-        assert!((a.unwrap() - b.unwrap()).abs() < 1e-3, "{a:?} {b:?}");
+        assert!((a.unwrap() - b.unwrap()).abs() < tol, "{a:?} {b:?}");
     }
     assert!((rk4.splash_time_s.unwrap() - tight.splash_time_s.unwrap()).abs() < 1e-2);
 }
@@ -440,16 +442,18 @@ fn sweep_never_hangs_panics_or_returns_nan() {
 
 /// The default settings against a converged reference (rtol 1e-11) over the paper's vehicles
 /// and the corridor: heat load within 1e-5, g_max_entry within 1e-4 (the performance targets
-/// are only worth meeting at this accuracy).
+/// are only worth meeting at this accuracy). The γ grid is fine enough (0.1°) to hold steep
+/// entries whose g history has two maxima, one each side of the stratopause kink at 47 km.
 #[test]
 fn default_settings_are_within_the_accuracy_targets() {
     let air = standard_table();
     let tight = with_integrator(&KernelSettings::default(), adaptive(1e-11));
     let mut worst = (0.0f64, 0.0f64);
+    let mut landed = 0;
     for name in ["sphere-cone-45", "sphere-cone-60", "truncated-sphere"] {
         let veh = builtin(name).unwrap();
-        for alpha in [-8.0f64, -3.52, 0.0] {
-            for gamma in [-7.2f64, -6.6, -6.13, -5.8] {
+        for alpha in [-8.0f64, -6.0, -3.52, -2.0, 0.0] {
+            for gamma in (0..=20).map(|i| -7.6 + 0.1 * f64::from(i)) {
                 let case = EntryCase {
                     vehicle: EntryVehicle::at_alpha(&veh, alpha.to_radians()),
                     entry: EntryInterface {
@@ -465,6 +469,7 @@ fn default_settings_are_within_the_accuracy_targets() {
                 if a.status != Status::Landed {
                     continue;
                 }
+                landed += 1;
                 let eq = rel(a.heat_load_j_cm2, b.heat_load_j_cm2);
                 let eg = rel(a.g_max_entry, b.g_max_entry);
                 worst = (worst.0.max(eq), worst.1.max(eg));
@@ -476,8 +481,10 @@ fn default_settings_are_within_the_accuracy_targets() {
             }
         }
     }
+    assert!(landed > 200, "only {landed} of 315 cases landed");
     eprintln!(
-        "default vs converged: worst heat load {:.2e}, worst g_max_entry {:.2e}",
+        "default vs converged over {landed} landed cases: worst heat load {:.2e}, worst \
+         g_max_entry {:.2e}",
         worst.0, worst.1
     );
 }

@@ -146,7 +146,93 @@ impl<D: DensityModel> EntryDynamics<'_, D> {
     }
 }
 
+/// A kink predicted within this fraction of either end of a step is left inside it: straddling
+/// a kink by a part δ of the step costs an error ∝ δ², which is small there, while cutting would
+/// cost a short extra step.
+const KINK_MARGIN: f64 = 0.1;
+/// A step cut at a predicted altitude kink ends this fraction past the prediction, so that the
+/// prediction's own error more often leaves a small straddle than a short step before the kink.
+const KINK_OVERSHOOT: f64 = 1e-6;
+
+/// First τ in (0, h] with c + b τ + a τ² = 0, if any.
+#[inline]
+fn first_crossing(c: f64, b: f64, a: f64, h: f64) -> Option<f64> {
+    let roots = if a.abs() * h < 1e-9 * b.abs() {
+        [-c / b, f64::NAN]
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc < 0.0 {
+            return None;
+        }
+        // Citardauq form for the root that would cancel.
+        let q = -0.5 * (b + b.signum() * disc.sqrt());
+        [q / a, c / q]
+    };
+    roots
+        .into_iter()
+        .filter(|&r| r > 0.0 && r <= h)
+        .min_by(f64::total_cmp)
+}
+
+/// `h`, or the part of it up to the earliest kink at `tau` (plus `overshoot` of it) when that
+/// kink falls well inside the step; kinks close to the start are already behind.
+#[inline]
+fn cut_at(h: f64, tau: f64, overshoot: f64) -> f64 {
+    if tau > KINK_MARGIN * h && tau < (1.0 - KINK_MARGIN) * h {
+        tau * (1.0 + overshoot)
+    } else {
+        h
+    }
+}
+
+impl<D: DensityModel> EntryDynamics<'_, D> {
+    /// Time until the altitude first crosses a kink of the atmosphere within `h`, from the
+    /// quadratic ḣ, ḧ extrapolation (ḧ from Eqs. 7, 8 and 10); crossings within the first
+    /// [`KINK_MARGIN`] of the step are skipped (two kinks can lie metres apart).
+    #[inline]
+    fn next_altitude_kink(&self, y: &EntryState, f: &EntryState, h: f64) -> Option<f64> {
+        let kinks = self.density.kinks_m();
+        let (z0, zd) = (y[H], f[H]);
+        // sin γ = ḣ / V (Eq. 10), cos γ ≥ 0 on every entry trajectory.
+        let sg = (zd / y[V]).clamp(-1.0, 1.0);
+        let cg = (1.0 - sg * sg).sqrt();
+        let a = 0.5 * (f[V] * sg + y[V] * cg * f[GAMMA]);
+        let z1 = z0 + h * (zd + a * h);
+        let (mut lo, mut hi) = (z0.min(z1), z0.max(z1));
+        let t_vertex = -zd / (2.0 * a);
+        if t_vertex > 0.0 && t_vertex < h {
+            let zv = z0 + 0.5 * zd * t_vertex;
+            lo = lo.min(zv);
+            hi = hi.max(zv);
+        }
+        let i = kinks.partition_point(|&k| k <= lo);
+        kinks[i..]
+            .iter()
+            .take_while(|&&k| k < hi)
+            .filter_map(|&k| first_crossing(z0 - k, zd, a, h))
+            .filter(|&tau| tau > KINK_MARGIN * h)
+            .min_by(f64::total_cmp)
+    }
+}
+
 impl<D: DensityModel> OdeSystem<N> for EntryDynamics<'_, D> {
+    /// Ends steps at the end of a canopy fill (known in time) and at the atmosphere's layer
+    /// boundaries (predicted in altitude).
+    #[inline]
+    fn limit_step(&self, t: f64, y: &EntryState, dydt: &EntryState, h: f64) -> f64 {
+        let mut h = h;
+        if let Some(c) = &self.aero.canopy {
+            let end = c.deploy_time_s + c.fill_time_s;
+            if end > t {
+                h = cut_at(h, end - t, 0.0);
+            }
+        }
+        match self.next_altitude_kink(y, dydt, h) {
+            Some(tau) => cut_at(h, tau, KINK_OVERSHOOT),
+            None => h,
+        }
+    }
+
     #[inline]
     fn rhs(&self, t: f64, y: &EntryState) -> EntryState {
         let v = y[V];
@@ -188,5 +274,33 @@ impl<D: DensityModel> OdeSystem<N> for EntryDynamics<'_, D> {
         // Eq. 14: dQ/dt = q̇.
         let dq = self.heat_coeff * rho.sqrt() * v * v * v;
         EntryState::from([dv, dgamma, dpsi, dh, dlon, dlat, dq])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_crossing_is_the_earliest_root_in_the_step() {
+        // 100 − 50τ = 0 at τ = 2 (linear: a = 0).
+        assert_eq!(first_crossing(100.0, -50.0, 0.0, 5.0), Some(2.0));
+        // 100 − 50τ + 5τ² = 0 at τ = 5 − √5 and 5 + √5; the first is in (0, 5].
+        let tau = first_crossing(100.0, -50.0, 5.0, 5.0).unwrap();
+        assert!((tau - (5.0 - 5f64.sqrt())).abs() < 1e-12, "{tau}");
+        // No real root (the path turns before the kink), or a root past the step.
+        assert_eq!(first_crossing(100.0, -10.0, 1.0, 50.0), None);
+        assert_eq!(first_crossing(100.0, -50.0, 0.0, 1.5), None);
+        // Climbing away from a kink below: the only root is in the past.
+        assert_eq!(first_crossing(100.0, 50.0, 0.0, 5.0), None);
+    }
+
+    #[test]
+    fn steps_are_cut_only_at_kinks_well_inside_them() {
+        assert_eq!(cut_at(10.0, 5.0, 0.0), 5.0);
+        assert!((cut_at(10.0, 5.0, 1e-6) - 5.000005).abs() < 1e-12);
+        // Within the margin of either end the kink is straddled.
+        assert_eq!(cut_at(10.0, 0.5, 0.0), 10.0);
+        assert_eq!(cut_at(10.0, 9.5, 0.0), 10.0);
     }
 }

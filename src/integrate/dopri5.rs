@@ -75,6 +75,9 @@ const SAFETY: f64 = 0.9;
 const BETA: f64 = 0.04;
 const FAC_MIN: f64 = 0.2; // smallest shrink factor
 const FAC_MAX: f64 = 10.0; // largest growth factor
+const ERR_OLD_FLOOR: f64 = 1e-4;
+/// Exponent of the current error in the PI controller.
+const ALPHA: f64 = 0.2 - BETA * 0.75;
 
 /// The adaptive propagator. `atol` is per component, in the component's own unit.
 #[derive(Clone, Debug)]
@@ -83,7 +86,8 @@ pub struct DormandPrince54<const N: usize> {
     atol: State<N>,
     h: Option<f64>,
     fsal: Option<(f64, State<N>)>,
-    err_old: f64,
+    /// ln of the last accepted error (floored at 1e-4), for the controller's memory term.
+    ln_err_old: f64,
     stats: Stats,
 }
 
@@ -94,7 +98,7 @@ impl<const N: usize> DormandPrince54<N> {
             atol,
             h: None,
             fsal: None,
-            err_old: 1e-4,
+            ln_err_old: ERR_OLD_FLOOR.ln(),
             stats: Stats::default(),
         }
     }
@@ -172,6 +176,9 @@ impl<const N: usize> Propagator<N> for DormandPrince54<N> {
                 });
             }
             h = h.min(self.settings.h_max_s);
+            let h_proposed = h;
+            h = sys.limit_step(t, y, &k1, h);
+            let cut = h < h_proposed;
             let mut last = false;
             if t + h >= t_limit {
                 h = t_limit - t;
@@ -212,20 +219,24 @@ impl<const N: usize> Propagator<N> for DormandPrince54<N> {
                 continue;
             }
 
-            let fac11 = err.powf(0.2 - BETA * 0.75);
+            // err^α / err_old^β through one ln and one exp: half the cost of two powf.
+            let ln_err = err.ln();
             if err <= 1.0 {
-                let mut fac = fac11 / self.err_old.powf(BETA);
-                fac = (fac / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+                let fac = (ALPHA * ln_err - BETA * self.ln_err_old).exp();
+                let fac = (fac / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
                 let mut h_new = h / fac;
                 if rejected_last {
                     h_new = h_new.min(h);
                 }
-                self.err_old = err.max(1e-4);
                 self.stats.accepted += 1;
-                // Keep the controller's step even when this one was cut short by t_limit.
+                // A step cut short (by t_limit or at a kink) says little about the step the
+                // solution allows: keep the controller's proposal and its error memory.
                 self.h = Some(if last {
                     h_new.max(self.h.unwrap_or(h))
+                } else if cut {
+                    h_proposed
                 } else {
+                    self.ln_err_old = ln_err.max(ERR_OLD_FLOOR.ln());
                     h_new
                 });
                 self.fsal = Some((t + h, k7));
@@ -235,7 +246,7 @@ impl<const N: usize> Propagator<N> for DormandPrince54<N> {
             }
             self.stats.rejected += 1;
             rejected_last = true;
-            h /= (fac11 / SAFETY).min(1.0 / FAC_MIN);
+            h /= ((ALPHA * ln_err).exp() / SAFETY).min(1.0 / FAC_MIN);
         }
     }
 

@@ -23,6 +23,16 @@ pub type State<const N: usize> = SVector<f64, N>;
 /// A first-order system dy/dt = f(t, y).
 pub trait OdeSystem<const N: usize> {
     fn rhs(&self, t: f64, y: &State<N>) -> State<N>;
+
+    /// The step an adaptive method should try from `(t, y)` (derivative `dydt`) instead of `h`,
+    /// so that it does not straddle a point where the right-hand side has a kink (a layer
+    /// boundary of the atmosphere, the end of a canopy fill). A step across a kink is only
+    /// first-order accurate there: the error control answers with rejections and a run of
+    /// small steps, where one step ending at the kink costs nothing extra. Default: no kinks.
+    #[inline]
+    fn limit_step(&self, _t: f64, _y: &State<N>, _dydt: &State<N>, h: f64) -> f64 {
+        h
+    }
 }
 
 /// One accepted step from `t0` to `t0 + h`, with the derivative at both ends and a continuous
@@ -138,16 +148,11 @@ pub trait Propagator<const N: usize> {
 /// The integrator a case uses; chosen at run time, monomorphised in the hot loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum IntegratorChoice {
-    /// Dormand–Prince 5(4) with error control and dense output (the default).
+    /// Dormand–Prince 5(4) with error control and dense output (the kernel's default, with
+    /// its own tolerance: `kernel::KernelSettings::default()`).
     Adaptive(AdaptiveSettings),
     /// The paper's fixed-step RK4 (Eq. 1) with the given step in seconds.
     Rk4 { dt_s: f64 },
-}
-
-impl Default for IntegratorChoice {
-    fn default() -> Self {
-        IntegratorChoice::Adaptive(AdaptiveSettings::default())
-    }
 }
 
 #[inline]

@@ -119,10 +119,12 @@ pub struct KernelSettings {
     pub descent: Descent,
 }
 
-/// Default relative tolerance of the entry kernel: the loosest that keeps heat load within
-/// 1e-5 and g_max_entry within 1e-4 of a converged run over the paper's corridor (measured in
-/// `tests/kernel.rs`).
-pub const DEFAULT_RTOL: f64 = 1e-7;
+/// Default relative tolerance of the entry kernel. Over the paper's corridor (three vehicles,
+/// α from −8° to 0°, γ from −7.6° to −5.6°, `tests/kernel.rs`) it keeps heat load within 5e-6
+/// and g_max_entry within 3e-5 of a converged run, inside the 1e-5 and 1e-4 the performance
+/// targets ask for, with a fifth fewer steps than 1e-7. Looser (5e-7) leaves too thin a margin
+/// on heat load (6.6e-6 on lofted entries).
+pub const DEFAULT_RTOL: f64 = 3e-7;
 
 impl Default for KernelSettings {
     fn default() -> Self {

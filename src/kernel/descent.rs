@@ -58,7 +58,7 @@ pub fn quasi_steady_velocity<D: DensityModel>(
     let rho = dyn_.density.density(h);
     let cda = dyn_.aero.drag_area_m2(t);
     let vt = (2.0 * dyn_.mass_kg * g / (rho * cda)).sqrt();
-    let dlnrho = (dyn_.density.density(h + 1.0).ln() - dyn_.density.density(h - 1.0).ln()) / 2.0;
+    let dlnrho = (dyn_.density.density(h + 1.0) / dyn_.density.density(h - 1.0)).ln() / 2.0;
     let v = vt * (1.0 - vt * vt * dlnrho / (4.0 * g));
     let tau = v / g;
     let east = 2.0 * w * v * cf * tau;

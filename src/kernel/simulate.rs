@@ -105,7 +105,9 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
     let mut phase = Phase::Entry;
     let mut prev: Option<Step<N>> = None;
     let mut g_entry = PeakTracker::default();
-    let mut g_all = PeakTracker::default();
+    // Loads under the canopies; g_max is the larger of this and g_max_entry (one tracker per
+    // phase, so the entry's peak is not searched twice).
+    let mut g_canopy = PeakTracker::default();
     let mut heat = PeakTracker::default();
     let mut r = CaseResult {
         status: Status::Failed,
@@ -149,7 +151,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
                 prop.restart();
                 prop.set_abs_tolerance(abs_tolerance(rtol_of(settings), phase));
                 prev = None;
-                for p in [&mut g_entry, &mut g_all, &mut heat] {
+                for p in [&mut g_entry, &mut g_canopy, &mut heat] {
                     p.begin_phase();
                 }
                 continue;
@@ -223,19 +225,21 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
         };
 
         // Peaks over the part of the step actually flown in this phase.
+        let kinks = air.kinks_m();
         let load = |t: f64, s: &EntryState| dyn_.load_factor(t, s);
         let (l0, l1) = (here.load_factor, at_end.load_factor);
         if phase == Phase::Entry {
-            g_entry.observe(prev.as_ref(), &step, t_end, l0, l1, load);
+            g_entry.observe(prev.as_ref(), &step, t_end, (l0, l1), kinks, load);
+        } else {
+            g_canopy.observe(prev.as_ref(), &step, t_end, (l0, l1), kinks, load);
         }
-        g_all.observe(prev.as_ref(), &step, t_end, l0, l1, load);
         let qdot = |_t: f64, s: &EntryState| dyn_.heat_rate(s);
         heat.observe(
             prev.as_ref(),
             &step,
             t_end,
-            here.heat_rate,
-            at_end.heat_rate,
+            (here.heat_rate, at_end.heat_rate),
+            kinks,
             qdot,
         );
         here = at_end;
@@ -291,7 +295,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
                 prop.restart();
                 prop.set_abs_tolerance(abs_tolerance(rtol_of(settings), phase));
                 prev = None;
-                for p in [&mut g_entry, &mut g_all, &mut heat] {
+                for p in [&mut g_entry, &mut g_canopy, &mut heat] {
                     p.begin_phase();
                 }
                 if sink.wants_samples() {
@@ -307,7 +311,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
     r.final_time_s = t;
     r.g_max_entry = g_entry.value;
     r.g_max_entry_time_s = g_entry.time_s;
-    r.g_max = g_all.value;
+    r.g_max = g_entry.value.max(g_canopy.value);
     r.peak_heat_rate_w_cm2 = heat.value / J_M2_PER_J_CM2;
     r.peak_heat_rate_time_s = heat.time_s;
     r.heat_load_j_cm2 = y[HEAT] / J_M2_PER_J_CM2;

@@ -7,6 +7,12 @@ use super::atmosphere::AtmosphereTable;
 pub trait DensityModel: Sync {
     fn density(&self, altitude_m: f64) -> f64;
     fn density_and_sound_speed(&self, altitude_m: f64) -> (f64, f64);
+
+    /// Altitudes (m, ascending) where density or speed of sound has a kink: a jump in slope
+    /// or curvature. Integrators end steps there ([`crate::integrate::OdeSystem::limit_step`]).
+    fn kinks_m(&self) -> &[f64] {
+        &[]
+    }
 }
 
 impl DensityModel for AtmosphereTable {
@@ -17,6 +23,10 @@ impl DensityModel for AtmosphereTable {
     #[inline]
     fn density_and_sound_speed(&self, altitude_m: f64) -> (f64, f64) {
         AtmosphereTable::density_and_sound_speed(self, altitude_m)
+    }
+    #[inline]
+    fn kinks_m(&self) -> &[f64] {
+        self.kinks_m()
     }
 }
 
@@ -80,6 +90,13 @@ impl DensityModel for DispersedAtmosphere<'_> {
             None => self.scale,
         };
         (rho * f, a)
+    }
+    /// The standard table's kinks. The profile's Catmull–Rom nodes are left out: there only the
+    /// curvature jumps, by the small amount the profile bends, which costs the error control
+    /// nothing measurable.
+    #[inline]
+    fn kinks_m(&self) -> &[f64] {
+        self.base.kinks_m()
     }
 }
 

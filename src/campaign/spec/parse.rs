@@ -1576,7 +1576,7 @@ impl<'a> Cx<'a> {
 
     fn integrator(&self, top: &Tbl<'_, '_>) -> Res<IntegratorChoice> {
         let Some(t) = self.optional_table(top, "integrator")? else {
-            return Ok(IntegratorChoice::default());
+            return Ok(KernelSettings::default().integrator);
         };
         self.check_keys(&t, INTEGRATOR_KEYS)?;
         let method = match t.get("method") {
@@ -1611,7 +1611,7 @@ impl<'a> Cx<'a> {
                             n.span(),
                             &n.field,
                             format!(
-                                "must be between 0 and 1, both excluded (e.g. 1e-7), got {rtol}"
+                                "must be between 0 and 1, both excluded (e.g. 3e-7), got {rtol}"
                             ),
                         ));
                     }

@@ -63,6 +63,8 @@ pub struct AtmosphereTable {
     /// Coarse index: interval containing `bottom_m + i / inv_cell`.
     cells: Vec<u32>,
     inv_cell: f64,
+    /// Interior breakpoints of the model, ascending: where the tabulated functions have kinks.
+    kinks_m: Vec<f64>,
     top_ln_rho: f64,
     top_dln_rho_dz: f64,
     top_sound: f64,
@@ -138,6 +140,11 @@ impl AtmosphereTable {
             .collect();
 
         let top = composite(top_m, top_m);
+        let kinks_m = breaks
+            .iter()
+            .copied()
+            .filter(|&z| z > bottom_m && z < top_m)
+            .collect();
         Self {
             bottom_m,
             top_m,
@@ -146,6 +153,7 @@ impl AtmosphereTable {
             cubics,
             cells,
             inv_cell: 1.0 / cell,
+            kinks_m,
             top_ln_rho: top.ln_rho,
             top_dln_rho_dz: top.dln_rho_dz,
             top_sound: top.sound_speed(),
@@ -211,6 +219,13 @@ impl AtmosphereTable {
             density_kg_m3: rho,
             speed_of_sound_m_s: a,
         }
+    }
+
+    /// Altitudes of the model's layer boundaries and blend ends inside the table, ascending, m.
+    /// The tabulated functions are smooth between them and have a kink (slope or curvature
+    /// jump) at each.
+    pub fn kinks_m(&self) -> &[f64] {
+        &self.kinks_m
     }
 
     /// Highest tabulated altitude, m.
