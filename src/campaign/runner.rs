@@ -368,12 +368,12 @@ pub fn fly_case(
     interval_s: f64,
 ) -> (CaseRow, Option<Vec<TrajectorySample>>) {
     let x = exp.case(case_id);
-    let air = DispersedAtmosphere {
-        base: standard_table(),
-        scale: x.density_scale,
-        profile: x.density_profile.as_ref().map(|p| &p[..]),
-        step_m: DENSITY_PROFILE_STEP_KM * 1e3,
-    };
+    let air = DispersedAtmosphere::new(
+        standard_table(),
+        x.density_scale,
+        x.density_profile.as_ref().map(|p| &p[..]),
+        DENSITY_PROFILE_STEP_KM * 1e3,
+    );
     let (result, samples) = if record {
         let mut rec = TrajectoryRecorder::new(interval_s);
         let r = simulate_recorded(&x.case, &spec.kernel, &air, &mut rec);

@@ -173,7 +173,10 @@
 //!   Gauss–Markov process in altitude. `sigma_pct` is a table of `[altitude_km, sigma_pct]`
 //!   rows (1σ of ln ρ in percent, linearly interpolated, held beyond the ends), sorted by
 //!   strictly increasing altitude ≥ 0 with every sigma ≥ 0; `correlation_km` (> 0) is the
-//!   correlation length. Either key may be left out to take its default:
+//!   correlation length. The process is drawn at nodes every 2 km (the `density_perturbation`
+//!   column) and the density factor exp(δ) is filled between them by a C1 cubic
+//!   ([`DispersedAtmosphere`](crate::physics::density::DispersedAtmosphere)). Either key may be
+//!   left out to take its default:
 //!   `[[0, 1], [20, 2], [50, 4], [80, 8], [120, 15]]` and 10 km
 //!   ([`gauss_markov::DEFAULT_SIGMA_PCT`](crate::campaign::sampling::gauss_markov::DEFAULT_SIGMA_PCT),
 //!   representative magnitudes, not Earth-GRAM output). `density_profile = true` takes both
