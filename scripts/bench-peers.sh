@@ -57,7 +57,7 @@ if awk -v n="$(nproc)" '{ exit !($1 >= n / 2) }' /proc/loadavg; then
     echo "bench-peers: warning: load average $load_before on $(nproc) cores: other work is running, timings will be inflated" >&2
 fi
 echo "== reentry (load average $load_before)" >&2
-bench scripts/peers/reentry_case.py target/release/reentry 1e-7 "$reentry_repeats" baseline >> "$results"
+bench scripts/peers/reentry_case.py target/release/reentry 3e-7 "$reentry_repeats" baseline >> "$results"   # the default rtol
 bench scripts/peers/reentry_case.py target/release/reentry 1e-10 "$reentry_repeats" >> "$results"
 echo "== scipy solve_ivp" >&2
 bench scripts/peers/scipy_case.py "$table" RK45 1e-6 "$scipy_repeats" >> "$results"

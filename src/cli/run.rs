@@ -131,9 +131,10 @@ fn print_summary(s: &RunSummary, threads: usize) {
         s.survivable
     );
     println!(
-        "wall        {} ({:.0} cases/s on {threads} threads)",
+        "wall        {} ({:.0} cases/s on {threads} thread{})",
         fmt_duration(s.wall_s),
-        s.cases_per_s
+        s.cases_per_s,
+        if threads == 1 { "" } else { "s" }
     );
     if s.best.is_empty() {
         println!("best        no survivable case");
