@@ -4,8 +4,11 @@
 # density profile on, so every column of the cases table is written).
 #
 #   scripts/bench-throughput.sh [SIZES...]     default sizes: 10000 100000 1000000
+#   REPEATS=N (default 3): runs per size and thread count; the row gives the median wall time
+#   and the largest peak RSS (on a shared or virtual machine single runs scatter by ±10 %).
 #
-# Prints one Markdown table row per run. The 1e6 run takes about two minutes on two cores.
+# Prints one Markdown table row per size and thread count. With the defaults it takes about
+# three minutes on two cores (the 1e6 runs are two thirds of it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --locked -q
@@ -41,11 +44,17 @@ SPEC
     for threads in 1 2; do
         [ "$n" -ge 1000000 ] && [ "$threads" = 1 ] && continue   # 1e6 on one thread: skip, twice as long
         out="$work/out-$n-$threads"
-        /usr/bin/time -f "%M %e" -o "$work/time" "$bin" run "$spec" --output "$out" --threads "$threads" --quiet --fresh > "$work/summary"
-        read -r rss_kb wall < "$work/time"
+        walls=(); rss_max=0
+        for _ in $(seq "${REPEATS:-3}"); do
+            /usr/bin/time -f "%M %e" -o "$work/time" "$bin" run "$spec" --output "$out" --threads "$threads" --quiet --fresh > "$work/summary"
+            read -r rss_kb wall < "$work/time"
+            walls+=("$wall")
+            [ "$rss_kb" -gt "$rss_max" ] && rss_max=$rss_kb
+            rm -rf "$out"
+        done
+        wall=$(printf '%s\n' "${walls[@]}" | sort -g | awk '{ a[NR] = $1 } END { print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2 }')
         cases=$(( per_vehicle * 3 ))
         rate=$(awk -v c="$cases" -v w="$wall" 'BEGIN { printf "%.0f", c / w }')
-        echo "| $cases | $threads | $wall | $rate | $(( rss_kb / 1024 )) |"
-        rm -rf "$out"
+        echo "| $cases | $threads | $wall | $rate | $(( rss_max / 1024 )) |"
     done
 done

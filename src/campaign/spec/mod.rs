@@ -58,7 +58,7 @@
 //!
 //! [integrator]                      # optional
 //! method = "adaptive"               # "adaptive" (Dormand–Prince 5(4), default) or "rk4"
-//! rtol = 1e-7                       # adaptive only: 0 < rtol < 1
+//! rtol = 3e-7                       # adaptive only: 0 < rtol < 1 (default 3e-7)
 //! # dt_s = 0.1                      # rk4 only: 0 < dt_s <= 10 s (default 0.1)
 //!
 //! [limits]                          # optional
@@ -191,7 +191,7 @@
 //! ## `[integrator]`
 //!
 //! `method = "adaptive"` (the default: Dormand–Prince 5(4) with error control) takes `rtol`
-//! (0 < rtol < 1, default 1e-7); `method = "rk4"` (the paper's fixed-step RK4) takes `dt_s`
+//! (0 < rtol < 1, default 3e-7); `method = "rk4"` (the paper's fixed-step RK4) takes `dt_s`
 //! (0 < dt_s ≤ 10 s, default 0.1). A key of the other method is refused as not applicable.
 //!
 //! ## `[limits]` and `[physics]`

@@ -33,9 +33,13 @@ struct Cubic {
     sound: [f64; 4],
 }
 
+/// The cubic at `x`, Estrin's split: the two halves and x² are independent, so the
+/// dependency chain is two multiply–adds long instead of Horner's three (a lookup is on the
+/// critical path of every right-hand side).
 #[inline(always)]
-fn horner(c: &[f64; 4], x: f64) -> f64 {
-    c[0] + x * (c[1] + x * (c[2] + x * c[3]))
+fn cubic_at(c: &[f64; 4], x: f64) -> f64 {
+    let x2 = x * x;
+    (c[0] + c[1] * x) + x2 * (c[2] + c[3] * x)
 }
 
 /// Coefficients in `x = z − z0` of the cubic on `[z0, z0 + h]` with values `f0, f1` and slopes
@@ -190,7 +194,7 @@ impl AtmosphereTable {
             z_m
         };
         let (c, t) = self.locate(z);
-        horner(&c.rho, t)
+        cubic_at(&c.rho, t)
     }
 
     /// Density (kg/m³) and speed of sound (m/s) with one lookup.
@@ -206,7 +210,7 @@ impl AtmosphereTable {
             z_m
         };
         let (c, t) = self.locate(z);
-        (horner(&c.rho, t), horner(&c.sound, t))
+        (cubic_at(&c.rho, t), cubic_at(&c.sound, t))
     }
 
     /// Full state; temperature from the speed of sound, pressure from the gas law.
