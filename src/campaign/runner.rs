@@ -298,7 +298,9 @@ impl BatchContext<'_> {
             .trajectories
             .as_ref()
             .map_or(1.0, |t| t.interval_s);
-        let rows_traj: Vec<(CaseRow, Option<Vec<TrajectorySample>>)> = self
+        // Rows go straight into their vector (no second pass copying them), the few recorded
+        // histories into another.
+        let (rows, histories): (Vec<CaseRow>, Vec<Option<Vec<TrajectorySample>>>) = self
             .id
             .batch_range(b)
             .into_par_iter()
@@ -311,16 +313,14 @@ impl BatchContext<'_> {
                     interval,
                 )
             })
-            .collect();
+            .unzip();
         let names = self.exp.vehicle_names();
         let mut traj: Vec<(u64, &str, TrajectorySample)> = Vec::new();
-        let mut rows = Vec::with_capacity(rows_traj.len());
-        for (row, samples) in rows_traj {
+        for (row, samples) in rows.iter().zip(histories) {
             if let Some(s) = samples {
                 let v = names[row.input.vehicle_index as usize].as_str();
                 traj.extend(s.into_iter().map(|x| (row.input.case_id, v, x)));
             }
-            rows.push(row);
         }
         if !traj.is_empty() {
             let tdir = checkpoint::trajectories_dir(self.dir);
