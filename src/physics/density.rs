@@ -100,7 +100,7 @@ impl<'a> DispersedAtmosphere<'a> {
         }
     }
 
-    /// s · exp(δ(h)).
+    /// s · F(h).
     #[inline]
     fn factor(&self, h: f64) -> f64 {
         let Some(p) = &self.profile else {
@@ -121,7 +121,7 @@ impl<'a> DispersedAtmosphere<'a> {
                 + (-2.0 * t3 + 3.0 * t2) * p.factor[i + 1]
                 + (t3 - t2) * p.slope[i + 1]
         };
-        self.scale * f
+        self.scale * f.max(1e-6)
     }
 }
 
@@ -236,6 +236,22 @@ mod tests {
                 (left - right).abs() < 1e-2 * left.abs().max(1e-7),
                 "kink at node {j}: {left} vs {right}"
             );
+        }
+    }
+
+    #[test]
+    fn the_factor_stays_positive_for_an_absurd_profile() {
+        // Nodes 10, 0, 0, 10, 0, 0, … in ln ρ: between two zeros the fill starts with slope
+        // 0.5 (0 − 10) = −5 and ends with +5 against values of 1, so the cubic Hermite is
+        // 1 − 0.625 − 0.625 = −0.25 half-way (hand calculation); the floor keeps ρ positive.
+        let p: Vec<f64> = (0..12)
+            .map(|k| if k % 3 == 0 { 10.0 } else { 0.0 })
+            .collect();
+        let base = standard_table();
+        let d = DispersedAtmosphere::new(base, 1.0, Some(&p), 2000.0);
+        for k in 0..2000 {
+            let h = 10.0 * k as f64;
+            assert!(d.density(h) > 0.0, "ρ({h}) = {}", d.density(h));
         }
     }
 }
