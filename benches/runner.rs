@@ -8,9 +8,10 @@ use std::path::{Path, PathBuf};
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use reentry::campaign::expand::Expansion;
-use reentry::campaign::runner::{fly_case, run, RunOptions};
+use reentry::campaign::runner::fly_case;
 use reentry::campaign::shard::Shard;
 use reentry::campaign::spec::parse_spec;
+use reentry::store::run::{run, RunOptions};
 
 const SPEC: &str = r#"
 name = "bench-runner"

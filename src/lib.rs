@@ -5,6 +5,9 @@
 //! - [`dynamics`]: equations of motion built from the physics;
 //! - [`integrate`]: propagators with dense output and event location, for any dynamics;
 //! - [`kernel`]: one entry case, phase by phase, to its results;
+//! - [`campaign`], [`mission`]: specs expanded into cases and flown, in memory;
+//! - [`store`]: the output directories: atomic, journalled, verified parts and their readers;
+//! - [`output`]: reports and figures from a verified store;
 //! - [`cli`]: the `reentry` command.
 
 pub mod campaign;
@@ -15,3 +18,4 @@ pub mod kernel;
 pub mod mission;
 pub mod output;
 pub mod physics;
+pub mod store;

@@ -8,7 +8,7 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use arrow_array::RecordBatch;
-use reentry::output::parquet::read_parquet;
+use reentry::store::parquet::read_parquet;
 
 const BIN: &str = env!("CARGO_BIN_EXE_reentry");
 
@@ -198,7 +198,7 @@ fn bit_identical_whatever_threads_batch_size_and_shards() {
             "--quiet",
         ]);
         let text = String::from_utf8_lossy(&o.stdout);
-        assert_eq!(text.contains("complete    all batches"), i == 2, "{text}");
+        assert_eq!(text.contains("complete    every batch"), i == 2, "{text}");
     }
     assert_same_rows(&o1.join("cases"), &os.join("cases"));
     // The same through the Slurm environment of a 1-based array.
@@ -290,7 +290,7 @@ fn survives_sigkill_at_random_moments() {
     assert!(kills >= 2, "only {kills} runs were killed mid-way");
     assert!(partial_after_kill, "no kill left the campaign unfinished");
     let o = run_ok(&["run", spec, "--output", killed.to_str().unwrap(), "--quiet"]);
-    assert!(String::from_utf8_lossy(&o.stdout).contains("complete    all batches"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("complete    every batch"));
     assert_same_rows(&reference.join("cases"), &killed.join("cases"));
     assert_same_rows(
         &reference.join("trajectories"),
@@ -362,8 +362,8 @@ fn a_changed_spec_is_refused_and_fresh_starts_over() {
 
 #[test]
 fn two_runs_cannot_write_one_directory() {
-    use reentry::campaign::checkpoint::OutputLock;
     use reentry::campaign::shard::Shard;
+    use reentry::store::lock::OutputLock;
     let root = scratch("lock");
     let whole = OutputLock::acquire(&root, Shard::WHOLE).unwrap();
     assert!(OutputLock::acquire(&root, Shard { index: 0, count: 2 }).is_err());
@@ -383,7 +383,8 @@ fn two_runs_cannot_write_one_directory() {
         root.join("out").to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(!r.status.success());
+    // A held lock is bad input (exit 2, as the README and the cluster docs' retry rules say).
+    assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("in use by another reentry run"));
     assert!(!root.join("out/cases").exists() || part_files(&root.join("out/cases")).is_empty());
 }

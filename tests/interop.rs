@@ -10,9 +10,10 @@ use std::path::Path;
 use std::process::Command;
 
 use reentry::campaign::expand::Expansion;
-use reentry::campaign::runner::{fly_case, part_metadata};
+use reentry::campaign::runner::fly_case;
 use reentry::campaign::spec::load_spec;
 use reentry::kernel::Status;
+use reentry::store::part_metadata;
 use serde_json::{json, Value};
 
 #[test]
@@ -74,7 +75,7 @@ fn duckdb_and_pandas_read_what_the_kernel_computed() {
             }));
         }
     }
-    let columns: Vec<String> = reentry::output::schema::cases_schema(true)
+    let columns: Vec<String> = reentry::store::schema::cases_schema(true)
         .fields()
         .iter()
         .map(|f| f.name().clone())

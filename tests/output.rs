@@ -17,11 +17,11 @@ use serde_json::{json, Value};
 
 use reentry::campaign::row::{CaseInputs, CaseRow, DENSITY_PROFILE_NODES};
 use reentry::kernel::{CaseResult, Phase, Status, TrajectorySample};
-use reentry::output::parquet::{
+use reentry::store::parquet::{
     cases_batch, read_parquet, read_part_footer, write_cases_part, write_trajectories_part,
     CasesWriterOptions, MAX_ROW_GROUP_ROWS,
 };
-use reentry::output::schema::{
+use reentry::store::schema::{
     cases_schema, column_names, dictionary_utf8, trajectories_schema, InputF64, ResultF64,
     ResultOptF64, CASES_TABLE, SCHEMA_VERSION, SCHEMA_VERSION_KEY, TABLE_KEY, TRAJECTORIES_TABLE,
 };
@@ -511,8 +511,9 @@ fn cases_round_trip_every_column() {
     let rows = sample_rows();
     for profile in [false, true] {
         let dir = scratch_dir("round-trip");
-        let path =
-            write_cases_part(&dir, "part-000.parquet", &rows, &names, &opts(profile)).unwrap();
+        let path = write_cases_part(&dir, "part-000.parquet", &rows, &names, &opts(profile))
+            .unwrap()
+            .0;
         assert_eq!(path, dir.join("part-000.parquet"));
         let batch = one_batch(&path);
         check_cases_schema(&batch.schema(), profile);
@@ -535,7 +536,8 @@ fn metadata_in_parquet_kv_and_in_arrow_schema() {
         &vehicle_names(),
         &opts(false),
     )
-    .unwrap();
+    .unwrap()
+    .0;
     let expected = expected_metadata(CASES_TABLE);
     let (parquet_kv, arrow) = stored_metadata(&path);
     assert_eq!(parquet_kv, expected);
@@ -554,7 +556,9 @@ fn metadata_in_parquet_kv_and_in_arrow_schema() {
 fn footer_gives_rows_and_case_id_range() {
     let dir = scratch_dir("footer");
     let rows = sample_rows();
-    let path = write_cases_part(&dir, "p.parquet", &rows, &vehicle_names(), &opts(true)).unwrap();
+    let path = write_cases_part(&dir, "p.parquet", &rows, &vehicle_names(), &opts(true))
+        .unwrap()
+        .0;
     let footer = read_part_footer(&path).unwrap();
     assert_eq!(footer.num_rows, 4);
     assert_eq!(footer.num_row_groups, 1);
@@ -567,7 +571,9 @@ fn footer_gives_rows_and_case_id_range() {
 #[test]
 fn empty_part_is_valid() {
     let dir = scratch_dir("empty");
-    let path = write_cases_part(&dir, "p.parquet", &[], &vehicle_names(), &opts(false)).unwrap();
+    let path = write_cases_part(&dir, "p.parquet", &[], &vehicle_names(), &opts(false))
+        .unwrap()
+        .0;
     let footer = read_part_footer(&path).unwrap();
     assert_eq!(footer.num_rows, 0);
     assert_eq!(footer.min_case_id, None);
@@ -593,8 +599,9 @@ fn large_parts_split_into_capped_row_groups() {
             row
         })
         .collect();
-    let path =
-        write_cases_part(&dir, "big.parquet", &rows, &vehicle_names(), &opts(false)).unwrap();
+    let path = write_cases_part(&dir, "big.parquet", &rows, &vehicle_names(), &opts(false))
+        .unwrap()
+        .0;
     let footer = read_part_footer(&path).unwrap();
     assert_eq!(footer.num_rows, n as u64);
     assert_eq!(footer.num_row_groups, 2);
@@ -625,7 +632,8 @@ fn truncated_part_is_rejected() {
         &vehicle_names(),
         &opts(true),
     )
-    .unwrap();
+    .unwrap()
+    .0;
     let bytes = fs::read(&path).unwrap();
     let cut = dir.join("cut.parquet");
     fs::write(&cut, &bytes[..bytes.len() - 100]).unwrap();
@@ -740,7 +748,9 @@ fn trajectories_round_trip() {
         .map(|&s| (42, orion.as_str(), s))
         .chain(b.iter().map(|&s| (43, "Apollo CM", s)))
         .collect();
-    let path = write_trajectories_part(&dir, "t.parquet", &rows, &user_metadata()).unwrap();
+    let path = write_trajectories_part(&dir, "t.parquet", &rows, &user_metadata())
+        .unwrap()
+        .0;
     assert_eq!(file_names(&dir), ["t.parquet"]);
 
     let footer = read_part_footer(&path).unwrap();
@@ -832,7 +842,9 @@ fn trajectories_round_trip() {
 #[test]
 fn empty_trajectories_part_is_valid() {
     let dir = scratch_dir("trajectories-empty");
-    let path = write_trajectories_part(&dir, "t.parquet", &[], &[]).unwrap();
+    let path = write_trajectories_part(&dir, "t.parquet", &[], &[])
+        .unwrap()
+        .0;
     let footer = read_part_footer(&path).unwrap();
     assert_eq!(footer.num_rows, 0);
     assert_eq!(footer.metadata[TABLE_KEY], TRAJECTORIES_TABLE);

@@ -18,8 +18,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use reentry::campaign::row::{CaseInputs, CaseRow, DENSITY_PROFILE_NODES};
+use reentry::campaign::shard::Shard;
+use reentry::campaign::spec::parse_spec;
 use reentry::kernel::{CaseResult, Status};
-use reentry::output::parquet::{write_cases_part, CasesWriterOptions};
+use reentry::store::parquet::{write_cases_part, CasesWriterOptions};
+use reentry::store::run::CampaignWriter;
 use serde_json::Value;
 
 fn reentry(args: &[&str]) -> std::process::Output {
@@ -76,6 +79,8 @@ alpha_deg = [-4.0, -3.0]
 gamma_deg = [-6.5, -6.0]
 [limits]
 g_limit = 8.0
+[output]
+batch_size = 6
 "#;
 
 /// One row: vehicle index, status, g_max_entry, tps, with the other results derived.
@@ -175,31 +180,12 @@ fn report_of_a_hand_built_table() {
         row(10, 2, -3.0, -6.5, Failed, 0.0, 0.0),
         row(11, 2, -3.0, -6.0, Landed, 8.1, 19.0),
     ];
-    let opts = CasesWriterOptions {
-        density_profile: false,
-        metadata: vec![
-            ("reentry.campaign".into(), "hand-built".into()),
-            ("reentry.spec_hash".into(), "abc".into()),
-            ("reentry.spec".into(), SPEC.into()),
-            ("reentry.spec_path".into(), "hand-built.toml".into()),
-        ],
-    };
-    write_cases_part(
-        &cases,
-        "batch-00000000.parquet",
-        &first,
-        &vehicle_names,
-        &opts,
-    )
-    .unwrap();
-    write_cases_part(
-        &cases,
-        "batch-00000001.parquet",
-        &second,
-        &vehicle_names,
-        &opts,
-    )
-    .unwrap();
+    // Stored through the store's writer, as a run would (identity, parts, journal).
+    let spec = parse_spec(SPEC, Path::new("hand-built.toml")).unwrap();
+    let writer = CampaignWriter::open(&dir, &spec, Shard::WHOLE, &mut Vec::new()).unwrap();
+    writer.write_batch(0, &first, &[]).unwrap();
+    writer.write_batch(1, &second, &[]).unwrap();
+    drop(writer);
     // A writer's hidden temporary file is not part of the table.
     fs::write(
         cases.join(".batch-00000002.parquet.tmp-1-2"),
@@ -213,7 +199,8 @@ fn report_of_a_hand_built_table() {
     assert_eq!(r["design"], "grid");
     assert_eq!(r["parts"], 2);
     assert_eq!(r["rows"], 12);
-    assert_eq!(r["expected_rows"], Value::Null);
+    assert_eq!(r["expected_rows"], 12);
+    assert_eq!(r["complete"], true);
     let v = r["vehicles"].as_array().unwrap();
     let names: Vec<&str> = v.iter().map(|v| v["vehicle"].as_str().unwrap()).collect();
     assert_eq!(
@@ -289,25 +276,45 @@ fn report_of_a_hand_built_table() {
     ]);
     check_png(&figs.join("tps-map-truncated-sphere.png"), 1200, 900);
 
-    // A part of another campaign is refused.
+    // A part of another campaign in place of batch 1: the directory is no longer complete,
+    // so report and plot refuse it (exit 2), and with --allow-incomplete summarise batch 0.
     let other = CasesWriterOptions {
+        density_profile: false,
         metadata: vec![("reentry.spec_hash".into(), "other".into())],
-        ..opts
     };
     write_cases_part(
         &cases,
-        "batch-00000009.parquet",
+        "batch-00000001.parquet",
         &second,
         &vehicle_names,
         &other,
     )
     .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_reentry"))
-        .args(["report", dir.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("another campaign"));
+    for cmd in ["report", "plot"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_reentry"))
+            .args([cmd, dir.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{cmd}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("is not a complete campaign"), "{err}");
+    }
+    let r = serde_json::from_slice::<Value>(
+        &reentry(&[
+            "report",
+            dir.to_str().unwrap(),
+            "--json",
+            "--allow-incomplete",
+        ])
+        .stdout,
+    )
+    .unwrap();
+    assert_eq!(r["rows"], 6);
+    assert_eq!(r["complete"], false);
+    assert!(
+        r["missing"].as_str().unwrap().contains("6 of 12 cases"),
+        "{r}"
+    );
 }
 
 #[test]
@@ -318,8 +325,8 @@ fn report_and_plot_refuse_what_is_not_a_campaign() {
             .args([cmd, dir.to_str().unwrap()])
             .output()
             .unwrap();
-        assert_eq!(out.status.code(), Some(1), "{cmd}");
-        assert!(String::from_utf8_lossy(&out.stderr).contains("no cases table"));
+        assert_eq!(out.status.code(), Some(2), "{cmd}: as `status` says of it");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("has no campaign.json"));
         let out = Command::new(env!("CARGO_BIN_EXE_reentry"))
             .args([cmd, dir.join("missing").to_str().unwrap()])
             .output()

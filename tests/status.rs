@@ -9,12 +9,15 @@ use std::process::{Command, Output, Stdio};
 
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Int32Type, UInt64Type};
-use reentry::campaign::checkpoint::batch_file_name;
 use reentry::campaign::expand::Expansion;
-use reentry::campaign::runner::{fly_case, part_metadata};
+use reentry::campaign::runner::fly_case;
+use reentry::campaign::shard::Shard;
 use reentry::campaign::spec::load_spec;
 use reentry::kernel::Status;
-use reentry::output::parquet::{read_parquet, write_cases_part, CasesWriterOptions};
+use reentry::store::journal::batch_file_name;
+use reentry::store::lock::OutputLock;
+use reentry::store::parquet::read_parquet;
+use reentry::store::run::CampaignWriter;
 use serde_json::Value;
 
 const BIN: &str = env!("CARGO_BIN_EXE_reentry");
@@ -313,24 +316,34 @@ fn damaged_and_foreign_parts_count_as_missing() {
 }
 
 #[test]
-fn lost_journals_are_recounted_from_the_tables() {
-    let (_, single, sharded) = reference_and_sharded("no-journal");
+fn parts_no_journal_recorded_are_not_trusted_and_are_redone() {
+    let (spec, single, sharded) = reference_and_sharded("no-journal");
     std::fs::remove_dir_all(sharded.join("manifests")).unwrap();
     let (code, v) = status_json(&sharded, &[]);
-    assert_eq!(code, 0, "{v:#}");
+    assert_eq!(code, 4, "{v:#}");
     assert_eq!(v["splits"][0]["source"], "whole");
-    assert_eq!(
-        v["unjournalled_batches"].as_array().unwrap().len() as u64,
-        BATCHES
-    );
+    assert_eq!(v["batches_done"], 0);
+    let unrecorded = v["problems"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["kind"] == "unrecorded")
+        .count() as u64;
+    assert_eq!(unrecorded, BATCHES);
+    // A run redoes them all and the table is the reference's again.
+    let o = reentry(&["run", s(&spec), "--output", s(&sharded), "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("{TOTAL} computed now")));
+    let (code, v) = status_json(&sharded, &[]);
+    assert_eq!(code, 0, "{v:#}");
     assert_eq!(counts_of(&v["status_counts"]), table_counts(&single).0);
 }
 
 #[test]
 fn failed_cases_are_listed_from_the_tables() {
     let (spec_path, _, sharded) = reference_and_sharded("failed");
-    // Rewrite batch 3 as if two of its cases had failed, with the journal saying so, as a
-    // run whose integrations broke down would have written it.
+    // Rewrite batch 3 as if two of its cases had failed, through the store's writer (part and
+    // journal), as a run whose integrations broke down would have written it.
     let spec = load_spec(&spec_path).unwrap();
     let exp = Expansion::new(&spec);
     let want_failed = [47u64, 52];
@@ -345,39 +358,11 @@ fn failed_cases_are_listed_from_the_tables() {
             row
         })
         .collect();
-    write_cases_part(
-        &sharded.join("cases"),
-        &batch_file_name(3),
-        &rows,
-        exp.vehicle_names(),
-        &CasesWriterOptions {
-            density_profile: spec.dispersions.density_profile.is_some(),
-            metadata: part_metadata(&spec, &spec.spec_hash()),
-        },
-    )
-    .unwrap();
-    let journal = sharded.join("manifests").join("shard-0000-of-0003.jsonl");
-    let text = std::fs::read_to_string(&journal).unwrap();
-    let edited: Vec<String> = text
-        .lines()
-        .map(|l| {
-            let mut v: Value = serde_json::from_str(l).unwrap();
-            if v["batch"] == 3 {
-                let n = want_failed.len() as u64;
-                let landed = v["status_counts"][0].as_u64().unwrap();
-                let skip = v["status_counts"][1].as_u64().unwrap();
-                // Take the failed cases out of the first non-empty status.
-                if landed >= n {
-                    v["status_counts"][0] = (landed - n).into();
-                } else {
-                    v["status_counts"][1] = (skip - n).into();
-                }
-                v["status_counts"][3] = n.into();
-            }
-            v.to_string()
-        })
-        .collect();
-    std::fs::write(&journal, edited.join("\n") + "\n").unwrap();
+    let shard = Shard { index: 0, count: 3 };
+    let lock = OutputLock::acquire(&sharded, shard).unwrap();
+    let writer = CampaignWriter::open(&sharded, &spec, shard, &mut Vec::new()).unwrap();
+    writer.write_batch(3, &rows, &[]).unwrap();
+    drop((writer, lock));
 
     let (code, v) = status_json(&sharded, &[]);
     assert_eq!(code, 3, "{v:#}");

@@ -1,6 +1,6 @@
-//! Campaign layer: spec → cases → kernel → rows → files.
+//! Campaign layer: spec → cases → kernel → rows, in memory. Files are the store's
+//! ([`crate::store`]).
 
-pub mod checkpoint;
 pub mod expand;
 pub mod progress;
 pub mod row;
@@ -8,4 +8,3 @@ pub mod runner;
 pub mod sampling;
 pub mod shard;
 pub mod spec;
-pub mod status;

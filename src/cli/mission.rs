@@ -8,10 +8,10 @@ use clap::Args;
 
 use super::{usage, EXIT_OK};
 use crate::mission::flight::BurnKind;
-use crate::mission::output::write_mission;
 use crate::mission::spec::load_mission_spec;
 use crate::mission::{case_gamma_deg, run_mission};
 use crate::output::mission_plots::draw_mission_figures;
+use crate::store::mission::{prepare, write_mission};
 
 /// The mission ran to its end but did not land (missed the Earth, hit the Moon, skipped out, …).
 pub const EXIT_NOT_LANDED: i32 = 3;
@@ -32,6 +32,9 @@ pub struct MissionArgs {
     /// No progress lines on stderr.
     #[arg(long)]
     quiet: bool,
+    /// Discard the outputs of another mission spec in the output directory (and its figures).
+    #[arg(long)]
+    fresh: bool,
 }
 
 pub fn run(a: MissionArgs) -> anyhow::Result<i32> {
@@ -45,6 +48,10 @@ pub fn run(a: MissionArgs) -> anyhow::Result<i32> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("outputs").join(&spec.name));
     let quiet = a.quiet;
+    // Refuse another spec's directory before flying; hold the lock to the end.
+    prepare(&dir, &spec, a.fresh)?;
+    let _lock =
+        crate::store::lock::OutputLock::acquire(&dir, crate::campaign::shard::Shard::WHOLE)?;
     let o = run_mission(&spec, &mut |s| {
         if !quiet {
             eprintln!("{s}");

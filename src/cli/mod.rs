@@ -10,10 +10,13 @@ mod status;
 
 use clap::{Parser, Subcommand};
 
-/// Exit codes: 0 success, 1 a run-time failure, 2 bad input (flag, spec or file).
+/// Exit codes, the same for the same condition in every command: 0 success, 1 a run-time
+/// failure (I/O, …), 2 bad input (a flag, a spec, a directory that is not what the command
+/// needs, a lock held), 3 the work completed but some cases failed (or, for `mission`, did
+/// not land), 4 (`status`) the campaign is incomplete.
 pub const EXIT_OK: i32 = 0;
 pub const EXIT_FAILURE: i32 = 1;
-pub const EXIT_USAGE: i32 = 2;
+pub const EXIT_USAGE: i32 = crate::store::error::EXIT_USAGE;
 
 /// A problem with what the user gave us (exit code 2), as opposed to a failure while working.
 #[derive(Debug, thiserror::Error)]
@@ -75,11 +78,20 @@ pub fn main() -> i32 {
         Ok(code) => code,
         Err(err) => {
             eprintln!("error: {err:#}");
-            if err.downcast_ref::<UsageError>().is_some() {
-                EXIT_USAGE
-            } else {
-                EXIT_FAILURE
-            }
+            exit_code(&err)
         }
     }
+}
+
+/// The documented exit code of an error, from the typed error at its root.
+fn exit_code(err: &anyhow::Error) -> i32 {
+    for cause in err.chain() {
+        if cause.is::<UsageError>() || cause.is::<crate::campaign::spec::SpecError>() {
+            return EXIT_USAGE;
+        }
+        if let Some(e) = cause.downcast_ref::<crate::store::StoreError>() {
+            return e.exit_code();
+        }
+    }
+    EXIT_FAILURE
 }

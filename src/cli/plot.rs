@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 
-use super::{usage, EXIT_OK};
+use super::EXIT_OK;
 use crate::output::plot::{plot_campaign, Format};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -25,19 +25,20 @@ pub struct PlotArgs {
     /// Image format.
     #[arg(long, value_enum, default_value_t = FormatArg::Png)]
     format: FormatArg,
+    /// Draw the verified parts of an incomplete campaign (and say what is missing).
+    #[arg(long)]
+    allow_incomplete: bool,
 }
 
 pub fn run(a: PlotArgs) -> anyhow::Result<i32> {
-    if !a.dir.is_dir() {
-        return Err(usage(format!("{} is not a directory", a.dir.display())));
-    }
     let format = match a.format {
         FormatArg::Png => Format::Png,
         FormatArg::Svg => Format::Svg,
     };
     let start = Instant::now();
     // A mission directory (`reentry mission`) gets Figs. 6, 7 and 11 instead.
-    if a.dir.join("mission").join("summary.parquet").is_file() {
+    if crate::store::mission::is_mission_dir(&a.dir) {
+        crate::store::mission::verify(&a.dir)?;
         let out = a.out.clone().unwrap_or_else(|| a.dir.join("figures"));
         let ext = match format {
             Format::Png => "png",
@@ -54,7 +55,14 @@ pub fn run(a: PlotArgs) -> anyhow::Result<i32> {
         );
         return Ok(EXIT_OK);
     }
-    let written = plot_campaign(&a.dir, a.out.as_deref(), format)?;
+    let plotted = plot_campaign(&a.dir, a.out.as_deref(), format, a.allow_incomplete)?;
+    if let Some(m) = &plotted.missing {
+        eprintln!(
+            "warning: {} is incomplete ({m}); only its verified parts are drawn",
+            a.dir.display()
+        );
+    }
+    let written = plotted.written;
     for w in &written {
         println!(
             "wrote       {} ({}×{}): {}",

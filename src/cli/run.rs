@@ -7,11 +7,16 @@ use clap::Args;
 use super::{usage, EXIT_OK};
 use crate::campaign::expand::Expansion;
 use crate::campaign::progress::fmt_duration;
-use crate::campaign::runner::{self, Refusal, RunOptions, RunSummary};
 use crate::campaign::shard::Shard;
 use crate::campaign::spec::{load_spec, CampaignSpec, Design, Factor};
 use crate::integrate::IntegratorChoice;
 use crate::kernel::Status;
+use crate::store::run::{self as runner, RunOptions, RunSummary};
+use crate::store::status::Verdict;
+
+/// Most worker threads: far beyond any core count, a guard against a typo that would spend
+/// the run starting threads.
+pub const MAX_THREADS: usize = 1024;
 
 /// Some cases ended `failed` (every case has its row; the campaign itself completed).
 pub const EXIT_CASES_FAILED: i32 = 3;
@@ -23,7 +28,7 @@ pub struct RunArgs {
     /// Output directory (default: outputs/NAME).
     #[arg(long)]
     output: Option<PathBuf>,
-    /// Worker threads (default: all cores).
+    /// Worker threads (default: all cores; at most 1024, a warning beyond the core count).
     #[arg(long)]
     threads: Option<usize>,
     /// Run one shard: I/N, or `auto` to take it from the array job's environment
@@ -74,8 +79,19 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
             Shard::parse(s).map_err(usage)?
         }
     };
-    if a.threads == Some(0) {
-        return Err(usage("--threads 0: must be at least 1"));
+    match a.threads {
+        Some(0) => return Err(usage("--threads 0: must be at least 1")),
+        Some(n) if n > MAX_THREADS => {
+            return Err(usage(format!(
+                "--threads {n}: at most {MAX_THREADS} (this machine has {} cores)",
+                cores()
+            )))
+        }
+        Some(n) if n > cores() => eprintln!(
+            "warning: --threads {n} is more than the {} cores of this machine; the extra threads only share them",
+            cores()
+        ),
+        _ => {}
     }
     let output_dir = a
         .output
@@ -98,11 +114,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
             opts.output_dir.display()
         );
     }
-    let summary = match runner::run(&spec, &opts) {
-        Ok(s) => s,
-        Err(e) if e.downcast_ref::<Refusal>().is_some() => return Err(usage(e.to_string())),
-        Err(e) => return Err(e),
-    };
+    let summary = runner::run(&spec, &opts)?;
     print_summary(
         &summary,
         opts.threads.unwrap_or_else(rayon::current_num_threads),
@@ -112,6 +124,10 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
     } else {
         EXIT_OK
     })
+}
+
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 fn print_summary(s: &RunSummary, threads: usize) {
@@ -163,17 +179,29 @@ fn print_summary(s: &RunSummary, threads: usize) {
             );
         }
     }
-    if s.campaign_complete {
-        println!("complete    all batches of the campaign are on disk");
+    if !s.repairs.is_empty() {
         println!(
-            "query       duckdb -c \"SELECT vehicle, min(tps_fraction_pct) FROM '{}/cases/*.parquet' WHERE survivable GROUP BY vehicle\"",
+            "repaired    {} damaged, foreign or stray files moved to quarantine/ and redone (see the warnings)",
+            s.repairs.len()
+        );
+    }
+    match s.verdict {
+        Verdict::Complete | Verdict::CompleteWithFailures => {
+            println!("complete    every batch of the campaign is on disk and verified");
+            println!(
+                "query       SELECT vehicle, min(tps_fraction_pct) FROM '{}/cases/*.parquet' WHERE survivable GROUP BY vehicle",
+                s.output_dir.display()
+            );
+        }
+        Verdict::Incomplete if s.batches_missing > 0 => println!(
+            "incomplete  {} batches of other shards are not on disk yet (`reentry status {}`)",
+            s.batches_missing,
             s.output_dir.display()
-        );
-    } else {
-        println!(
-            "incomplete  {} batches of other shards are not on disk yet",
-            s.batches_missing
-        );
+        ),
+        Verdict::Incomplete => println!(
+            "incomplete  files out of place: see `reentry status {}`",
+            s.output_dir.display()
+        ),
     }
 }
 

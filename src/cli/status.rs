@@ -6,11 +6,9 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::run::EXIT_CASES_FAILED;
-use super::{usage, EXIT_OK};
-use crate::campaign::status::{
-    inspect, CampaignStatus, CaseRange, NotACampaign, ProblemKind, SplitSource, Verdict,
-};
+use super::EXIT_OK;
 use crate::kernel::Status;
+use crate::store::status::{inspect, CampaignStatus, CaseRange, ProblemKind, SplitSource, Verdict};
 
 /// Some batches of the campaign are not on disk (or are damaged): rerun the shards named.
 pub const EXIT_INCOMPLETE: i32 = 4;
@@ -25,7 +23,7 @@ const SHOW_PROBLEMS: usize = 20;
 #[command(
     after_help = "Exit codes: 0 the union of the shards is the whole campaign and no case \
     failed; 3 complete, but some cases ended `failed`; 4 incomplete (batches missing or \
-    damaged); 2 not a campaign directory or a bad flag; 1 an I/O failure."
+    damaged, files out of place); 2 not a campaign directory or a bad flag; 1 an I/O failure."
 )]
 pub struct StatusArgs {
     /// Campaign output directory.
@@ -40,13 +38,9 @@ pub struct StatusArgs {
 
 pub fn run(a: StatusArgs) -> anyhow::Result<i32> {
     if a.shards == Some(0) {
-        return Err(usage("--shards 0: must be at least 1"));
+        return Err(super::usage("--shards 0: must be at least 1"));
     }
-    let st = match inspect(&a.dir, a.shards) {
-        Ok(s) => s,
-        Err(e) if e.downcast_ref::<NotACampaign>().is_some() => return Err(usage(e.to_string())),
-        Err(e) => return Err(e),
-    };
+    let st = inspect(&a.dir, a.shards)?;
     let code = match st.verdict {
         Verdict::Complete => EXIT_OK,
         Verdict::CompleteWithFailures => EXIT_CASES_FAILED,
@@ -156,7 +150,7 @@ fn print_report(st: &CampaignStatus) {
             ""
         };
         let label = match p.kind {
-            ProblemKind::TempFile | ProblemKind::StaleJournalRecord => "note",
+            ProblemKind::TempFile => "note",
             _ => "problem",
         };
         println!("{label:<11} {}: {}{effect}", p.file, p.detail);
@@ -165,13 +159,6 @@ fn print_report(st: &CampaignStatus) {
         println!(
             "problem     … and {} more (see --json)",
             st.problems.len() - SHOW_PROBLEMS
-        );
-    }
-    if !st.unjournalled_batches.is_empty() {
-        println!(
-            "note        {} batches on disk are in no journal (a shard stopped between writing \
-             a part and journalling it); counted from their tables",
-            st.unjournalled_batches.len()
         );
     }
     println!("verdict     {}", verdict(st));
@@ -185,16 +172,12 @@ fn verdict(st: &CampaignStatus) -> String {
             st.cases_done, st.campaign.total_cases
         ),
         Verdict::CompleteWithFailures => format!(
-            "complete, but {} cases ended `failed`; why: duckdb -c \"SELECT case_id, message \
-             FROM '{dir}/cases/*.parquet' WHERE status = 'failed'\"",
+            "complete, but {} cases ended `failed`; why: SELECT case_id, message \
+             FROM '{dir}/cases/*.parquet' WHERE status = 'failed'",
             st.failed_case_ids.len()
         ),
         Verdict::Incomplete => {
-            let missing = format!(
-                "incomplete: {} of {} cases missing",
-                st.cases_missing(),
-                st.campaign.total_cases
-            );
+            let missing = format!("incomplete: {}", st.missing_summary());
             let spec = st.spec_path.as_deref().unwrap_or("SPEC");
             // The hint names the shards of the finest split shown (normally the array's).
             let Some(split) = st.splits.last() else {
@@ -202,7 +185,7 @@ fn verdict(st: &CampaignStatus) -> String {
             };
             let n = split.shards;
             let todo = split.incomplete_shards();
-            if n == 1 {
+            if n == 1 || todo.is_empty() {
                 return format!("{missing}; rerun: reentry run {spec} --output {dir}");
             }
             let indices: Vec<String> = todo.iter().map(|i| i.to_string()).collect();

@@ -14,7 +14,6 @@
 pub mod conics;
 pub mod flight;
 pub mod handover;
-pub mod output;
 pub mod spec;
 pub mod sweep;
 

@@ -17,9 +17,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::fonts::ensure_fonts;
-use super::parquet::read_parquet;
 use crate::physics::constants::EARTH_RADIUS_M;
 use crate::physics::gravity::MOON_RADIUS_M;
+use crate::store::parquet::read_parquet;
 
 fn pe<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing: {e:?}")

@@ -17,9 +17,10 @@ use std::time::Instant;
 use anyhow::Result;
 use serde::Serialize;
 
-use super::tables::{CaseRecord, CasesTable};
 use crate::campaign::spec::Design;
 use crate::kernel::Status;
+use crate::store::cases::{CaseRecord, CasesTable};
+use crate::store::status::Verdict;
 
 /// The paper's headline results (Section VI.B), printed beside ours.
 pub mod paper {
@@ -168,10 +169,14 @@ pub struct Report {
     pub g_limit: f64,
     pub parts: usize,
     pub rows: u64,
-    /// From `campaign.json`, when present.
+    /// From `campaign.json`.
     pub expected_rows: Option<u64>,
-    /// Every expected case is in the table (None when the expected count is unknown).
+    /// Whether `reentry status` calls the directory complete (every batch verified, nothing
+    /// out of place).
     pub complete: Option<bool>,
+    /// What is missing or damaged, when the report was asked for with `--allow-incomplete`
+    /// (only verified parts are summarised).
+    pub missing: Option<String>,
     pub vehicles: Vec<VehicleSummary>,
     /// Vehicles with a survivable case, by best TPS (lowest first; ties by name).
     pub ranking: Vec<RankEntry>,
@@ -236,10 +241,11 @@ fn design_name(d: Design) -> &'static str {
     }
 }
 
-/// Reads the campaign in `dir` once and summarises it.
-pub fn build_report(dir: &Path) -> Result<Report> {
+/// Reads the verified campaign in `dir` once and summarises it. A directory `reentry status`
+/// would not call complete is refused unless `allow_incomplete`.
+pub fn build_report(dir: &Path, allow_incomplete: bool) -> Result<Report> {
     let start = Instant::now();
-    let mut table = CasesTable::open(dir)?;
+    let table = CasesTable::open(dir, allow_incomplete)?;
     let g_limit = table.g_limit();
     let mut accs: Vec<Acc> = Vec::new();
     let stats = table.scan(false, |rows, vehicles| {
@@ -309,17 +315,22 @@ pub fn build_report(dir: &Path) -> Result<Report> {
         nearest_to_paper_flown_case: flown.and_then(|v| v.nearest_to_paper_flown_case.clone()),
     };
 
-    let expected_rows = table.identity.as_ref().map(|id| id.total_cases);
+    let expected_rows = Some(table.identity.total_cases);
+    let complete = table.status.verdict != Verdict::Incomplete;
     Ok(Report {
         campaign: table.campaign_name(),
         dir: dir.to_path_buf(),
-        spec_hash: table.metadata.get(super::tables::SPEC_HASH_KEY).cloned(),
+        spec_hash: table
+            .metadata
+            .get(crate::store::cases::SPEC_HASH_KEY)
+            .cloned(),
         design: table.spec.as_ref().map(|s| design_name(s.design)),
         g_limit,
         parts: stats.parts,
         rows: stats.rows,
         expected_rows,
-        complete: expected_rows.map(|n| n == stats.rows),
+        complete: Some(complete),
+        missing: (!complete).then(|| table.status.missing_summary()),
         vehicles,
         ranking,
         no_survivable_case,
@@ -350,10 +361,14 @@ impl Report {
 
     fn write_text(&self, s: &mut String) -> std::fmt::Result {
         writeln!(s, "campaign    {} ({})", self.campaign, self.dir.display())?;
-        let completeness = match (self.expected_rows, self.complete) {
-            (Some(n), Some(true)) => format!("complete ({n} cases)"),
-            (Some(n), _) => format!("INCOMPLETE: {} of {n} cases on disk", self.rows),
-            (None, _) => "expected case count unknown (no campaign.json)".into(),
+        let completeness = match (self.expected_rows, self.complete, &self.missing) {
+            (Some(n), Some(true), _) => format!("complete ({n} cases, every part verified)"),
+            (Some(n), _, Some(m)) => format!(
+                "INCOMPLETE: {} of {n} cases in verified parts ({m}); only those are summarised",
+                self.rows
+            ),
+            (Some(n), _, None) => format!("INCOMPLETE: {} of {n} cases", self.rows),
+            (None, _, _) => "expected case count unknown".into(),
         };
         writeln!(
             s,

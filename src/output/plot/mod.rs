@@ -36,9 +36,9 @@ pub use corridor::{corridor_boundaries, BoundaryPoint};
 pub use dispersion::{ellipse_coverage, DispersionEllipse};
 
 use super::fonts::ensure_fonts;
-use super::tables::{CaseRecord, CasesTable};
 use crate::campaign::spec::{Factor, FactorName};
 use crate::kernel::Status;
+use crate::store::cases::{CaseRecord, CasesTable};
 
 /// Output image format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -137,12 +137,14 @@ pub struct CampaignData {
     pub entry_velocity_m_s: Option<f64>,
     pub rows: u64,
     pub vehicles: Vec<VehicleData>,
+    /// What is missing or damaged, when drawn with `allow_incomplete` from verified parts only.
+    pub missing: Option<String>,
 }
 
 impl CampaignData {
     /// Reads the campaign's cases table (one pass).
-    pub fn load(dir: &Path) -> Result<Self> {
-        let mut table = CasesTable::open(dir)?;
+    pub fn load(dir: &Path, allow_incomplete: bool) -> Result<Self> {
+        let table = CasesTable::open(dir, allow_incomplete)?;
         let g_limit = table.g_limit();
         let mut vehicles: Vec<VehicleData> = Vec::new();
         let stats = table.scan(true, |rows, names| {
@@ -237,6 +239,8 @@ impl CampaignData {
             entry_velocity_m_s,
             rows: stats.rows,
             vehicles,
+            missing: (table.status.verdict == crate::store::status::Verdict::Incomplete)
+                .then(|| table.status.missing_summary()),
         })
     }
 
@@ -335,8 +339,69 @@ impl<T, E: std::fmt::Display> PlotResult<T> for std::result::Result<T, E> {
     }
 }
 
-fn save(fig: &impl Figure, dir: &Path, format: Format) -> Result<Written> {
-    let path = dir.join(format!("{}.{}", fig.stem(), format.extension()));
+/// The file stems of one `plot` call: each confined to its directory (only `A-Z a-z 0-9 . _ -`,
+/// never leading with a dot, whatever a vehicle is called) and distinct, so that no figure
+/// overwrites another (a vehicle named `combined` gets `tps-map-combined-vehicle`).
+#[derive(Default)]
+struct Stems(std::collections::HashSet<String>);
+
+impl Stems {
+    /// Reserves the fixed stems of figures drawn later in the same call.
+    fn reserve(&mut self, fixed: &[&str]) {
+        self.0.extend(fixed.iter().map(|s| s.to_string()));
+    }
+
+    fn claim(&mut self, stem: &str, fixed: bool) -> String {
+        let mut s: String = stem
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        if s.starts_with('.') || s.is_empty() {
+            s.insert(0, '_');
+        }
+        if fixed {
+            self.0.insert(s.clone());
+            return s;
+        }
+        let base = s.clone();
+        let mut n = 1;
+        while self.0.contains(&s) {
+            s = if n == 1 {
+                format!("{base}-vehicle")
+            } else {
+                format!("{base}-vehicle-{n}")
+            };
+            n += 1;
+        }
+        self.0.insert(s.clone());
+        s
+    }
+}
+
+const FIXED_STEMS: [&str; 6] = [
+    "tps-map-combined",
+    "corridor",
+    "hist-heat-load",
+    "hist-g-max-entry",
+    "hist-tps",
+    "splash",
+];
+
+fn save(
+    fig: &impl Figure,
+    dir: &Path,
+    format: Format,
+    stems: &mut Stems,
+    fixed: bool,
+) -> Result<Written> {
+    let stem = stems.claim(&fig.stem(), fixed);
+    let path = dir.join(format!("{stem}.{}", format.extension()));
     let (width, height) = fig.size();
     let draw = || -> Result<()> {
         match format {
@@ -362,29 +427,47 @@ fn save(fig: &impl Figure, dir: &Path, format: Format) -> Result<Written> {
     })
 }
 
-/// Draws every figure of the campaign in `dir` into `out` (default `dir/figures`).
-pub fn plot_campaign(dir: &Path, out: Option<&Path>, format: Format) -> Result<Vec<Written>> {
+/// What one `plot` call drew.
+pub struct Plotted {
+    pub written: Vec<Written>,
+    /// What is missing, when drawn from the verified parts of an incomplete campaign.
+    pub missing: Option<String>,
+}
+
+/// Draws every figure of the verified campaign in `dir` into `out` (default `dir/figures`).
+pub fn plot_campaign(
+    dir: &Path,
+    out: Option<&Path>,
+    format: Format,
+    allow_incomplete: bool,
+) -> Result<Plotted> {
     ensure_fonts();
-    let data = CampaignData::load(dir)?;
+    let data = CampaignData::load(dir, allow_incomplete)?;
     let out = out.map_or_else(|| dir.join("figures"), Path::to_path_buf);
     fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let mut written = Vec::new();
+    let mut stems = Stems::default();
+    stems.reserve(&FIXED_STEMS);
     if data.varies_alpha_or_gamma() {
         for (i, _) in data.vehicles.iter().enumerate() {
-            written.push(save(&maps::VehicleMap::new(&data, i), &out, format)?);
+            let map = maps::VehicleMap::new(&data, i);
+            written.push(save(&map, &out, format, &mut stems, false)?);
         }
-        written.push(save(&maps::CombinedMap::new(&data), &out, format)?);
-        written.push(save(&corridor::CorridorFigure::new(&data), &out, format)?);
+        let combined = maps::CombinedMap::new(&data);
+        written.push(save(&combined, &out, format, &mut stems, true)?);
+        let corridor = corridor::CorridorFigure::new(&data);
+        written.push(save(&corridor, &out, format, &mut stems, true)?);
     }
     if data.dispersed {
         for q in dispersion::Quantity::ALL {
-            written.push(save(
-                &dispersion::HistogramFigure::new(&data, q),
-                &out,
-                format,
-            )?);
+            let h = dispersion::HistogramFigure::new(&data, q);
+            written.push(save(&h, &out, format, &mut stems, true)?);
         }
-        written.push(save(&dispersion::SplashFigure::new(&data), &out, format)?);
+        let splash = dispersion::SplashFigure::new(&data);
+        written.push(save(&splash, &out, format, &mut stems, true)?);
     }
-    Ok(written)
+    Ok(Plotted {
+        written,
+        missing: data.missing.clone(),
+    })
 }

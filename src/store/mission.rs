@@ -9,11 +9,16 @@
 //! ```
 //!
 //! Each file is written whole to a hidden temporary name, fsynced and renamed (as the campaign
-//! parts are, [`crate::output::parquet`]); zstd, page statistics; the spec text and tool
-//! version in the key-value metadata. The entry samples go through
-//! [`write_trajectories_part`], so they read like a campaign's `trajectories` table.
+//! parts are, [`super::fsio`]); zstd, page statistics; the spec text and tool version in the
+//! key-value metadata. The entry samples go through [`write_trajectories_part`], so they read
+//! like a campaign's `trajectories` table.
+//!
+//! `DIR/mission.json` is the directory's identity, as `campaign.json` is a campaign's: the
+//! mission spec's hash, the tool version and the digest of every file written, under a
+//! checksum. A rerun with a changed spec is refused (exit 2) unless `--fresh`; `reentry plot`
+//! draws only from files that verify.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -26,12 +31,16 @@ use anyhow::{Context, Result};
 use arrow_array::builder::{Float64Builder, StringBuilder, UInt64Builder};
 use arrow_array::{ArrayRef, RecordBatch};
 use arrow_schema::{DataType, Field, Schema};
+use serde::{Deserialize, Serialize};
 
-use super::flight::{BurnKind, CisSample};
-use super::spec::MissionSpec;
-use super::MissionOutcome;
+use super::error::StoreError;
+use super::fsio::{self, hash_bytes, Digest, Kind};
+use super::identity::TOOL_VERSION;
+use super::parquet::{write_trajectories_part, ZSTD_LEVEL};
 use crate::dynamics::cislunar::{position, velocity, MASS};
-use crate::output::parquet::{write_part_atomically, write_trajectories_part, ZSTD_LEVEL};
+use crate::mission::flight::{BurnKind, CisSample};
+use crate::mission::spec::MissionSpec;
+use crate::mission::MissionOutcome;
 use crate::physics::constants::EARTH_RADIUS_M;
 use crate::physics::gravity::MOON_RADIUS_M;
 
@@ -95,7 +104,7 @@ pub fn write_table(
     table: &str,
     columns: &[Column],
     metadata: &[(String, String)],
-) -> Result<PathBuf> {
+) -> Result<(PathBuf, Digest)> {
     let mut meta: HashMap<String, String> = metadata.iter().cloned().collect();
     meta.insert("reentry.table".into(), table.into());
     let (fields, arrays): (Vec<Field>, Vec<ArrayRef>) =
@@ -116,7 +125,7 @@ pub fn write_table(
         .set_created_by(format!("reentry {}", env!("CARGO_PKG_VERSION")))
         .set_key_value_metadata(Some(kv))
         .build();
-    write_part_atomically(dir, file_name, |file| {
+    fsio::write_atomically(dir, file_name, |file| {
         let mut w = ArrowWriter::try_new(file, schema.clone(), Some(props))?;
         w.write(&batch)?;
         w.close()?;
@@ -170,7 +179,7 @@ fn metadata(spec: &MissionSpec, outcome: &MissionOutcome) -> Vec<(String, String
         ("reentry.mission_spec".into(), spec.text.clone()),
         ("reentry.mission_name".into(), spec.name.clone()),
         ("reentry.ephemeris".into(), outcome.moon_source.clone()),
-        ("reentry.version".into(), env!("CARGO_PKG_VERSION").into()),
+        ("reentry.tool_version".into(), TOOL_VERSION.into()),
     ]
 }
 
@@ -283,7 +292,7 @@ pub fn cislunar_columns(samples: &[CisSample]) -> Vec<Column> {
 /// The sweep table's columns.
 pub fn sweep_columns(spec: &MissionSpec, o: &MissionOutcome) -> Vec<Column> {
     let cases = o.sweep.as_ref().map_or(&[][..], |s| &s.cases[..]);
-    let f = |n: &'static str, g: &dyn Fn(&super::sweep::SweepCase) -> Option<f64>| {
+    let f = |n: &'static str, g: &dyn Fn(&crate::mission::sweep::SweepCase) -> Option<f64>| {
         Column::F64(n, cases.iter().map(g).collect())
     };
     vec![
@@ -340,7 +349,8 @@ pub fn sweep_columns(spec: &MissionSpec, o: &MissionOutcome) -> Vec<Column> {
     ]
 }
 
-/// Writes every table of a mission run under `dir`; returns the files written.
+/// Writes every table of a mission run under `dir`, then `mission.json` naming them; returns
+/// the files written. Call [`prepare`] first.
 pub fn write_mission(dir: &Path, spec: &MissionSpec, o: &MissionOutcome) -> Result<Vec<PathBuf>> {
     let meta = metadata(spec, o);
     let mission = dir.join("mission");
@@ -415,5 +425,199 @@ pub fn write_mission(dir: &Path, spec: &MissionSpec, o: &MissionOutcome) -> Resu
             &meta,
         )?);
     }
-    Ok(files)
+    let files: Vec<(PathBuf, Digest)> = files;
+    let id = MissionIdentity {
+        format: MISSION_FORMAT,
+        name: spec.name.clone(),
+        spec_hash: mission_spec_hash(spec),
+        tool_version: TOOL_VERSION.into(),
+        files: files.iter().map(|(p, d)| (relative(dir, p), *d)).collect(),
+    };
+    fsio::write_file_atomically(&mission_identity_path(dir), id.to_json().as_bytes())?;
+    Ok(files.into_iter().map(|(p, _)| p).collect())
+}
+
+const MISSION_FORMAT: u32 = 1;
+
+/// `DIR/mission.json`: what a mission directory holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MissionIdentity {
+    pub format: u32,
+    pub name: String,
+    pub spec_hash: String,
+    pub tool_version: String,
+    /// Every file written, relative to the directory, with its digest.
+    pub files: BTreeMap<String, Digest>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct OnDisk {
+    #[serde(flatten)]
+    identity: MissionIdentity,
+    checksum: String,
+}
+
+impl MissionIdentity {
+    fn checksum(&self) -> String {
+        format!(
+            "{:016x}",
+            hash_bytes(&serde_json::to_vec(self).expect("identity serialises"))
+        )
+    }
+
+    fn to_json(&self) -> String {
+        let d = OnDisk {
+            identity: self.clone(),
+            checksum: self.checksum(),
+        };
+        serde_json::to_string_pretty(&d).expect("identity serialises") + "\n"
+    }
+}
+
+pub fn mission_identity_path(dir: &Path) -> PathBuf {
+    dir.join("mission.json")
+}
+
+fn relative(dir: &Path, p: &Path) -> String {
+    p.strip_prefix(dir)
+        .unwrap_or(p)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// What the mission spec means, independent of comments, layout, key order, its name and
+/// description: the hash of its TOML tree re-serialised in canonical (sorted) order.
+pub fn mission_spec_hash(spec: &MissionSpec) -> String {
+    let canonical = match spec.text.parse::<toml::Table>() {
+        Ok(mut t) => {
+            t.remove("name");
+            t.remove("description");
+            serde_json::to_string(&t).unwrap_or_else(|_| spec.text.clone())
+        }
+        Err(_) => spec.text.clone(),
+    };
+    format!("{:016x}", hash_bytes(canonical.as_bytes()))
+}
+
+/// The identity of a mission directory, if it holds one that verifies its checksum.
+fn read_mission_identity(dir: &Path) -> Result<Option<MissionIdentity>, StoreError> {
+    let p = mission_identity_path(dir);
+    let bytes = match fsio::read_small(&p, 1 << 20) {
+        Ok(Some(b)) => b,
+        Ok(None) => return Ok(None),
+        Err(e) => return Err(StoreError::format(&p, e.to_string())),
+    };
+    let d: OnDisk = serde_json::from_slice(&bytes)
+        .map_err(|e| StoreError::format(&p, format!("not a mission identity: {e}")))?;
+    if d.checksum != d.identity.checksum() {
+        return Err(StoreError::format(
+            &p,
+            "its checksum does not match its contents (edited by hand?)",
+        ));
+    }
+    Ok(Some(d.identity))
+}
+
+/// Whether `dir` is the output directory of `reentry mission`.
+pub fn is_mission_dir(dir: &Path) -> bool {
+    Kind::of(&mission_identity_path(dir)).is_ok_and(|k| k != Kind::Missing)
+}
+
+/// Makes `dir` ready for a mission run of `spec`: refuses (exit 2) a directory holding another
+/// mission spec's outputs or a campaign's, unless `fresh`, which removes what a mission writes
+/// (and its figures).
+pub fn prepare(dir: &Path, spec: &MissionSpec, fresh: bool) -> Result<()> {
+    match Kind::of(dir)? {
+        Kind::Missing | Kind::Dir => {}
+        Kind::Symlink if dir.is_dir() => {}
+        _ => return Err(StoreError::NotADirectory(dir.to_path_buf()).into()),
+    }
+    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    if fresh {
+        for sub in ["mission", "sweep", "figures"] {
+            let p = dir.join(sub);
+            if Kind::of(&p)? == Kind::Dir {
+                fs::remove_dir_all(&p).with_context(|| format!("removing {}", p.display()))?;
+            }
+        }
+        for f in ["trajectories/entry.parquet", "mission.json"] {
+            let p = dir.join(f);
+            if Kind::of(&p)? != Kind::Missing {
+                fs::remove_file(&p).with_context(|| format!("removing {}", p.display()))?;
+            }
+        }
+        return Ok(());
+    }
+    if Kind::of(&super::identity::identity_path(dir))? != Kind::Missing {
+        return Err(StoreError::SpecChanged {
+            dir: dir.to_path_buf(),
+            found: "a campaign's (campaign.json)".into(),
+            expected: mission_spec_hash(spec),
+        }
+        .into());
+    }
+    let want = mission_spec_hash(spec);
+    match read_mission_identity(dir) {
+        Ok(None) => {
+            if Kind::of(&dir.join("mission").join("summary.parquet"))? != Kind::Missing {
+                return Err(StoreError::SpecChanged {
+                    dir: dir.to_path_buf(),
+                    found: "unknown (no mission.json)".into(),
+                    expected: want,
+                }
+                .into());
+            }
+            Ok(())
+        }
+        Ok(Some(id)) if id.tool_version != TOOL_VERSION => Err(StoreError::VersionChanged {
+            dir: dir.to_path_buf(),
+            found: id.tool_version,
+            expected: TOOL_VERSION.into(),
+        }
+        .into()),
+        Ok(Some(id)) if id.spec_hash != want => Err(StoreError::SpecChanged {
+            dir: dir.to_path_buf(),
+            found: id.spec_hash,
+            expected: want,
+        }
+        .into()),
+        Ok(Some(_)) => Ok(()),
+        // A damaged identity is rewritten by the run.
+        Err(_) => Ok(()),
+    }
+}
+
+/// Verifies a mission directory: its identity and every file it names, byte for byte.
+pub fn verify(dir: &Path) -> Result<MissionIdentity, StoreError> {
+    let id = read_mission_identity(dir)?.ok_or_else(|| StoreError::NotACampaign {
+        dir: dir.to_path_buf(),
+        file: "mission.json",
+        what: "mission",
+        hint: String::new(),
+    })?;
+    let mut bad = Vec::new();
+    for (rel, want) in &id.files {
+        let p = dir.join(rel);
+        let got = fsio::open_regular(&p)
+            .map_err(|e| e.to_string())
+            .and_then(|f| f.ok_or_else(|| "missing".to_string()))
+            .and_then(|f| fsio::digest_file(&f).map_err(|e| e.to_string()));
+        match got {
+            Ok(d) if d == *want => {}
+            Ok(_) => bad.push(format!("{rel}: its bytes are not those recorded")),
+            Err(e) => bad.push(format!("{rel}: {e}")),
+        }
+    }
+    if bad.is_empty() {
+        Ok(id)
+    } else {
+        Err(StoreError::Damaged {
+            dir: dir.to_path_buf(),
+            what: format!(
+                "{}; rerun `reentry mission SPEC --output {}`",
+                bad.join("; "),
+                dir.display()
+            ),
+        })
+    }
 }

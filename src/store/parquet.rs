@@ -1,32 +1,22 @@
-//! Parquet part files of the campaign tables: writers and a small reader.
+//! Parquet part files of the campaign tables: writers and a footer reader.
 //!
 //! A campaign writes each table as many *part* files in one directory (`DIR/cases/*.parquet`,
-//! `DIR/trajectories/*.parquet`). Each part is written whole by one call:
-//!
-//! 1. to `<dir>/.<file_name>.tmp-<pid>-<nonce>` (a hidden name that no `*.parquet` glob and no
-//!    pyarrow/pandas dataset scan picks up), created exclusively;
-//! 2. row groups, then the footer;
-//! 3. `fsync` of the file, rename to `<dir>/<file_name>` (replacing a part of that name),
-//!    `fsync` of the directory.
-//!
-//! So a part that exists under its final name is complete and durable, and a writer killed
-//! half-way leaves at most a hidden temporary file (which readers ignore). On an error the
-//! temporary file is removed.
+//! `DIR/trajectories/*.parquet`), each written whole by one call through
+//! [`fsio::write_atomically`] (temporary hidden name, fsync, rename, fsync of the directory),
+//! which also returns the digest of the bytes written, for the journal.
 //!
 //! Encoding: zstd level [`ZSTD_LEVEL`], Parquet dictionary encoding for the columns in
 //! [`DICTIONARY_ENCODED_COLUMNS`](super::schema::DICTIONARY_ENCODED_COLUMNS) (plain for the
 //! rest), page-level statistics on every column, at most [`MAX_ROW_GROUP_ROWS`] rows per row
 //! group (one row group per part below that). The caller's metadata goes into both the
 //! Parquet key-value metadata and the Arrow schema metadata (pyarrow shows only the latter),
-//! together with [`TABLE_KEY`] and [`SCHEMA_VERSION_KEY`].
+//! together with [`TABLE_KEY`] and [`SCHEMA_VERSION_KEY`]. Reading also accepts Snappy, the
+//! codec of pandas and pyarrow, so files those tools write back can be examined.
 
 use std::collections::{BTreeMap, HashMap, HashSet};
-use std::fs::{self, File};
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
-use std::time::{SystemTime, UNIX_EPOCH};
 
 use ::parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use ::parquet::arrow::ArrowWriter;
@@ -35,13 +25,14 @@ use ::parquet::file::metadata::{KeyValue, ParquetMetaDataReader};
 use ::parquet::file::properties::{EnabledStatistics, WriterProperties};
 use ::parquet::file::statistics::Statistics;
 use ::parquet::schema::types::ColumnPath;
-use anyhow::{anyhow, bail, ensure, Context, Result};
+use anyhow::{bail, ensure, Context, Result};
 use arrow_array::builder::{
     BooleanBuilder, Float32Builder, Float64Builder, Int32Builder, StringBuilder, UInt64Builder,
 };
 use arrow_array::{ArrayRef, DictionaryArray, FixedSizeListArray, RecordBatch, StringArray};
 use arrow_schema::{DataType, Field, SchemaRef};
 
+use super::fsio::{self, Digest};
 use super::schema::{
     cases_schema, phase_key, status_key, trajectories_schema, CASES_EVENT_F64, CASES_INPUT_F64,
     CASES_LOAD_F64, CASES_PEAK_F64, CASES_TABLE, DICTIONARY_ENCODED_COLUMNS, PHASE_VALUES,
@@ -76,6 +67,8 @@ pub struct PartFooter {
     /// The file's key-value metadata (the encoded Arrow schema left out), including
     /// [`TABLE_KEY`] and [`SCHEMA_VERSION_KEY`].
     pub metadata: BTreeMap<String, String>,
+    /// The writer's `created_by` string (another tool's name when a part was rewritten).
+    pub created_by: Option<String>,
     /// Smallest and largest `case_id`, from the row-group statistics; `None` when the part
     /// is empty, has no `case_id` column, or a row group lacks statistics.
     pub min_case_id: Option<u64>,
@@ -83,7 +76,7 @@ pub struct PartFooter {
 }
 
 /// Writes one finished `cases` part atomically (see the module docs) and returns its final
-/// path `<dir>/<file_name>`. `vehicle_names[row.input.vehicle_index]` is each row's vehicle.
+/// path `<dir>/<file_name>` and the digest of its bytes. `vehicle_names[row.input.vehicle_index]` is each row's vehicle.
 /// `dir` must exist; `file_name` must be a plain file name (no separators, not hidden).
 pub fn write_cases_part(
     dir: &Path,
@@ -91,14 +84,14 @@ pub fn write_cases_part(
     rows: &[CaseRow],
     vehicle_names: &[String],
     opts: &CasesWriterOptions,
-) -> Result<PathBuf> {
+) -> Result<(PathBuf, Digest)> {
     let vehicles = vehicle_dictionary_values(vehicle_names)?;
     for row in rows {
         check_vehicle_index(row.input.case_id, row.input.vehicle_index, vehicles.len())?;
     }
     let metadata = table_metadata(CASES_TABLE, &opts.metadata)?;
     let schema = Arc::new(cases_schema(opts.density_profile).with_metadata(metadata.clone()));
-    write_part_atomically(dir, file_name, |file| {
+    fsio::write_atomically(dir, file_name, |file| {
         let mut writer = ArrowWriter::try_new(file, schema.clone(), Some(properties(&metadata)))?;
         for chunk in rows.chunks(MAX_ROW_GROUP_ROWS) {
             let batch = cases_batch_with_schema(&schema, chunk, &vehicles, opts.density_profile)?;
@@ -140,11 +133,11 @@ pub fn write_trajectories_part(
     file_name: &str,
     samples: &[TrajectoryRow<'_>],
     metadata: &[(String, String)],
-) -> Result<PathBuf> {
+) -> Result<(PathBuf, Digest)> {
     let vehicles = VehicleKeys::of(samples)?;
     let metadata = table_metadata(TRAJECTORIES_TABLE, metadata)?;
     let schema = Arc::new(trajectories_schema().with_metadata(metadata.clone()));
-    write_part_atomically(dir, file_name, |file| {
+    fsio::write_atomically(dir, file_name, |file| {
         let mut writer = ArrowWriter::try_new(file, schema.clone(), Some(properties(&metadata)))?;
         for chunk in samples.chunks(MAX_ROW_GROUP_ROWS) {
             writer.write(&trajectories_batch(&schema, chunk, &vehicles)?)?;
@@ -168,7 +161,7 @@ pub fn read_part_footer(path: &Path) -> Result<PartFooter> {
 }
 
 fn read_part_footer_inner(path: &Path) -> Result<PartFooter> {
-    let mut file = File::open(path)?;
+    let mut file = fsio::open_regular(path)?.ok_or_else(|| anyhow::anyhow!("missing"))?;
     let file_len = file.metadata()?.len();
     ensure!(
         file_len >= 12,
@@ -245,6 +238,7 @@ fn read_part_footer_inner(path: &Path) -> Result<PartFooter> {
     }
 
     Ok(PartFooter {
+        created_by: file_meta.created_by().map(str::to_string),
         num_rows,
         num_row_groups: meta.num_row_groups(),
         metadata,
@@ -257,7 +251,7 @@ fn read_part_footer_inner(path: &Path) -> Result<PartFooter> {
 /// columns come back as dictionaries).
 pub fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>> {
     let read = || -> Result<Vec<RecordBatch>> {
-        let file = File::open(path)?;
+        let file = fsio::open_regular(path)?.ok_or_else(|| anyhow::anyhow!("missing"))?;
         let builder = ParquetRecordBatchReaderBuilder::try_new(file)?;
         // The builder's schema carries the file's metadata; the batches' own does not.
         let schema = builder.schema().clone();
@@ -517,120 +511,9 @@ fn properties(metadata: &HashMap<String, String>) -> WriterProperties {
     builder.build()
 }
 
-// ---------------------------------------------------------------------------------------
-// Atomic part files
-
-/// Creates `<dir>/.<file_name>.tmp-<pid>-<nonce>`, lets `write` fill it, then fsyncs it,
-/// renames it to `<dir>/<file_name>` and fsyncs `dir`. The temporary file is removed if
-/// anything fails before the rename; an error from the final directory fsync leaves the
-/// complete part in place (but not known to be durable).
-pub(crate) fn write_part_atomically(
-    dir: &Path,
-    file_name: &str,
-    write: impl FnOnce(&mut File) -> Result<()>,
-) -> Result<PathBuf> {
-    check_file_name(file_name)?;
-    let final_path = dir.join(file_name);
-    let tmp_path = dir.join(format!(
-        ".{file_name}.tmp-{}-{:x}",
-        std::process::id(),
-        nonce()
-    ));
-    let context = || format!("writing part {}", final_path.display());
-
-    let mut file = File::options()
-        .write(true)
-        .create_new(true)
-        .open(&tmp_path)
-        .with_context(|| format!("creating {}", tmp_path.display()))
-        .with_context(context)?;
-    let guard = RemoveOnDrop(Some(tmp_path.clone()));
-
-    write(&mut file)
-        .and_then(|()| Ok(file.sync_all()?))
-        .with_context(|| format!("writing {}", tmp_path.display()))
-        .with_context(context)?;
-    drop(file);
-    fs::rename(&tmp_path, &final_path)
-        .with_context(|| {
-            format!(
-                "renaming {} to {}",
-                tmp_path.display(),
-                final_path.display()
-            )
-        })
-        .with_context(context)?;
-    guard.disarm();
-    sync_dir(dir)
-        .with_context(|| format!("syncing directory {}", dir.display()))
-        .with_context(context)?;
-    Ok(final_path)
-}
-
-fn check_file_name(file_name: &str) -> Result<()> {
-    let plain = !file_name.is_empty()
-        && !file_name.starts_with('.')
-        && !file_name.contains(['/', '\\', '\0'])
-        && Path::new(file_name).file_name() == Some(file_name.as_ref());
-    if plain {
-        Ok(())
-    } else {
-        Err(anyhow!(
-            "part file name {file_name:?} must be a plain, non-hidden file name"
-        ))
-    }
-}
-
-/// Distinct per call within the process, and unlikely to repeat across processes.
-fn nonce() -> u64 {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let count = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let nanos = SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| d.as_nanos() as u64);
-    nanos.rotate_left(16) ^ count
-}
-
-fn sync_dir(dir: &Path) -> std::io::Result<()> {
-    #[cfg(unix)]
-    {
-        File::open(dir)?.sync_all()
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = dir;
-        Ok(())
-    }
-}
-
-/// Removes a temporary file when dropped, unless disarmed.
-struct RemoveOnDrop(Option<PathBuf>);
-
-impl RemoveOnDrop {
-    fn disarm(mut self) {
-        self.0 = None;
-    }
-}
-
-impl Drop for RemoveOnDrop {
-    fn drop(&mut self) {
-        if let Some(path) = self.0.take() {
-            let _ = fs::remove_file(path);
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn file_names() {
-        assert!(check_file_name("part-00001.parquet").is_ok());
-        for bad in ["", ".hidden.parquet", "a/b.parquet", "..", "x\\y"] {
-            assert!(check_file_name(bad).is_err(), "{bad:?}");
-        }
-    }
 
     #[test]
     fn reserved_metadata_keys() {
@@ -641,10 +524,5 @@ mod tests {
         assert!(table_metadata("cases", &pair("")).is_err());
         let twice = [pair("a"), pair("a")].concat();
         assert!(table_metadata("cases", &twice).is_err());
-    }
-
-    #[test]
-    fn nonces_differ() {
-        assert_ne!(nonce(), nonce());
     }
 }

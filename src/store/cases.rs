@@ -1,0 +1,434 @@
+//! The one typed reader of the `cases` table, for verification and for the commands that
+//! summarise or draw a campaign (`reentry report`, `reentry plot`).
+//!
+//! [`scan_part`] reads one part row group by row group, decoding only the columns asked for,
+//! and hands each chunk to the caller as plain [`CaseRecord`]s. [`CasesTable::open`] goes
+//! through the store's verification ([`super::status::inspect`]) and keeps only the verified
+//! parts: a summary of a directory that `reentry status` would not call complete is refused
+//! unless asked for explicitly. Memory is one chunk ([`CHUNK_ROWS`] rows) whatever the size.
+//!
+//! Columns are read whatever encoding another tool gave them: strings as dictionaries with
+//! any integer key or as plain (large, view) strings, integers as UInt64 or non-negative
+//! Int64. A column of another type is an error naming it, never a panic.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use ::parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use ::parquet::arrow::ProjectionMask;
+use anyhow::{anyhow, bail, ensure, Context, Result};
+use arrow_array::cast::AsArray;
+use arrow_array::types::{Int64Type, UInt64Type};
+use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, RecordBatch};
+use arrow_schema::DataType;
+
+use super::error::StoreError;
+use super::fsio;
+use super::identity::CampaignIdentity;
+use super::parquet::read_part_footer;
+use super::schema::STATUS_VALUES;
+use super::status::{inspect, CampaignStatus, Verdict};
+use crate::campaign::spec::{parse_spec, CampaignSpec, Design};
+use crate::kernel::Status;
+
+/// Rows per chunk handed to a scan's callback (the writer's row-group size).
+pub const CHUNK_ROWS: usize = 65_536;
+
+/// Metadata key holding the campaign spec's text in every part.
+pub const SPEC_KEY: &str = "reentry.spec";
+/// Metadata key holding the spec's path (as given to `reentry run`).
+pub const SPEC_PATH_KEY: &str = "reentry.spec_path";
+/// Metadata key holding the spec hash.
+pub const SPEC_HASH_KEY: &str = "reentry.spec_hash";
+/// Metadata key holding the campaign name.
+pub const CAMPAIGN_KEY: &str = "reentry.campaign";
+
+/// The survivability limit when neither the spec nor anything else gives one (the paper's).
+pub const DEFAULT_G_LIMIT: f64 = 9.0;
+
+/// The columns every scan reads.
+const BASE_COLUMNS: [&str; 11] = [
+    "case_id",
+    "vehicle",
+    "alpha_deg",
+    "gamma_deg",
+    "status",
+    "survivable",
+    "g_max_entry",
+    "peak_heat_rate_w_cm2",
+    "heat_load_j_cm2",
+    "tps_fraction_pct",
+    "entry_gamma_deg",
+];
+/// The splashdown columns, read when a scan asks for them.
+const SPLASH_COLUMNS: [&str; 2] = ["splash_latitude_deg", "splash_longitude_deg"];
+
+/// One case, as much of it as verification, reports and figures need.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CaseRecord {
+    pub case_id: u64,
+    /// Index into the campaign's vehicle list.
+    pub vehicle: u16,
+    pub alpha_deg: f64,
+    pub gamma_deg: f64,
+    pub entry_gamma_deg: f64,
+    pub status: Status,
+    pub survivable: bool,
+    pub g_max_entry: f64,
+    pub peak_heat_rate_w_cm2: f64,
+    pub heat_load_j_cm2: f64,
+    pub tps_fraction_pct: f64,
+    /// Splashdown point (None unless landed, or when the scan did not ask for it).
+    pub splash_latitude_deg: Option<f64>,
+    pub splash_longitude_deg: Option<f64>,
+}
+
+impl From<&crate::campaign::row::CaseRow> for CaseRecord {
+    fn from(r: &crate::campaign::row::CaseRow) -> Self {
+        let (i, o) = (&r.input, &r.result);
+        Self {
+            case_id: i.case_id,
+            vehicle: i.vehicle_index,
+            alpha_deg: i.alpha_deg,
+            gamma_deg: i.gamma_deg,
+            entry_gamma_deg: i.entry_gamma_deg,
+            status: o.status,
+            survivable: o.survivable,
+            g_max_entry: o.g_max_entry,
+            peak_heat_rate_w_cm2: o.peak_heat_rate_w_cm2,
+            heat_load_j_cm2: o.heat_load_j_cm2,
+            tps_fraction_pct: o.tps_fraction_pct,
+            splash_latitude_deg: o.splash_latitude_deg,
+            splash_longitude_deg: o.splash_longitude_deg,
+        }
+    }
+}
+
+/// Reads the part at `path`, calling `f` with each chunk of at most [`CHUNK_ROWS`] rows.
+/// `vehicles` is the campaign's vehicle list; a row naming another vehicle is an error.
+/// `splash` also reads the splashdown point. Returns the row count.
+pub fn scan_part(
+    path: &Path,
+    vehicles: &[String],
+    splash: bool,
+    mut f: impl FnMut(&[CaseRecord]) -> Result<()>,
+) -> Result<u64> {
+    let mut read = || -> Result<u64> {
+        let file = fsio::open_regular(path)?.ok_or_else(|| anyhow!("missing"))?;
+        let builder = ParquetRecordBatchReaderBuilder::try_new(file)?;
+        let schema = builder.schema().clone();
+        let mut wanted: Vec<&str> = BASE_COLUMNS.to_vec();
+        if splash {
+            wanted.extend(SPLASH_COLUMNS);
+        }
+        let mut roots = Vec::with_capacity(wanted.len());
+        for name in &wanted {
+            let index = schema
+                .index_of(name)
+                .map_err(|_| anyhow!("no column `{name}`"))?;
+            roots.push(index);
+        }
+        let mask = ProjectionMask::roots(builder.parquet_schema(), roots);
+        let reader = builder
+            .with_projection(mask)
+            .with_batch_size(CHUNK_ROWS)
+            .build()?;
+        let mut records = Vec::with_capacity(CHUNK_ROWS);
+        let mut rows = 0u64;
+        for batch in reader {
+            let batch = batch?;
+            records.clear();
+            decode(&batch, vehicles, splash, &mut records)?;
+            rows += records.len() as u64;
+            f(&records)?;
+        }
+        Ok(rows)
+    };
+    read().with_context(|| format!("reading {}", path.display()))
+}
+
+/// Calls `f` with the `case_id` column of the part at `path`, chunk by chunk.
+pub fn scan_case_ids(path: &Path, mut f: impl FnMut(&[u64]) -> Result<()>) -> Result<()> {
+    let mut read = || -> Result<()> {
+        let file = fsio::open_regular(path)?.ok_or_else(|| anyhow!("missing"))?;
+        let builder = ParquetRecordBatchReaderBuilder::try_new(file)?;
+        let index = builder
+            .schema()
+            .index_of("case_id")
+            .map_err(|_| anyhow!("no column `case_id`"))?;
+        let mask = ProjectionMask::roots(builder.parquet_schema(), [index]);
+        let reader = builder
+            .with_projection(mask)
+            .with_batch_size(CHUNK_ROWS)
+            .build()?;
+        for batch in reader {
+            let batch = batch?;
+            f(&u64_values(column(&batch, "case_id")?, "case_id")?)?;
+        }
+        Ok(())
+    };
+    read().with_context(|| format!("reading {}", path.display()))
+}
+
+fn decode(
+    batch: &RecordBatch,
+    vehicles: &[String],
+    splash: bool,
+    out: &mut Vec<CaseRecord>,
+) -> Result<()> {
+    let n = batch.num_rows();
+    let case_id = u64_values(column(batch, "case_id")?, "case_id")?;
+    let vehicle = map_strings(column(batch, "vehicle")?, "vehicle", &mut |name| {
+        vehicles
+            .iter()
+            .position(|v| v == name)
+            .map(|i| i as u16)
+            .ok_or_else(|| anyhow!("vehicle {name:?} is not one of the campaign's"))
+    })?;
+    let status = map_strings(column(batch, "status")?, "status", &mut |s| {
+        let i = STATUS_VALUES
+            .iter()
+            .position(|v| *v == s)
+            .ok_or_else(|| anyhow!("unknown status {s:?}"))?;
+        Ok(Status::ALL[i])
+    })?;
+    let survivable = bool_column(batch, "survivable")?;
+    let alpha = f64_column(batch, "alpha_deg")?;
+    let gamma = f64_column(batch, "gamma_deg")?;
+    let entry_gamma = f64_column(batch, "entry_gamma_deg")?;
+    let g = f64_column(batch, "g_max_entry")?;
+    let q = f64_column(batch, "peak_heat_rate_w_cm2")?;
+    let heat = f64_column(batch, "heat_load_j_cm2")?;
+    let tps = f64_column(batch, "tps_fraction_pct")?;
+    let (lat, lon) = if splash {
+        (
+            Some(nullable_f64_column(batch, "splash_latitude_deg")?),
+            Some(nullable_f64_column(batch, "splash_longitude_deg")?),
+        )
+    } else {
+        (None, None)
+    };
+    let opt = |a: Option<&Float64Array>, i: usize| a.filter(|a| a.is_valid(i)).map(|a| a.value(i));
+    out.reserve(n);
+    for i in 0..n {
+        out.push(CaseRecord {
+            case_id: case_id[i],
+            vehicle: vehicle[i],
+            alpha_deg: alpha.value(i),
+            gamma_deg: gamma.value(i),
+            entry_gamma_deg: entry_gamma.value(i),
+            status: status[i],
+            survivable: survivable.value(i),
+            g_max_entry: g.value(i),
+            peak_heat_rate_w_cm2: q.value(i),
+            heat_load_j_cm2: heat.value(i),
+            tps_fraction_pct: tps.value(i),
+            splash_latitude_deg: opt(lat, i),
+            splash_longitude_deg: opt(lon, i),
+        });
+    }
+    Ok(())
+}
+
+/// Maps every value of a string column (a dictionary with any integer key, or plain, large or
+/// view strings) through `f`, calling `f` once per distinct dictionary value.
+fn map_strings<T: Copy>(
+    array: &ArrayRef,
+    name: &str,
+    f: &mut impl FnMut(&str) -> Result<T>,
+) -> Result<Vec<T>> {
+    ensure!(array.null_count() == 0, "column `{name}` has nulls");
+    match array.data_type() {
+        DataType::Dictionary(_, _) => {
+            let dict = array
+                .as_any_dictionary_opt()
+                .ok_or_else(|| anyhow!("column `{name}`: unreadable dictionary"))?;
+            let values = dict.values();
+            if values.is_empty() {
+                ensure!(array.is_empty(), "column `{name}`: empty dictionary");
+                return Ok(Vec::new());
+            }
+            let mapped = map_strings(values, name, f)?;
+            Ok(dict.normalized_keys().iter().map(|&k| mapped[k]).collect())
+        }
+        DataType::Utf8 => {
+            let s = array.as_string::<i32>();
+            (0..s.len()).map(|i| f(s.value(i))).collect()
+        }
+        DataType::LargeUtf8 => {
+            let s = array.as_string::<i64>();
+            (0..s.len()).map(|i| f(s.value(i))).collect()
+        }
+        DataType::Utf8View => {
+            let s = array.as_string_view();
+            (0..s.len()).map(|i| f(s.value(i))).collect()
+        }
+        other => bail!("column `{name}` has type {other}, expected strings"),
+    }
+}
+
+fn column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a ArrayRef> {
+    batch
+        .column_by_name(name)
+        .ok_or_else(|| anyhow!("no column `{name}`"))
+}
+
+/// A non-null Float64 column.
+fn f64_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a Float64Array> {
+    let a = nullable_f64_column(batch, name)?;
+    ensure!(a.null_count() == 0, "column `{name}` has nulls");
+    Ok(a)
+}
+
+fn nullable_f64_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a Float64Array> {
+    let a = column(batch, name)?;
+    a.as_any().downcast_ref::<Float64Array>().ok_or_else(|| {
+        anyhow!(
+            "column `{name}` has type {}, expected Float64",
+            a.data_type()
+        )
+    })
+}
+
+/// A non-null unsigned integer column (UInt64, or Int64 without negative values).
+fn u64_values(a: &ArrayRef, name: &str) -> Result<Vec<u64>> {
+    ensure!(a.null_count() == 0, "column `{name}` has nulls");
+    if let Some(a) = a.as_primitive_opt::<UInt64Type>() {
+        return Ok(a.values().to_vec());
+    }
+    if let Some(a) = a.as_primitive_opt::<Int64Type>() {
+        return a
+            .values()
+            .iter()
+            .map(|&v| u64::try_from(v).map_err(|_| anyhow!("column `{name}` holds {v}")))
+            .collect();
+    }
+    bail!(
+        "column `{name}` has type {}, expected UInt64",
+        a.data_type()
+    )
+}
+
+fn bool_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a BooleanArray> {
+    let a = column(batch, name)?;
+    ensure!(a.null_count() == 0, "column `{name}` has nulls");
+    a.as_boolean_opt().ok_or_else(|| {
+        anyhow!(
+            "column `{name}` has type {}, expected Boolean",
+            a.data_type()
+        )
+    })
+}
+
+/// A campaign's verified `cases` table, opened for scanning.
+#[derive(Debug)]
+pub struct CasesTable {
+    pub dir: PathBuf,
+    /// The verified part files, in batch order.
+    pub parts: Vec<PathBuf>,
+    /// Key-value metadata of the first part.
+    pub metadata: BTreeMap<String, String>,
+    /// The spec the campaign was run with, parsed from the metadata (None if it no longer
+    /// parses).
+    pub spec: Option<CampaignSpec>,
+    /// Why the spec could not be used, if it could not.
+    pub spec_problem: Option<String>,
+    pub identity: CampaignIdentity,
+    /// The campaign's vehicles, in its order.
+    pub vehicles: Vec<String>,
+    /// What the store found (the verdict, what is missing).
+    pub status: CampaignStatus,
+}
+
+/// What a scan saw.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ScanStats {
+    pub parts: usize,
+    pub rows: u64,
+}
+
+impl CasesTable {
+    /// Opens the verified `cases` table of campaign directory `dir`. A directory that
+    /// `reentry status` would not call complete is refused ([`StoreError::Incomplete`])
+    /// unless `allow_incomplete`, and then only its verified parts are read.
+    pub fn open(dir: &Path, allow_incomplete: bool) -> Result<Self> {
+        let status = inspect(dir, None)?;
+        if status.verdict == Verdict::Incomplete && !allow_incomplete {
+            return Err(StoreError::Incomplete {
+                dir: dir.to_path_buf(),
+                what: status.missing_summary(),
+            }
+            .into());
+        }
+        let parts = status.verified_parts();
+        ensure!(
+            !parts.is_empty(),
+            "{} holds no verified part file: run the campaign first",
+            dir.display()
+        );
+        let metadata = read_part_footer(&parts[0])?.metadata;
+        let (spec, spec_problem) = match metadata.get(SPEC_KEY) {
+            None => (None, Some(format!("no `{SPEC_KEY}` in the part metadata"))),
+            Some(text) => {
+                let path = metadata
+                    .get(SPEC_PATH_KEY)
+                    .map_or_else(|| PathBuf::from("spec.toml"), PathBuf::from);
+                match parse_spec(text, &path) {
+                    Ok(spec) => (Some(spec), None),
+                    Err(e) => (None, Some(format!("the stored spec no longer parses: {e}"))),
+                }
+            }
+        };
+        let identity = status.campaign.clone();
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            parts,
+            metadata,
+            spec,
+            spec_problem,
+            vehicles: identity.vehicles.clone(),
+            identity,
+            status,
+        })
+    }
+
+    /// The survivability limit on `g_max_entry`: the spec's `limits.g_limit`, else 9 g.
+    pub fn g_limit(&self) -> f64 {
+        self.spec
+            .as_ref()
+            .map_or(DEFAULT_G_LIMIT, |s| s.kernel.g_limit)
+    }
+
+    /// True for a full-factorial grid design (figures then treat the design values as
+    /// levels); false for sampling designs or when the spec is unknown.
+    pub fn is_grid(&self) -> bool {
+        self.spec.as_ref().is_some_and(|s| s.design == Design::Grid)
+    }
+
+    /// True when cases are drawn at random: a sampling design, or any dispersion.
+    pub fn is_dispersed(&self) -> bool {
+        self.spec
+            .as_ref()
+            .is_none_or(|s| s.design != Design::Grid || s.dispersions.any())
+    }
+
+    /// The campaign's name.
+    pub fn campaign_name(&self) -> String {
+        self.identity.name.clone()
+    }
+
+    /// Reads every verified part, one row group at a time, and calls `f` with each chunk of
+    /// rows and the vehicle names. `splash` also reads the splashdown point.
+    pub fn scan(
+        &self,
+        splash: bool,
+        mut f: impl FnMut(&[CaseRecord], &[String]) -> Result<()>,
+    ) -> Result<ScanStats> {
+        let mut stats = ScanStats::default();
+        for part in &self.parts {
+            stats.rows += scan_part(part, &self.vehicles, splash, |rows| f(rows, &self.vehicles))?;
+            stats.parts += 1;
+        }
+        Ok(stats)
+    }
+}
