@@ -230,14 +230,16 @@ fn prepare_identity(dir: &Path, id: &CampaignIdentity, repairs: &mut Vec<String>
 /// Moves the damaged files of batch `b` to quarantine (the batch is then flown again).
 fn quarantine_batch(dir: &Path, b: u64, d: &Damage) -> Result<()> {
     let name = batch_file_name(b);
-    let mut paths = vec![trajectories_dir(dir).join(&name)];
-    if d.in_cases_part() {
-        paths.push(cases_dir(dir).join(&name));
+    let cases = cases_dir(dir).join(&name);
+    if d.in_cases_part() && Kind::of(&cases)? != Kind::Missing {
+        fsio::quarantine(dir, &cases, "damaged")?;
     }
-    for p in paths {
-        if Kind::of(&p)? != Kind::Missing {
-            fsio::quarantine(dir, &p, "damaged")?;
-        }
+    // The time histories are rewritten with the batch; only damaged ones, or something a
+    // rename cannot replace, are moved aside.
+    let traj = trajectories_dir(dir).join(&name);
+    let kind = Kind::of(&traj)?;
+    if kind != Kind::Missing && (matches!(d, Damage::Trajectories(_)) || kind != Kind::File) {
+        fsio::quarantine(dir, &traj, "damaged")?;
     }
     Ok(())
 }
@@ -326,9 +328,13 @@ fn clean_trajectories_dir(
         }
         match batch_of_file(&name) {
             Some(b) if b < id.batch_count && id.batch_has_trajectories(b) => {
-                if shard.owns_batch(b) && !verified.contains_key(&b) {
-                    // Left by a batch that never finished: it is written again.
-                    fsio::quarantine(dir, &path, "orphan")?;
+                // Left by a batch that never finished, it is replaced when the batch is
+                // written again, unless it is something a rename cannot replace.
+                if shard.owns_batch(b)
+                    && !verified.contains_key(&b)
+                    && Kind::of(&path)? == Kind::Dir
+                {
+                    fsio::quarantine(dir, &path, "not-a-file")?;
                 }
             }
             Some(b) if !shard.owns_batch(b) => {}
