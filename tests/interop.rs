@@ -119,3 +119,119 @@ fn duckdb_and_pandas_read_what_the_kernel_computed() {
     );
     assert!(text.contains(" passed, 0 failed"));
 }
+
+/// A part rewritten by pandas (Snappy, plain strings) and other damage: `status` names it,
+/// `run` repairs it, and DuckDB finds the repaired tables equal to a clean run's (`EXCEPT
+/// ALL` empty both ways).
+#[test]
+#[ignore = "needs REENTRY_PYTHON with duckdb, pandas and pyarrow (scripts/test.sh provides it)"]
+fn a_pandas_rewrite_is_named_repaired_and_duckdb_sees_the_clean_table() {
+    let python = std::env::var("REENTRY_PYTHON")
+        .expect("REENTRY_PYTHON must name a Python with duckdb, pandas, pyarrow");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/check_repair.py");
+    let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("interop-repair");
+    let _ = std::fs::remove_dir_all(&root);
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns/smoke.toml");
+    let bin = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_reentry"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let (clean, damaged) = (root.join("clean"), root.join("damaged"));
+    for d in [&clean, &damaged] {
+        let o = bin(&[
+            "run",
+            spec.to_str().unwrap(),
+            "--output",
+            d.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let part = damaged.join("cases/batch-00000007.parquet");
+    let o = Command::new(&python)
+        .arg(&script)
+        .arg("rewrite")
+        .arg(&part)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    println!("{}", String::from_utf8_lossy(&o.stdout));
+    // The store's reader reads what pandas wrote (Snappy, plain strings), though the part is
+    // no longer trusted as the campaign's.
+    let names: Vec<String> = ["sphere-cone-45", "sphere-cone-60", "truncated-sphere"]
+        .map(String::from)
+        .to_vec();
+    let mut seen = 0;
+    let rows = reentry::store::cases::scan_part(&part, &names, true, |r| {
+        seen += r.len();
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!((rows, seen), (100, 100));
+    // And a bit flip in another part, a deleted time-history part.
+    let other = damaged.join("cases/batch-00000012.parquet");
+    let mut bytes = std::fs::read(&other).unwrap();
+    let mid = bytes.len() / 2;
+    for b in &mut bytes[mid..mid + 64] {
+        *b ^= 0xff;
+    }
+    std::fs::write(&other, bytes).unwrap();
+    std::fs::remove_file(damaged.join("trajectories/batch-00000004.parquet")).unwrap();
+
+    let st = bin(&["status", damaged.to_str().unwrap(), "--json"]);
+    assert_eq!(st.status.code(), Some(4));
+    let v: Value = serde_json::from_slice(&st.stdout).unwrap();
+    let problem = |file: &str| {
+        v["problems"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["file"] == file)
+            .cloned()
+            .unwrap_or(Value::Null)
+    };
+    let p = problem("cases/batch-00000007.parquet");
+    assert_eq!(p["kind"], "content_changed", "{v:#}");
+    assert!(
+        p["detail"].as_str().unwrap().contains("rewritten by"),
+        "{p}"
+    );
+    assert_eq!(
+        problem("cases/batch-00000012.parquet")["kind"],
+        "content_changed"
+    );
+    assert_eq!(
+        problem("trajectories/batch-00000004.parquet")["kind"],
+        "trajectories"
+    );
+
+    let o = bin(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--output",
+        damaged.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        bin(&["status", damaged.to_str().unwrap()]).status.code(),
+        Some(0)
+    );
+    let o = Command::new(&python)
+        .arg(&script)
+        .arg("compare")
+        .arg(&clean)
+        .arg(&damaged)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    println!("{text}");
+    assert!(
+        o.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(text.contains(" passed, 0 failed"));
+}

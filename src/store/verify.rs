@@ -189,26 +189,15 @@ pub fn verify_batch(
     drop(file);
     let footer = read_part_footer(&path).map_err(|e| Damage::Unreadable(root_cause(&e)))?;
     let rows = id.batch_rows(b);
-    if footer.metadata.get(TABLE_KEY).map(String::as_str) != Some(CASES_TABLE) {
-        return Err(Damage::WrongShape(
-            "is not a part of the cases table".into(),
-        ));
-    }
-    if footer.num_rows != rows {
-        return Err(Damage::WrongShape(format!(
-            "has {} rows, batch {b} has {rows}",
-            footer.num_rows
-        )));
-    }
-    match footer.metadata.get(SPEC_HASH_KEY) {
-        Some(h) if *h == id.spec_hash => {}
-        Some(h) => {
+    // Another campaign's part is named as such; any other difference from what was written
+    // is a change of content, whoever made it.
+    if let Some(h) = footer.metadata.get(SPEC_HASH_KEY) {
+        if *h != id.spec_hash {
             return Err(Damage::ForeignSpec(format!(
                 "hash {h}; campaign.json has {}",
                 id.spec_hash
-            )))
+            )));
         }
-        None => return Err(Damage::ForeignSpec("it has no spec hash".into())),
     }
     let Some(record) = records
         .iter()
@@ -223,15 +212,26 @@ pub fn verify_batch(
             .filter(|c| !c.starts_with("reentry "))
             .map(|c| format!(", rewritten by `{c}`"))
             .unwrap_or_default();
+        let last = &records[records.len() - 1].cases;
         return Err(Damage::ContentChanged(format!(
             "its bytes are not those its journal recorded ({} bytes, xxh3 {:016x}; the journal \
              has {} bytes, xxh3 {:016x}){by}: damaged, copied from another batch, or rewritten",
-            digest.bytes,
-            digest.xxh3,
-            records[records.len() - 1].cases.bytes,
-            records[records.len() - 1].cases.xxh3
+            digest.bytes, digest.xxh3, last.bytes, last.xxh3
         )));
     };
+    if footer.metadata.get(TABLE_KEY).map(String::as_str) != Some(CASES_TABLE)
+        || !footer.metadata.contains_key(SPEC_HASH_KEY)
+    {
+        return Err(Damage::WrongShape(
+            "is not a part of this campaign's cases table".into(),
+        ));
+    }
+    if footer.num_rows != rows {
+        return Err(Damage::WrongShape(format!(
+            "has {} rows, batch {b} has {rows}",
+            footer.num_rows
+        )));
+    }
 
     let tally = tally_part(&path, id, b).map_err(Damage::Coverage)?;
     check_trajectories(dir, id, b, record.trajectories)?;
