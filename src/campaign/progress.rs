@@ -28,9 +28,16 @@ impl Progress {
             let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
             b.set_style(
                 ProgressStyle::with_template(
-                    "{bar:40.cyan/blue} {pos}/{len} cases  {per_sec}  ETA {eta}  {msg}",
+                    "{bar:40.cyan/blue} {pos}/{len} cases  {rate}  ETA {eta}  {msg}",
                 )
-                .expect("valid template"),
+                .expect("valid template")
+                // indicatif's own {per_sec} prints "12,295.9902/s"; a whole number reads better.
+                .with_key(
+                    "rate",
+                    |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                        let _ = write!(w, "{:.0} cases/s", s.per_sec());
+                    },
+                ),
             );
             b.set_message("failed 0");
             b

@@ -7,6 +7,11 @@ use crate::integrate::{AdaptiveSettings, IntegratorChoice};
 use crate::kernel::{
     simulate, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings, DEFAULT_RTOL,
 };
+
+/// The paper's RK4 step, s.
+const DEFAULT_RK4_DT_S: f64 = 0.1;
+/// Largest RK4 step accepted, s.
+const MAX_RK4_DT_S: f64 = 10.0;
 use crate::physics::atmosphere::standard_table;
 use crate::physics::heating::SUTTON_GRAVES_K_EARTH;
 use crate::physics::mass::crew_module_wet_mass_kg;
@@ -21,6 +26,9 @@ pub enum IntegratorName {
 }
 
 #[derive(Args, Debug)]
+// Every number may be negative (`--velocity-m-s -11000` is then refused by its own check, not
+// taken for an unknown flag).
+#[command(allow_negative_numbers = true)]
 pub struct CaseArgs {
     /// Vehicle: sphere-cone-45, sphere-cone-60, truncated-sphere, or custom (with --cd, --cl,
     /// --area-m2, --nose-radius-m).
@@ -53,12 +61,13 @@ pub struct CaseArgs {
     bank_deg: f64,
     #[arg(long, value_enum, default_value_t = IntegratorName::Adaptive)]
     integrator: IntegratorName,
-    /// Step of the rk4 integrator, s.
-    #[arg(long, default_value_t = 0.1)]
-    dt_s: f64,
-    /// Relative tolerance of the adaptive integrator.
-    #[arg(long, default_value_t = DEFAULT_RTOL)]
-    rtol: f64,
+    /// Step of the rk4 integrator, s (default 0.1; with --integrator rk4 only).
+    #[arg(long)]
+    dt_s: Option<f64>,
+    /// Relative tolerance of the adaptive integrator (default 3e-7; with the adaptive
+    /// integrator only).
+    #[arg(long)]
+    rtol: Option<f64>,
     /// Integrate Eqs. 7–12 all the way to the water instead of the quasi-steady descent under
     /// the open mains.
     #[arg(long)]
@@ -128,19 +137,33 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
     }
     let integrator = match a.integrator {
         IntegratorName::Adaptive => {
-            if !(a.rtol.is_finite() && a.rtol > 0.0 && a.rtol < 1.0) {
-                return Err(usage(format!("--rtol {}: must be in (0, 1)", a.rtol)));
+            if let Some(dt) = a.dt_s {
+                return Err(usage(format!(
+                    "--dt-s {dt}: applies to --integrator rk4 only (the adaptive integrator takes --rtol)"
+                )));
+            }
+            let rtol = a.rtol.unwrap_or(DEFAULT_RTOL);
+            if !(rtol.is_finite() && rtol > 0.0 && rtol < 1.0) {
+                return Err(usage(format!("--rtol {rtol}: must be in (0, 1)")));
             }
             IntegratorChoice::Adaptive(AdaptiveSettings {
-                rtol: a.rtol,
+                rtol,
                 ..AdaptiveSettings::default()
             })
         }
         IntegratorName::Rk4 => {
-            if !(a.dt_s.is_finite() && a.dt_s > 0.0 && a.dt_s <= 10.0) {
-                return Err(usage(format!("--dt-s {}: must be in (0, 10] s", a.dt_s)));
+            if let Some(r) = a.rtol {
+                return Err(usage(format!(
+                    "--rtol {r}: applies to the adaptive integrator only (rk4 takes --dt-s)"
+                )));
             }
-            IntegratorChoice::Rk4 { dt_s: a.dt_s }
+            let dt_s = a.dt_s.unwrap_or(DEFAULT_RK4_DT_S);
+            if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= MAX_RK4_DT_S) {
+                return Err(usage(format!(
+                    "--dt-s {dt_s}: must be in (0, {MAX_RK4_DT_S}] s (larger steps do not resolve the entry)"
+                )));
+            }
+            IntegratorChoice::Rk4 { dt_s }
         }
     };
     let settings = KernelSettings {
@@ -167,11 +190,12 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
             altitude_m: a.altitude_m,
             velocity_m_s: a.velocity_m_s,
             gamma_rad: a.gamma_deg.to_radians(),
-            heading_rad: a.heading_deg.to_radians(),
+            // Reduced modulo 360° in degrees first: `% 360` is exact, so 1e17° keeps its angle.
+            heading_rad: (a.heading_deg % 360.0).to_radians(),
             latitude_rad: a.latitude_deg.to_radians(),
-            longitude_rad: a.longitude_deg.to_radians(),
+            longitude_rad: (a.longitude_deg % 360.0).to_radians(),
         },
-        bank_rad: a.bank_deg.to_radians(),
+        bank_rad: (a.bank_deg % 360.0).to_radians(),
     };
     if a.repeat == 0 {
         return Err(usage("--repeat 0: must be at least 1"));
@@ -191,15 +215,30 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
     if a.json {
         let mut obj = serde_json::to_value(&result)?;
         let m = obj.as_object_mut().expect("result serializes to an object");
-        m.insert("vehicle".into(), vehicle.name.clone().into());
-        m.insert("alpha_deg".into(), a.alpha_deg.into());
-        m.insert("gamma_deg".into(), a.gamma_deg.into());
-        m.insert("c_d".into(), case.vehicle.c_d.into());
-        m.insert("c_l".into(), case.vehicle.c_l.into());
-        m.insert(
-            "ballistic_coefficient_kg_m2".into(),
-            case.vehicle.ballistic_coefficient().into(),
-        );
+        // Every field the table shows, named as the cases table's columns.
+        let ev = &case.vehicle;
+        for (k, v) in [
+            ("vehicle", vehicle.name.clone().into()),
+            ("alpha_deg", a.alpha_deg.into()),
+            ("gamma_deg", a.gamma_deg.into()),
+            ("bank_deg", a.bank_deg.into()),
+            ("entry_altitude_m", a.altitude_m.into()),
+            ("entry_velocity_m_s", a.velocity_m_s.into()),
+            ("entry_gamma_deg", a.gamma_deg.into()),
+            ("entry_heading_deg", a.heading_deg.into()),
+            ("entry_latitude_deg", a.latitude_deg.into()),
+            ("entry_longitude_deg", a.longitude_deg.into()),
+            ("mass_kg", ev.mass_kg.into()),
+            ("c_d", ev.c_d.into()),
+            ("c_l", ev.c_l.into()),
+            ("lift_to_drag", (ev.c_l / ev.c_d).into()),
+            (
+                "ballistic_coefficient_kg_m2",
+                ev.ballistic_coefficient().into(),
+            ),
+        ] {
+            m.insert(k.into(), v);
+        }
         if let Some(us) = median_us {
             m.insert("median_time_per_trajectory_us".into(), us.into());
             m.insert("repeat".into(), a.repeat.into());
