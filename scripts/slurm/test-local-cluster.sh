@@ -349,9 +349,10 @@ missing = st["missing_batches"]
 print(f"  incomplete shards {bad}; missing batches {missing}")
 sys.exit(0 if bad == [k] and missing and all(b % 4 == k for b in missing) and st["verdict"] == "incomplete" else 1)
 PY
-before=$(rows "$out2")
+# Cases verified (a part the kill left unjournalled is on disk but not trusted: it is redone).
+before=$("$PY" -c "import json, sys; print(json.load(sys.stdin)['cases_done'])" < "$S/status-killed.json")
 (cd "$out2/cases" && sha256sum -- *.parquet) >"$S/parts-before.sha256"
-echo "   $before of $total2 rows on disk before the resubmission"
+echo "   $before of $total2 cases verified before the resubmission ($(rows "$out2") rows on disk)"
 
 # --wait: submit.sh returns when the status job has ended, with its exit code.
 rc=0
@@ -367,7 +368,7 @@ echo "   task log: $line"
 check "the resubmitted task computed exactly the $((total2 - before)) missing cases" \
     grep -qE "^shard +$K/4: [0-9]+ cases \($((total2 - before)) computed now, [1-9][0-9]* already done\)" \
     "$out2/logs/task-${job3}_$K.log"
-check "every part on disk before the resubmission is unchanged" \
+check "every part on disk before the resubmission is unchanged (a redone one byte for byte)" \
     bash -c "cd '$out2/cases' && sha256sum --quiet -c '$S/parts-before.sha256'"
 echo "   reentry status $out2:"
 "$BIN" status "$out2" | sed 's/^/   | /' || true

@@ -10,7 +10,7 @@ use super::EXIT_OK;
 use crate::kernel::Status;
 use crate::store::status::{inspect, CampaignStatus, CaseRange, ProblemKind, SplitSource, Verdict};
 
-/// Some batches of the campaign are not on disk (or are damaged): rerun the shards named.
+/// Some batches of the campaign are missing or damaged, or files are out of place: rerun.
 pub const EXIT_INCOMPLETE: i32 = 4;
 
 /// Most items of a list printed in full (the JSON output has them all).
@@ -116,7 +116,7 @@ fn print_report(st: &CampaignStatus) {
         .map(|s| format!("{s} {}", st.status_counts.get(*s)))
         .collect();
     println!(
-        "cases       {}/{} on disk ({}/{} batches); {}; survivable {}",
+        "cases       {}/{} verified ({}/{} batches); {}; survivable {}",
         st.cases_done,
         id.total_cases,
         st.batches_done,
