@@ -7,6 +7,10 @@
 
 use std::fmt;
 
+/// Most shards of a split: a shard owns at least one batch only up to the number of batches,
+/// and no campaign needs more than a million tasks; beyond, a count is a typo.
+pub const MAX_SHARDS: u64 = 1_000_000;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
     pub index: u64,
@@ -34,6 +38,11 @@ impl Shard {
             .map_err(|_| format!("--shard '{s}': shard count '{n}' is not a positive integer"))?;
         if count == 0 {
             return Err(format!("--shard '{s}': the shard count must be at least 1"));
+        }
+        if count > MAX_SHARDS {
+            return Err(format!(
+                "--shard '{s}': at most {MAX_SHARDS} shards (a shard beyond the batch count owns no batch)"
+            ));
         }
         if index >= count {
             return Err(format!(
@@ -106,6 +115,9 @@ fn checked(index: u64, count: u64, var: &str) -> Result<Shard, String> {
             "{var} gives shard {index} of {count}, outside 0..{count}"
         ));
     }
+    if count > MAX_SHARDS {
+        return Err(format!("{var} gives {count} shards; at most {MAX_SHARDS}"));
+    }
     Ok(Shard { index, count })
 }
 
@@ -135,6 +147,9 @@ mod tests {
         assert!(Shard::parse("0/0").is_err());
         assert!(Shard::parse("x/4").is_err());
         assert!(Shard::parse("3").is_err());
+        assert!(Shard::parse("0/1000000").is_ok());
+        assert!(Shard::parse("0/1000001").is_err());
+        assert!(Shard::parse("0/18446744073709551615").is_err());
     }
 
     #[test]
