@@ -307,7 +307,9 @@ pub fn campaign_identity(dir: &Path, problems: &mut Vec<Problem>) -> Result<Camp
         Ok(id) => return Ok(id),
         Err(IdentityProblem::Missing) => {
             let n = count_parts(dir);
-            let hint = if n > 0 {
+            let hint = if super::mission::is_mission_dir(dir) {
+                " (it holds a mission's outputs: `reentry plot` draws their figures)".to_string()
+            } else if n > 0 {
                 format!(" (yet {n} part files in cases/; was campaign.json removed?)")
             } else {
                 String::new()
@@ -360,6 +362,10 @@ pub(crate) fn identity_from_parts(dir: &Path) -> Option<CampaignIdentity> {
         fsio::open_regular(&path).ok()??;
         let footer = read_part_footer(&path).ok()?;
         let text = footer.metadata.get(super::cases::SPEC_KEY)?;
+        // A spec is at most 1 MiB; a larger "spec" is not one of ours.
+        if text.len() > 1 << 20 {
+            return None;
+        }
         let spec_path = footer
             .metadata
             .get(super::cases::SPEC_PATH_KEY)
