@@ -301,6 +301,135 @@ fn truncated_quantile_scaled_and_degenerate() {
 }
 
 // ------------------------------------------------------------------------------------
+// dist: far tails, overflow, the limit of normal draws
+// ------------------------------------------------------------------------------------
+
+fn truncated(mean: f64, sd: f64, min: f64, max: f64) -> Distribution {
+    Distribution::TruncatedNormal { mean, sd, min, max }
+}
+
+#[test]
+fn far_truncated_normal_matches_high_precision_references() {
+    // N(0, 1e-3²) on [5, 6]: the bounds are 5000 and 6000 sd out. References: 80-digit
+    // mpmath, solving Q(z) = Q(a) − u (Q(a) − Q(b)) for z at the exact doubles.
+    let d = truncated(0.0, 1e-3, 5.0, 6.0);
+    for (u, want) in [
+        (0.5, 5.000_000_138_629_428_645),
+        (0.9, 5.000_000_460_516_978_970_5),
+        (1e-6, 5.000_000_000_000_200_000_1),
+        (1.0 - f64::EPSILON / 2.0, 5.000_007_347_354_421_679_8),
+    ] {
+        let x = quantile(&d, u);
+        assert!((x - want).abs() <= 2.0 * f64::EPSILON * want, "u = {u}: {x} vs {want}");
+    }
+    // The mirror image, on the lower side.
+    let d = truncated(0.0, 1e-3, -6.0, -5.0);
+    for (u, want) in [
+        (0.5, -5.000_000_138_629_428_645),
+        (1e-6, -5.000_002_763_101_237_596),
+    ] {
+        let x = quantile(&d, u);
+        assert!((x - want).abs() <= 2.0 * f64::EPSILON * 5.0, "u = {u}: {x} vs {want}");
+    }
+    // Narrow and far: 40 sd out, 0.01 sd wide.
+    let x = quantile(&truncated(0.0, 1.0, 40.0, 40.01), 0.5);
+    assert_rel(x, 40.004_503_239_989_490_699, 1e-15);
+}
+
+#[test]
+fn far_truncated_normal_tends_to_the_exponential_limit() {
+    // Analytic limit: for a bound Δ = min − mean ≫ sd, N(mean, sd²) on [min, max] is
+    // min + Exp(rate Δ/sd²), to relative order (x − min)/Δ (1e-16 here): the quantile at u
+    // is min − ln(1 − u)·sd²/Δ.
+    let (mean, sd) = (-1000.0, 1e-5);
+    let d = truncated(mean, sd, 0.0, 1.0);
+    let rate = (0.0 - mean) / (sd * sd);
+    for u in [1e-12, 1e-3, 0.25, 0.5, 0.9, 0.999, 1.0 - f64::EPSILON / 2.0] {
+        let x = quantile(&d, u);
+        let want = -(-u).ln_1p() / rate;
+        assert_rel(x, want, 1e-13);
+    }
+}
+
+#[test]
+fn truncated_normal_with_a_vanishing_sd_sits_on_the_near_bound() {
+    // sd 1e-300: the draws are min + O(sd²/(min − mean)) = 5 + 1e-601, i.e. 5 in a double.
+    let d = truncated(0.0, 1e-300, 5.0, 6.0);
+    for k in 0..=100 {
+        let u = (k as f64 / 100.0).clamp(1e-16, 1.0 - 1e-16);
+        assert_eq!(quantile(&d, u), 5.0, "u = {u}");
+    }
+    let d = truncated(0.0, 1e-300, -6.0, -5.0);
+    assert_eq!(quantile(&d, 0.3), -5.0);
+    // The standardised bounds overflow to infinity here; the mass is still at the near bound.
+    let d = truncated(-1e300, 1e-300, 1e300, 1.5e300);
+    assert_eq!(quantile(&d, 0.5), 1e300);
+}
+
+#[test]
+fn far_truncated_draws_are_finite_distinct_and_inside() {
+    let d = truncated(0.0, 1e-3, 5.0, 6.0);
+    let mut rng = stream(9, 0, purpose("test.far"));
+    let xs: Vec<f64> = (0..10_000).map(|_| sample(&d, &mut rng)).collect();
+    assert!(xs.iter().all(|&x| x.is_finite() && (5.0..6.0).contains(&x)));
+    // Not stuck on a bound: the mean excess is sd²/Δ = 2e-7 (to 5 standard errors).
+    let excess = xs.iter().map(|x| x - 5.0).sum::<f64>() / xs.len() as f64;
+    assert!((excess / 2e-7 - 1.0).abs() < 5.0 / 100.0, "mean excess {excess}");
+}
+
+#[test]
+fn uniform_over_the_whole_double_range_does_not_overflow() {
+    let d = Distribution::Uniform {
+        min: -1.7e308,
+        max: 1.7e308,
+    };
+    assert_eq!(quantile(&d, 0.0), -1.7e308);
+    assert_eq!(quantile(&d, 0.5), 0.0);
+    assert_rel(quantile(&d, 0.75), 8.5e307, 1e-15);
+    assert_eq!(quantile(&d, 1.0), 1.7e308);
+    let mut last = f64::NEG_INFINITY;
+    for k in 0..=1000 {
+        let x = quantile(&d, k as f64 / 1000.0);
+        assert!(x.is_finite() && x >= last, "{x}");
+        last = x;
+    }
+}
+
+#[test]
+fn normal_draws_are_limited_to_z_max() {
+    use reentry::campaign::sampling::dist::{support, Z_MAX};
+    use reentry::campaign::sampling::rng::bits_to_open_unit;
+    // The extreme uniforms the samplers make, and |Φ⁻¹| there: 8.2095361516013868556
+    // (50-digit mpmath), below the limit.
+    let (lo, hi) = (bits_to_open_unit(0), bits_to_open_unit(u64::MAX));
+    assert_eq!(lo, 2f64.powi(-53));
+    assert_eq!(hi, 1.0 - 2f64.powi(-53));
+    assert_rel(normal_quantile(lo), -8.209_536_151_601_386_9, 1e-15);
+    assert_rel(normal_quantile(hi), 8.209_536_151_601_386_9, 1e-15);
+    assert!(Z_MAX > 8.209_536_151_601_386_9 && Z_MAX < 8.5);
+    // quantile is finite at 0 and 1 and stays inside the support it advertises.
+    let d = Distribution::Normal { mean: 3.0, sd: 2.0 };
+    assert_eq!(support(&d), (3.0 - 2.0 * Z_MAX, 3.0 + 2.0 * Z_MAX));
+    assert_eq!(quantile(&d, 0.0), support(&d).0);
+    assert_eq!(quantile(&d, 1.0), support(&d).1);
+    assert_eq!(quantile(&d, lo), 3.0 + 2.0 * normal_quantile(lo));
+}
+
+#[test]
+fn quantile_is_total() {
+    // Parameter sets a spec refuses give NaN, never a panic.
+    assert!(quantile(&truncated(0.0, 1.0, 2.0, 1.0), 0.5).is_nan());
+    assert!(quantile(&truncated(0.0, 1.0, f64::NAN, 1.0), 0.5).is_nan());
+    assert!(quantile(&truncated(f64::NAN, 1.0, 0.0, 1.0), 0.5).is_nan());
+    let reversed = Distribution::Uniform { min: 1.0, max: 0.0 };
+    assert!(quantile(&reversed, 0.5).is_nan());
+    // u outside [0, 1] is taken as the nearest end.
+    let u = Distribution::Uniform { min: 0.0, max: 1.0 };
+    assert_eq!(quantile(&u, 2.0), 1.0);
+    assert_eq!(quantile(&u, -1.0), 0.0);
+}
+
+// ------------------------------------------------------------------------------------
 // dist: sampling
 // ------------------------------------------------------------------------------------
 

@@ -195,11 +195,6 @@ fn normal_parts(x: f64) -> (f64, f64, f64) {
     }
 }
 
-/// ln Q(x) for x ≥ 0, finite however far out x is.
-fn ln_normal_sf(x: f64) -> f64 {
-    (0.5 * erfcx_pos(x * std::f64::consts::FRAC_1_SQRT_2)).ln() - 0.5 * x * x
-}
-
 // ---------------------------------------------------------------------------------
 // Φ⁻¹: M. J. Wichura, "Algorithm AS 241: The percentage points of the normal
 // distribution", Applied Statistics 37 (1988) 477–484 (PPND16).
@@ -311,67 +306,132 @@ pub fn normal_quantile(p: f64) -> f64 {
     }
 }
 
-/// Q⁻¹ from ln q: the x ≥ 0 with ln Q(x) = `ln_q`, for tail masses too small for a
-/// double. AS241's tail formula gives the start; Newton on ln Q (smooth, concave, so
-/// monotone after the first step) polishes it to full precision.
-fn upper_quantile_from_ln(ln_q: f64) -> f64 {
-    if ln_q == f64::NEG_INFINITY {
-        return f64::INFINITY;
+/// ln(Q(a + e) / Q(a)) for a ≥ 0 and e ≥ 0: the log of the tail mass beyond a + e relative to
+/// that beyond a. Written with Q(x) = ½·erfcx(x/√2)·e^{−x²/2}, so that only
+/// ((a + e)² − a²)/2 = e·(a + e/2) is formed, never a² itself: finite for every finite a,
+/// however far out (a² overflows beyond 1.3e154).
+fn ln_tail_ratio(a: f64, e: f64) -> f64 {
+    if e <= 0.0 {
+        return 0.0;
     }
-    let mut x = as241_tail((-ln_q).sqrt());
-    for _ in 0..6 {
-        // d ln Q / dx = −φ(x)/Q(x) = −√(2/π) / erfcx(x/√2).
-        let slope = -SQRT_2_OVER_PI / erfcx_pos(x * std::f64::consts::FRAC_1_SQRT_2);
-        let step = (ln_normal_sf(x) - ln_q) / slope;
-        x -= step;
-        if step.abs() <= 1e-15 * x {
+    let ln_erfcx_ratio = if a > 1e8 {
+        // erfcx(y) = (1 − 1/(2y²) + …)/(y√π): the ratio is a/(a + e) to within 2e/a³.
+        -(e / a).ln_1p()
+    } else {
+        let y0 = a * std::f64::consts::FRAC_1_SQRT_2;
+        let y1 = (a + e) * std::f64::consts::FRAC_1_SQRT_2;
+        (erfcx_pos(y1) / erfcx_pos(y0)).ln()
+    };
+    ln_erfcx_ratio - e * (a + 0.5 * e)
+}
+
+/// The excess e ∈ [0, `e_max`] over the near bound a ≥ 0 with ln(Q(a + e)/Q(a)) = `target`
+/// (≤ 0): the far-tail inverse CDF in the form that needs no tail mass as a double.
+///
+/// ln Q is concave, so Newton's method started right of the root stays right of it and
+/// converges monotonically. The start is the root of the quadratic part alone,
+/// e·(a + e/2) = −target, i.e. e = √(a² − 2·target) − a (formed as a ratio with `hypot`,
+/// exact and overflow-free); the erfcx factor only lowers the ratio, so that start lies at or
+/// beyond the root. For large a this is the exponential limit: a·e → Exp(1) in distribution.
+fn tail_excess(a: f64, e_max: f64, target: f64) -> f64 {
+    if !(target < 0.0) {
+        return 0.0;
+    }
+    if target == f64::NEG_INFINITY {
+        return e_max;
+    }
+    let two_l = -2.0 * target;
+    let mut e = (two_l / (a + a.hypot(two_l.sqrt()))).min(e_max);
+    for _ in 0..100 {
+        let g = ln_tail_ratio(a, e) - target;
+        if !(g < 0.0) {
+            break;
+        }
+        // |d/de ln Q(a + e)| = φ/Q = √(2/π) / erfcx((a + e)/√2).
+        let slope = SQRT_2_OVER_PI / erfcx_pos((a + e) * std::f64::consts::FRAC_1_SQRT_2);
+        let next = (e + g / slope).max(0.0);
+        if !(next < e) {
+            break;
+        }
+        let step = e - next;
+        e = next;
+        if step <= 2.0 * f64::EPSILON * e {
             break;
         }
     }
-    x
+    e
 }
 
 /// Tail masses below this are handled in log space.
 const TINY_MASS: f64 = 1e-280;
 
-/// The truncated quantile for 0 ≤ a < b when even Q(a) is too small for a double:
-/// solves ln Q(x) = ln Q(a) + ln(1 − u(1 − R)), R = Q(b)/Q(a), for the quantile at
-/// `u` counted from a (`from_top = false`), or ln Q(x) = ln Q(a) + ln(R + u(1 − R)) for
-/// the quantile at `u` counted from b (`from_top = true`, for the mirrored lower tail).
-fn far_upper_truncated_quantile(a: f64, b: f64, u: f64, from_top: bool) -> f64 {
-    let ln_qa = ln_normal_sf(a);
-    let ln_qb = if b == f64::INFINITY {
+/// The excess over the near bound of the truncated quantile for 0 ≤ a < b when even Q(a) is
+/// too small for a double: with R = Q(b)/Q(a), solves ln(Q(a + e)/Q(a)) = ln(1 − u(1 − R)) for
+/// the quantile at `u` counted from a (`from_top = false`), or = ln(R + u(1 − R)) for the
+/// quantile at `u` counted from b (`from_top = true`, for the mirrored lower tail; no 1 − u is
+/// formed).
+fn far_tail_excess(a: f64, b: f64, u: f64, from_top: bool) -> f64 {
+    if a == f64::INFINITY {
+        return 0.0; // all the mass sits at the near bound
+    }
+    let e_max = b - a;
+    let ln_r = if e_max == f64::INFINITY {
         f64::NEG_INFINITY
     } else {
-        ln_normal_sf(b)
+        ln_tail_ratio(a, e_max)
     };
-    let d = ln_qb - ln_qa;
-    let one_minus_r = -d.exp_m1();
-    let ln_frac = if from_top {
-        (d.exp() + u * one_minus_r).ln()
+    let one_minus_r = -ln_r.exp_m1();
+    let target = if from_top {
+        (ln_r.exp() + u * one_minus_r).ln()
     } else {
         (-u * one_minus_r).ln_1p()
     };
-    upper_quantile_from_ln(ln_qa + ln_frac)
+    tail_excess(a, e_max, target).min(e_max)
 }
 
-/// The quantile at `u` of N(0,1) truncated to [a, b] (a < b, either may be infinite).
+/// `x` limited to [lo, hi] without the panics of `f64::clamp` (lo > hi or a NaN bound give a
+/// value, not an abort).
+#[inline]
+fn limit(x: f64, lo: f64, hi: f64) -> f64 {
+    x.max(lo).min(hi)
+}
+
+/// The point a fraction `t` ∈ [0, 1] of the way from `lo` to `hi` (lo < hi), inside [lo, hi]
+/// and finite for any finite bounds: `lo + t (hi − lo)`, or `(1 − t) lo + t hi` where hi − lo
+/// would overflow (bounds of opposite signs, so neither term can).
+pub fn lerp(lo: f64, hi: f64, t: f64) -> f64 {
+    let width = hi - lo;
+    let x = if width.is_finite() {
+        lo + t * width
+    } else {
+        (1.0 - t) * lo + t * hi
+    };
+    limit(x, lo, hi)
+}
+
+/// Where the standardised truncation [a, b] is so far out that its mass is not a double:
+/// `Some(true)` beyond the upper tail, `Some(false)` beyond the lower tail.
+fn far_side(a: f64, b: f64) -> Option<bool> {
+    if a >= 0.0 && normal_sf(a) < TINY_MASS {
+        Some(true)
+    } else if b <= 0.0 && normal_cdf(b) < TINY_MASS {
+        Some(false)
+    } else {
+        None
+    }
+}
+
+/// The quantile at `u` of N(0,1) truncated to [a, b] (a < b, either may be infinite), for
+/// truncations whose mass is a double (see [`far_side`] for the others).
 ///
 /// With M = Φ(b) − Φ(a), the target Φ(x) = Φ(a) + uM is formed in whichever of three
 /// forms keeps its relative accuracy — centred (Φ − ½, near the middle), lower-tail
 /// mass Φ(a) + uM, or upper-tail mass Q(a) − uM — and fed to the matching branch of
 /// AS241, so no bound is ever lost to 1 − Φ cancellation: truncation to [5, 6] or
-/// [−6, −5] is as accurate as no truncation. Bounds so far out that the tail mass
-/// underflows (|bound| ≳ 37) are solved in log space.
+/// [−6, −5] is as accurate as no truncation.
 fn std_truncated_quantile(a: f64, b: f64, u: f64) -> f64 {
     let (pa, qa, ca) = normal_parts(a);
     let (pb, qb, cb) = normal_parts(b);
-    if a >= 0.0 && qa < TINY_MASS {
-        return far_upper_truncated_quantile(a, b, u, false).clamp(a, b);
-    }
-    if b <= 0.0 && pb < TINY_MASS {
-        return (-far_upper_truncated_quantile(-b, -a, u, true)).clamp(a, b);
-    }
     let mass = if a >= 0.0 {
         qa - qb
     } else if b <= 0.0 {
@@ -387,49 +447,85 @@ fn std_truncated_quantile(a: f64, b: f64, u: f64) -> f64 {
     } else {
         as241_tail((-(qa - u * mass).ln()).sqrt())
     };
-    z.clamp(a, b)
+    limit(z, a, b)
 }
 
-/// The inverse CDF of `d` at `u` ∈ [0, 1].
+/// The largest |z| a normal draw takes: the standard normal quantile is limited to
+/// [−Z_MAX, Z_MAX], so a normal with mean m and sd s draws only from m ± Z_MAX·s (see
+/// [`support`]).
 ///
-/// * `Uniform`: `min + u (max − min)`.
-/// * `Normal`: `mean + sd Φ⁻¹(u)` (±∞ at u = 0 or 1, unless sd = 0).
-/// * `TruncatedNormal`: the normal's inverse CDF on [Φ(α), Φ(β)], α, β the
-///   standardised bounds, with the target probability formed on whichever side (lower
-///   tail, centre, upper tail) keeps it accurate, so truncation far out, e.g. to
-///   [mean + 5 sd, mean + 6 sd], loses nothing. Always within [min, max]; infinite
-///   bounds are allowed.
+/// Every uniform fed to a quantile lies in [2⁻⁵³, 1 − 2⁻⁵³]: [`sample`] uses
+/// [`bits_to_open_unit`] (odd multiples of 2⁻⁵³), and the design uniforms are multiples of
+/// 2⁻⁵³ below 1 held off 0 by 2⁻⁵³. The largest |Φ⁻¹(u)| they reach is
+/// |Φ⁻¹(2⁻⁵³)| = 8.2095361516013869 (50-digit reference; AS241 gives the same double), so the
+/// limit never changes a draw; it makes the bound a guarantee and [`quantile`] finite at
+/// u = 0 and 1. The Gauss–Markov density profile limits its normals to the same value.
+pub const Z_MAX: f64 = 8.3;
+
+/// The values [`quantile`] can return for `d`, as (lowest, highest): the bounds of a uniform or
+/// truncated normal, and mean ∓ Z_MAX·sd for a normal, formed exactly as [`quantile`] forms
+/// its extremes (so the bounds are attained, not approximated).
+pub fn support(d: &Distribution) -> (f64, f64) {
+    match *d {
+        Distribution::Uniform { min, max } | Distribution::TruncatedNormal { min, max, .. } => {
+            (min, max)
+        }
+        Distribution::Normal { mean, sd } => (mean + sd * -Z_MAX, mean + sd * Z_MAX),
+    }
+}
+
+/// The inverse CDF of `d` at `u` ∈ [0, 1]. Total: it never panics, and for the parameter sets
+/// a spec accepts (finite, sd > 0, min < max) it is finite, inside [`support`] and
+/// non-decreasing in u. Parameters a spec refuses (NaN, min > max) give NaN.
 ///
-/// A zero sd gives the mean (clamped into [min, max] for the truncated normal).
+/// * `Uniform`: `min + u (max − min)`, or `(1 − u) min + u max` where max − min would overflow;
+///   limited to [min, max].
+/// * `Normal`: `mean + sd Φ⁻¹(u)` with Φ⁻¹ limited to ±[`Z_MAX`].
+/// * `TruncatedNormal`: the normal's inverse CDF on [Φ(α), Φ(β)], α, β the standardised
+///   bounds, with the target probability formed on whichever side (lower tail, centre, upper
+///   tail) keeps it accurate, so truncation far out, e.g. to [mean + 5 sd, mean + 6 sd], loses
+///   nothing. Where the truncated mass is below 1e-280 (a bound more than ~36 sd beyond the
+///   mean, e.g. mean 0, sd 1e-3 on [5, 6], or sd 1e-300) it is solved for the excess over the
+///   near bound in log space ([`tail_excess`]) and returned as that bound plus sd × excess, so
+///   it keeps full precision however far out. Always within [min, max]; infinite bounds are
+///   allowed.
 ///
-/// # Panics
-/// For a truncated normal with min > max or a NaN bound.
+/// A zero sd gives the mean (limited to [min, max] for the truncated normal).
 pub fn quantile(d: &Distribution, u: f64) -> f64 {
-    debug_assert!((0.0..=1.0).contains(&u), "u = {u} outside [0, 1]");
+    let u = u.clamp(0.0, 1.0);
     match *d {
         Distribution::Uniform { min, max } => {
             if min == max {
-                min
-            } else {
-                min + u * (max - min)
+                return min;
             }
+            if !(min < max) {
+                return f64::NAN;
+            }
+            lerp(min, max, u)
         }
         Distribution::Normal { mean, sd } => {
             if sd == 0.0 {
                 mean
             } else {
-                mean + sd * normal_quantile(u)
+                mean + sd * normal_quantile(u).clamp(-Z_MAX, Z_MAX)
             }
         }
         Distribution::TruncatedNormal { mean, sd, min, max } => {
-            assert!(min <= max, "truncation [{min}, {max}] is empty");
+            if !(min <= max) || mean.is_nan() || sd.is_nan() {
+                return f64::NAN;
+            }
             let sd = sd.abs();
             if sd == 0.0 || min == max {
-                return mean.clamp(min, max);
+                return limit(mean, min, max);
             }
             let a = (min - mean) / sd;
             let b = (max - mean) / sd;
-            (mean + sd * std_truncated_quantile(a, b, u)).clamp(min, max)
+            let x = match far_side(a, b) {
+                Some(true) => min + sd * far_tail_excess(a, b, u, false),
+                Some(false) => max - sd * far_tail_excess(-b, -a, u, true),
+                None => mean + sd * std_truncated_quantile(a, b, u),
+            };
+            limit(x, min, max)
         }
     }
 }
@@ -455,14 +551,28 @@ mod tests {
     }
 
     #[test]
-    fn ln_sf_matches_sf() {
-        for &x in &[0.0, 0.3, 1.0, 3.0, 8.0, 20.0, 37.0] {
-            let a = ln_normal_sf(x);
-            let b = normal_sf(x).ln();
-            assert!(
-                (a - b).abs() <= 1e-14 * b.abs().max(1.0),
-                "x={x}: {a} vs {b}"
-            );
+    fn ln_tail_ratio_matches_the_ratio_of_tail_masses() {
+        for &a in &[0.0, 0.3, 1.0, 3.0, 8.0, 20.0] {
+            for &e in &[1e-9, 1e-3, 0.5, 2.0, 7.0] {
+                let got = ln_tail_ratio(a, e);
+                let want = (normal_sf(a + e) / normal_sf(a)).ln();
+                assert!(
+                    (got - want).abs() <= 1e-13 * want.abs() + 4e-16,
+                    "a={a}, e={e}: {got} vs {want}"
+                );
+            }
         }
+        // Where neither mass is a double; references from 60-digit mpmath,
+        // log(erfc((a+e)/√2)/erfc(a/√2)) at the exact doubles a, e.
+        for (a, e, want) in [
+            (1e10, 3e-10, -2.999_999_999_999_999_980_1),
+            (40.0, 0.5, -20.137_407_230_284_230_191),
+            (1e5, 1e-5, -1.000_000_000_150_000_081_8),
+            (5000.0, 2e-4, -1.000_000_059_999_996_047_9),
+        ] {
+            let got = ln_tail_ratio(a, e);
+            assert!((got / want - 1.0).abs() < 4e-15, "a={a}, e={e}: {got} vs {want}");
+        }
+        assert!(ln_tail_ratio(1.7e308, 1e-308).is_finite());
     }
 }

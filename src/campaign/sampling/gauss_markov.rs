@@ -15,6 +15,8 @@
 
 use rand_distr::{Distribution as _, StandardNormal};
 
+use super::dist::Z_MAX;
+
 /// Representative 1σ of the total (ln) density perturbation, percent, against altitude,
 /// km: [`DEFAULT_SIGMA_PCT`], with [`DEFAULT_CORRELATION_KM`].
 ///
@@ -84,7 +86,13 @@ fn is_sorted(table: &[(f64, f64)]) -> bool {
 ///
 /// `correlation_km` is the correlation length L (∞ gives one fully correlated scale
 /// factor per profile, 0 gives independent nodes). Draws `out.len()` standard
-/// normals (`rand_distr::StandardNormal`) from `rng`, in node order; allocates nothing.
+/// normals (`rand_distr::StandardNormal`, limited to ±[`Z_MAX`]) from `rng`, in node order;
+/// allocates nothing.
+///
+/// Bound: with |w| ≤ Z_MAX, |u_k| ≤ Z_MAX·(φ^k + √(1 − φ²)(1 − φ^k)/(1 − φ)) ≤ Z_MAX·(1 + √(2k))
+/// for every φ, so |δ(z_k)| ≤ 0.01·σ_max·Z_MAX·(1 + √(2k)), σ_max in percent. Over the
+/// campaign's 76 nodes (k ≤ 75) that is 1.1·σ_max: with the spec's cap of σ ≤ 100 %,
+/// |δ| ≤ 110 and exp(δ) stays finite and positive.
 pub fn fill_profile<R: rand::Rng + ?Sized>(
     rng: &mut R,
     sigma_pct: &[(f64, f64)],
@@ -105,7 +113,10 @@ pub fn fill_profile<R: rand::Rng + ?Sized>(
     let mut u = 0.0;
     let mut seg = 0;
     for (k, slot) in out.iter_mut().enumerate() {
+        // Limited like every other normal draw, so that |u_k| ≤ Z_MAX·(1 + √(2k)) whatever the
+        // generator's tail does (the limit changes a draw with probability ~1e-16).
         let w: f64 = StandardNormal.sample(rng);
+        let w = w.clamp(-Z_MAX, Z_MAX);
         u = if k == 0 { w } else { phi * u + innovation * w };
         let (sigma, s) = interp_from(sigma_pct, k as f64 * step_km, seg);
         seg = s;
