@@ -320,7 +320,10 @@ fn far_truncated_normal_matches_high_precision_references() {
         (1.0 - f64::EPSILON / 2.0, 5.000_007_347_354_421_679_8),
     ] {
         let x = quantile(&d, u);
-        assert!((x - want).abs() <= 2.0 * f64::EPSILON * want, "u = {u}: {x} vs {want}");
+        assert!(
+            (x - want).abs() <= 2.0 * f64::EPSILON * want,
+            "u = {u}: {x} vs {want}"
+        );
     }
     // The mirror image, on the lower side.
     let d = truncated(0.0, 1e-3, -6.0, -5.0);
@@ -329,7 +332,10 @@ fn far_truncated_normal_matches_high_precision_references() {
         (1e-6, -5.000_002_763_101_237_596),
     ] {
         let x = quantile(&d, u);
-        assert!((x - want).abs() <= 2.0 * f64::EPSILON * 5.0, "u = {u}: {x} vs {want}");
+        assert!(
+            (x - want).abs() <= 2.0 * f64::EPSILON * 5.0,
+            "u = {u}: {x} vs {want}"
+        );
     }
     // Narrow and far: 40 sd out, 0.01 sd wide.
     let x = quantile(&truncated(0.0, 1.0, 40.0, 40.01), 0.5);
@@ -374,7 +380,10 @@ fn far_truncated_draws_are_finite_distinct_and_inside() {
     assert!(xs.iter().all(|&x| x.is_finite() && (5.0..6.0).contains(&x)));
     // Not stuck on a bound: the mean excess is sd²/Δ = 2e-7 (to 5 standard errors).
     let excess = xs.iter().map(|x| x - 5.0).sum::<f64>() / xs.len() as f64;
-    assert!((excess / 2e-7 - 1.0).abs() < 5.0 / 100.0, "mean excess {excess}");
+    assert!(
+        (excess / 2e-7 - 1.0).abs() < 5.0 / 100.0,
+        "mean excess {excess}"
+    );
 }
 
 #[test]
@@ -406,7 +415,7 @@ fn normal_draws_are_limited_to_z_max() {
     assert_eq!(hi, 1.0 - 2f64.powi(-53));
     assert_rel(normal_quantile(lo), -8.209_536_151_601_386_9, 1e-15);
     assert_rel(normal_quantile(hi), 8.209_536_151_601_386_9, 1e-15);
-    assert!(Z_MAX > 8.209_536_151_601_386_9 && Z_MAX < 8.5);
+    const { assert!(Z_MAX > 8.209_536_151_601_386_9 && Z_MAX < 8.5) };
     // quantile is finite at 0 and 1 and stays inside the support it advertises.
     let d = Distribution::Normal { mean: 3.0, sd: 2.0 };
     assert_eq!(support(&d), (3.0 - 2.0 * Z_MAX, 3.0 + 2.0 * Z_MAX));

@@ -306,51 +306,104 @@ pub fn normal_quantile(p: f64) -> f64 {
     }
 }
 
+/// ln(g(a + e)/g(a)) for a ≥ 30, where g(x) = x·√π·erfcx(x/√2) = 1 + Σ cₙ tⁿ, t = 1/x²,
+/// cₙ = (−1)ⁿ (2n − 1)!! (the asymptotic series; |Σ| ≤ 1.1e-3 there and nine terms leave
+/// 1e-19). The difference of the sums is formed as (t₁ − t₀)·Σ cₙ (t₁ⁿ − t₀ⁿ)/(t₁ − t₀), with
+/// t₁ − t₀ = −(e/a)(2 + e/a)/(a + e)² exact to rounding, so no cancellation is left: the
+/// result keeps its relative precision however small e is.
+fn ln_erfcx_asymptotic_ratio(a: f64, e: f64) -> f64 {
+    let b = a + e;
+    let (t0, t1) = (1.0 / (a * a), 1.0 / (b * b));
+    let dt = -(e / a) * ((2.0 + e / a) / (b * b));
+    let (mut c, mut g0, mut t0n) = (1.0, 0.0, 1.0);
+    // h = (t₁ⁿ − t₀ⁿ)/(t₁ − t₀) = Σ_{k<n} t₁ᵏ t₀ⁿ⁻¹⁻ᵏ, by h ← t₀·h + t₁ⁿ⁻¹.
+    let (mut h, mut t1k, mut dsum) = (0.0, 1.0, 0.0);
+    for n in 1..=8 {
+        c *= -((2 * n - 1) as f64);
+        h = t0 * h + t1k;
+        t1k *= t1;
+        dsum += c * h;
+        t0n *= t0;
+        g0 += c * t0n;
+    }
+    (dt * dsum / (1.0 + g0)).ln_1p()
+}
+
+/// Gauss–Legendre nodes and weights on [−1, 1], 8 points (positive half; 22-digit values of
+/// the roots of P₈ computed with mpmath).
+const GAUSS_LEGENDRE_8: [(f64, f64); 4] = [
+    (0.183_434_642_495_649_804_9, 0.362_683_783_378_361_982_97),
+    (0.525_532_409_916_328_985_8, 0.313_706_645_877_887_287_34),
+    (0.796_666_477_413_626_739_6, 0.222_381_034_453_374_470_54),
+    (0.960_289_856_497_536_231_7, 0.101_228_536_290_376_259_15),
+];
+
+/// The inverse Mills ratio φ(x)/Q(x) = −d ln Q/dx, for x ≥ 0.
+#[inline]
+fn inverse_mills(x: f64) -> f64 {
+    SQRT_2_OVER_PI / erfcx_pos(x * std::f64::consts::FRAC_1_SQRT_2)
+}
+
 /// ln(Q(a + e) / Q(a)) for a ≥ 0 and e ≥ 0: the log of the tail mass beyond a + e relative to
-/// that beyond a. Written with Q(x) = ½·erfcx(x/√2)·e^{−x²/2}, so that only
-/// ((a + e)² − a²)/2 = e·(a + e/2) is formed, never a² itself: finite for every finite a,
-/// however far out (a² overflows beyond 1.3e154).
+/// that beyond a, to a few ulps in relative terms for every a and e. It never forms a² (which
+/// overflows beyond 1.3e154) or a tail mass (which underflows beyond 38):
+///
+/// * a ≥ 30: with Q(x) = ½·erfcx(x/√2)·e^{−x²/2}, −e(a + e/2) − ln(1 + e/a) plus the
+///   asymptotic series of erfcx (see [`ln_erfcx_asymptotic_ratio`]);
+/// * a < 30, e ≤ 1: −∫ φ/Q over [a, a + e] by 8-point Gauss–Legendre (φ/Q is analytic, its
+///   nearest complex singularity 2.8 away, so the rule is exact to ~1e-17);
+/// * a < 30, e > 1: the ratio of two erfcx values (then |result| > 0.79, so their ~1e-16
+///   errors are relative ones).
 fn ln_tail_ratio(a: f64, e: f64) -> f64 {
     if e <= 0.0 {
         return 0.0;
     }
-    let ln_erfcx_ratio = if a > 1e8 {
-        // erfcx(y) = (1 − 1/(2y²) + …)/(y√π): the ratio is a/(a + e) to within 2e/a³.
-        -(e / a).ln_1p()
-    } else {
-        let y0 = a * std::f64::consts::FRAC_1_SQRT_2;
-        let y1 = (a + e) * std::f64::consts::FRAC_1_SQRT_2;
-        (erfcx_pos(y1) / erfcx_pos(y0)).ln()
-    };
-    ln_erfcx_ratio - e * (a + 0.5 * e)
+    if a >= 30.0 {
+        return -(e / a).ln_1p() + ln_erfcx_asymptotic_ratio(a, e) - e * (a + 0.5 * e);
+    }
+    if e <= 1.0 {
+        let (mid, half) = (a + 0.5 * e, 0.5 * e);
+        let integral: f64 = GAUSS_LEGENDRE_8
+            .iter()
+            .map(|&(x, w)| w * (inverse_mills(mid - half * x) + inverse_mills(mid + half * x)))
+            .sum();
+        return -half * integral;
+    }
+    let y0 = a * std::f64::consts::FRAC_1_SQRT_2;
+    let y1 = (a + e) * std::f64::consts::FRAC_1_SQRT_2;
+    (erfcx_pos(y1) / erfcx_pos(y0)).ln() - e * (a + 0.5 * e)
 }
 
 /// The excess e ∈ [0, `e_max`] over the near bound a ≥ 0 with ln(Q(a + e)/Q(a)) = `target`
 /// (≤ 0): the far-tail inverse CDF in the form that needs no tail mass as a double.
 ///
 /// ln Q is concave, so Newton's method started right of the root stays right of it and
-/// converges monotonically. The start is the root of the quadratic part alone,
+/// converges monotonically. Two starts lie right of the root, and the nearer is taken: the
+/// root of the tangent at e = 0, e = −target/(φ/Q)(a) (a concave function lies below its
+/// tangent), close for a small excess; and the root of the quadratic part alone,
 /// e·(a + e/2) = −target, i.e. e = √(a² − 2·target) − a (formed as a ratio with `hypot`,
-/// exact and overflow-free); the erfcx factor only lowers the ratio, so that start lies at or
-/// beyond the root. For large a this is the exponential limit: a·e → Exp(1) in distribution.
+/// overflow-free; the erfcx factor only lowers the ratio), close for a large one. For large
+/// a this is the exponential limit: a·e → Exp(1) in distribution.
 fn tail_excess(a: f64, e_max: f64, target: f64) -> f64 {
-    if !(target < 0.0) {
+    if target >= 0.0 || target.is_nan() {
         return 0.0;
     }
     if target == f64::NEG_INFINITY {
         return e_max;
     }
     let two_l = -2.0 * target;
-    let mut e = (two_l / (a + a.hypot(two_l.sqrt()))).min(e_max);
+    let tangent = -target / inverse_mills(a);
+    let quadratic = two_l / (a + a.hypot(two_l.sqrt()));
+    let mut e = tangent.min(quadratic).min(e_max);
     for _ in 0..100 {
         let g = ln_tail_ratio(a, e) - target;
-        if !(g < 0.0) {
+        if g >= 0.0 || g.is_nan() {
             break;
         }
-        // |d/de ln Q(a + e)| = φ/Q = √(2/π) / erfcx((a + e)/√2).
-        let slope = SQRT_2_OVER_PI / erfcx_pos((a + e) * std::f64::consts::FRAC_1_SQRT_2);
+        // |d/de ln Q(a + e)| = φ/Q.
+        let slope = inverse_mills(a + e);
         let next = (e + g / slope).max(0.0);
-        if !(next < e) {
+        if next >= e || next.is_nan() {
             break;
         }
         let step = e - next;
@@ -362,23 +415,20 @@ fn tail_excess(a: f64, e_max: f64, target: f64) -> f64 {
     e
 }
 
-/// Tail masses below this are handled in log space.
-const TINY_MASS: f64 = 1e-280;
-
-/// The excess over the near bound of the truncated quantile for 0 ≤ a < b when even Q(a) is
-/// too small for a double: with R = Q(b)/Q(a), solves ln(Q(a + e)/Q(a)) = ln(1 − u(1 − R)) for
-/// the quantile at `u` counted from a (`from_top = false`), or = ln(R + u(1 − R)) for the
-/// quantile at `u` counted from b (`from_top = true`, for the mirrored lower tail; no 1 − u is
-/// formed).
-fn far_tail_excess(a: f64, b: f64, u: f64, from_top: bool) -> f64 {
+/// The excess over the near bound a ≥ 0 of the quantile at `u` of N(0,1) truncated to
+/// [a, a + w]: with R = Q(a + w)/Q(a), solves ln(Q(a + e)/Q(a)) = ln(1 − u(1 − R)) counted
+/// from a (`from_top = false`), or = ln(R + u(1 − R)) counted from the far end (`from_top =
+/// true`, for the mirrored lower tail; no 1 − u is formed). The width w is given, not formed
+/// from the standardised bounds, so a truncation narrow against its distance from the mean
+/// (mean 1e300, sd 1e299 on [0, 1]) keeps its shape.
+fn tail_excess_at(a: f64, w: f64, u: f64, from_top: bool) -> f64 {
     if a == f64::INFINITY {
         return 0.0; // all the mass sits at the near bound
     }
-    let e_max = b - a;
-    let ln_r = if e_max == f64::INFINITY {
+    let ln_r = if w == f64::INFINITY {
         f64::NEG_INFINITY
     } else {
-        ln_tail_ratio(a, e_max)
+        ln_tail_ratio(a, w)
     };
     let one_minus_r = -ln_r.exp_m1();
     let target = if from_top {
@@ -386,7 +436,7 @@ fn far_tail_excess(a: f64, b: f64, u: f64, from_top: bool) -> f64 {
     } else {
         (-u * one_minus_r).ln_1p()
     };
-    tail_excess(a, e_max, target).min(e_max)
+    tail_excess(a, w, target).min(w)
 }
 
 /// `x` limited to [lo, hi] without the panics of `f64::clamp` (lo > hi or a NaN bound give a
@@ -409,20 +459,8 @@ pub fn lerp(lo: f64, hi: f64, t: f64) -> f64 {
     limit(x, lo, hi)
 }
 
-/// Where the standardised truncation [a, b] is so far out that its mass is not a double:
-/// `Some(true)` beyond the upper tail, `Some(false)` beyond the lower tail.
-fn far_side(a: f64, b: f64) -> Option<bool> {
-    if a >= 0.0 && normal_sf(a) < TINY_MASS {
-        Some(true)
-    } else if b <= 0.0 && normal_cdf(b) < TINY_MASS {
-        Some(false)
-    } else {
-        None
-    }
-}
-
-/// The quantile at `u` of N(0,1) truncated to [a, b] (a < b, either may be infinite), for
-/// truncations whose mass is a double (see [`far_side`] for the others).
+/// The quantile at `u` of N(0,1) truncated to [a, b] (a < b, either may be infinite); used
+/// for truncations around the mean (a < 0 < b), whose mass is at least of order the width.
 ///
 /// With M = Φ(b) − Φ(a), the target Φ(x) = Φ(a) + uM is formed in whichever of three
 /// forms keeps its relative accuracy — centred (Φ − ½, near the middle), lower-tail
@@ -440,12 +478,14 @@ fn std_truncated_quantile(a: f64, b: f64, u: f64) -> f64 {
         cb - ca
     };
     let c = ca + u * mass;
+    // The tail masses are ≥ 0 in exact arithmetic; rounding must not make one negative
+    // (whose log is NaN) next to u = 1.
     let z = if c.abs() <= 0.425 {
         as241_central(c)
     } else if c < 0.0 {
-        -as241_tail((-(pa + u * mass).ln()).sqrt())
+        -as241_tail((-(pa + u * mass).max(0.0).ln()).sqrt())
     } else {
-        as241_tail((-(qa - u * mass).ln()).sqrt())
+        as241_tail((-(qa - u * mass).max(0.0).ln()).sqrt())
     };
     limit(z, a, b)
 }
@@ -481,14 +521,14 @@ pub fn support(d: &Distribution) -> (f64, f64) {
 /// * `Uniform`: `min + u (max − min)`, or `(1 − u) min + u max` where max − min would overflow;
 ///   limited to [min, max].
 /// * `Normal`: `mean + sd Φ⁻¹(u)` with Φ⁻¹ limited to ±[`Z_MAX`].
-/// * `TruncatedNormal`: the normal's inverse CDF on [Φ(α), Φ(β)], α, β the standardised
-///   bounds, with the target probability formed on whichever side (lower tail, centre, upper
-///   tail) keeps it accurate, so truncation far out, e.g. to [mean + 5 sd, mean + 6 sd], loses
-///   nothing. Where the truncated mass is below 1e-280 (a bound more than ~36 sd beyond the
-///   mean, e.g. mean 0, sd 1e-3 on [5, 6], or sd 1e-300) it is solved for the excess over the
-///   near bound in log space ([`tail_excess`]) and returned as that bound plus sd × excess, so
-///   it keeps full precision however far out. Always within [min, max]; infinite bounds are
-///   allowed.
+/// * `TruncatedNormal` around its mean (min < mean < max): the normal's inverse CDF on
+///   [Φ(α), Φ(β)], α, β the standardised bounds, with the target probability formed on
+///   whichever side keeps it accurate (AS241).
+/// * `TruncatedNormal` with the mean outside [min, max]: the near bound plus sd times the
+///   excess over it, which solves ln(Q(α + e)/Q(α)) = ln(1 − u(1 − R)) in log space
+///   ([`tail_excess`]): no tail mass is formed, so bounds any number of sd out (mean 0,
+///   sd 1e-3 on [5, 6], or sd 1e-300) keep full precision, and for α → ∞ it tends to the
+///   exponential limit α·e → Exp(1). Always within [min, max]; infinite bounds are allowed.
 ///
 /// A zero sd gives the mean (limited to [min, max] for the truncated normal).
 pub fn quantile(d: &Distribution, u: f64) -> f64 {
@@ -498,7 +538,7 @@ pub fn quantile(d: &Distribution, u: f64) -> f64 {
             if min == max {
                 return min;
             }
-            if !(min < max) {
+            if min > max || min.is_nan() || max.is_nan() {
                 return f64::NAN;
             }
             lerp(min, max, u)
@@ -511,7 +551,7 @@ pub fn quantile(d: &Distribution, u: f64) -> f64 {
             }
         }
         Distribution::TruncatedNormal { mean, sd, min, max } => {
-            if !(min <= max) || mean.is_nan() || sd.is_nan() {
+            if min > max || min.is_nan() || max.is_nan() || mean.is_nan() || sd.is_nan() {
                 return f64::NAN;
             }
             let sd = sd.abs();
@@ -520,10 +560,15 @@ pub fn quantile(d: &Distribution, u: f64) -> f64 {
             }
             let a = (min - mean) / sd;
             let b = (max - mean) / sd;
-            let x = match far_side(a, b) {
-                Some(true) => min + sd * far_tail_excess(a, b, u, false),
-                Some(false) => max - sd * far_tail_excess(-b, -a, u, true),
-                None => mean + sd * std_truncated_quantile(a, b, u),
+            // With the mean outside [min, max], the draw is the near bound plus sd times the
+            // excess over it, solved in log space: exact however far out the bounds lie, and
+            // no cancellation in mean + sd·z.
+            let x = if a >= 0.0 {
+                min + sd * tail_excess_at(a, (max - min) / sd, u, false)
+            } else if b <= 0.0 {
+                max - sd * tail_excess_at(-b, (max - min) / sd, u, true)
+            } else {
+                mean + sd * std_truncated_quantile(a, b, u)
             };
             limit(x, min, max)
         }
@@ -552,26 +597,38 @@ mod tests {
 
     #[test]
     fn ln_tail_ratio_matches_the_ratio_of_tail_masses() {
-        for &a in &[0.0, 0.3, 1.0, 3.0, 8.0, 20.0] {
-            for &e in &[1e-9, 1e-3, 0.5, 2.0, 7.0] {
-                let got = ln_tail_ratio(a, e);
-                let want = (normal_sf(a + e) / normal_sf(a)).ln();
-                assert!(
-                    (got - want).abs() <= 1e-13 * want.abs() + 4e-16,
-                    "a={a}, e={e}: {got} vs {want}"
-                );
-            }
-        }
-        // Where neither mass is a double; references from 60-digit mpmath,
+        // Below the far tail: exact to ~1e-15 absolute. References from 60-digit mpmath,
         // log(erfc((a+e)/√2)/erfc(a/√2)) at the exact doubles a, e.
         for (a, e, want) in [
-            (1e10, 3e-10, -2.999_999_999_999_999_980_1),
-            (40.0, 0.5, -20.137_407_230_284_230_191),
-            (1e5, 1e-5, -1.000_000_000_150_000_081_8),
-            (5000.0, 2e-4, -1.000_000_059_999_996_047_9),
+            (3.0, 0.5, -1.758_339_086_833_743_391_7),
+            (8.0, 1e-3, -0.008_121_860_950_342_991_223_8),
+            (20.0, 1e-3, -0.020_050_251_836_937_496_376),
+            (20.0, 7.0, -164.798_987_097_559_088_64),
         ] {
             let got = ln_tail_ratio(a, e);
-            assert!((got / want - 1.0).abs() < 4e-15, "a={a}, e={e}: {got} vs {want}");
+            assert!(
+                (got - want).abs() <= 4e-15 * (1.0 + want.abs()),
+                "a={a}, e={e}: {got} vs {want}"
+            );
+        }
+        // The far tail, where neither mass is a double, down to tiny excesses. References
+        // from 80-digit mpmath, log(erfc((a+e)/√2)/erfc(a/√2)) at the exact doubles a, e.
+        for (a, e, want) in [
+            (40.0, 0.5, -20.137_407_230_284_230_191),
+            (40.0, 1e-9, -4.002_496_884_770_695_488_2e-8),
+            (36.0, 1e-12, -3.602_773_507_528_155_946_1e-11),
+            (30.0, 2.5, -78.204_879_181_337_102_804),
+            (1e3, 1e-15, -1.000_000_999_998_000_088_2e-12),
+            (5000.0, 2e-4, -1.000_000_059_999_996_047_9),
+            (1e5, 1e-5, -1.000_000_000_150_000_081_8),
+            (1e8, 3e-8, -3.000_000_000_000_000_481_9),
+            (1e10, 3e-10, -2.999_999_999_999_999_980_1),
+        ] {
+            let got = ln_tail_ratio(a, e);
+            assert!(
+                (got / want - 1.0).abs() < 4e-15,
+                "a={a}, e={e}: {got} vs {want}"
+            );
         }
         assert!(ln_tail_ratio(1.7e308, 1e-308).is_finite());
     }
