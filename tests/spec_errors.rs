@@ -174,10 +174,12 @@ const BAD: &[(&str, usize, Option<&str>, &str)] = &[
         "must be strictly between -90 and 90 degrees, got -95",
     ),
     (
-        "alpha-normal-unbounded.toml",
+        "alpha-normal-too-wide.toml",
         11,
-        Some("factors.alpha_deg.distribution"),
-        "an untruncated normal is unbounded; use distribution = \"truncated-normal\"",
+        Some("factors.alpha_deg.sd"),
+        // -5 ± 8.3 × 12 = [-104.6, 94.6]; the widest sd that fits is 85/8.3 = 10.24.
+        "draws from mean ± 8.3 sd = [-104.6, 94.6]; must be strictly between -90 and 90 degrees; \
+         use sd ≤ 10.2, or distribution = \"truncated-normal\" with min and max inside (-90, 90)",
     ),
     (
         "gamma-90.toml",
@@ -279,6 +281,259 @@ const BAD: &[(&str, usize, Option<&str>, &str)] = &[
         Some("dispersions.density_profile.correlation_km"),
         "must be greater than 0 km, got 0",
     ),
+    // Sizes: every count is bounded and multiplied without overflow.
+    (
+        "samples-too-many.toml",
+        8,
+        Some("design.samples"),
+        "must be at most 10000000000, the most cases a campaign may have, got 1000000000000",
+    ),
+    (
+        "samples-u64-max.toml",
+        8,
+        Some("design.samples"),
+        "must be at most 10000000000; got 18446744073709551615",
+    ),
+    (
+        "samples-times-vehicles.toml",
+        8,
+        Some("design.samples"),
+        "5000000000 samples × 3 vehicles = 15000000000 cases, more than the 10000000000",
+    ),
+    (
+        "grid-product-overflow.toml",
+        9,
+        Some("factors"),
+        "the grid has 10000000000 × 10000000000 = more than 18446744073709551615 points per vehicle",
+    ),
+    (
+        "grid-product-too-large.toml",
+        9,
+        Some("factors"),
+        "the grid has 100000 × 200000 = 20000000000 points per vehicle, more than the 10000000000",
+    ),
+    (
+        "grid-count-too-large.toml",
+        10,
+        Some("factors.alpha_deg.count"),
+        "must be at most 10000000000",
+    ),
+    (
+        "grid-times-vehicles.toml",
+        9,
+        Some("factors"),
+        "10000000000 grid points × 2 vehicles = 20000000000 cases",
+    ),
+    (
+        "too-many-batches.toml",
+        15,
+        Some("output.batch_size"),
+        // 2e9 / 1000 = 2e6 parts; 2e9 / 1e6 = 2000 cases per part at the least.
+        "make 2000000 part files, more than the 1000000; raise output.batch_size to at least 2000",
+    ),
+    (
+        "too-many-batches-default.toml",
+        8,
+        Some("output.batch_size"),
+        // ⌈5e9 / 4096⌉ = 1220704 parts.
+        "batches of 4096 (the default) make 1220704 part files; at least 5000",
+    ),
+    // Dispersions whose draws leave the physical domain, as sampled (|z| ≤ 8.3).
+    (
+        "mass-pct-normal-too-wide.toml",
+        15,
+        Some("dispersions.mass_pct.sd"),
+        // 8.3 × 30 = 249; 100 / 8.3 = 12.05.
+        "draws from mean ± 8.3 sd = [-249, 249]; must be greater than -100 %; use sd ≤ 12, or \
+         distribution = \"truncated-normal\" with min and max inside (-100, 1000], or \"uniform\"",
+    ),
+    (
+        "cd-pct-normal-too-wide.toml",
+        15,
+        Some("dispersions.cd_pct.sd"),
+        "[-124.5, 124.5]; must be greater than -100 %",
+    ),
+    (
+        "parachute-cd-pct-normal-too-wide.toml",
+        15,
+        Some("dispersions.parachute_cd_pct.sd"),
+        // 5 ± 166; (5 + 100) / 8.3 = 12.65.
+        "mean 5 and sd 20 draws from mean ± 8.3 sd = [-161, 171]; use sd ≤ 12.6",
+    ),
+    (
+        "density-scale-normal-too-wide.toml",
+        15,
+        Some("dispersions.density_scale_pct.sd"),
+        "[-107.9, 107.9]; must be greater than -100 %",
+    ),
+    (
+        "mass-pct-normal-mean-outside.toml",
+        15,
+        Some("dispersions.mass_pct.mean"),
+        "the mean itself is outside (-100, 1000]",
+    ),
+    (
+        "mass-pct-above-max.toml",
+        15,
+        Some("dispersions.mass_pct.max"),
+        "must be at most 1000 %",
+    ),
+    (
+        "cl-pct-huge.toml",
+        15,
+        Some("dispersions.cl_pct.min"),
+        "must be between -1000 % and 1000 %",
+    ),
+    (
+        "gamma-dispersion-past-90.toml",
+        14,
+        Some("dispersions.gamma_deg.min"),
+        // -89.5 - 1 = -90.5; the dispersion may go down to -90 - (-89.5) = -0.5.
+        "added to the design value of `factors.gamma_deg` (-89.5 to -85) that makes the flown \
+         entry flight-path angle -90.5; strictly between -90 and 90 degrees; keep min and max \
+         inside (-0.5, 175)",
+    ),
+    (
+        "gamma-dispersion-normal-past-90.toml",
+        14,
+        Some("dispersions.gamma_deg.sd"),
+        // -88 - 8.3 × 0.5 = -92.15; 2 / 8.3 = 0.241.
+        "flight-path angle -92.15; use sd ≤ 0.24",
+    ),
+    (
+        "velocity-dispersion-nonpositive.toml",
+        15,
+        Some("dispersions.velocity_m_s.sd"),
+        // 11000 - 8.3 × 2000 = -5600; 11000 / 8.3 = 1325.
+        "the default `entry.velocity_m_s` (11000) that makes the flown entry velocity -5600; \
+         greater than 0 m/s; use sd ≤ 1320",
+    ),
+    (
+        "velocity-dispersion-uniform-nonpositive.toml",
+        16,
+        Some("dispersions.velocity_m_s.min"),
+        "`factors.velocity_m_s` (100 to 200) that makes the flown entry velocity -50",
+    ),
+    (
+        "heading-dispersion-overflow.toml",
+        16,
+        Some("dispersions.heading_deg.max"),
+        "that makes the flown heading inf, but it must be a finite number",
+    ),
+    // Huge ranges.
+    (
+        "bank-normal-overflow.toml",
+        13,
+        Some("factors.bank_deg.sd"),
+        "draws from mean ± 8.3 sd = [-inf, inf]; must be a finite number",
+    ),
+    (
+        "gamma-uniform-huge.toml",
+        12,
+        Some("factors.gamma_deg.min"),
+        "must be strictly between -90 and 90 degrees, got -1.7e308",
+    ),
+    (
+        "velocity-1e300.toml",
+        15,
+        Some("entry.velocity_m_s"),
+        "must be at most 100000 m/s (above any solar-system entry",
+    ),
+    (
+        "altitude-too-high.toml",
+        15,
+        Some("entry.altitude_km"),
+        "must be at most 1000 km",
+    ),
+    (
+        "mass-factor-too-large.toml",
+        13,
+        Some("factors.mass_kg[1]"),
+        "must be at most 1000000 kg",
+    ),
+    (
+        "vehicle-mass-too-large.toml",
+        16,
+        Some("vehicle[0].mass_kg"),
+        "must be at most 1000000 kg",
+    ),
+    (
+        "density-profile-sigma-too-large.toml",
+        15,
+        Some("dispersions.density_profile.sigma_pct[1][1]"),
+        "sigma must be at most 100 %",
+    ),
+    (
+        "rk4-dt-too-large.toml",
+        16,
+        Some("integrator.dt_s"),
+        "must be greater than 0 and at most 0.5 s",
+    ),
+    // Names: one alphabet for campaigns and vehicles; nothing printed raw.
+    (
+        "vehicle-name-dotdot.toml",
+        15,
+        Some("vehicle[0].name"),
+        "\"../../etc/evil\" contains '/'; only ASCII letters, digits, `.`, `_` and `-` are allowed",
+    ),
+    (
+        "vehicle-name-nul.toml",
+        15,
+        Some("vehicle[0].name"),
+        "\"cone\\u{0}x\" contains the control character U+0000",
+    ),
+    (
+        "vehicle-name-escape.toml",
+        15,
+        Some("vehicle[0].name"),
+        "\"\\u{1b}[31mred\" contains the control character U+001B",
+    ),
+    (
+        "vehicle-name-leading-dot.toml",
+        15,
+        Some("vehicle[0].name"),
+        "\".cone\" starts with '.'",
+    ),
+    (
+        "vehicle-name-too-long.toml",
+        15,
+        Some("vehicle[0].name"),
+        "the vehicle name is 129 characters long; at most 128 are allowed",
+    ),
+    (
+        "campaign-name-dotdot.toml",
+        2,
+        Some("name"),
+        "\"..\" starts with '.'; starting with a letter or digit",
+    ),
+    ("campaign-name-leading-dash.toml", 2, Some("name"), "\"-rf\" starts with '-'"),
+    (
+        "campaign-name-control.toml",
+        2,
+        Some("name"),
+        "\"bad\\u{7f}\" contains the control character U+007F",
+    ),
+    (
+        "campaign-name-too-long.toml",
+        2,
+        Some("name"),
+        "the campaign name is 200 characters long",
+    ),
+    (
+        "description-escape.toml",
+        3,
+        Some("description"),
+        "contains the control character U+001B at character 1",
+    ),
+    (
+        "vehicles-list-escape.toml",
+        4,
+        Some("vehicles[0]"),
+        "unknown vehicle \"\\u{1b}[2J\"",
+    ),
+    // A file that is not UTF-8: the line and column of the first bad byte (0xE9 of a
+    // Latin-1 "café", at byte 39 + 13 + 9 + 18 = 79).
+    ("binary.toml", 4, None, "not UTF-8 text: byte 79 (0xE9)"),
 ];
 
 /// Whether the parts of `fragment` separated by `; ` all occur in `message`, in that order (so
@@ -334,6 +589,9 @@ fn every_bad_spec_is_rejected_with_line_field_and_message() {
                 problems.push("display does not name the field".to_string());
             }
         }
+        if shown.chars().any(|c| c.is_control()) {
+            problems.push("the message holds a control character".to_string());
+        }
         if !problems.is_empty() {
             failures.push(format!("{file}: {} — got: {shown}", problems.join("; ")));
         }
@@ -358,7 +616,7 @@ fn the_bad_corpus_and_the_table_agree() {
         on_disk, listed,
         "every file in tests/specs/bad must be checked, and only those"
     );
-    assert!(listed.len() >= 24);
+    assert!(listed.len() >= 100);
 }
 
 #[test]
@@ -377,6 +635,128 @@ fn an_unreadable_file_is_a_spec_error() {
     assert!(err
         .to_string()
         .starts_with(&format!("{}: ", path.display())));
+}
+
+// ---------------------------------------------------------------------------------------------
+// File-level inputs, made at run time
+// ---------------------------------------------------------------------------------------------
+
+/// A fresh directory for one test's files, removed when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(test: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("reentry-{test}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Scratch(dir)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Loads `path` on another thread and fails the test if that blocks (a FIFO opened for
+/// reading waits for a writer forever).
+fn load_within_seconds(path: &Path) -> Result<CampaignSpec, reentry::campaign::spec::SpecError> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    let p = path.to_path_buf();
+    std::thread::spawn(move || {
+        let _ = tx.send(load_spec(&p));
+    });
+    rx.recv_timeout(std::time::Duration::from_secs(20))
+        .unwrap_or_else(|_| panic!("loading {} blocked", path.display()))
+}
+
+fn assert_file_refused(path: &Path, fragment: &str) {
+    let err = load_within_seconds(path).err().unwrap_or_else(|| {
+        panic!("{} was accepted", path.display());
+    });
+    assert_eq!(err.path, path);
+    assert_eq!((err.line, err.field.as_deref()), (None, None), "{err}");
+    assert!(err.message.contains(fragment), "{err}");
+    assert!(err
+        .to_string()
+        .starts_with(&format!("{}: ", path.display())));
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_refused_without_blocking() {
+    let dir = Scratch::new("fifo");
+    let fifo = dir.0.join("spec.toml");
+    let c = std::ffi::CString::new(fifo.as_os_str().as_encoded_bytes()).unwrap();
+    assert_eq!(
+        unsafe { libc::mkfifo(c.as_ptr(), 0o600) },
+        0,
+        "mkfifo failed"
+    );
+    assert_file_refused(&fifo, "not a regular file (a named pipe (FIFO))");
+    // Through a symlink too.
+    let link = dir.0.join("link.toml");
+    std::os::unix::fs::symlink(&fifo, &link).unwrap();
+    assert_file_refused(&link, "named pipe");
+}
+
+#[cfg(unix)]
+#[test]
+fn a_device_is_refused() {
+    assert_file_refused(
+        Path::new("/dev/zero"),
+        "not a regular file (a character device)",
+    );
+}
+
+#[test]
+fn a_directory_is_refused() {
+    let dir = Scratch::new("dir");
+    assert_file_refused(&dir.0, "not a regular file (a directory)");
+}
+
+#[test]
+fn an_oversized_file_is_refused() {
+    let dir = Scratch::new("big");
+    let valid = std::fs::read_to_string(specs_dir("good").join("minimal.toml")).unwrap();
+    // A valid spec padded with a comment to one byte over 1 MiB, and one exactly at it.
+    let pad = |total: usize| {
+        let mut t = valid.clone();
+        t.push('#');
+        t.push_str(&"x".repeat(total - t.len() - 1));
+        t.push('\n');
+        assert_eq!(t.len(), total);
+        t
+    };
+    let big = dir.0.join("big.toml");
+    std::fs::write(&big, pad((1 << 20) + 1)).unwrap();
+    assert_file_refused(
+        &big,
+        "too large: a spec may have at most 1048576 bytes (1 MiB), this one has 1048577 bytes",
+    );
+    let at_limit = dir.0.join("at-limit.toml");
+    std::fs::write(&at_limit, pad(1 << 20)).unwrap();
+    load_spec(&at_limit).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn a_list_longer_than_the_limit_is_refused() {
+    let values: Vec<String> = (0..100_001)
+        .map(|i| format!("{}", -1.0 - i as f64 * 1e-6))
+        .collect();
+    let text = format!(
+        "name = \"long\"\nseed = 1\nvehicles = [\"sphere-cone-45\"]\n[design]\nkind = \"grid\"\n\
+         [factors]\nalpha_deg = -5.0\ngamma_deg = [{}]\n",
+        values.join(", ")
+    );
+    let err = parse_spec(&text, Path::new("long.toml")).unwrap_err();
+    assert_eq!(err.field.as_deref(), Some("factors.gamma_deg"), "{err}");
+    assert_eq!(err.line, Some(8));
+    assert!(
+        err.message.contains("lists 100001 values; at most 100000"),
+        "{err}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -706,4 +1086,48 @@ fn spec_hash_follows_meaning_not_text() {
             "changing `{from}` to `{to}` kept the hash"
         );
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// What the expansion flies
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn huge_angles_are_reduced_modulo_360_before_conversion() {
+    use reentry::campaign::expand::Expansion;
+    // 1e17 is exact in a double; 10^17 ≡ 0 (mod 40) and ≡ 1 (mod 9), so 10^17 mod 360 = 280.
+    let text = r#"
+name = "angles"
+seed = 3
+vehicles = ["sphere-cone-45"]
+[entry]
+longitude_deg = 1e17
+heading_deg = -1e17
+[design]
+kind = "grid"
+[factors]
+alpha_deg = -3.0
+gamma_deg = -6.0
+bank_deg = 1e17
+[dispersions]
+heading_deg = { distribution = "uniform", min = 0.5, max = 0.5000001 }
+density_scale_pct = { distribution = "uniform", min = -99.9, max = -99.8 }
+"#;
+    let s = parse_spec(text, Path::new("angles.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.entry.longitude_rad, 280f64.to_radians());
+    assert_eq!(s.entry.heading_rad, (-280f64).to_radians());
+    let x = Expansion::new(&s).case(0);
+    assert_eq!(x.case.bank_rad, 280f64.to_radians());
+    assert_eq!(x.case.entry.longitude_rad, 280f64.to_radians());
+    // The dispersion is added to the reduced heading, so it is not lost against 1e17.
+    let flown = x.case.entry.heading_rad.to_degrees();
+    assert!((flown - (-280.0 + 0.5)).abs() < 1e-6, "{flown}");
+    // The row keeps the degrees as given.
+    assert_eq!(x.inputs.bank_deg, 1e17);
+    // No silent floor on the density scale: 1 - 99.9 % .. 1 - 99.8 % is flown as drawn.
+    assert!(
+        (0.001 - 1e-12..=0.002 + 1e-12).contains(&x.density_scale),
+        "{}",
+        x.density_scale
+    );
 }

@@ -87,7 +87,9 @@ impl<'a> Expansion<'a> {
     }
 
     pub fn total_cases(&self) -> u64 {
-        self.per_vehicle * self.spec.vehicles.len() as u64
+        // At most `spec::MAX_TOTAL_CASES` for a validated spec.
+        self.per_vehicle
+            .saturating_mul(self.spec.vehicles.len() as u64)
     }
 
     pub fn vehicle_names(&self) -> &[String] {
@@ -125,15 +127,16 @@ impl<'a> Expansion<'a> {
                     Design::Sobol { .. } => sobol::scrambled(k, dim as usize, seed),
                     Design::Grid => unreachable!("distributions are refused in grid designs"),
                 };
-                // The uniforms are in [0, 1); keep 0 itself off an unbounded quantile.
-                let u = u_raw.max(f64::EPSILON / 2.0);
+                // The uniforms are multiples of 2^-53 in [0, 1); hold them in [2^-53, 1 - 2^-53],
+                // the range `dist::Z_MAX` is derived from (the upper limit is never active).
+                let u = u_raw.clamp(f64::EPSILON / 2.0, 1.0 - f64::EPSILON / 2.0);
                 match f {
                     Factor::Values(levels) => {
                         let i = ((u * levels.len() as f64) as usize).min(levels.len() - 1);
                         levels[i]
                     }
                     Factor::Distribution(d) => dist::quantile(d, u),
-                    Factor::Grid { start, stop, .. } => start + u * (stop - start),
+                    Factor::Grid { start, stop, .. } => dist::lerp(*start, *stop, u),
                     Factor::Fixed(_) => unreachable!(),
                 }
             }
@@ -186,8 +189,8 @@ impl<'a> Expansion<'a> {
         let d_velocity = draw(&d.velocity_m_s, P_VELOCITY);
         let d_heading = draw(&d.heading_deg, P_HEADING);
         let d_chute = draw(&d.parachute_cd_pct, P_CHUTE);
-        // A scale factor must stay positive whatever the tail of the draw.
-        let density_scale = (1.0 + d_density / 100.0).max(0.01);
+        // Positive: validation keeps every draw of density_scale_pct above -100 %.
+        let density_scale = 1.0 + d_density / 100.0;
 
         let mut stored = [0f32; DENSITY_PROFILE_NODES];
         let density_profile = d.density_profile.as_ref().map(|p| {
@@ -219,17 +222,20 @@ impl<'a> Expansion<'a> {
         let entry_gamma_deg = gamma_deg + d_gamma;
         let entry_velocity = velocity + d_velocity;
         let entry_heading_deg = heading_deg + d_heading;
+        // The row keeps the degrees as given; what is flown is reduced first, so that a huge
+        // angle keeps its precision (and the dispersion is not lost against it).
+        let flown_heading_deg = reduce_deg(reduce_deg(heading_deg) + d_heading);
         let case = EntryCase {
             vehicle: ev,
             entry: EntryInterface {
                 altitude_m: altitude,
                 velocity_m_s: entry_velocity,
                 gamma_rad: entry_gamma_deg.to_radians(),
-                heading_rad: entry_heading_deg.to_radians(),
+                heading_rad: flown_heading_deg.to_radians(),
                 latitude_rad: latitude_deg.to_radians(),
-                longitude_rad: longitude_deg.to_radians(),
+                longitude_rad: reduce_deg(longitude_deg).to_radians(),
             },
-            bank_rad: bank_deg.to_radians(),
+            bank_rad: reduce_deg(bank_deg).to_radians(),
         };
         let inputs = CaseInputs {
             case_id,
@@ -267,23 +273,16 @@ impl<'a> Expansion<'a> {
     }
 
     /// Range (min, max) of a factor's design values, for `reentry validate`; distributions
-    /// report their support (or ±4σ for an untruncated normal).
+    /// report the values they can draw ([`dist::support`]: mean ± Z_MAX·sd for a normal).
     pub fn factor_range(&self, pos: usize) -> (f64, f64) {
-        match &self.spec.factors[pos].1 {
-            Factor::Fixed(v) => (*v, *v),
-            Factor::Values(v) => v
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                    (a.min(x), b.max(x))
-                }),
-            Factor::Grid { start, stop, .. } => (start.min(*stop), start.max(*stop)),
-            Factor::Distribution(Distribution::Uniform { min, max })
-            | Factor::Distribution(Distribution::TruncatedNormal { min, max, .. }) => (*min, *max),
-            Factor::Distribution(Distribution::Normal { mean, sd }) => {
-                (mean - 4.0 * sd, mean + 4.0 * sd)
-            }
-        }
+        self.spec.factors[pos].1.range()
     }
+}
+
+/// An angle in degrees reduced modulo 360 (exact, keeps the sign; the identity below 360 in
+/// magnitude), so that its conversion to radians keeps full precision.
+fn reduce_deg(deg: f64) -> f64 {
+    deg % 360.0
 }
 
 /// Level `i` of `count` evenly spaced values from `start` to `stop` inclusive, computed so that
@@ -296,6 +295,6 @@ fn grid_level(start: f64, stop: f64, count: usize, i: u64) -> f64 {
     if i as usize == count - 1 {
         stop
     } else {
-        start + t * (stop - start)
+        dist::lerp(start, stop, t)
     }
 }

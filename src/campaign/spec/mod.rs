@@ -227,8 +227,14 @@
 //!   the description and the name do not change it, any value that reaches the run does.
 //!   Outputs record it, so a changed spec is recognised.
 
+mod file;
+pub mod limits;
 pub mod model;
+mod names;
 mod parse;
 
+pub use file::read_spec_file;
+pub use limits::*;
 pub use model::*;
+pub use names::{check_name, check_text, printable, NAME_ALPHABET};
 pub use parse::{load_spec, parse_spec, SpecError};

@@ -39,6 +39,23 @@ pub enum Factor {
     Distribution(Distribution),
 }
 
+impl Factor {
+    /// The lowest and highest value the factor takes (a distribution's
+    /// [`support`](crate::campaign::sampling::dist::support)).
+    pub fn range(&self) -> (f64, f64) {
+        match self {
+            Factor::Fixed(v) => (*v, *v),
+            Factor::Values(v) => v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                }),
+            Factor::Grid { start, stop, .. } => (start.min(*stop), start.max(*stop)),
+            Factor::Distribution(d) => crate::campaign::sampling::dist::support(d),
+        }
+    }
+}
+
 /// The case inputs a factor can vary. Values are in the unit of the factor's name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum FactorName {

@@ -9,7 +9,7 @@
 //! The first problem found is reported; the walk follows the document's sections in a fixed
 //! order (top-level keys, `name`, `description`, `seed`, `[[vehicle]]`, `vehicles`, `[entry]`,
 //! `[design]`, `[factors]`, `[dispersions]`, `[integrator]`, `[limits]`, `[physics]`,
-//! `[output]`, then the checks that span several sections).
+//! `[output]`, then the sizes, which span several sections).
 
 use std::fmt;
 use std::ops::Range;
@@ -20,10 +20,18 @@ use serde::Deserialize;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
+use super::file::read_spec_file;
+use super::limits::{
+    DEFAULT_RK4_DT_S, MAX_ALTITUDE_KM, MAX_BATCHES, MAX_BATCH_SIZE, MAX_DISPERSION_PCT,
+    MAX_LIST_LEN, MAX_MASS_KG, MAX_RK4_DT_S, MAX_SIGMA_PCT, MAX_TOTAL_CASES, MAX_VEHICLES,
+    MAX_VELOCITY_M_S, Z_MAX,
+};
 use super::model::{
     CampaignSpec, DensityProfileSpec, Design, Dispersions, Distribution, Factor, FactorName,
     NominalEntry, OutputSpec, TrajectorySpec,
 };
+use super::names::{check_name, check_text, printable};
+use crate::campaign::sampling::dist::support;
 use crate::campaign::sampling::gauss_markov::{DEFAULT_CORRELATION_KM, DEFAULT_SIGMA_PCT};
 use crate::campaign::sampling::sobol::MAX_POINTS as MAX_SOBOL_POINTS;
 use crate::integrate::{AdaptiveSettings, IntegratorChoice};
@@ -71,16 +79,11 @@ impl fmt::Display for SpecError {
 
 impl std::error::Error for SpecError {}
 
-/// Reads and validates the campaign spec at `path`. An unreadable file is a [`SpecError`] too
-/// (without line and column).
+/// Reads ([`read_spec_file`]) and validates the campaign spec at `path`. A file that cannot be
+/// read, is not a regular file, is over 1 MiB or is not UTF-8 is a [`SpecError`] too (without
+/// a field).
 pub fn load_spec(path: &Path) -> Result<CampaignSpec, SpecError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SpecError {
-        path: path.to_path_buf(),
-        line: None,
-        column: None,
-        field: None,
-        message: format!("cannot read the spec file: {e}"),
-    })?;
+    let text = read_spec_file(path)?;
     parse_spec(&text, path)
 }
 
@@ -179,15 +182,6 @@ const PHYSICS_KEYS: &[&str] = &["rotating_earth", "heating_k", "descent"];
 const OUTPUT_KEYS: &[&str] = &["batch_size", "trajectories"];
 const TRAJECTORY_KEYS: &[&str] = &["every", "best", "interval_s"];
 
-/// Largest `[output] batch_size`.
-const MAX_BATCH_SIZE: u64 = 1_000_000;
-/// Longest campaign name (it names a directory).
-const MAX_NAME_LEN: usize = 128;
-/// Step of the fixed-step RK4 when `[integrator] method = "rk4"` gives no `dt_s`, s.
-const DEFAULT_RK4_DT_S: f64 = 0.1;
-/// Largest RK4 step, s.
-const MAX_RK4_DT_S: f64 = 10.0;
-
 fn backticked(names: &[&str]) -> String {
     names
         .iter()
@@ -279,7 +273,23 @@ fn design_kind(design: Design) -> &'static str {
     }
 }
 
-/// The set of values a quantity may take.
+/// The number of levels of a grid-design factor.
+fn levels(f: &Factor) -> u64 {
+    match f {
+        Factor::Fixed(_) | Factor::Distribution(_) => 1,
+        Factor::Values(v) => v.len() as u64,
+        Factor::Grid { count, .. } => *count as u64,
+    }
+}
+
+/// Points per vehicle of a grid design: the product of the level counts (None on overflow).
+fn grid_levels(factors: &[(FactorName, Factor, Range<usize>)]) -> Option<u64> {
+    factors
+        .iter()
+        .try_fold(1u64, |acc, (_, f, _)| acc.checked_mul(levels(f)))
+}
+
+/// The set of values a quantity may take (always finite).
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Domain {
     /// Any finite number.
@@ -288,32 +298,272 @@ enum Domain {
     Angle90,
     /// Strictly positive.
     Positive,
-    /// A percent departure from a positive nominal: strictly above −100.
-    PercentAboveMinus100,
+    /// Strictly positive and at most the bound (in the quantity's unit), for the reason given.
+    PositiveUpTo(f64, &'static str),
+    /// A percent departure from a positive nominal: above −100, at most MAX_DISPERSION_PCT.
+    Percent,
+    /// A signed percent departure: between ±MAX_DISPERSION_PCT.
+    SignedPercent,
+}
+
+const WHY_VELOCITY: &str = "above any solar-system entry: meteoroids arrive at 72 km/s at most";
+const WHY_ALTITUDE: &str = "the air there is 3e-15 of sea level: no entry starts higher";
+const WHY_MASS: &str = "ten times the heaviest vehicle ever to enter";
+const WHY_PERCENT: &str = "eleven times the nominal, far beyond a dispersion";
+
+/// One end of a domain: the value and whether it is excluded.
+#[derive(Clone, Copy)]
+struct End {
+    at: f64,
+    open: bool,
 }
 
 impl Domain {
-    fn contains(self, v: f64) -> bool {
+    /// The lower and upper ends.
+    fn ends(self) -> (End, End) {
+        let open = |at| End { at, open: true };
+        let closed = |at| End { at, open: false };
         match self {
-            Domain::Any => true,
-            Domain::Angle90 => v.abs() < 90.0,
-            Domain::Positive => v > 0.0,
-            Domain::PercentAboveMinus100 => v > -100.0,
+            Domain::Any => (closed(f64::MIN), closed(f64::MAX)),
+            Domain::Angle90 => (open(-90.0), open(90.0)),
+            Domain::Positive => (open(0.0), closed(f64::MAX)),
+            Domain::PositiveUpTo(max, _) => (open(0.0), closed(max)),
+            Domain::Percent => (open(-100.0), closed(MAX_DISPERSION_PCT)),
+            Domain::SignedPercent => (closed(-MAX_DISPERSION_PCT), closed(MAX_DISPERSION_PCT)),
         }
     }
 
-    fn bounded(self) -> bool {
-        self != Domain::Any
+    fn above_lower(self, v: f64) -> bool {
+        let (lo, _) = self.ends();
+        if lo.open {
+            v > lo.at
+        } else {
+            v >= lo.at
+        }
     }
 
+    fn below_upper(self, v: f64) -> bool {
+        let (_, hi) = self.ends();
+        if hi.open {
+            v < hi.at
+        } else {
+            v <= hi.at
+        }
+    }
+
+    fn contains(self, v: f64) -> bool {
+        self.above_lower(v) && self.below_upper(v)
+    }
+
+    /// The whole domain, for messages: "strictly between -90 and 90 degrees".
     fn describe(self, unit: &str) -> String {
         match self {
             Domain::Any => "a finite number".to_string(),
             Domain::Angle90 => "strictly between -90 and 90 degrees".to_string(),
             Domain::Positive => format!("greater than 0{unit}"),
-            Domain::PercentAboveMinus100 => {
+            Domain::PositiveUpTo(max, _) => format!("greater than 0{unit} and at most {max}{unit}"),
+            Domain::Percent => format!("greater than -100 % and at most {MAX_DISPERSION_PCT} %"),
+            Domain::SignedPercent => {
+                format!("between -{MAX_DISPERSION_PCT} % and {MAX_DISPERSION_PCT} %")
+            }
+        }
+    }
+
+    /// What `v` (outside the domain) violates: "must be greater than 0 m/s, got -1".
+    fn violation(self, v: f64, unit: &str) -> String {
+        let rule = match self {
+            Domain::PositiveUpTo(max, why) if self.above_lower(v) => {
+                format!("at most {max}{unit} ({why})")
+            }
+            Domain::Percent if self.above_lower(v) => {
+                format!("at most {MAX_DISPERSION_PCT} % ({WHY_PERCENT})")
+            }
+            Domain::Percent => {
                 "greater than -100 % (a departure of -100 % or less leaves nothing)".to_string()
             }
+            Domain::SignedPercent => format!("{} ({WHY_PERCENT})", self.describe(unit)),
+            Domain::PositiveUpTo(..) => Domain::Positive.describe(unit),
+            _ => self.describe(unit),
+        };
+        format!("must be {rule}, got {}", show(v))
+    }
+}
+
+/// A number as given, for a message: the shortest form that reads back to it, with an
+/// exponent when it is very large or small (1e300, not 301 digits).
+fn show(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-6..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// A derived number for a message, to 6 significant digits (94.6, not 94.60000000000001).
+fn num(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return show(x);
+    }
+    format!("{x:.5e}")
+        .parse::<f64>()
+        .map_or_else(|_| show(x), show)
+}
+
+/// `x` > 0 rounded down to 3 significant digits (strictly below x), for a suggested limit.
+fn round_down(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let scale = 10f64.powi(x.log10().floor() as i32 - 2);
+    let r = (x / scale).floor() * scale;
+    if r >= x {
+        ((x / scale).floor() - 1.0) * scale
+    } else {
+        r
+    }
+}
+
+/// What the draws of a distribution must satisfy: the domain (and unit) of the quantity they
+/// make and, for a dispersion of a design value, how it combines with that value.
+struct Draws {
+    domain: Domain,
+    unit: &'static str,
+    flown: Option<Flown>,
+}
+
+impl Draws {
+    /// Draws that are the quantity itself.
+    fn own(domain: Domain, unit: &'static str) -> Self {
+        Self {
+            domain,
+            unit,
+            flown: None,
+        }
+    }
+}
+
+/// The design values a dispersion applies to, and how.
+struct Flown {
+    /// The flown quantity, for messages.
+    what: &'static str,
+    /// The lowest and highest design value.
+    lo: f64,
+    hi: f64,
+    /// Where the design values come from, for messages.
+    from: String,
+    op: Op,
+}
+
+#[derive(Clone, Copy)]
+enum Op {
+    /// design + draw
+    Add,
+    /// design × (1 + draw/100)
+    Scale,
+}
+
+impl Op {
+    /// Exactly as the expansion forms the flown value (so the extremes checked are the ones
+    /// flown: both forms are monotone in each argument).
+    fn apply(self, base: f64, x: f64) -> f64 {
+        match self {
+            Op::Add => base + x,
+            Op::Scale => base * (1.0 + x / 100.0),
+        }
+    }
+
+    fn describe(self) -> &'static str {
+        match self {
+            Op::Add => "added to",
+            Op::Scale => "as a percent change of",
+        }
+    }
+}
+
+/// The design values the additive and scaling dispersions apply to.
+struct Bases {
+    gamma: Draws,
+    velocity: Draws,
+    heading: Draws,
+    mass: Draws,
+}
+
+impl Bases {
+    fn new(
+        entry: &EntryRead,
+        factors: &[(FactorName, Factor, Range<usize>)],
+        vehicles: &[Vehicle],
+    ) -> Self {
+        let given = |key: &str| entry.given.iter().any(|(k, _)| k == key);
+        // A factor's range, or the nominal value of [entry] (or its default).
+        let design = |name: FactorName, nominal: f64| -> (f64, f64, String) {
+            match factors.iter().find(|(f, ..)| *f == name) {
+                Some((_, f, _)) => {
+                    let (lo, hi) = f.range();
+                    (
+                        lo,
+                        hi,
+                        format!("the design value of `factors.{}`", name.key()),
+                    )
+                }
+                None if given(name.key()) => (
+                    nominal,
+                    nominal,
+                    format!("the nominal `entry.{}`", name.key()),
+                ),
+                None => (
+                    nominal,
+                    nominal,
+                    format!("the default `entry.{}`", name.key()),
+                ),
+            }
+        };
+        let draws = |what, (lo, hi, from), op, domain, unit| Draws {
+            domain,
+            unit,
+            flown: Some(Flown {
+                what,
+                lo,
+                hi,
+                from,
+                op,
+            }),
+        };
+        let e = &entry.entry;
+        let mass = match factors.iter().find(|(f, ..)| *f == FactorName::MassKg) {
+            Some(_) => design(FactorName::MassKg, 0.0),
+            None => {
+                let lo = vehicles
+                    .iter()
+                    .map(|v| v.mass_kg)
+                    .fold(f64::INFINITY, f64::min);
+                let hi = vehicles.iter().map(|v| v.mass_kg).fold(0.0, f64::max);
+                (lo, hi, "the vehicles' masses".to_string())
+            }
+        };
+        Self {
+            gamma: draws(
+                "the flown entry flight-path angle",
+                design(FactorName::GammaDeg, 0.0),
+                Op::Add,
+                Domain::Angle90,
+                " deg",
+            ),
+            velocity: draws(
+                "the flown entry velocity",
+                design(FactorName::VelocityMS, e.velocity_m_s),
+                Op::Add,
+                Domain::PositiveUpTo(MAX_VELOCITY_M_S, WHY_VELOCITY),
+                " m/s",
+            ),
+            heading: draws(
+                "the flown heading",
+                design(FactorName::HeadingDeg, e.heading_rad.to_degrees()),
+                Op::Add,
+                Domain::Any,
+                " deg",
+            ),
+            mass: draws("the flown mass", mass, Op::Scale, Domain::Positive, " kg"),
         }
     }
 }
@@ -326,9 +576,9 @@ fn factor_domain(name: FactorName) -> (Domain, &'static str) {
         FactorName::BankDeg | FactorName::HeadingDeg | FactorName::LongitudeDeg => {
             (Domain::Any, " deg")
         }
-        FactorName::VelocityMS => (Domain::Positive, " m/s"),
-        FactorName::AltitudeKm => (Domain::Positive, " km"),
-        FactorName::MassKg => (Domain::Positive, " kg"),
+        FactorName::VelocityMS => (Domain::PositiveUpTo(MAX_VELOCITY_M_S, WHY_VELOCITY), " m/s"),
+        FactorName::AltitudeKm => (Domain::PositiveUpTo(MAX_ALTITUDE_KM, WHY_ALTITUDE), " km"),
+        FactorName::MassKg => (Domain::PositiveUpTo(MAX_MASS_KG, WHY_MASS), " kg"),
     }
 }
 
@@ -509,7 +759,7 @@ impl<'a> Cx<'a> {
         let mut err = self.err(
             span.clone(),
             "",
-            format!("TOML syntax error: {}", e.message()),
+            format!("TOML syntax error: {}", printable(e.message())),
         );
         if e.message() == "duplicate key" {
             if let Some(key) = self.text.get(span.clone()) {
@@ -531,8 +781,9 @@ impl<'a> Cx<'a> {
                 err.message = format!(
                     "TOML syntax error: duplicate key `{}`; each key (and each [table]) may \
                      appear only once",
-                    key
+                    printable(key)
                 );
+                err.field = err.field.as_deref().map(printable);
             }
         }
         err
@@ -546,7 +797,7 @@ impl<'a> Cx<'a> {
         if s.len() < raw.len() {
             s.push('…');
         }
-        s
+        printable(&s)
     }
 
     fn type_err(&self, n: &Node<'_, '_>, expected: &str) -> SpecError {
@@ -586,7 +837,7 @@ impl<'a> Cx<'a> {
             if allowed.contains(&key) {
                 continue;
             }
-            let mut message = format!("unknown field `{key}`");
+            let mut message = format!("unknown field `{}`", printable(key));
             if let Some(h) = hint(key) {
                 message.push_str("; ");
                 message.push_str(&h);
@@ -601,7 +852,7 @@ impl<'a> Cx<'a> {
                 format!("in `{}`", t.field)
             };
             message.push_str(&format!("; allowed {place}: {}", backticked(allowed)));
-            return Err(self.err(n.key.clone(), &n.field, message));
+            return Err(self.err(n.key.clone(), &printable(&n.field), message));
         }
         Ok(())
     }
@@ -668,11 +919,7 @@ impl<'a> Cx<'a> {
     fn number_in(&self, n: &Node<'_, '_>, domain: Domain, unit: &str) -> Res<f64> {
         let v = self.number(n)?;
         if !domain.contains(v) {
-            return Err(self.err(
-                n.span(),
-                &n.field,
-                format!("must be {}, got {v}", domain.describe(unit)),
-            ));
+            return Err(self.err(n.span(), &n.field, domain.violation(v, unit)));
         }
         Ok(v)
     }
@@ -722,7 +969,11 @@ impl<'a> Cx<'a> {
             self.err(
                 n.span(),
                 &n.field,
-                format!("unknown value \"{s}\"{hint}; allowed: {}", quoted(allowed)),
+                format!(
+                    "unknown value \"{}\"{hint}; allowed: {}",
+                    printable(s),
+                    quoted(allowed)
+                ),
             )
         })
     }
@@ -764,7 +1015,11 @@ impl<'a> Cx<'a> {
 
         let name = self.name(&top)?;
         let description = match top.get("description") {
-            Some(n) => self.string(&n)?.to_string(),
+            Some(n) => {
+                let text = self.string(&n)?;
+                check_text(text).map_err(|m| self.err(n.span(), &n.field, m))?;
+                text.to_string()
+            }
             None => String::new(),
         };
         let seed = match top.get("seed") {
@@ -782,8 +1037,8 @@ impl<'a> Cx<'a> {
         let vehicles = self.vehicles(&top, &defined)?;
         let entry = self.entry(&top)?;
         let design = self.design(&top)?;
-        let factors = self.factors(&top, design, &entry, vehicles.len())?;
-        let dispersions = self.dispersions(&top)?;
+        let factors = self.factors(&top, design, &entry)?;
+        let dispersions = self.dispersions(&top, &Bases::new(&entry, &factors, &vehicles))?;
         let integrator = self.integrator(&top)?;
         let mut kernel = KernelSettings {
             integrator,
@@ -792,6 +1047,7 @@ impl<'a> Cx<'a> {
         self.limits(&top, &mut kernel, &entry, &factors)?;
         self.physics(&top, &mut kernel)?;
         let output = self.output(&top)?;
+        self.sizes(&top, design, &factors, vehicles.len(), &output)?;
 
         Ok(CampaignSpec {
             name,
@@ -822,41 +1078,83 @@ impl<'a> Cx<'a> {
             ));
         };
         let name = self.string(&n)?;
-        let allowed = "it names the output directory, so only ASCII letters, digits, `.`, `_` \
-                       and `-` are allowed";
-        if name.is_empty() {
-            return Err(self.err(n.span(), &n.field, format!("must not be empty; {allowed}")));
-        }
-        if let Some(bad) = name
-            .chars()
-            .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-')))
-        {
-            return Err(self.err(
-                n.span(),
-                &n.field,
-                format!("\"{name}\" contains {bad:?}; {allowed}"),
-            ));
-        }
-        if name.chars().all(|c| c == '.') {
-            return Err(self.err(
-                n.span(),
-                &n.field,
-                format!(
-                    "\"{name}\" is not a usable directory name; use at least one letter or digit"
-                ),
-            ));
-        }
-        if name.len() > MAX_NAME_LEN {
-            return Err(self.err(
-                n.span(),
-                &n.field,
-                format!(
-                    "is {} characters long; at most {MAX_NAME_LEN} are allowed",
-                    name.len()
-                ),
-            ));
-        }
+        check_name("campaign", name).map_err(|m| self.err(n.span(), &n.field, m))?;
         Ok(name.to_string())
+    }
+
+    /// The cases per vehicle and in all, checked against [`MAX_TOTAL_CASES`], and the batches
+    /// they make, checked against [`MAX_BATCHES`]. Counts are multiplied with overflow checks.
+    fn sizes(
+        &self,
+        top: &Tbl<'_, '_>,
+        design: Design,
+        factors: &[(FactorName, Factor, Range<usize>)],
+        n_vehicles: usize,
+        output: &OutputSpec,
+    ) -> Res<()> {
+        // Where the size comes from: `design.samples`, or the [factors] of a grid.
+        let (span, field, per_vehicle, what) = match design {
+            Design::MonteCarlo { samples }
+            | Design::LatinHypercube { samples }
+            | Design::Sobol { samples } => {
+                let n = self
+                    .optional_table(top, "design")?
+                    .and_then(|t| t.get("samples"));
+                let span = n.map_or(0..0, |n| n.span());
+                (
+                    span,
+                    "design.samples",
+                    samples,
+                    format!("{samples} samples"),
+                )
+            }
+            Design::Grid => {
+                let span = top.get("factors").map_or(0..0, |n| n.key.clone());
+                let levels = grid_levels(factors).unwrap_or(u64::MAX);
+                (span, "factors", levels, format!("{levels} grid points"))
+            }
+        };
+        let vehicles = u64::try_from(n_vehicles).unwrap_or(u64::MAX);
+        let total = per_vehicle
+            .checked_mul(vehicles)
+            .filter(|&t| t <= MAX_TOTAL_CASES)
+            .ok_or_else(|| {
+                let product = match per_vehicle.checked_mul(vehicles) {
+                    Some(t) => format!("{t} cases"),
+                    None => format!("more than {} cases", u64::MAX),
+                };
+                self.err(
+                    span.clone(),
+                    field,
+                    format!(
+                        "{what} × {n_vehicles} vehicles = {product}, more than the \
+                         {MAX_TOTAL_CASES} a campaign may have; use fewer cases or vehicles, or \
+                         split the campaign"
+                    ),
+                )
+            })?;
+        let batches = total.div_ceil(output.batch_size);
+        if batches > MAX_BATCHES {
+            let given = self
+                .optional_table(top, "output")?
+                .and_then(|t| t.get("batch_size"));
+            let (span, how) = match given {
+                Some(n) => (n.span(), ""),
+                None => (span, " (the default)"),
+            };
+            return Err(self.err(
+                span,
+                "output.batch_size",
+                format!(
+                    "{total} cases in batches of {}{how} make {batches} part files, more than \
+                     the {MAX_BATCHES} a campaign may have; raise output.batch_size to at least \
+                     {}",
+                    output.batch_size,
+                    total.div_ceil(MAX_BATCHES)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// The `[[vehicle]]` definitions, validated, in document order.
@@ -885,7 +1183,11 @@ impl<'a> Cx<'a> {
             let def = VehicleDef::deserialize(item.clone().into_deserializer()).map_err(|e| {
                 let span = e.span().unwrap_or_else(|| item.span());
                 let field = format!("{}{}", node.field, path_at(item, span.start));
-                self.err(span, &field, format!("invalid vehicle: {}", e.message()))
+                self.err(
+                    span,
+                    &printable(&field),
+                    format!("invalid vehicle: {}", printable(e.message())),
+                )
             })?;
             let vehicle = def
                 .to_vehicle()
@@ -893,6 +1195,15 @@ impl<'a> Cx<'a> {
             let name_span = key_span_of(item, "name")
                 .or_else(|| key_span_of(item, "base"))
                 .unwrap_or_else(|| item.span());
+            check_name("vehicle", &vehicle.name)
+                .map_err(|m| self.err(name_span.clone(), &format!("{}.name", node.field), m))?;
+            if vehicle.mass_kg > MAX_MASS_KG {
+                return Err(self.err(
+                    key_span_of(item, "mass_kg").unwrap_or_else(|| item.span()),
+                    &format!("{}.mass_kg", node.field),
+                    Domain::PositiveUpTo(MAX_MASS_KG, WHY_MASS).violation(vehicle.mass_kg, " kg"),
+                ));
+            }
             if BUILTIN_NAMES.contains(&vehicle.name.as_str()) {
                 return Err(self.err(
                     name_span,
@@ -926,9 +1237,13 @@ impl<'a> Cx<'a> {
         match e.field() {
             Some(f) => {
                 let span = key_span_of(item, f).unwrap_or_else(|| item.span());
-                self.err(span, &format!("{}.{f}", node.field), e.to_string())
+                self.err(
+                    span,
+                    &format!("{}.{f}", node.field),
+                    printable(&e.to_string()),
+                )
             }
-            None => self.err(item.span(), &node.field, e.to_string()),
+            None => self.err(item.span(), &node.field, printable(&e.to_string())),
         }
     }
 
@@ -961,14 +1276,13 @@ impl<'a> Cx<'a> {
                 ),
             ));
         }
-        if items.len() > usize::from(u16::MAX) {
+        if items.len() > MAX_VEHICLES {
             return Err(self.err(
                 n.span(),
                 &n.field,
                 format!(
-                    "lists {} vehicles; at most {} are allowed",
-                    items.len(),
-                    u16::MAX
+                    "lists {} vehicles; at most {MAX_VEHICLES} are allowed",
+                    items.len()
                 ),
             ));
         }
@@ -980,7 +1294,10 @@ impl<'a> Cx<'a> {
                 return Err(self.err(
                     e.span(),
                     &e.field,
-                    format!("duplicate vehicle \"{name}\" (already vehicles[{j}]); list each vehicle once"),
+                    format!(
+                        "duplicate vehicle \"{}\" (already vehicles[{j}]); list each vehicle once",
+                        printable(name)
+                    ),
                 ));
             }
             let vehicle = defined
@@ -1003,7 +1320,8 @@ impl<'a> Cx<'a> {
                         e.span(),
                         &e.field,
                         format!(
-                            "unknown vehicle \"{name}\"{hint}; allowed: {}",
+                            "unknown vehicle \"{}\"{hint}; allowed: {}",
+                            printable(name),
                             self.allowed_vehicles(defined)
                         ),
                     ));
@@ -1044,20 +1362,27 @@ impl<'a> Cx<'a> {
         for (key, n) in t.nodes() {
             read.given.push((key.to_string(), n.key.clone()));
             if key == "altitude_km" {
-                read.altitude_km = self.number_in(&n, Domain::Positive, " km")?;
+                let (domain, unit) = factor_domain(FactorName::AltitudeKm);
+                read.altitude_km = self.number_in(&n, domain, unit)?;
                 read.altitude_span = Some(n.span());
                 read.entry.altitude_m = read.altitude_km * 1000.0;
                 continue;
             }
             let e = &mut read.entry;
+            // Angles without bounds are reduced modulo 360 degrees before the conversion,
+            // exactly, so that a huge angle keeps its precision.
+            let angle = |v: f64| (v % 360.0).to_radians();
             match key {
-                "velocity_m_s" => e.velocity_m_s = self.number_in(&n, Domain::Positive, " m/s")?,
-                "heading_deg" => e.heading_rad = self.number(&n)?.to_radians(),
+                "velocity_m_s" => {
+                    let (domain, unit) = factor_domain(FactorName::VelocityMS);
+                    e.velocity_m_s = self.number_in(&n, domain, unit)?;
+                }
+                "heading_deg" => e.heading_rad = angle(self.number(&n)?),
                 "latitude_deg" => {
                     e.latitude_rad = self.number_in(&n, Domain::Angle90, " deg")?.to_radians()
                 }
-                "longitude_deg" => e.longitude_rad = self.number(&n)?.to_radians(),
-                "bank_deg" => e.bank_rad = self.number(&n)?.to_radians(),
+                "longitude_deg" => e.longitude_rad = angle(self.number(&n)?),
+                "bank_deg" => e.bank_rad = angle(self.number(&n)?),
                 _ => unreachable!("keys were checked"),
             }
         }
@@ -1111,6 +1436,16 @@ impl<'a> Cx<'a> {
             ));
         };
         let samples = self.integer_at_least(&n, 1)?;
+        if samples > MAX_TOTAL_CASES {
+            return Err(self.err(
+                n.span(),
+                &n.field,
+                format!(
+                    "must be at most {MAX_TOTAL_CASES}, the most cases a campaign may have, got \
+                     {samples}"
+                ),
+            ));
+        }
         if kind == "sobol" && samples > MAX_SOBOL_POINTS {
             return Err(self.err(
                 n.span(),
@@ -1135,7 +1470,6 @@ impl<'a> Cx<'a> {
         top: &Tbl<'_, '_>,
         design: Design,
         entry: &EntryRead,
-        n_vehicles: usize,
     ) -> Res<Vec<(FactorName, Factor, Range<usize>)>> {
         let Some(t) = self.optional_table(top, "factors")? else {
             return Err(self.missing(
@@ -1186,24 +1520,22 @@ impl<'a> Cx<'a> {
         }
 
         if design == Design::Grid {
-            let mut cases = u64::try_from(n_vehicles).unwrap_or(u64::MAX);
-            for (_, f, _) in &out {
-                let levels = match f {
-                    Factor::Fixed(_) => 1,
-                    Factor::Values(v) => v.len() as u64,
-                    Factor::Grid { count, .. } => *count as u64,
-                    Factor::Distribution(_) => unreachable!("rejected in a grid design"),
-                };
-                cases = cases.checked_mul(levels).ok_or_else(|| {
-                    self.err(
-                        t.span.clone(),
-                        &t.field,
-                        format!(
-                            "the grid has more than {} cases; reduce the level counts",
-                            u64::MAX
-                        ),
-                    )
-                })?;
+            let counts: Vec<String> = out.iter().map(|(_, f, _)| levels(f).to_string()).collect();
+            let product = match grid_levels(&out) {
+                Some(n) if n <= MAX_TOTAL_CASES => None,
+                Some(n) => Some(n.to_string()),
+                None => Some(format!("more than {}", u64::MAX)),
+            };
+            if let Some(product) = product {
+                return Err(self.err(
+                    t.span.clone(),
+                    &t.field,
+                    format!(
+                        "the grid has {} = {product} points per vehicle, more than the \
+                         {MAX_TOTAL_CASES} cases a campaign may have; reduce the level counts",
+                        counts.join(" × ")
+                    ),
+                ));
             }
         }
         Ok(out)
@@ -1225,6 +1557,17 @@ impl<'a> Cx<'a> {
                         "the list of values is empty; give at least one value",
                     ));
                 }
+                if items.len() > MAX_LIST_LEN {
+                    return Err(self.err(
+                        n.span(),
+                        &n.field,
+                        format!(
+                            "lists {} values; at most {MAX_LIST_LEN} are allowed (use a grid \
+                             range {{ start, stop, count }} for evenly spaced levels)",
+                            items.len()
+                        ),
+                    ));
+                }
                 let values = items
                     .iter()
                     .enumerate()
@@ -1244,7 +1587,7 @@ impl<'a> Cx<'a> {
                              list), a grid range { start, stop, count } or a fixed value",
                         ));
                     }
-                    let d = self.distribution(&t, None, domain, unit, false)?;
+                    let d = self.distribution(&t, None, domain, unit)?;
                     Ok(Factor::Distribution(d))
                 } else if GRID_KEYS.iter().any(|k| t.has(k)) {
                     if is_sampling(design) {
@@ -1290,12 +1633,23 @@ impl<'a> Cx<'a> {
         let start = self.number_in(&start_n, domain, unit)?;
         let stop = self.number_in(&stop_n, domain, unit)?;
         let count = self.integer_at_least(&count_n, 1)?;
+        if count > MAX_TOTAL_CASES {
+            return Err(self.err(
+                count_n.span(),
+                &count_n.field,
+                format!(
+                    "must be at most {MAX_TOTAL_CASES}, the most cases a campaign may have, got \
+                     {count}"
+                ),
+            ));
+        }
+        let (start_s, stop_s) = (show(start), show(stop));
         if start > stop {
             return Err(self.err(
                 start_n.span(),
                 &start_n.field,
                 format!(
-                    "the range is reversed: start = {start} is greater than stop = {stop}; a \
+                    "the range is reversed: start = {start_s} is greater than stop = {stop_s}; a \
                      grid range runs upward (swap start and stop)"
                 ),
             ));
@@ -1305,7 +1659,7 @@ impl<'a> Cx<'a> {
                 count_n.span(),
                 &count_n.field,
                 format!(
-                    "start = stop = {start} gives a single level, but count = {count}; use \
+                    "start = stop = {start_s} gives a single level, but count = {count}; use \
                      count = 1 (or a fixed value), or widen the range"
                 ),
             ));
@@ -1315,7 +1669,7 @@ impl<'a> Cx<'a> {
                 count_n.span(),
                 &count_n.field,
                 format!(
-                    "count = 1 cannot span start = {start} to stop = {stop}; use count ≥ 2, or a \
+                    "count = 1 cannot span start = {start_s} to stop = {stop_s}; use count ≥ 2, or a \
                      fixed value for a single level"
                 ),
             ));
@@ -1331,15 +1685,14 @@ impl<'a> Cx<'a> {
     }
 
     /// A distribution table. `mean_default`: the mean when `mean` is left out (`None` = the
-    /// mean is required). The bounds (`min`, `max`) must lie in `domain`; a plain normal is
-    /// rejected for a bounded domain unless `normal_ok`.
+    /// mean is required). Every value it can draw must lie in `domain`: the bounds (`min`,
+    /// `max`) of a uniform or truncated normal, and mean ± Z_MAX·sd of a normal.
     fn distribution(
         &self,
         t: &Tbl<'_, '_>,
         mean_default: Option<f64>,
         domain: Domain,
-        unit: &str,
-        normal_ok: bool,
+        unit: &'static str,
     ) -> Res<Distribution> {
         let Some(kind_node) = t.get("distribution") else {
             return Err(self.missing(
@@ -1374,19 +1727,6 @@ impl<'a> Cx<'a> {
             ))
         })?;
 
-        if kind == "normal" && domain.bounded() && !normal_ok {
-            return Err(self.err(
-                kind_node.span(),
-                &kind_node.field,
-                format!(
-                    "an untruncated normal is unbounded, but `{}` must be {}; use \
-                     distribution = \"truncated-normal\" with min and max inside that range",
-                    t.field,
-                    domain.describe(unit)
-                ),
-            ));
-        }
-
         let missing = |key: &str| {
             self.missing(
                 t,
@@ -1406,7 +1746,7 @@ impl<'a> Cx<'a> {
                 return Err(self.err(
                     min_n.span(),
                     &min_n.field,
-                    format!("min = {min} must be less than max = {max}"),
+                    format!("min = {} must be less than max = {}", show(min), show(max)),
                 ));
             }
             Ok((min, max))
@@ -1424,8 +1764,9 @@ impl<'a> Cx<'a> {
                     sd_n.span(),
                     &sd_n.field,
                     format!(
-                        "the standard deviation must be greater than 0, got {sd} (leave the \
-                         quantity out, or give it a fixed value, for no spread)"
+                        "the standard deviation must be greater than 0, got {} (leave the \
+                         quantity out, or give it a fixed value, for no spread)",
+                        show(sd)
                     ),
                 ));
             }
@@ -1439,7 +1780,9 @@ impl<'a> Cx<'a> {
             }
             "normal" => {
                 let (mean, sd) = mean_sd()?;
-                Distribution::Normal { mean, sd }
+                let d = Distribution::Normal { mean, sd };
+                self.check_draws(t, &d, &Draws::own(domain, unit))?;
+                d
             }
             _ => {
                 let (mean, sd) = mean_sd()?;
@@ -1449,7 +1792,7 @@ impl<'a> Cx<'a> {
         })
     }
 
-    fn dispersions(&self, top: &Tbl<'_, '_>) -> Res<Dispersions> {
+    fn dispersions(&self, top: &Tbl<'_, '_>, bases: &Bases) -> Res<Dispersions> {
         let mut d = Dispersions::default();
         let Some(t) = self.optional_table(top, "dispersions")? else {
             return Ok(d);
@@ -1466,9 +1809,9 @@ impl<'a> Cx<'a> {
             }
             let (domain, unit) = match key {
                 "density_scale_pct" | "mass_pct" | "cd_pct" | "parachute_cd_pct" => {
-                    (Domain::PercentAboveMinus100, " %")
+                    (Domain::Percent, " %")
                 }
-                "cl_pct" => (Domain::Any, " %"),
+                "cl_pct" => (Domain::SignedPercent, " %"),
                 "gamma_deg" | "heading_deg" => (Domain::Any, " deg"),
                 "velocity_m_s" => (Domain::Any, " m/s"),
                 _ => unreachable!("keys were checked"),
@@ -1477,7 +1820,19 @@ impl<'a> Cx<'a> {
                 &n,
                 "a distribution table, e.g. { distribution = \"normal\", sd = 1.0 }",
             )?;
-            let dist = Some(self.distribution(&table, Some(0.0), domain, unit, true)?);
+            let dist = self.distribution(&table, Some(0.0), domain, unit)?;
+            // What the dispersion is added to or scales must stay physical as flown.
+            let flown = match key {
+                "gamma_deg" => Some(&bases.gamma),
+                "velocity_m_s" => Some(&bases.velocity),
+                "heading_deg" => Some(&bases.heading),
+                "mass_pct" => Some(&bases.mass),
+                _ => None,
+            };
+            if let Some(f) = flown {
+                self.check_draws(&table, &dist, f)?;
+            }
+            let dist = Some(dist);
             match key {
                 "density_scale_pct" => d.density_scale_pct = dist,
                 "mass_pct" => d.mass_pct = dist,
@@ -1491,6 +1846,118 @@ impl<'a> Cx<'a> {
             }
         }
         Ok(d)
+    }
+
+    /// Refuses the distribution of table `t` if a value it can draw ([`support`]: a uniform's
+    /// or truncated normal's bounds, mean ± Z_MAX·sd for a normal), taken alone or combined with
+    /// the design values it applies to, leaves the domain. The error points at the parameter
+    /// to change and says which distributions would fit.
+    fn check_draws(&self, t: &Tbl<'_, '_>, d: &Distribution, w: &Draws) -> Res<()> {
+        let (dlo, dhi) = support(d);
+        let at = |base: f64, x: f64| match &w.flown {
+            None => x,
+            Some(f) => f.op.apply(base, x),
+        };
+        let (base_lo, base_hi) = w.flown.as_ref().map_or((0.0, 0.0), |f| (f.lo, f.hi));
+        let (flo, fhi) = (at(base_lo, dlo), at(base_hi, dhi));
+        let low_bad = !w.domain.contains(flo);
+        if !low_bad && w.domain.contains(fhi) {
+            return Ok(());
+        }
+        let reach = if low_bad { flo } else { fhi };
+
+        // The range a draw must stay in, for the advice.
+        let (lo, hi) = w.domain.ends();
+        let (a, b) = match &w.flown {
+            Some(Flown { op: Op::Add, .. }) => (lo.at - base_lo, hi.at - base_hi),
+            Some(Flown { op: Op::Scale, .. }) => (-100.0, MAX_DISPERSION_PCT),
+            None => (lo.at, hi.at),
+        };
+        let allowed = format!(
+            "{}{}, {}{}",
+            if lo.open { "(" } else { "[" },
+            num(a),
+            num(b),
+            if hi.open { ")" } else { "]" }
+        );
+        let fits = |x: f64| x > a && x < b;
+
+        let (key, draws, advice) = match *d {
+            Distribution::Normal { mean, sd } => {
+                let draws = format!(
+                    "a normal with mean {} and sd {} draws from mean ± {Z_MAX} sd = [{}, {}] (no \
+                     draw goes further)",
+                    num(mean),
+                    num(sd),
+                    num(dlo),
+                    num(dhi)
+                );
+                if fits(mean) {
+                    // The widest sd whose draws fit, rounded down, and checked as sampled (at
+                    // the scale of rounding, mean ± Z_MAX·sd may still reach an end).
+                    let draws_fit = |sd: f64| {
+                        let (lo, hi) = support(&Distribution::Normal { mean, sd });
+                        w.domain.contains(at(base_lo, lo)) && w.domain.contains(at(base_hi, hi))
+                    };
+                    let mut sd_max = round_down((mean - a).min(b - mean) / Z_MAX);
+                    for _ in 0..60 {
+                        if draws_fit(sd_max) {
+                            break;
+                        }
+                        sd_max = round_down(sd_max / 2.0);
+                    }
+                    let smaller = if draws_fit(sd_max) {
+                        format!("use sd ≤ {}, or ", num(sd_max))
+                    } else {
+                        "use ".to_string()
+                    };
+                    let advice = format!(
+                        "{smaller}distribution = \"truncated-normal\" with min and max inside \
+                         {allowed}, or \"uniform\" within it"
+                    );
+                    ("sd", draws, advice)
+                } else {
+                    let advice = format!(
+                        "the mean itself is outside {allowed}: use a mean inside it, or \
+                         distribution = \"truncated-normal\" or \"uniform\" with min and max \
+                         inside it"
+                    );
+                    ("mean", draws, advice)
+                }
+            }
+            _ => (
+                if low_bad { "min" } else { "max" },
+                format!("the draws run from {} to {}", num(dlo), num(dhi)),
+                format!("keep min and max inside {allowed}"),
+            ),
+        };
+        let (span, field) = match t.get(key) {
+            Some(n) => (n.span(), n.field),
+            None => (t.span.clone(), t.path(key)),
+        };
+        let message = match &w.flown {
+            None => format!(
+                "{draws}, but `{}` must be {}; {advice}",
+                t.field,
+                w.domain.describe(w.unit)
+            ),
+            Some(f) => {
+                let design = if f.lo == f.hi {
+                    num(f.lo)
+                } else {
+                    format!("{} to {}", num(f.lo), num(f.hi))
+                };
+                format!(
+                    "{draws}; {} {} ({design}) that makes {} {}, but it must be {}; {advice}",
+                    f.op.describe(),
+                    f.from,
+                    f.what,
+                    num(reach),
+                    w.domain.describe(w.unit)
+                )
+            }
+        };
+        Err(self.err(span, &field, message))
     }
 
     fn density_profile(&self, n: &Node<'_, '_>) -> Res<Option<DensityProfileSpec>> {
@@ -1520,6 +1987,16 @@ impl<'a> Cx<'a> {
                     "the table is empty; give at least one [altitude_km, sigma_pct] row",
                 ));
             }
+            if rows.len() > MAX_LIST_LEN {
+                return Err(self.err(
+                    s.span(),
+                    &s.field,
+                    format!(
+                        "has {} rows; at most {MAX_LIST_LEN} are allowed",
+                        rows.len()
+                    ),
+                ));
+            }
             let mut table: Vec<(f64, f64)> = Vec::with_capacity(rows.len());
             for (i, row) in rows.iter().enumerate() {
                 let r = s.element(i, row);
@@ -1541,7 +2018,7 @@ impl<'a> Cx<'a> {
                     return Err(self.err(
                         alt_n.span(),
                         &alt_n.field,
-                        format!("altitudes must be ≥ 0 km, got {alt}"),
+                        format!("altitudes must be ≥ 0 km, got {}", show(alt)),
                     ));
                 }
                 let sigma = self.number(&sig_n)?;
@@ -1549,7 +2026,18 @@ impl<'a> Cx<'a> {
                     return Err(self.err(
                         sig_n.span(),
                         &sig_n.field,
-                        format!("sigma must be ≥ 0 %, got {sigma}"),
+                        format!("sigma must be ≥ 0 %, got {}", show(sigma)),
+                    ));
+                }
+                if sigma > MAX_SIGMA_PCT {
+                    return Err(self.err(
+                        sig_n.span(),
+                        &sig_n.field,
+                        format!(
+                            "sigma must be at most {MAX_SIGMA_PCT} % (1σ of ln ρ = 1, a factor e: \
+                             beyond any atmosphere model's perturbations), got {}",
+                            show(sigma)
+                        ),
                     ));
                 }
                 if let Some(&(prev, _)) = table.last() {
@@ -1558,8 +2046,10 @@ impl<'a> Cx<'a> {
                             alt_n.span(),
                             &alt_n.field,
                             format!(
-                                "rows not sorted by altitude: {alt} km follows {prev} km; list \
-                                 the rows by strictly increasing altitude"
+                                "rows not sorted by altitude: {} km follows {} km; list the \
+                                 rows by strictly increasing altitude",
+                                show(alt),
+                                show(prev)
                             ),
                         ));
                     }
@@ -1611,7 +2101,8 @@ impl<'a> Cx<'a> {
                             n.span(),
                             &n.field,
                             format!(
-                                "must be between 0 and 1, both excluded (e.g. 3e-7), got {rtol}"
+                                "must be between 0 and 1, both excluded (e.g. 3e-7), got {}",
+                                show(rtol)
                             ),
                         ));
                     }
@@ -1636,7 +2127,10 @@ impl<'a> Cx<'a> {
                                 n.span(),
                                 &n.field,
                                 format!(
-                                    "must be greater than 0 and at most {MAX_RK4_DT_S} s, got {dt}"
+                                    "must be greater than 0 and at most {MAX_RK4_DT_S} s (longer \
+                                     steps go unstable under the parachutes and turn landed \
+                                     cases into skip-outs), got {}",
+                                    show(dt)
                                 ),
                             ));
                         }
@@ -1675,18 +2169,7 @@ impl<'a> Cx<'a> {
         let altitude_factor = factors.iter().find(|(f, ..)| *f == FactorName::AltitudeKm);
         let (top_km, what, field, span) = match altitude_factor {
             Some((_, factor, span)) => {
-                let max = match factor {
-                    Factor::Fixed(v) => *v,
-                    Factor::Values(v) => v.iter().copied().fold(f64::MIN, f64::max),
-                    Factor::Grid { stop, .. } => *stop,
-                    Factor::Distribution(
-                        Distribution::Uniform { max, .. }
-                        | Distribution::TruncatedNormal { max, .. },
-                    ) => *max,
-                    Factor::Distribution(Distribution::Normal { .. }) => {
-                        unreachable!("an untruncated normal altitude is rejected")
-                    }
-                };
+                let (_, max) = factor.range();
                 (
                     max,
                     "the largest entry altitude of `factors.altitude_km`",
@@ -1707,6 +2190,7 @@ impl<'a> Cx<'a> {
         };
         let skip_km = kernel.skip_out_altitude_m / 1000.0;
         if skip_km <= top_km {
+            let (top_km, skip_km) = (show(top_km), show(skip_km));
             return Err(match skip_node {
                 Some(n) => self.err(
                     n.span(),
@@ -1967,7 +2451,11 @@ gamma_deg = [-7.0, -6.0]
         let e = parse(&text).unwrap_err();
         assert_eq!(e.field.as_deref(), Some("design.samples"));
         assert!(e.message.contains("at most 4294967296"), "{e}");
+        // 2^32 cases need batches of more than the default 4096 (at most 1e6 part files).
         let text = MINIMAL.replace("kind = \"grid\"", "kind = \"sobol\"\nsamples = 4294967296");
+        let e = parse(&text).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("output.batch_size"), "{e}");
+        let text = format!("{text}[output]\nbatch_size = 4295\n");
         assert_eq!(
             parse(&text).unwrap().design,
             Design::Sobol { samples: 1 << 32 }
