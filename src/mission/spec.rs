@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::flight::{Engine, Pointing};
+use crate::campaign::spec::{check_name, check_text, read_spec_file};
 use crate::dynamics::cislunar::Body;
 use crate::physics::ephemeris::interp::Interpolation;
 use crate::physics::gravity::{ThirdBody, EARTH_J2, MOON_MU_M3_S2};
@@ -258,12 +259,34 @@ pub const AUXILIARY_THRUST_N: f64 = 444.822;
 /// Auxiliary engine specific impulse, s: about 309 s published for the R-4D-11 class.
 pub const AUXILIARY_ISP_S: f64 = 309.0;
 
-/// Reads and checks a mission spec.
+/// Most nodes of the Moon's table (`ephemeris.table_step_h` over the mission's span plus a day
+/// each side): 1e6 nodes are 56 MB, a table step of 36 s over a year.
+pub const MAX_EPHEMERIS_NODES: f64 = 1e6;
+/// Longest mission (`integrator.max_days`): a lunar return takes 3 to 6 days.
+pub const MAX_MISSION_DAYS: f64 = 365.0;
+/// Most phases the escape search flies (360° / `escape.search_step_deg`); each is a full
+/// flight to perigee, and the scan only brackets the root that is then refined.
+pub const MAX_ESCAPE_SEARCH_POINTS: f64 = 3600.0;
+/// Most samples of one cislunar flight's time history (`integrator.max_days` /
+/// `output.sample_interval_s`).
+pub const MAX_FLIGHT_SAMPLES: f64 = 1e6;
+/// The step budget of one cislunar flight (`mission::environment` sets the integrator's
+/// `max_steps` to it): `integrator.max_step_s` must let `max_days` fit in it.
+pub const MAX_FLIGHT_STEPS: f64 = 2e6;
+/// Largest `ephemeris.table_step_h`: the Moon moves 13° a day, too far for the cubic
+/// interpolation between nodes to follow.
+pub const MAX_TABLE_STEP_H: f64 = 24.0;
+
+/// Reads ([`read_spec_file`]: a regular UTF-8 file of at most 1 MiB) and checks a mission
+/// spec.
 pub fn load_mission_spec(path: &Path) -> Result<MissionSpec, MissionSpecError> {
-    let text = std::fs::read_to_string(path).map_err(|e| MissionSpecError {
+    let text = read_spec_file(path).map_err(|e| MissionSpecError {
         path: path.display().to_string(),
         field: None,
-        message: format!("cannot read the spec: {e}"),
+        message: match (e.line, e.column) {
+            (Some(line), Some(column)) => format!("{} (line {line}, column {column})", e.message),
+            _ => e.message,
+        },
     })?;
     parse_mission_spec(&text, path)
 }
@@ -318,17 +341,27 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
         }
     };
 
-    let name = raw.name.clone().unwrap_or_else(|| {
-        path.file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "mission".into())
-    });
-    if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
-        return Err(err(
-            "name",
-            format!("{name:?} must be a plain, non-empty directory name"),
-        ));
-    }
+    let name = match &raw.name {
+        Some(n) => {
+            check_name("mission", n).map_err(|m| err("name", m))?;
+            n.clone()
+        }
+        None => {
+            let stem = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "mission".into());
+            check_name("mission", &stem).map_err(|m| {
+                err(
+                    "name",
+                    format!("the name defaults to the file's name, and {m}; set `name`"),
+                )
+            })?;
+            stem
+        }
+    };
+    let description = raw.description.clone().unwrap_or_default();
+    check_text(&description).map_err(|m| err("description", m))?;
     let epoch_text = raw
         .epoch
         .clone()
@@ -377,7 +410,16 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
         "linear" => Interpolation::Linear,
         _ => Interpolation::Hermite,
     };
-    let table_step_s = positive("ephemeris.table_step_h", e.table_step_h, 1.0)? * 3600.0;
+    let table_step_h = positive("ephemeris.table_step_h", e.table_step_h, 1.0)?;
+    if table_step_h > MAX_TABLE_STEP_H {
+        return Err(err(
+            "ephemeris.table_step_h",
+            format!(
+                "{table_step_h} must be at most {MAX_TABLE_STEP_H} h (the Moon moves 13° a day)"
+            ),
+        ));
+    }
+    let table_step_s = table_step_h * 3600.0;
 
     let g = raw.gravity.clone().unwrap_or_default();
     let third_body = match word(
@@ -592,6 +634,18 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
             format!("{search_step_deg} must be at most 45"),
         ));
     }
+    if 360.0 / search_step_deg > MAX_ESCAPE_SEARCH_POINTS {
+        return Err(err(
+            "escape.search_step_deg",
+            format!(
+                "{search_step_deg}° makes {} flights to scan the orbit, more than the \
+                 {MAX_ESCAPE_SEARCH_POINTS} allowed; use a step of at least {}° (the scan only \
+                 brackets the phase, which is then refined)",
+                (360.0 / search_step_deg).round(),
+                360.0 / MAX_ESCAPE_SEARCH_POINTS
+            ),
+        ));
+    }
 
     let co = raw.correction.clone().unwrap_or_default();
     let correction_start_altitude_m = positive(
@@ -676,16 +730,60 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
         return Err(err("integrator.rtol", format!("{rtol} must be below 1e-4")));
     }
     let max_step_s = positive("integrator.max_step_s", ig.max_step_s, 3600.0)?;
-    let max_time_s = positive("integrator.max_days", ig.max_days, 12.0)? * 86_400.0;
+    let max_days = positive("integrator.max_days", ig.max_days, 12.0)?;
+    if max_days > MAX_MISSION_DAYS {
+        return Err(err(
+            "integrator.max_days",
+            format!(
+                "{max_days} must be at most {MAX_MISSION_DAYS} (a lunar return takes 3 to 6 days)"
+            ),
+        ));
+    }
+    let max_time_s = max_days * 86_400.0;
+    if max_time_s / max_step_s > MAX_FLIGHT_STEPS {
+        return Err(err(
+            "integrator.max_step_s",
+            format!(
+                "{max_step_s} s would need {:.3e} steps to cover max_days = {max_days}, more \
+                 than a flight's budget of {MAX_FLIGHT_STEPS}; use at least {} s",
+                max_time_s / max_step_s,
+                max_time_s / MAX_FLIGHT_STEPS
+            ),
+        ));
+    }
+    // The Moon's table spans the mission and a day each side (`mission::moon_table`).
+    let nodes = ((max_time_s + 2.0 * 86_400.0) / table_step_s).ceil() + 1.0;
+    if nodes > MAX_EPHEMERIS_NODES {
+        return Err(err(
+            "ephemeris.table_step_h",
+            format!(
+                "{table_step_h} h makes a table of {nodes:.3e} nodes over max_days = {max_days} \
+                 (plus a day each side), more than the {MAX_EPHEMERIS_NODES} allowed; use a step \
+                 of at least {:.3e} h",
+                (max_time_s + 2.0 * 86_400.0) / (MAX_EPHEMERIS_NODES - 1.0) / 3600.0
+            ),
+        ));
+    }
     let out = raw.output.clone().unwrap_or_default();
     let sample_interval_s = positive("output.sample_interval_s", out.sample_interval_s, 120.0)?;
+    if max_time_s / sample_interval_s > MAX_FLIGHT_SAMPLES {
+        return Err(err(
+            "output.sample_interval_s",
+            format!(
+                "{sample_interval_s} s makes {:.3e} samples over max_days = {max_days}, more \
+                 than the {MAX_FLIGHT_SAMPLES} allowed per flight; use at least {} s",
+                max_time_s / sample_interval_s,
+                max_time_s / MAX_FLIGHT_SAMPLES
+            ),
+        ));
+    }
     let entry_interval_s = positive("output.entry_interval_s", out.entry_interval_s, 1.0)?;
 
     Ok(MissionSpec {
         path: path.to_path_buf(),
         text: text.to_string(),
         name,
-        description: raw.description.clone().unwrap_or_default(),
+        description,
         epoch,
         epoch_text,
         ephemeris,
