@@ -526,7 +526,7 @@ pub fn support(d: &Distribution) -> (f64, f64) {
 ///   whichever side keeps it accurate (AS241).
 /// * `TruncatedNormal` with the mean outside [min, max]: the near bound plus sd times the
 ///   excess over it, which solves ln(Q(α + e)/Q(α)) = ln(1 − u(1 − R)) in log space
-///   ([`tail_excess`]): no tail mass is formed, so bounds any number of sd out (mean 0,
+///   (`tail_excess`): no tail mass is formed, so bounds any number of sd out (mean 0,
 ///   sd 1e-3 on [5, 6], or sd 1e-300) keep full precision, and for α → ∞ it tends to the
 ///   exponential limit α·e → Exp(1). Always within [min, max]; infinite bounds are allowed.
 ///

@@ -12,7 +12,7 @@
 //!
 //! ```toml
 //! name = "paper-figs-8-10"          # required; letters, digits, . _ - (names the output directory)
-//! description = "alpha x gamma sweep"   # optional, free text
+//! description = "alpha x gamma sweep"   # optional, free text (no control characters)
 //! seed = 20260326                   # required; integer 0 ..= 2^64 - 1, the root of every random draw
 //! vehicles = ["sphere-cone-45", "sphere-cone-60", "truncated-sphere", "my-cone"]
 //!                                   # required, non-empty, no duplicates; flown in this order
@@ -25,8 +25,8 @@
 //! base_radius_m = 2.3
 //!
 //! [entry]                           # nominal entry interface; all optional
-//! altitude_km = 120.0               # > 0
-//! velocity_m_s = 11000.0            # > 0, Earth-relative
+//! altitude_km = 120.0               # > 0, at most 1000
+//! velocity_m_s = 11000.0            # > 0, at most 100000; Earth-relative
 //! heading_deg = 0.0                 # measured north from east (0 = due east)
 //! latitude_deg = 0.0                # strictly between -90 and 90
 //! longitude_deg = 0.0
@@ -35,6 +35,7 @@
 //! [design]
 //! kind = "grid"                     # "grid" | "monte-carlo" | "latin-hypercube" | "sobol"
 //! # samples = 1600                  # per vehicle: required for the sampling kinds, refused for "grid"
+//!                                   # (at most 1e10 cases in all)
 //!
 //! [factors]                         # alpha_deg and gamma_deg required
 //! alpha_deg = { start = -10.0, stop = 0.0, count = 40 }   # grid range: evenly spaced, inclusive
@@ -59,7 +60,7 @@
 //! [integrator]                      # optional
 //! method = "adaptive"               # "adaptive" (Dormand–Prince 5(4), default) or "rk4"
 //! rtol = 3e-7                       # adaptive only: 0 < rtol < 1 (default 3e-7)
-//! # dt_s = 0.1                      # rk4 only: 0 < dt_s <= 10 s (default 0.1)
+//! # dt_s = 0.1                      # rk4 only: 0 < dt_s <= 0.5 s (default 0.1)
 //!
 //! [limits]                          # optional
 //! g_limit = 9.0                     # survivability limit on the entry deceleration, g (> 0)
@@ -73,6 +74,7 @@
 //!
 //! [output]                          # optional
 //! batch_size = 4096                 # cases per batch and per Parquet part, 1 ..= 1000000
+//!                                   # (at most 1000000 batches)
 //! trajectories = { every = 0, best = true, interval_s = 1.0 }   # optional
 //! ```
 //!
@@ -80,9 +82,11 @@
 //!
 //! ## Top level
 //!
-//! * `name` (required): the campaign's name, 1 to 128 characters from `A-Z a-z 0-9 . _ -`
-//!   (not only dots); it names the output directory.
-//! * `description` (optional): free text, kept with the outputs.
+//! * `name` (required): the campaign's name, 1 to 128 characters from `A-Z a-z 0-9 . _ -`,
+//!   starting with a letter or digit ([`check_name`], the rule of every name that becomes a
+//!   file name: vehicles and missions too); it names the output directory.
+//! * `description` (optional): free text, kept with the outputs and printed by the commands,
+//!   so control characters other than line feed and tab are refused ([`check_text`]).
 //! * `seed` (required): a non-negative integer. Every random draw of the campaign (sampling
 //!   designs and dispersions) is a function of the seed and the case, so the same spec gives
 //!   the same cases. (TOML itself only guarantees integers up to 2^63 − 1; larger seeds are
@@ -101,17 +105,19 @@
 //! and `[vehicle.parachutes.drogue]` / `[vehicle.parachutes.main]` overrides. A user-defined
 //! vehicle needs a name of its own (not a built-in's, not another `[[vehicle]]`'s), so
 //! `base = "sphere-cone-45"` comes with e.g. `name = "light-45"`. Definitions are validated
-//! even if `vehicles` does not list them. Errors name the field inside the table, e.g.
+//! even if `vehicles` does not list them. Names follow [`check_name`], and `mass_kg` is at most
+//! [`MAX_MASS_KG`]. Errors name the field inside the table, e.g.
 //! `vehicle[0].half_angle_deg` or `vehicle[1].parachutes.main.c_d`.
 //!
 //! ## `[entry]`
 //!
 //! The nominal entry interface, used by every case unless a factor varies the same quantity:
-//! `altitude_km` (default 120, > 0), `velocity_m_s` (11000, > 0), `heading_deg` (0, north
-//! from east), `latitude_deg` (0, strictly between −90 and 90), `longitude_deg` (0) and
-//! `bank_deg` (0). Altitude is converted to metres and angles to radians in
-//! [`NominalEntry`]. A quantity is given either here or in `[factors]`, not in both; the
-//! flight-path angle and the angle of attack are factors only.
+//! `altitude_km` (default 120, > 0, at most 1000), `velocity_m_s` (11000, > 0, at most
+//! 100000), `heading_deg` (0, north from east), `latitude_deg` (0, strictly between −90 and
+//! 90), `longitude_deg` (0) and `bank_deg` (0). Altitude is converted to metres and angles
+//! to radians in [`NominalEntry`]; heading, longitude and bank are first reduced modulo 360°
+//! (exactly, so `longitude_deg = 1e17` is 280°). A quantity is given either here or in
+//! `[factors]`, not in both; the flight-path angle and the angle of attack are factors only.
 //!
 //! ## `[design]`
 //!
@@ -122,8 +128,9 @@
 //! * `kind = "sobol"`: the first `samples` points (at most 2^32) of a scrambled Sobol
 //!   sequence.
 //!
-//! `samples` (an integer ≥ 1) is required for the three sampling kinds. Every vehicle flies
-//! the same design points.
+//! `samples` (an integer from 1 to [`MAX_TOTAL_CASES`]) is required for the three sampling
+//! kinds. Every vehicle flies the same design points; the campaign (vehicles × samples, or ×
+//! the grid's points) may have at most [`MAX_TOTAL_CASES`] = 1e10 cases.
 //!
 //! ## `[factors]`
 //!
@@ -142,15 +149,15 @@
 //! | distribution | `{ distribution = "uniform", min = -10.0, max = 0.0 }` | no | drawn per design point |
 //!
 //! A grid range needs `start ≤ stop` and `count ≥ 1`; `start == stop` only with
-//! `count = 1`, and `count = 1` only with `start == stop`.
+//! `count = 1`, and `count = 1` only with `start == stop`. A list has at most
+//! [`MAX_LIST_LEN`] values.
 //!
-//! Every value a factor can take must be physical: `alpha_deg`, `gamma_deg` and
-//! `latitude_deg` strictly between −90 and 90 degrees; `velocity_m_s`, `altitude_km` and
-//! `mass_kg` greater than 0. This is checked on fixed values, on every list value, on both
-//! ends of a grid range and on the bounds of `uniform` and `truncated-normal`. A plain
-//! `normal` is unbounded, so it is refused for these six factors: use `truncated-normal`
-//! with bounds inside the allowed range. `bank_deg`, `heading_deg` and `longitude_deg` take
-//! any finite value and any distribution.
+//! Every value a factor can take must be physical (see [Domains](#domains-and-bounds)):
+//! `alpha_deg`, `gamma_deg` and `latitude_deg` strictly between −90 and 90 degrees;
+//! `velocity_m_s` in (0, 100000], `altitude_km` in (0, 1000], `mass_kg` in (0, 1e6];
+//! `bank_deg`, `heading_deg` and `longitude_deg` any finite value. This is checked on fixed
+//! values, on every list value, on both ends of a grid range, on the bounds of `uniform` and
+//! `truncated-normal`, and on mean ± [`Z_MAX`]·sd of a `normal`.
 //!
 //! ## Distributions
 //!
@@ -160,7 +167,10 @@
 //! | `"normal"` | `mean`, `sd` | `sd > 0` |
 //! | `"truncated-normal"` | `mean`, `sd`, `min`, `max` | `sd > 0`, `min < max`; renormalised to `[min, max]`, not clipped; the mean may lie outside the bounds |
 //!
-//! In `[factors]` the `mean` is required; in `[dispersions]` it defaults to 0.
+//! In `[factors]` the `mean` is required; in `[dispersions]` it defaults to 0. A normal draws
+//! only from mean ± [`Z_MAX`]·sd (8.3 sd): the uniforms behind every draw lie in
+//! [2⁻⁵³, 1 − 2⁻⁵³], where |Φ⁻¹| ≤ 8.2096, and the samplers limit z to ±8.3 besides, so
+//! that range is what validation checks.
 //!
 //! ## `[dispersions]`
 //!
@@ -185,14 +195,20 @@
 //!   drag and lift coefficients and the parachutes' drag coefficient;
 //! * `gamma_deg`, `velocity_m_s`, `heading_deg`: additive, in the unit of the name.
 //!
-//! For `density_scale_pct`, `mass_pct`, `cd_pct` and `parachute_cd_pct` the bounds of a
-//! `uniform` or `truncated-normal` must be above −100 %.
+//! What each may draw: `density_scale_pct`, `mass_pct`, `cd_pct` and `parachute_cd_pct` in
+//! (−100, 1000] % (a factor in (0, 11]); `cl_pct` in [−1000, 1000] %; `gamma_deg`,
+//! `velocity_m_s` and `heading_deg` such that the flown value, design value plus draw, stays
+//! in its domain for every design value: γ strictly between −90 and 90 degrees, V in
+//! (0, 100000] m/s, the heading finite. `sigma_pct` of the density profile is at most
+//! [`MAX_SIGMA_PCT`] = 100 %, which keeps its density factor within e^±110.
 //!
 //! ## `[integrator]`
 //!
 //! `method = "adaptive"` (the default: Dormand–Prince 5(4) with error control) takes `rtol`
 //! (0 < rtol < 1, default 3e-7); `method = "rk4"` (the paper's fixed-step RK4) takes `dt_s`
-//! (0 < dt_s ≤ 10 s, default 0.1). A key of the other method is refused as not applicable.
+//! (0 < dt_s ≤ [`MAX_RK4_DT_S`] = 0.5 s, default 0.1; from about 1.5 s RK4 goes unstable
+//! under the parachutes and turns landed cases into skip-outs). A key of the other method is
+//! refused as not applicable.
 //!
 //! ## `[limits]` and `[physics]`
 //!
@@ -207,11 +223,46 @@
 //! ## `[output]`
 //!
 //! `batch_size` (1 ..= 1 000 000, default 4096): cases per batch, the unit of parallel work,
-//! of checkpointing and of a Parquet part file. `trajectories` keeps time histories:
+//! of checkpointing and of a Parquet part file; a campaign has at most [`MAX_BATCHES`] =
+//! 1 000 000 batches (raise `batch_size` for more than 4.1e9 cases). `trajectories` keeps
+//! time histories:
 //! `every` (keep every k-th case by case id; 0 = none, the default), `best` (re-fly and keep
 //! the best survivable case of each vehicle; default false) and `interval_s` (minimum
 //! spacing of the kept samples, > 0, default 1 s). A `trajectories` table that keeps nothing
 //! is the same as none.
+//!
+//! # Domains and bounds
+//!
+//! One rule for every factor and dispersion: **a spec whose distributions can draw a value
+//! outside the quantity's physical domain is refused** at validation, before any case runs;
+//! nothing is clamped or redrawn. A value "can be drawn" if it lies in the support as sampled
+//! ([`support`](crate::campaign::sampling::dist::support)): the bounds of a uniform or
+//! truncated normal, mean ± [`Z_MAX`]·sd of a normal; a dispersion that is added to or scales
+//! a design value is checked on the flown value, for the lowest and the highest design value.
+//! The error names the parameter to change and what would fit: a smaller sd, or
+//! `truncated-normal` or `uniform` bounds inside the allowed range. So every case is physical
+//! by construction, and every drawn and flown number is finite.
+//!
+//! Upper bounds are physical, and keep every derived number finite:
+//!
+//! | bound | value | why |
+//! |---|---|---|
+//! | [`MAX_VELOCITY_M_S`] | 100 km/s | above any solar-system entry (meteoroids: 72 km/s at most) |
+//! | [`MAX_ALTITUDE_KM`] | 1000 km | the air there is 3e-15 of sea level |
+//! | [`MAX_MASS_KG`] | 1e6 kg | ten times the heaviest vehicle ever to enter |
+//! | [`MAX_DISPERSION_PCT`] | 1000 % | eleven times the nominal |
+//! | [`MAX_SIGMA_PCT`] | 100 % | 1σ of ln ρ = 1, a factor e |
+//!
+//! Sizes, all checked with overflow-safe arithmetic and refused with the field named:
+//! [`MAX_TOTAL_CASES`] = 1e10 cases per campaign (also the cap of `samples` and of a grid's
+//! points per vehicle), [`MAX_BATCHES`] = 1e6 part files (and so at most [`MAX_SHARDS`]
+//! shards), [`MAX_BATCH_SIZE`] = 1e6 cases per part, [`MAX_LIST_LEN`] = 1e5 values per list,
+//! [`MAX_VEHICLES`] vehicles.
+//!
+//! The spec file itself ([`read_spec_file`], also used for mission specs) must be a regular
+//! file (a FIFO, a directory or a device such as `/dev/zero` is refused before it is read),
+//! at most [`MAX_SPEC_BYTES`] = 1 MiB (no more than that is ever read) and UTF-8 (the error
+//! gives the line, column and byte of the first bad byte).
 //!
 //! # General rules
 //!
@@ -222,7 +273,8 @@
 //! * Errors read `file:line:column: `field`: message`, e.g.
 //!   `campaigns/x.toml:12:5: `factors.alpha_deg.count`: must be at least 1, got 0`. The
 //!   location is the offending key or value; for something missing, the table it is missing
-//!   from (line 1 for the top level). The first error found is reported.
+//!   from (line 1 for the top level). The first error found is reported. User text quoted in
+//!   a message has its control characters escaped ([`printable`]).
 //! * [`CampaignSpec::spec_hash`] identifies what a spec means: comments, layout, key order,
 //!   the description and the name do not change it, any value that reaches the run does.
 //!   Outputs record it, so a changed spec is recognised.
