@@ -50,13 +50,21 @@ pub fn check_name(kind: &str, name: &str) -> Result<(), String> {
 
 /// Checks free text that is printed later (a description): every character but the line
 /// feed and the tab must be printable, so control characters (C0, DEL, C1), among them the
-/// ESC of terminal escape sequences, are refused.
+/// ESC of terminal escape sequences, are refused. A carriage return is allowed only as part
+/// of a CRLF line break (a multi-line string of a file saved with Windows line endings).
 pub fn check_text(text: &str) -> Result<(), String> {
-    match text
-        .chars()
-        .enumerate()
-        .find(|(_, c)| c.is_control() && !matches!(c, '\n' | '\t'))
-    {
+    let mut chars = text.chars().peekable();
+    let mut bad = None;
+    let mut i = 0;
+    while let Some(c) = chars.next() {
+        i += 1;
+        let crlf = c == '\r' && chars.peek() == Some(&'\n');
+        if c.is_control() && !matches!(c, '\n' | '\t') && !crlf {
+            bad = Some((i - 1, c));
+            break;
+        }
+    }
+    match bad {
         Some((i, c)) => Err(format!(
             "contains {} at character {}; only printable text, line breaks (\\n) and tabs \
              are allowed",
@@ -138,7 +146,9 @@ mod tests {
         let e = check_text("red \u{1b}[31m").unwrap_err();
         assert!(e.contains("U+001B at character 5"), "{e}");
         assert!(check_text("c1 \u{9b}").is_err());
-        assert!(check_text("cr\r\n").is_err());
+        assert_eq!(check_text("crlf\r\nline"), Ok(()));
+        assert!(check_text("cr\rover").is_err());
+        assert!(check_text("cr at the end\r").is_err());
         assert_eq!(printable("a\u{7}b\u{9b}"), "a\\u{7}b\\u{9b}");
     }
 }
