@@ -464,6 +464,13 @@ const BAD: &[(&str, usize, Option<&str>, &str)] = &[
         "sigma must be at most 100 %",
     ),
     (
+        "heating-k-huge.toml",
+        14,
+        Some("physics.heating_k"),
+        "must be at most 0.01 SI (the constants of planetary atmospheres are of order 1e-4), got \
+         1e300",
+    ),
+    (
         "rk4-dt-too-large.toml",
         16,
         Some("integrator.dt_s"),

@@ -67,4 +67,9 @@ pub const MAX_DISPERSION_PCT: f64 = 1000.0;
 /// [`fill_profile`](crate::campaign::sampling::gauss_markov::fill_profile)).
 pub const MAX_SIGMA_PCT: f64 = 100.0;
 
+/// Largest Sutton–Graves constant `[physics] heating_k`, SI: the constants of planetary
+/// atmospheres are of order 1e-4 (Earth 1.74e-4, Mars 1.9e-4); 1e-2 keeps every heat rate and
+/// heat load finite.
+pub const MAX_HEATING_K: f64 = 1e-2;
+
 pub use crate::campaign::sampling::dist::Z_MAX;

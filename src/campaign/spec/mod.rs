@@ -69,7 +69,7 @@
 //!
 //! [physics]                         # optional
 //! rotating_earth = true             # false: the planar, non-rotating reference model
-//! heating_k = 1.74153e-4            # Sutton–Graves constant, SI (> 0)
+//! heating_k = 1.74153e-4            # Sutton–Graves constant, SI (> 0, at most 1e-2)
 //! descent = "quasi-steady"          # or "full": Eqs. 7–12 all the way to the water
 //!
 //! [output]                          # optional
@@ -215,7 +215,8 @@
 //! `g_limit` (> 0, default 9), `max_time_s` (> 0, default 7200) and `skip_out_altitude_km`
 //! (default 200, converted to metres), which must be above the entry altitude: the `[entry]`
 //! value, or the largest value of an `altitude_km` factor. `rotating_earth` (default true)
-//! and `heating_k` (> 0, default the Sutton–Graves constant for Earth, 1.74153e-4 SI), and
+//! and `heating_k` (> 0 and at most [`MAX_HEATING_K`] = 1e-2, default the Sutton–Graves
+//! constant for Earth, 1.74153e-4 SI), and
 //! `descent`: `"quasi-steady"` (default; the terminal descent under the open mains as a
 //! quasi-steady model, see `kernel::descent`) or `"full"`.
 //! Anything not given keeps [`KernelSettings::default`](crate::kernel::KernelSettings).
@@ -252,6 +253,7 @@
 //! | [`MAX_MASS_KG`] | 1e6 kg | ten times the heaviest vehicle ever to enter |
 //! | [`MAX_DISPERSION_PCT`] | 1000 % | eleven times the nominal |
 //! | [`MAX_SIGMA_PCT`] | 100 % | 1σ of ln ρ = 1, a factor e |
+//! | [`MAX_HEATING_K`] | 1e-2 SI | Sutton–Graves constants are of order 1e-4 |
 //!
 //! Sizes, all checked with overflow-safe arithmetic and refused with the field named:
 //! [`MAX_TOTAL_CASES`] = 1e10 cases per campaign (also the cap of `samples` and of a grid's

@@ -23,8 +23,8 @@ use toml::Spanned;
 use super::file::read_spec_file;
 use super::limits::{
     DEFAULT_RK4_DT_S, MAX_ALTITUDE_KM, MAX_BATCHES, MAX_BATCH_SIZE, MAX_DISPERSION_PCT,
-    MAX_LIST_LEN, MAX_MASS_KG, MAX_RK4_DT_S, MAX_SIGMA_PCT, MAX_TOTAL_CASES, MAX_VEHICLES,
-    MAX_VELOCITY_M_S, Z_MAX,
+    MAX_HEATING_K, MAX_LIST_LEN, MAX_MASS_KG, MAX_RK4_DT_S, MAX_SIGMA_PCT, MAX_TOTAL_CASES,
+    MAX_VEHICLES, MAX_VELOCITY_M_S, Z_MAX,
 };
 use super::model::{
     CampaignSpec, DensityProfileSpec, Design, Dispersions, Distribution, Factor, FactorName,
@@ -2220,7 +2220,14 @@ impl<'a> Cx<'a> {
             kernel.rotating_earth = self.boolean(&n)?;
         }
         if let Some(n) = t.get("heating_k") {
-            kernel.heating_k = self.number_in(&n, Domain::Positive, " (SI)")?;
+            kernel.heating_k = self.number_in(
+                &n,
+                Domain::PositiveUpTo(
+                    MAX_HEATING_K,
+                    "the constants of planetary atmospheres are of order 1e-4",
+                ),
+                " SI",
+            )?;
         }
         if let Some(n) = t.get("descent") {
             kernel.descent = match self.choice(&n, &["quasi-steady", "full"])? {
