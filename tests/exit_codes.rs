@@ -314,7 +314,11 @@ fn case_flags() {
         v["lift_to_drag"].as_f64().unwrap(),
     );
     // (serde_json's parser may round the last digit.)
-    assert!((ld - cl / cd).abs() <= 4e-16 * ld.abs(), "{ld} vs {}", cl / cd);
+    assert!(
+        (ld - cl / cd).abs() <= 4e-16 * ld.abs(),
+        "{ld} vs {}",
+        cl / cd
+    );
 }
 
 #[test]

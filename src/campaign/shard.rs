@@ -7,9 +7,7 @@
 
 use std::fmt;
 
-/// Most shards of a split: a shard owns at least one batch only up to the number of batches,
-/// and no campaign needs more than a million tasks; beyond, a count is a typo.
-pub const MAX_SHARDS: u64 = 1_000_000;
+use super::spec::MAX_SHARDS;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {

@@ -3,15 +3,11 @@
 use clap::{Args, ValueEnum};
 
 use super::{usage, EXIT_OK};
+use crate::campaign::spec::{DEFAULT_RK4_DT_S, MAX_RK4_DT_S};
 use crate::integrate::{AdaptiveSettings, IntegratorChoice};
 use crate::kernel::{
     simulate, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings, DEFAULT_RTOL,
 };
-
-/// The paper's RK4 step, s.
-const DEFAULT_RK4_DT_S: f64 = 0.1;
-/// Largest RK4 step accepted, s.
-const MAX_RK4_DT_S: f64 = 10.0;
 use crate::physics::atmosphere::standard_table;
 use crate::physics::heating::SUTTON_GRAVES_K_EARTH;
 use crate::physics::mass::crew_module_wet_mass_kg;

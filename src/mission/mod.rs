@@ -19,7 +19,7 @@ pub mod sweep;
 
 use std::time::Instant;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -31,7 +31,11 @@ use crate::kernel::{
 };
 use crate::physics::atmosphere::standard_table;
 use crate::physics::constants::EARTH_RADIUS_M;
-use crate::physics::ephemeris::{read_horizons, HermiteTable, MeeusMoon, MoonEphemeris};
+use crate::physics::ephemeris::{parse_horizons, HermiteTable, MeeusMoon, MoonEphemeris};
+
+/// Largest Horizons table read, bytes: a record is about 250 bytes, so this holds the
+/// ephemeris node cap (`spec::MAX_EPHEMERIS_NODES`) with room to spare.
+const MAX_HORIZONS_BYTES: u64 = 512 << 20;
 use crate::physics::gravity::{EarthMoonGravity, MOON_RADIUS_M};
 use crate::physics::time::Epoch;
 use crate::physics::vehicle::builtin;
@@ -57,7 +61,9 @@ pub fn moon_table(spec: &MissionSpec) -> Result<HermiteTable> {
             )
         }
         EphemerisSource::Horizons(path) => {
-            let table = read_horizons(path)
+            let text = crate::campaign::spec::read_data_file(path, MAX_HORIZONS_BYTES)
+                .map_err(|e| anyhow!("reading the Horizons table {}: {e}", path.display()))?;
+            let table = parse_horizons(&text, &path.display().to_string())
                 .with_context(|| format!("reading the Horizons table {}", path.display()))?
                 .with_interpolation(spec.interpolation);
             let (a, b) = table.span();
@@ -92,7 +98,7 @@ pub fn environment<'a>(spec: &MissionSpec, moon: &'a HermiteTable) -> Environmen
             rtol: spec.rtol,
             h_max_s: spec.max_step_s,
             h_min_s: 1e-9,
-            max_steps: 2_000_000,
+            max_steps: spec::MAX_FLIGHT_STEPS as u64,
         },
         entry_radius_m: EARTH_RADIUS_M + spec.entry_altitude_m,
         max_time_s: spec.max_time_s,

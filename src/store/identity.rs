@@ -98,8 +98,26 @@ impl CampaignIdentity {
         k > 0 && !r.is_empty() && r.start.div_ceil(k).saturating_mul(k) < r.end
     }
 
-    /// The internal consistency of the counts (a hand edit may break it).
+    /// The internal consistency of the counts and names (a hand edit may break it; a forged
+    /// file with a valid checksum must still describe a campaign this reentry can hold).
     fn consistent(&self) -> Result<(), String> {
+        use crate::campaign::spec::{check_name, MAX_BATCHES, MAX_TOTAL_CASES, MAX_VEHICLES};
+        check_name("campaign", &self.name)?;
+        if self.vehicles.len() > MAX_VEHICLES {
+            return Err(format!(
+                "{} vehicles, at most {MAX_VEHICLES}",
+                self.vehicles.len()
+            ));
+        }
+        for v in &self.vehicles {
+            check_name("vehicle", v)?;
+        }
+        if self.total_cases > MAX_TOTAL_CASES || self.batch_count > MAX_BATCHES {
+            return Err(format!(
+                "{} cases in {} batches: at most {MAX_TOTAL_CASES} cases in {MAX_BATCHES} batches",
+                self.total_cases, self.batch_count
+            ));
+        }
         if self.format != FORMAT {
             return Err(format!(
                 "format {} (this reentry writes {FORMAT})",

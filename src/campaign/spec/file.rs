@@ -63,6 +63,38 @@ pub fn read_spec_file(path: &Path) -> Result<String, SpecError> {
     })
 }
 
+/// Reads a data file a spec names (e.g. a Horizons table) with the guards of a spec file: a
+/// regular file (a FIFO is never opened, `/dev/zero` never read), at most `max_bytes`, UTF-8.
+pub fn read_data_file(path: &Path, max_bytes: u64) -> Result<String, String> {
+    let check = |t: FileType, len: u64| -> Result<(), String> {
+        if !t.is_file() {
+            return Err(format!("not a regular file ({})", describe_type(t)));
+        }
+        if len > max_bytes {
+            return Err(format!("{len} bytes is more than the {max_bytes} allowed"));
+        }
+        Ok(())
+    };
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    check(meta.file_type(), meta.len())?;
+    let file = open_nonblocking(path).map_err(|e| e.to_string())?;
+    let meta = file.metadata().map_err(|e| e.to_string())?;
+    check(meta.file_type(), meta.len())?;
+    let mut bytes = Vec::new();
+    file.take(max_bytes + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(format!("more than the {max_bytes} bytes allowed"));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "not UTF-8 text: byte {} starts an invalid sequence",
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
 fn too_large(len: Option<u64>) -> String {
     let size = len.map_or_else(|| "more than that".to_string(), |n| format!("{n} bytes"));
     format!(

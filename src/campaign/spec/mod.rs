@@ -287,7 +287,7 @@ pub mod model;
 mod names;
 mod parse;
 
-pub use file::read_spec_file;
+pub use file::{read_data_file, read_spec_file};
 pub use limits::*;
 pub use model::*;
 pub use names::{check_name, check_text, printable, NAME_ALPHABET};
