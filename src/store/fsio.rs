@@ -305,6 +305,38 @@ pub fn read_small(path: &Path, limit: u64) -> io::Result<Option<Vec<u8>>> {
     Ok(Some(bytes))
 }
 
+/// `value` as pretty JSON with a field `checksum` (XXH3-64 of its compact JSON) added, so an
+/// edit by hand is recognised when read back with [`from_checksummed_json`].
+pub fn checksummed_json<T: Serialize>(value: &T) -> String {
+    let compact = serde_json::to_vec(value).expect("a store record serialises");
+    let mut v = serde_json::to_value(value).expect("a store record serialises");
+    if let Some(m) = v.as_object_mut() {
+        m.insert(
+            "checksum".into(),
+            format!("{:016x}", hash_bytes(&compact)).into(),
+        );
+    }
+    serde_json::to_string_pretty(&v).expect("a store record serialises") + "\n"
+}
+
+/// Parses what [`checksummed_json`] wrote, refusing it if the checksum does not match.
+pub fn from_checksummed_json<T: Serialize + serde::de::DeserializeOwned>(
+    bytes: &[u8],
+) -> Result<T, String> {
+    let mut v: serde_json::Value = serde_json::from_slice(bytes).map_err(|e| e.to_string())?;
+    let sum = v
+        .as_object_mut()
+        .and_then(|m| m.remove("checksum"))
+        .and_then(|c| c.as_str().map(str::to_string))
+        .ok_or("no checksum")?;
+    let value: T = serde_json::from_value(v).map_err(|e| e.to_string())?;
+    let compact = serde_json::to_vec(&value).map_err(|e| e.to_string())?;
+    if sum != format!("{:016x}", hash_bytes(&compact)) {
+        return Err("its checksum does not match its contents (edited by hand?)".into());
+    }
+    Ok(value)
+}
+
 /// Digest of an open file's bytes from its start, read in 1 MiB chunks.
 pub fn digest_file(mut file: &File) -> io::Result<Digest> {
     use std::io::Seek;

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::fsio::{self, hash_bytes};
+use super::fsio;
 
 pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
 /// Format of `campaign.json` and the journals; 2 added checksums and content digests.
@@ -29,13 +29,6 @@ pub struct CampaignIdentity {
     pub trajectories_every: u64,
     /// The best survivable case of each vehicle is re-flown into `trajectories/best.parquet`.
     pub trajectories_best: bool,
-}
-
-#[derive(Serialize, Deserialize)]
-struct OnDisk {
-    #[serde(flatten)]
-    identity: CampaignIdentity,
-    checksum: String,
 }
 
 /// Why `campaign.json` cannot be trusted.
@@ -141,18 +134,9 @@ impl CampaignIdentity {
         Ok(())
     }
 
-    fn checksum(&self) -> String {
-        let canonical = serde_json::to_vec(self).expect("identity serialises");
-        format!("{:016x}", hash_bytes(&canonical))
-    }
-
     /// The file's text.
     pub fn to_json(&self) -> String {
-        let d = OnDisk {
-            identity: self.clone(),
-            checksum: self.checksum(),
-        };
-        serde_json::to_string_pretty(&d).expect("identity serialises") + "\n"
+        fsio::checksummed_json(self)
     }
 }
 
@@ -179,23 +163,18 @@ pub fn read_identity(dir: &Path) -> std::io::Result<Result<CampaignIdentity, Ide
             }
         }
     }
-    let d: OnDisk = match serde_json::from_slice(&bytes) {
-        Ok(d) => d,
-        Err(e) => {
+    let id: CampaignIdentity = match fsio::from_checksummed_json(&bytes) {
+        Ok(id) => id,
+        Err(why) => {
             return Ok(Err(IdentityProblem::Damaged(format!(
-                "not a campaign identity: {e}"
+                "not a valid campaign identity: {why}"
             ))))
         }
     };
-    if d.checksum != d.identity.checksum() {
-        return Ok(Err(IdentityProblem::Damaged(
-            "its checksum does not match its contents (edited by hand?)".into(),
-        )));
-    }
-    if let Err(why) = d.identity.consistent() {
+    if let Err(why) = id.consistent() {
         return Ok(Err(IdentityProblem::Damaged(why)));
     }
-    Ok(Ok(d.identity))
+    Ok(Ok(id))
 }
 
 pub fn write_identity(dir: &Path, id: &CampaignIdentity) -> anyhow::Result<()> {
@@ -237,11 +216,14 @@ mod tests {
     #[test]
     fn an_edit_breaks_the_checksum() {
         let text = id().to_json();
-        let d: OnDisk = serde_json::from_str(&text).unwrap();
-        assert_eq!(d.checksum, d.identity.checksum());
+        let back: CampaignIdentity = fsio::from_checksummed_json(text.as_bytes()).unwrap();
+        assert_eq!(back, id());
         let edited = text.replace("\"batch_count\": 4", "\"batch_count\": 5");
         assert_ne!(edited, text);
-        let d: OnDisk = serde_json::from_str(&edited).unwrap();
-        assert_ne!(d.checksum, d.identity.checksum());
+        let err = fsio::from_checksummed_json::<CampaignIdentity>(edited.as_bytes());
+        assert!(err.unwrap_err().contains("checksum"));
+        // Layout does not matter, content does.
+        let compact = text.replace("\n  ", "");
+        assert!(fsio::from_checksummed_json::<CampaignIdentity>(compact.as_bytes()).is_ok());
     }
 }

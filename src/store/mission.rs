@@ -450,27 +450,9 @@ pub struct MissionIdentity {
     pub files: BTreeMap<String, Digest>,
 }
 
-#[derive(Serialize, Deserialize)]
-struct OnDisk {
-    #[serde(flatten)]
-    identity: MissionIdentity,
-    checksum: String,
-}
-
 impl MissionIdentity {
-    fn checksum(&self) -> String {
-        format!(
-            "{:016x}",
-            hash_bytes(&serde_json::to_vec(self).expect("identity serialises"))
-        )
-    }
-
     fn to_json(&self) -> String {
-        let d = OnDisk {
-            identity: self.clone(),
-            checksum: self.checksum(),
-        };
-        serde_json::to_string_pretty(&d).expect("identity serialises") + "\n"
+        fsio::checksummed_json(self)
     }
 }
 
@@ -507,15 +489,9 @@ fn read_mission_identity(dir: &Path) -> Result<Option<MissionIdentity>, StoreErr
         Ok(None) => return Ok(None),
         Err(e) => return Err(StoreError::format(&p, e.to_string())),
     };
-    let d: OnDisk = serde_json::from_slice(&bytes)
-        .map_err(|e| StoreError::format(&p, format!("not a mission identity: {e}")))?;
-    if d.checksum != d.identity.checksum() {
-        return Err(StoreError::format(
-            &p,
-            "its checksum does not match its contents (edited by hand?)",
-        ));
-    }
-    Ok(Some(d.identity))
+    fsio::from_checksummed_json(&bytes)
+        .map(Some)
+        .map_err(|e| StoreError::format(&p, format!("not a valid mission identity: {e}")))
 }
 
 /// Whether `dir` is the output directory of `reentry mission`.
