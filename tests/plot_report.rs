@@ -582,3 +582,63 @@ fn report_agrees_with_duckdb() {
         assert!(text.contains(" passed, 0 failed"));
     }
 }
+
+/// A vehicle may be called like a figure: its map and the combined panel are both written,
+/// and nothing lands outside the figure directory.
+#[test]
+fn a_vehicle_named_like_a_figure_overwrites_nothing() {
+    let dir = scratch("named-combined");
+    let spec = dir.join("spec.toml");
+    fs::write(
+        &spec,
+        r#"
+name = "named-combined"
+seed = 1
+vehicles = ["combined", "sphere-cone-45"]
+[[vehicle]]
+name = "combined"
+base = "truncated-sphere"
+[design]
+kind = "grid"
+[factors]
+alpha_deg = [-4.0, -2.0]
+gamma_deg = [-6.5, -6.0]
+"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    reentry(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let figs = dir.join("figs");
+    let o = reentry(&[
+        "plot",
+        out.to_str().unwrap(),
+        "--out",
+        figs.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let mut names: Vec<String> = fs::read_dir(&figs)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "corridor.png",
+            "tps-map-combined-vehicle.png",
+            "tps-map-combined.png",
+            "tps-map-sphere-cone-45.png"
+        ],
+        "{text}"
+    );
+    // The combined panel (a colour bar and one map per vehicle, two here) and the vehicle's
+    // own map, each of its own size.
+    check_png(&figs.join("tps-map-combined.png"), 190 + 2 * 640, 860);
+    check_png(&figs.join("tps-map-combined-vehicle.png"), 1200, 900);
+}

@@ -136,17 +136,26 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
     }
     tally.merge(&writer.tally());
 
-    // The whole directory as `status` sees it; the best-case histories once all is verified.
-    let mut st = inspect(dir, None)?;
-    let best_pending = st.batches_done == id.batch_count
-        && st
-            .problems
-            .iter()
-            .any(|p| p.kind == ProblemKind::BestTrajectories);
-    if best_pending {
-        write_best_trajectories(spec, &exp, &id, dir, &writer.opts.metadata, &st.best)?;
-        st = inspect(dir, None)?;
-    }
+    // Other shards' batches are first looked for cheaply (a part of a journalled size): a shard
+    // of a large array that finishes while others run must not read the whole campaign. Once
+    // everything seems there, the whole directory is verified as `status` sees it, and the
+    // best-case histories are written.
+    let others_missing = batches_not_seen(dir, &id, shard)?;
+    let (verdict, batches_missing) = if others_missing > 0 {
+        (Verdict::Incomplete, others_missing)
+    } else {
+        let mut st = inspect(dir, None)?;
+        let best_pending = st.batches_done == id.batch_count
+            && st
+                .problems
+                .iter()
+                .any(|p| p.kind == ProblemKind::BestTrajectories);
+        if best_pending {
+            write_best_trajectories(spec, &exp, &id, dir, &writer.opts.metadata, &st.best)?;
+            st = inspect(dir, None)?;
+        }
+        (st.verdict, id.batch_count - st.batches_done)
+    };
 
     let shard_cases: u64 = (0..id.batch_count)
         .filter(|&b| owned(b))
@@ -168,10 +177,31 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
             .enumerate()
             .filter_map(|(i, b)| b.map(|b| (id.vehicles[i].clone(), b)))
             .collect(),
-        verdict: st.verdict,
-        batches_missing: id.batch_count - st.batches_done,
+        verdict,
+        batches_missing,
         repairs,
     })
+}
+
+/// Batches of other shards without a cases part of a size some journal recorded for it: a
+/// lower bound of what is missing, from file sizes alone (no part is read).
+fn batches_not_seen(dir: &Path, id: &CampaignIdentity, shard: Shard) -> Result<u64> {
+    if shard.count == 1 {
+        return Ok(0);
+    }
+    let journals = read_journals(dir, id)?;
+    let cases = cases_dir(dir);
+    let mut missing = 0;
+    for b in (0..id.batch_count).filter(|&b| !shard.owns_batch(b)) {
+        let size = fs::symlink_metadata(cases.join(batch_file_name(b)))
+            .ok()
+            .filter(|m| m.file_type().is_file())
+            .map(|m| m.len());
+        if !size.is_some_and(|n| journals.of(b).iter().any(|r| r.cases.bytes == n)) {
+            missing += 1;
+        }
+    }
+    Ok(missing)
 }
 
 /// Checks (or, for a new directory, writes) the directory's identity. A damaged one is
