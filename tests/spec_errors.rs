@@ -86,6 +86,18 @@ const BAD: &[(&str, usize, Option<&str>, &str)] = &[
          built-in \"sphere-cone-45\", \"sphere-cone-60\", \"truncated-sphere\"",
     ),
     (
+        "custom-vehicle-cd-huge.toml",
+        16,
+        Some("vehicle[0].c_d"),
+        "vehicle field `c_d` = 1e300 is not allowed; it must be at most 10",
+    ),
+    (
+        "custom-vehicle-area-huge.toml",
+        17,
+        Some("vehicle[0].area_m2"),
+        "it must be at most 100000 m²",
+    ),
+    (
         "invalid-inline-vehicle.toml",
         16,
         Some("vehicle[0].half_angle_deg"),

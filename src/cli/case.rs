@@ -270,15 +270,21 @@ fn resolve_vehicle(a: &CaseArgs) -> anyhow::Result<Vehicle> {
                 "--vehicle custom needs all of --cd, --cl, --area-m2 and --nose-radius-m",
             ));
         };
-        for (flag, x) in [
-            ("--cd", c_d),
-            ("--area-m2", area_m2),
-            ("--nose-radius-m", nose_radius_m),
+        use crate::physics::vehicle::{MAX_AREA_M2, MAX_COEFFICIENT, MAX_LENGTH_M};
+        for (flag, x, max) in [
+            ("--cd", c_d, MAX_COEFFICIENT),
+            ("--area-m2", area_m2, MAX_AREA_M2),
+            ("--nose-radius-m", nose_radius_m, MAX_LENGTH_M),
         ] {
             check_finite_positive(flag, x)?;
+            if x > max {
+                return Err(usage(format!("{flag} {x}: at most {max}")));
+            }
         }
-        if !c_l.is_finite() {
-            return Err(usage(format!("--cl {c_l}: must be a finite number")));
+        if !(c_l.is_finite() && c_l.abs() <= MAX_COEFFICIENT) {
+            return Err(usage(format!(
+                "--cl {c_l}: must be a finite number between -{MAX_COEFFICIENT} and {MAX_COEFFICIENT}"
+            )));
         }
         Vehicle {
             name: "custom".into(),

@@ -626,10 +626,18 @@ impl fmt::Display for VehicleError {
                 field,
                 value,
                 allowed,
-            } => write!(
-                f,
-                "vehicle field `{field}` = {value} is not allowed; it must be {allowed}"
-            ),
+            } => {
+                // Very large or small numbers as 1e300, not as 301 digits.
+                let v = if *value != 0.0 && !(1e-4..1e9).contains(&value.abs()) {
+                    format!("{value:e}")
+                } else {
+                    format!("{value}")
+                };
+                write!(
+                    f,
+                    "vehicle field `{field}` = {v} is not allowed; it must be {allowed}"
+                )
+            }
             VehicleError::Conflict { field, other } => write!(
                 f,
                 "vehicle fields `{field}` and `{other}` cannot both be given; give one of them"
@@ -733,17 +741,37 @@ fn require(value: Option<f64>, field: &'static str, shape: ShapeKind) -> Result<
     value.ok_or(VehicleError::MissingField { field, shape })
 }
 
-fn check_positive(field: &str, value: f64, unit: &str) -> Result<f64, VehicleError> {
-    if value.is_finite() && value > 0.0 {
+// Upper bounds of a vehicle's numbers: far beyond any entry vehicle, tight enough that forces,
+// heat rates and ballistic coefficients stay finite whatever the rest of the case.
+/// Longest length (nose or base radius), m: the largest entry vehicles are ~10 m across.
+pub const MAX_LENGTH_M: f64 = 100.0;
+/// Largest area (reference or canopy), m²: Orion's three mains total 1,401 m².
+pub const MAX_AREA_M2: f64 = 1e5;
+/// Largest |aerodynamic coefficient|: Newtonian flow gives C_D ≤ 2 (a flat plate, C_p,max 2).
+pub const MAX_COEFFICIENT: f64 = 10.0;
+/// Highest parachute deploy Mach number.
+pub const MAX_DEPLOY_MACH: f64 = 10.0;
+
+/// `value` in (0, max].
+fn check_positive(field: &str, value: f64, max: f64, unit: &str) -> Result<f64, VehicleError> {
+    if value.is_finite() && value > 0.0 && value <= max {
         Ok(value)
+    } else if value.is_finite() && value > max {
+        Err(invalid(field, value, format!("at most {max}{unit}")))
     } else {
         Err(invalid(field, value, format!("a finite number > 0{unit}")))
     }
 }
 
 fn check_finite(field: &str, value: f64) -> Result<f64, VehicleError> {
-    if value.is_finite() {
+    if value.is_finite() && value.abs() <= MAX_COEFFICIENT {
         Ok(value)
+    } else if value.is_finite() {
+        Err(invalid(
+            field,
+            value,
+            format!("between -{MAX_COEFFICIENT} and {MAX_COEFFICIENT}"),
+        ))
     } else {
         Err(invalid(field, value, "a finite number"))
     }
@@ -826,11 +854,13 @@ impl VehicleDef {
                 let r_n = check_positive(
                     "nose_radius_m",
                     require(fields.nose_radius_m, "nose_radius_m", kind)?,
+                    MAX_LENGTH_M,
                     " m",
                 )?;
                 let r_b = check_positive(
                     "base_radius_m",
                     require(fields.base_radius_m, "base_radius_m", kind)?,
+                    MAX_LENGTH_M,
                     " m",
                 )?;
                 if r_n > r_b {
@@ -858,6 +888,7 @@ impl VehicleDef {
                 let r_b = check_positive(
                     "base_radius_m",
                     require(fields.base_radius_m, "base_radius_m", kind)?,
+                    MAX_LENGTH_M,
                     " m",
                 )?;
                 Shape::TruncatedSphere {
@@ -866,13 +897,23 @@ impl VehicleDef {
                 }
             }
             ShapeKind::Custom => {
-                let c_d = check_positive("c_d", require(fields.c_d, "c_d", kind)?, "")?;
+                let c_d = check_positive(
+                    "c_d",
+                    require(fields.c_d, "c_d", kind)?,
+                    MAX_COEFFICIENT,
+                    "",
+                )?;
                 let c_l = check_finite("c_l", fields.c_l.unwrap_or(0.0))?;
-                let area_m2 =
-                    check_positive("area_m2", require(fields.area_m2, "area_m2", kind)?, " m²")?;
+                let area_m2 = check_positive(
+                    "area_m2",
+                    require(fields.area_m2, "area_m2", kind)?,
+                    MAX_AREA_M2,
+                    " m²",
+                )?;
                 let nose_radius_m = check_positive(
                     "nose_radius_m",
                     require(fields.nose_radius_m, "nose_radius_m", kind)?,
+                    MAX_LENGTH_M,
                     " m",
                 )?;
                 Shape::Custom {
@@ -885,7 +926,7 @@ impl VehicleDef {
         };
 
         let mass_kg = match (self.mass_kg, &base) {
-            (Some(m), _) => check_positive("mass_kg", m, " kg")?,
+            (Some(m), _) => check_positive("mass_kg", m, f64::MAX, " kg")?,
             (None, Some(b)) => b.mass_kg,
             (None, None) => mass::crew_module_wet_mass_kg(),
         };
@@ -954,20 +995,22 @@ impl ParachuteStageDef {
                     other: field("area_each_m2"),
                 })
             }
-            (Some(total), None) => check_positive(&field("area_m2"), total, " m²")?,
+            (Some(total), None) => check_positive(&field("area_m2"), total, MAX_AREA_M2, " m²")?,
             (None, Some(each)) => {
-                check_positive(&field("area_each_m2"), each, " m²")? * f64::from(count)
+                let total = check_positive(&field("area_each_m2"), each, MAX_AREA_M2, " m²")?
+                    * f64::from(count);
+                check_positive(&field("area_each_m2"), total, MAX_AREA_M2, " m² in all")?
             }
             (None, None) if count == old_count => stage.area_m2,
             // Same canopies, a different number of them.
             (None, None) => stage.area_m2 / f64::from(old_count.max(1)) * f64::from(count),
         };
         let c_d = match self.c_d {
-            Some(c) => check_positive(&field("c_d"), c, "")?,
+            Some(c) => check_positive(&field("c_d"), c, MAX_COEFFICIENT, "")?,
             None => stage.c_d,
         };
         let deploy_mach = match self.deploy_mach {
-            Some(m) => check_positive(&field("deploy_mach"), m, "")?,
+            Some(m) => check_positive(&field("deploy_mach"), m, MAX_DEPLOY_MACH, "")?,
             None => stage.deploy_mach,
         };
         let fill_time_s = match self.fill_time_s {
