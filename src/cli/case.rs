@@ -252,11 +252,20 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
     Ok(EXIT_OK)
 }
 
+/// A number as a message shows it: 1e300, not 301 digits.
+fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e9).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 fn check_finite_positive(flag: &str, v: f64) -> anyhow::Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(usage(format!("{flag} {v}: must be a positive number")))
+        Err(usage(format!("{flag} {}: must be a positive number", num(v))))
     }
 }
 
@@ -278,7 +287,7 @@ fn resolve_vehicle(a: &CaseArgs) -> anyhow::Result<Vehicle> {
         ] {
             check_finite_positive(flag, x)?;
             if x > max {
-                return Err(usage(format!("{flag} {x}: at most {max}")));
+                return Err(usage(format!("{flag} {}: at most {max}", num(x))));
             }
         }
         if !(c_l.is_finite() && c_l.abs() <= MAX_COEFFICIENT) {
