@@ -99,11 +99,13 @@ pub struct CaseArgs {
 }
 
 pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
+    use crate::campaign::spec::{MAX_HEATING_K, MAX_VELOCITY_M_S};
     let vehicle = resolve_vehicle(&a)?;
-    check_finite_positive("--velocity-m-s", a.velocity_m_s)?;
+    // The spec's bounds, for the same reasons (see `campaign::spec::limits`).
+    check_bounded("--velocity-m-s", a.velocity_m_s, MAX_VELOCITY_M_S)?;
     check_finite_positive("--altitude-m", a.altitude_m)?;
     check_finite_positive("--g-limit", a.g_limit)?;
-    check_finite_positive("--heating-k", a.heating_k)?;
+    check_bounded("--heating-k", a.heating_k, MAX_HEATING_K)?;
     if !(a.alpha_deg.is_finite() && a.alpha_deg.abs() < 90.0) {
         return Err(usage(format!(
             "--alpha-deg {}: must satisfy |alpha| < 90",
@@ -261,6 +263,14 @@ fn num(x: f64) -> String {
     }
 }
 
+fn check_bounded(flag: &str, v: f64, max: f64) -> anyhow::Result<()> {
+    check_finite_positive(flag, v)?;
+    if v > max {
+        return Err(usage(format!("{flag} {}: at most {}", num(v), num(max))));
+    }
+    Ok(())
+}
+
 fn check_finite_positive(flag: &str, v: f64) -> anyhow::Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -323,7 +333,7 @@ fn resolve_vehicle(a: &CaseArgs) -> anyhow::Result<Vehicle> {
         })?
     };
     if let Some(m) = a.mass_kg {
-        check_finite_positive("--mass-kg", m)?;
+        check_bounded("--mass-kg", m, crate::campaign::spec::MAX_MASS_KG)?;
         v.mass_kg = m;
     }
     Ok(v)
