@@ -275,7 +275,10 @@ fn check_finite_positive(flag: &str, v: f64) -> anyhow::Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(usage(format!("{flag} {}: must be a positive number", num(v))))
+        Err(usage(format!(
+            "{flag} {}: must be a positive number",
+            num(v)
+        )))
     }
 }
 

@@ -72,10 +72,6 @@ impl RunSummary {
     pub fn failed(&self) -> u64 {
         self.status_counts[3]
     }
-
-    pub fn campaign_complete(&self) -> bool {
-        self.verdict != Verdict::Incomplete
-    }
 }
 
 /// Runs (or resumes) the shard `opts.shard` of `spec` into `opts.output_dir`.
@@ -109,7 +105,7 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
     for (b, d) in &damaged {
         repairs.push(format!(
             "redoing batch {b}: {}",
-            status::damage_problem(dir, *b, d).detail
+            status::damage_problem(*b, d).detail
         ));
         quarantine_batch(dir, *b, d)?;
     }

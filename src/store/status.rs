@@ -401,7 +401,7 @@ pub fn inspect(dir: &Path, shards: Option<u64>) -> Result<CampaignStatus> {
     let listed = list_cases(dir, &id, &mut problems);
     let (verified, damaged) = verify_listed(dir, &id, &journals, &listed);
     for (b, d) in damaged {
-        problems.push(damage_problem(dir, b, &d));
+        problems.push(damage_problem(b, &d));
     }
     check_trajectories_dir(dir, &id, &verified, &mut problems);
 
@@ -566,8 +566,7 @@ pub(crate) fn verify_listed(
     (ok, bad)
 }
 
-pub(crate) fn damage_problem(dir: &Path, b: u64, d: &Damage) -> Problem {
-    let _ = dir;
+pub(crate) fn damage_problem(b: u64, d: &Damage) -> Problem {
     let file = match d {
         Damage::Trajectories(_) => format!("trajectories/{}", batch_file_name(b)),
         _ => format!("cases/{}", batch_file_name(b)),
