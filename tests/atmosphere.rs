@@ -1,4 +1,5 @@
-//! Atmosphere models against the reference CSVs in `shared/reference/`, the standards' defining
+//! Atmosphere models against the reference CSVs in `tests/data/` (third-party implementations,
+//! copied from `shared/reference/` with their provenance), the standards' defining
 //! constants and analytic properties; the table against the exact composite model.
 
 use reentry::physics::atmosphere::{
@@ -9,11 +10,11 @@ use reentry::physics::atmosphere::{
 
 const CSV_1976: &str = include_str!(concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../shared/reference/ussa1976.csv"
+    "/tests/data/ussa1976.csv"
 ));
 const CSV_1962: &str = include_str!(concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../shared/reference/ussa1962.csv"
+    "/tests/data/ussa1962.csv"
 ));
 
 // Defining constants of the standards (not taken from the crate, so the tests check them too).
