@@ -159,3 +159,6 @@ pub enum IntegratorChoice {
 pub(crate) fn all_finite<const N: usize>(v: &State<N>) -> bool {
     v.iter().all(|x| x.is_finite())
 }
+
+#[cfg(test)]
+mod tests;
