@@ -26,9 +26,9 @@ pub struct MissionArgs {
     /// Do not draw the figures into DIR/figures/.
     #[arg(long)]
     no_plots: bool,
-    /// Figure format: png or svg.
-    #[arg(long, default_value = "png")]
-    format: String,
+    /// Figure format.
+    #[arg(long, value_enum, default_value_t = super::FormatArg::Png)]
+    format: super::FormatArg,
     /// No progress lines on stderr.
     #[arg(long)]
     quiet: bool,
@@ -38,9 +38,6 @@ pub struct MissionArgs {
 }
 
 pub fn run(a: MissionArgs) -> anyhow::Result<i32> {
-    if a.format != "png" && a.format != "svg" {
-        return Err(usage(format!("--format {}: use png or svg", a.format)));
-    }
     let started = Instant::now();
     let spec = load_mission_spec(&a.spec).map_err(|e| usage(e.to_string()))?;
     let dir = a
@@ -61,7 +58,7 @@ pub fn run(a: MissionArgs) -> anyhow::Result<i32> {
     let figures = if a.no_plots {
         Vec::new()
     } else {
-        draw_mission_figures(&dir, &dir.join("figures"), &a.format)?
+        draw_mission_figures(&dir, &dir.join("figures"), a.format.into())?
     };
 
     let burn = |k: BurnKind| o.flight.burns.iter().find(|b| b.kind == k);

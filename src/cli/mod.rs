@@ -8,7 +8,7 @@ mod report;
 mod run;
 mod status;
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 
 /// Exit codes, the same for the same condition in every command: 0 success, 1 a run-time
 /// failure (I/O, …), 2 bad input (a flag, a spec, a directory that is not what the command
@@ -25,6 +25,24 @@ pub struct UsageError(pub String);
 
 pub fn usage(msg: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(UsageError(msg.into()))
+}
+
+/// The image format of `plot` and `mission`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// Bitmap images (the default).
+    Png,
+    /// Vector images.
+    Svg,
+}
+
+impl From<FormatArg> for crate::output::plot::Format {
+    fn from(f: FormatArg) -> Self {
+        match f {
+            FormatArg::Png => Self::Png,
+            FormatArg::Svg => Self::Svg,
+        }
+    }
 }
 
 #[derive(Parser, Debug)]

@@ -2,18 +2,10 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 
-use super::EXIT_OK;
-use crate::output::plot::{plot_campaign, Format};
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum FormatArg {
-    /// Bitmap images (the default).
-    Png,
-    /// Vector images.
-    Svg,
-}
+use super::{FormatArg, EXIT_OK};
+use crate::output::plot::plot_campaign;
 
 #[derive(Args, Debug)]
 pub struct PlotArgs {
@@ -31,20 +23,14 @@ pub struct PlotArgs {
 }
 
 pub fn run(a: PlotArgs) -> anyhow::Result<i32> {
-    let format = match a.format {
-        FormatArg::Png => Format::Png,
-        FormatArg::Svg => Format::Svg,
-    };
+    let format = a.format.into();
     let start = Instant::now();
     // A mission directory (`reentry mission`) gets Figs. 6, 7 and 11 instead.
     if crate::store::mission::is_mission_dir(&a.dir) {
         crate::store::mission::verify(&a.dir)?;
         let out = a.out.clone().unwrap_or_else(|| a.dir.join("figures"));
-        let ext = match format {
-            Format::Png => "png",
-            Format::Svg => "svg",
-        };
-        let paths = crate::output::mission_plots::draw_mission_figures(&a.dir, &out, ext)?;
+
+        let paths = crate::output::mission_plots::draw_mission_figures(&a.dir, &out, format)?;
         for p in &paths {
             println!("wrote       {}", p.display());
         }

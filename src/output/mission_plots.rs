@@ -17,6 +17,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::fonts::ensure_fonts;
+use super::plot::Format;
 use crate::physics::constants::EARTH_RADIUS_M;
 use crate::physics::gravity::MOON_RADIUS_M;
 use crate::store::parquet::read_parquet;
@@ -619,9 +620,9 @@ fn fig11<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, d: &Data) -> Result<(
 }
 
 /// Draws Figs. 6, 7 and 11 of the mission in `dir` (a `reentry mission` output directory) into
-/// `out` as `lunar-fig6.FORMAT`, … (`format`: "png" or "svg"); Fig. 7 only when the run has a
-/// sweep. Returns the files written.
-pub fn draw_mission_figures(dir: &Path, out: &Path, format: &str) -> Result<Vec<PathBuf>> {
+/// `out` as `lunar-fig6.png` (or `.svg`), …; Fig. 7 only when the run has a sweep. Returns the
+/// files written.
+pub fn draw_mission_figures(dir: &Path, out: &Path, format: Format) -> Result<Vec<PathBuf>> {
     ensure_fonts();
     let d =
         load(dir).with_context(|| format!("reading the mission tables in {}", dir.display()))?;
@@ -636,10 +637,10 @@ pub fn draw_mission_figures(dir: &Path, out: &Path, format: &str) -> Result<Vec<
         if !wanted {
             continue;
         }
-        let path = out.join(format!("{name}.{format}"));
+        let path = out.join(format!("{name}.{}", format.extension()));
         let draw = |name: &str, d: &Data| -> Result<()> {
             match format {
-                "png" => {
+                Format::Png => {
                     let root = BitMapBackend::new(&path, size).into_drawing_area();
                     match name {
                         "lunar-fig6" => fig6(root, d),
@@ -647,7 +648,7 @@ pub fn draw_mission_figures(dir: &Path, out: &Path, format: &str) -> Result<Vec<
                         _ => fig11(root, d),
                     }
                 }
-                "svg" => {
+                Format::Svg => {
                     let root = SVGBackend::new(&path, size).into_drawing_area();
                     match name {
                         "lunar-fig6" => fig6(root, d),
@@ -655,7 +656,6 @@ pub fn draw_mission_figures(dir: &Path, out: &Path, format: &str) -> Result<Vec<
                         _ => fig11(root, d),
                     }
                 }
-                other => bail!("figure format {other:?}: use png or svg"),
             }
         };
         draw(name, &d).with_context(|| format!("drawing {}", path.display()))?;
