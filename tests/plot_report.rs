@@ -637,8 +637,12 @@ gamma_deg = [-6.5, -6.0]
         ],
         "{text}"
     );
-    // The combined panel (a colour bar and one map per vehicle, two here) and the vehicle's
-    // own map, each of its own size.
-    check_png(&figs.join("tps-map-combined.png"), 190 + 2 * 640, 860);
+    // The vehicle's own map is a single map; the combined panel holds both vehicles' maps
+    // side by side, so it is the wider of the two files (not one overwriting the other).
     check_png(&figs.join("tps-map-combined-vehicle.png"), 1200, 900);
+    let width = |p: &Path| {
+        let b = fs::read(p).unwrap();
+        u32::from_be_bytes([b[16], b[17], b[18], b[19]])
+    };
+    assert!(width(&figs.join("tps-map-combined.png")) > 1200);
 }

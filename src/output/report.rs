@@ -18,9 +18,8 @@ use anyhow::Result;
 use serde::Serialize;
 
 use crate::campaign::spec::Design;
-use crate::kernel::Status;
 use crate::store::cases::{CaseRecord, CasesTable};
-use crate::store::status::Verdict;
+use crate::store::status::{StatusCounts, Verdict};
 
 /// The paper's headline results (Section VI.B), printed beside ours.
 pub mod paper {
@@ -66,26 +65,6 @@ impl CaseSummary {
             heat_load_j_cm2: r.heat_load_j_cm2,
             g_max_entry: r.g_max_entry,
             peak_heat_rate_w_cm2: r.peak_heat_rate_w_cm2,
-        }
-    }
-}
-
-/// Cases per status.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
-pub struct StatusCounts {
-    pub landed: u64,
-    pub skip_out: u64,
-    pub time_limit: u64,
-    pub failed: u64,
-}
-
-impl StatusCounts {
-    fn add(&mut self, s: Status) {
-        match s {
-            Status::Landed => self.landed += 1,
-            Status::SkipOut => self.skip_out += 1,
-            Status::TimeLimit => self.time_limit += 1,
-            Status::Failed => self.failed += 1,
         }
     }
 }

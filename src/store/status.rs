@@ -71,6 +71,16 @@ impl StatusCounts {
         }
     }
 
+    /// Counts one more case of status `s`.
+    pub fn add(&mut self, s: Status) {
+        match s {
+            Status::Landed => self.landed += 1,
+            Status::SkipOut => self.skip_out += 1,
+            Status::TimeLimit => self.time_limit += 1,
+            Status::Failed => self.failed += 1,
+        }
+    }
+
     pub fn get(&self, s: Status) -> u64 {
         match s {
             Status::Landed => self.landed,
