@@ -18,13 +18,13 @@ REENTRY_PYTHON="$(scripts/python-env.sh)"
 export REENTRY_PYTHON
 
 echo "== interop: DuckDB and pandas read a campaign"
-cargo test --release --locked --test interop -- --ignored --nocapture
+cargo test --release --locked --test suite -- --ignored --nocapture interop::
 
 echo "== report vs DuckDB, figures decoded"
-cargo test --release --locked --test plot_report -- --ignored --nocapture
+cargo test --release --locked --test suite -- --ignored --nocapture plot_report::
 
 echo "== lunar ephemeris: the analytic Moon against JPL DE421 over 2026"
-cargo test --release --locked --test ephemeris -- --ignored --nocapture
+cargo test --release --locked --test suite -- --ignored --nocapture ephemeris::
 
 echo "== Slurm: campaigns as job arrays on a real single-node cluster (root)"
 scripts/slurm/test-local-cluster.sh

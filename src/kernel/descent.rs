@@ -14,7 +14,7 @@
 //!
 //! The switch from the full equations happens once the canopy is open and the transient has
 //! died away (see [`ready`]); its error against the full integration is measured in
-//! `tests/descent.rs` and `docs/performance.md`.
+//! `tests/suite/descent.rs` and `docs/performance.md`.
 
 use crate::dynamics::entry::{EntryDynamics, EntryState, GAMMA, H, HEAT, LAT, LON, V};
 use crate::integrate::{

@@ -18,7 +18,7 @@
 use super::{composite, standard_breakpoints_m, AirState, BOTTOM_M, GAMMA, R_AIR, TOP_M};
 
 /// Default node spacing, m. The largest error against the exact composite is in the 75–80 km
-/// blend: 1.05e-6 in ρ at 500 m (measured in `tests/atmosphere.rs`); a 1 km spacing comes too
+/// blend: 1.05e-6 in ρ at 500 m (measured in `tests/suite/atmosphere.rs`); a 1 km spacing comes too
 /// close to the 1e-5 goal there. 1 416 intervals, about 113 kB in all.
 pub const DEFAULT_SPACING_M: f64 = 500.0;
 

@@ -9,7 +9,7 @@
 //! matrix ([`precession_matrix`]); the ~23 mas frame bias between J2000 and the ICRF is below
 //! the series' accuracy and left out. Meeus quotes about 10″ in longitude and 4″ in latitude
 //! (≈ 20 km and 7 km at the Moon's distance); against JPL DE421 over 2026 the position error
-//! is stated in `docs/lunar-return.md` and bounded (50 km) by `tests/ephemeris.rs`.
+//! is stated in `docs/lunar-return.md` and bounded (50 km) by `tests/suite/ephemeris.rs`.
 //!
 //! The velocity is the central difference of the position over ±[`VELOCITY_HALF_STEP_S`]:
 //! with the Moon's ~2.7e-6 rad/s motion its truncation error is ~1e-6 m/s.

@@ -1,9 +1,7 @@
 //! The entry kernel against independent references: the third-party AMAT run, converged
 //! reference runs, conservation laws and analytic limits.
 
-mod common;
-
-use common::{rel, Fluids1976};
+use crate::common::{rel, Fluids1976};
 use reentry::dynamics::entry::{
     AeroConfig, EntryDynamics, EntryState, Planet, GAMMA, H, LAT, LON, PSI, V,
 };
