@@ -1,9 +1,9 @@
 //! Time scales and the Earth's orientation, for the cislunar phase of the mission.
 //!
-//! - Calendar date → Julian day (Meeus, *Astronomical Algorithms*, ch. 7, Gregorian calendar).
-//! - Scales: UTC as given; UT1 ≈ UTC (|UT1 − UTC| < 0.9 s by definition of UTC, ≈ 0.4 km of
-//!   Earth rotation at the equator at worst); TT = UTC + 69.184 s (37 leap seconds since
-//!   2017-01-01 plus TT − TAI = 32.184 s); TDB ≈ TT (the periodic difference is below 2 ms).
+//! - Calendars and scales are `hifitime`'s (the time library of nyx and anise): UTC with its
+//!   leap seconds, TAI, TT = TAI + 32.184 s, TDB with its periodic term (< 2 ms), Julian days.
+//!   UT1 ≈ UTC (|UT1 − UTC| < 0.9 s by definition of UTC, ≈ 0.4 km of Earth rotation at the
+//!   equator at worst).
 //! - Earth orientation, ICRF (GCRS) → Earth-fixed (ITRS): the Earth rotation angle (IERS
 //!   Conventions 2003/2010, Eq. 5.15) about the celestial intermediate pole, and — unless only
 //!   the rotation angle is asked for — the pole's motion in the GCRS by precession–nutation
@@ -24,47 +24,20 @@ pub const J2000_JD: f64 = 2_451_545.0;
 pub const SECONDS_PER_DAY: f64 = 86_400.0;
 /// Days per Julian century.
 pub const DAYS_PER_CENTURY: f64 = 36_525.0;
-/// TT − UTC since 2017-01-01 (37 leap seconds + 32.184 s), s.
-pub const TT_MINUS_UTC_S: f64 = 69.184;
 /// Radians per arcsecond.
 pub const ARCSEC: f64 = std::f64::consts::PI / (180.0 * 3600.0);
+/// Years an epoch may lie in: from 1972, when UTC took its leap seconds (before it, `hifitime`
+/// takes UTC for TAI, 10 s off by 1971), to 2100; past the last leap second `hifitime` knows
+/// of, none is added (the IERS announces them six months ahead).
+pub const EPOCH_YEARS: std::ops::RangeInclusive<i32> = 1972..=2100;
 
-/// Julian day of a Gregorian calendar date and time of day (Meeus ch. 7). `day` may carry a
-/// fraction; `hour`, `minute`, `second` are added to it.
-pub fn julian_day(year: i32, month: u32, day: u32, hour: u32, minute: u32, second: f64) -> f64 {
-    let (mut y, mut m) = (year as f64, month as f64);
-    if month <= 2 {
-        y -= 1.0;
-        m += 12.0;
-    }
-    let a = (y / 100.0).floor();
-    let b = 2.0 - a + (a / 4.0).floor();
-    let frac = (hour as f64 + minute as f64 / 60.0 + second / 3600.0) / 24.0;
-    (365.25 * (y + 4716.0)).floor() + (30.6001 * (m + 1.0)).floor() + day as f64 + frac + b - 1524.5
-}
-
-/// An instant, kept as a UTC Julian day, with the other scales derived from it.
+/// An instant. The time scales (UTC with its leap seconds, TAI, TT, TDB) are `hifitime`'s.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Epoch {
-    pub jd_utc: f64,
-}
+pub struct Epoch(hifitime::Epoch);
 
 impl Epoch {
-    pub fn from_calendar_utc(
-        year: i32,
-        month: u32,
-        day: u32,
-        hour: u32,
-        minute: u32,
-        second: f64,
-    ) -> Self {
-        Self {
-            jd_utc: julian_day(year, month, day, hour, minute, second),
-        }
-    }
-
     /// Parses `YYYY-MM-DD`, `YYYY-MM-DDTHH:MM` or `YYYY-MM-DDTHH:MM:SS[.s]` (a space may replace
-    /// the `T`; an optional trailing `Z` or ` UTC`), as UTC.
+    /// the `T`; an optional trailing `Z` or ` UTC`), as UTC, in [`EPOCH_YEARS`].
     pub fn parse_utc(text: &str) -> Result<Self, String> {
         let t = text.trim();
         let t = t
@@ -81,9 +54,9 @@ impl Epoch {
             return Err(bad());
         }
         let year: i32 = d[0].parse().map_err(|_| bad())?;
-        let month: u32 = d[1].parse().map_err(|_| bad())?;
-        let day: u32 = d[2].parse().map_err(|_| bad())?;
-        let (mut hour, mut minute, mut second) = (0u32, 0u32, 0.0f64);
+        let month: u8 = d[1].parse().map_err(|_| bad())?;
+        let day: u8 = d[2].parse().map_err(|_| bad())?;
+        let (mut hour, mut minute, mut second) = (0u8, 0u8, 0.0f64);
         if let Some(tm) = time {
             let p: Vec<&str> = tm.split(':').collect();
             if p.len() < 2 || p.len() > 3 {
@@ -95,95 +68,82 @@ impl Epoch {
                 second = p[2].parse().map_err(|_| bad())?;
             }
         }
-        let days_in_month = match month {
-            1 | 3 | 5 | 7 | 8 | 10 | 12 => 31,
-            4 | 6 | 9 | 11 => 30,
-            2 if (year % 4 == 0 && year % 100 != 0) || year % 400 == 0 => 29,
-            2 => 28,
-            _ => return Err(format!("{text:?}: month {month} is not 1–12")),
-        };
-        if day == 0 || day > days_in_month {
-            return Err(format!("{text:?}: day {day} is not in 1–{days_in_month}"));
+        if !(1..=12).contains(&month) {
+            return Err(format!("{text:?}: month {month} is not 1–12"));
         }
         if hour > 23 || minute > 59 || !(0.0..60.0).contains(&second) {
             return Err(format!("{text:?}: time of day out of range"));
         }
-        if !(1900..=2100).contains(&year) {
+        if !EPOCH_YEARS.contains(&year) {
             return Err(format!(
-                "{text:?}: year {year} is outside 1900–2100, where the time scales here hold"
+                "{text:?}: year {year} is outside {}–{}, where UTC has known leap seconds",
+                EPOCH_YEARS.start(),
+                EPOCH_YEARS.end()
             ));
         }
-        Ok(Self::from_calendar_utc(
-            year, month, day, hour, minute, second,
-        ))
+        // Whole seconds and nanoseconds: `second` < 60, so both fit.
+        let whole = second.floor();
+        let nanos = (((second - whole) * 1e9).round() as u32).min(999_999_999);
+        hifitime::Epoch::maybe_from_gregorian_utc(
+            year,
+            month,
+            day,
+            hour,
+            minute,
+            whole as u8,
+            nanos,
+        )
+        // Held in TAI, so that adding seconds adds SI seconds (across leap seconds too).
+        .map(|e| Self(e.to_time_scale(hifitime::TimeScale::TAI)))
+        .map_err(|_| format!("{text:?}: day {day} is not a day of {year}-{month:02}"))
     }
 
-    /// The instant `dt_s` seconds later.
+    /// The instant `dt_s` SI seconds later.
     pub fn plus_seconds(self, dt_s: f64) -> Self {
-        Self {
-            jd_utc: self.jd_utc + dt_s / SECONDS_PER_DAY,
-        }
+        Self(self.0 + hifitime::Unit::Second * dt_s)
     }
 
-    /// UT1 Julian day (UT1 ≈ UTC).
+    /// UTC Julian day.
+    pub fn jd_utc(self) -> f64 {
+        self.0.to_jde_utc_days()
+    }
+
+    /// UT1 Julian day (UT1 ≈ UTC: |UT1 − UTC| < 0.9 s by the definition of UTC).
     pub fn jd_ut1(self) -> f64 {
-        self.jd_utc
+        self.jd_utc()
     }
 
     /// TT Julian day.
     pub fn jd_tt(self) -> f64 {
-        self.jd_utc + TT_MINUS_UTC_S / SECONDS_PER_DAY
+        self.0.to_jde_tt_days()
     }
 
-    /// TDB Julian day (TDB ≈ TT).
+    /// TDB Julian day.
     pub fn jd_tdb(self) -> f64 {
-        self.jd_tt()
+        self.0.to_jde_tdb_days()
     }
 
     /// TDB seconds since J2000.0: the time argument of the ephemerides.
     pub fn tdb_seconds(self) -> f64 {
-        (self.jd_utc - J2000_JD) * SECONDS_PER_DAY + TT_MINUS_UTC_S
+        self.0.to_tdb_seconds()
     }
 
     /// Julian centuries of TT since J2000.0.
     pub fn tt_centuries(self) -> f64 {
-        (self.jd_tt() - J2000_JD) / DAYS_PER_CENTURY
+        self.0.to_tt_centuries_j2k()
     }
 
-    /// Calendar date and time (UTC) as `YYYY-MM-DD HH:MM:SS`.
+    /// Calendar date and time (UTC) as `YYYY-MM-DD HH:MM:SS`, to the nearest second.
     pub fn to_calendar_string(self) -> String {
-        let (y, mo, d, h, mi, s) = calendar_from_jd(self.jd_utc);
+        let (y, mo, d, h, mi, s, _) =
+            (self.0 + hifitime::Unit::Millisecond * 500).to_gregorian_utc();
         format!("{y:04}-{mo:02}-{d:02} {h:02}:{mi:02}:{s:02}")
     }
 }
 
-/// Gregorian calendar date of a Julian day (Meeus ch. 7), to the nearest second.
-pub fn calendar_from_jd(jd: f64) -> (i32, u32, u32, u32, u32, u32) {
-    let secs_total = ((jd + 0.5).fract() * SECONDS_PER_DAY).round();
-    let mut z = (jd + 0.5).floor();
-    let mut secs = secs_total;
-    if secs >= SECONDS_PER_DAY {
-        secs -= SECONDS_PER_DAY;
-        z += 1.0;
-    }
-    let alpha = ((z - 1_867_216.25) / 36_524.25).floor();
-    let a = z + 1.0 + alpha - (alpha / 4.0).floor();
-    let b = a + 1524.0;
-    let c = ((b - 122.1) / 365.25).floor();
-    let d = (365.25 * c).floor();
-    let e = ((b - d) / 30.6001).floor();
-    let day = b - d - (30.6001 * e).floor();
-    let month = if e < 14.0 { e - 1.0 } else { e - 13.0 };
-    let year = if month > 2.0 { c - 4716.0 } else { c - 4715.0 };
-    let s = secs as u32;
-    (
-        year as i32,
-        month as u32,
-        day as u32,
-        s / 3600,
-        (s % 3600) / 60,
-        s % 60,
-    )
+/// TDB seconds since J2000.0 of a UTC Julian day (tables given in UT, e.g. by Horizons).
+pub fn tdb_seconds_of_jd_utc(jd_utc: f64) -> f64 {
+    hifitime::Epoch::from_jde_utc(jd_utc).to_tdb_seconds()
 }
 
 /// Earth rotation angle, rad in [0, 2π) (IERS Conventions, Eq. 5.15):
@@ -327,17 +287,48 @@ mod tests {
     use super::*;
 
     #[test]
-    fn julian_days_from_meeus() {
-        // Meeus Example 7.a: 1957 Oct 4.81 = JD 2436116.31.
-        let jd = julian_day(1957, 10, 4, 0, 0, 0.0) + 0.81;
-        assert!((jd - 2_436_116.31).abs() < 1e-9);
-        // J2000.0
-        assert_eq!(julian_day(2000, 1, 1, 12, 0, 0.0), J2000_JD);
-        // The paper's epoch, 2026-03-26 00:00 UTC: 9581 days after 2000-01-01 00:00 (26 years of
-        // 365 days, 7 leap days 2000–2024, and the 84 days of Jan–Mar 25 2026).
-        assert_eq!(julian_day(2026, 3, 26, 0, 0, 0.0), 2_451_544.5 + 9581.0);
-        let (y, mo, d, h, mi, s) = calendar_from_jd(2_461_125.5 + 0.25);
-        assert_eq!((y, mo, d, h, mi, s), (2026, 3, 26, 6, 0, 0));
+    fn time_scales_follow_the_leap_seconds() {
+        // IERS Bulletin C: TAI − UTC = 36 s from 2015-07-01, 37 s from 2017-01-01; TT = TAI +
+        // 32.184 s. Julian days from the calendar: 2026-03-26 00:00 is 9581 days after
+        // 2000-01-01 00:00 (26 × 365 days, 7 leap days 2000–2024, 84 days of Jan–Mar 25).
+        let e = Epoch::parse_utc("2026-03-26").unwrap();
+        assert_eq!(e.jd_utc(), 2_451_544.5 + 9581.0);
+        let tt_minus_utc = |e: Epoch| (e.jd_tt() - e.jd_utc()) * SECONDS_PER_DAY;
+        assert!((tt_minus_utc(e) - 69.184).abs() < 1e-4);
+        let before = Epoch::parse_utc("2016-12-31T23:59:00").unwrap();
+        assert!((tt_minus_utc(before) - 68.184).abs() < 1e-4);
+        // Across the leap second a minute of UTC lasted 61 SI seconds.
+        let after = Epoch::parse_utc("2017-01-01T00:00:00").unwrap();
+        assert_eq!(
+            before.plus_seconds(61.0).to_calendar_string(),
+            "2017-01-01 00:00:00"
+        );
+        assert_eq!(after.to_calendar_string(), "2017-01-01 00:00:00");
+        assert_eq!(
+            Epoch::parse_utc("2026-03-26T06:00:00Z").unwrap().jd_utc(),
+            2_461_125.75
+        );
+    }
+
+    #[test]
+    fn tdb_differs_from_tt_by_the_periodic_term() {
+        // TDB − TT ≈ 0.001657 sin g + 0.000014 sin 2g s, g = 357.53° + 0.98560028° · (JD − J2000)
+        // (Explanatory Supplement / USNO Circular 179 approximation, good to ~30 µs).
+        for date in [
+            "2026-01-01",
+            "2026-04-03",
+            "2026-07-04",
+            "2026-10-01",
+            "2030-06-15",
+        ] {
+            let e = Epoch::parse_utc(date).unwrap();
+            let g = (357.53 + 0.985_600_28 * (e.jd_tt() - J2000_JD)).to_radians();
+            let expected = 0.001_657 * g.sin() + 0.000_014 * (2.0 * g).sin();
+            let tt_s = (e.jd_tt() - J2000_JD) * SECONDS_PER_DAY;
+            let got = e.tdb_seconds() - tt_s;
+            // Compared through Julian days in f64 (≈ 40 µs resolution at JD 2.46e6).
+            assert!((got - expected).abs() < 1e-4, "{date}: {got} vs {expected}");
+        }
     }
 
     #[test]
@@ -378,13 +369,12 @@ mod tests {
 
     #[test]
     fn parse_dates() {
-        let e = Epoch::parse_utc("2026-03-26").unwrap();
-        assert_eq!(e.jd_utc, 2_461_125.5);
-        assert_eq!(
-            Epoch::parse_utc("2026-03-26T06:00:00Z").unwrap().jd_utc,
-            2_461_125.75
-        );
         assert!(Epoch::parse_utc("2026-02-30").is_err());
+        assert!(Epoch::parse_utc("2024-02-29").is_ok());
+        assert!(Epoch::parse_utc("2026-13-01").is_err());
         assert!(Epoch::parse_utc("26 March").is_err());
+        assert!(Epoch::parse_utc("1971-12-31").is_err());
+        assert!(Epoch::parse_utc("2101-01-01").is_err());
+        assert!(Epoch::parse_utc("2026-03-26T24:00").is_err());
     }
 }

@@ -18,7 +18,7 @@ use reentry::physics::constants::{EARTH_MU_M3_S2, EARTH_OMEGA_RAD_S, EARTH_RADIU
 use reentry::physics::ephemeris::{HermiteTable, MeeusMoon};
 use reentry::physics::gravity::{EarthMoonGravity, MOON_RADIUS_M};
 use reentry::physics::mass::MassInputs;
-use reentry::physics::time::{EarthOrientation, Epoch, J2000_JD};
+use reentry::physics::time::{EarthOrientation, Epoch};
 
 fn spec_path() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns/lunar-return.toml")
@@ -183,7 +183,8 @@ fn hand_over_matches_a_hand_worked_case() {
     let wr = EARTH_OMEGA_RAD_S * r;
     assert!((wr - 473.8517).abs() < 1e-3);
     let v = xf * -1000.0 + yf * (10_000.0 + wr) + Vector3::z() * 2000.0;
-    let epoch = Epoch { jd_utc: J2000_JD };
+    // The rotation angle only: at J2000 UT1 (≈ UTC) it is the published constant.
+    let epoch = Epoch::parse_utc("2000-01-01T12:00").unwrap();
     let ei = entry_interface(&(xf * r), &v, epoch, EarthOrientation::RotationAngleOnly);
     assert!((ei.altitude_m - 120e3).abs() < 1e-6);
     assert!(

@@ -25,7 +25,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use super::interp::{HermiteTable, TableError};
-use crate::physics::time::{r1, ARCSEC, J2000_JD, SECONDS_PER_DAY, TT_MINUS_UTC_S};
+use crate::physics::time::{r1, tdb_seconds_of_jd_utc, ARCSEC, J2000_JD, SECONDS_PER_DAY};
 
 const AU_KM: f64 = 149_597_870.700;
 /// Horizons' obliquity of the J2000 ecliptic, rad.
@@ -258,11 +258,10 @@ pub fn parse_horizons(text: &str, name: &str) -> Result<HermiteTable, HorizonsEr
             [Some(x), Some(y), Some(z)] => Vector3::new(x, y, z),
             _ => return Err(fmt(r.line, "record without all of X, Y and Z".to_string())),
         };
-        let offset = match r.scale {
-            Scale::Tdb => 0.0,
-            Scale::Ut => TT_MINUS_UTC_S,
-        };
-        times.push((r.jd - J2000_JD) * SECONDS_PER_DAY + offset);
+        times.push(match r.scale {
+            Scale::Tdb => (r.jd - J2000_JD) * SECONDS_PER_DAY,
+            Scale::Ut => tdb_seconds_of_jd_utc(r.jd),
+        });
         pos.push(rot * p * (km_per_unit * 1e3));
         if has_vel {
             let v = Vector3::new(r.vel[0].unwrap(), r.vel[1].unwrap(), r.vel[2].unwrap());
