@@ -10,6 +10,10 @@
 //! - [`output`]: reports and figures from a verified store;
 //! - [`cli`]: the `reentry` command.
 
+// First: the macro it defines is used by the modules below.
+#[macro_use]
+pub mod named;
+
 pub mod campaign;
 pub mod cli;
 pub mod dynamics;

@@ -174,7 +174,7 @@ pub fn run(a: MissionArgs) -> anyhow::Result<i32> {
         started.elapsed().as_secs_f64(),
         o.wall_s
     );
-    Ok(if o.status == "landed" {
+    Ok(if o.status == crate::kernel::Status::Landed.as_str() {
         EXIT_OK
     } else {
         EXIT_NOT_LANDED

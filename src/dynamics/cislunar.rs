@@ -37,19 +37,12 @@ pub fn state(r: &Vector3<f64>, v: &Vector3<f64>, mass_kg: f64) -> CislunarState 
     CislunarState::from([r.x, r.y, r.z, v.x, v.y, v.z, mass_kg])
 }
 
-/// The body a velocity-pointing burn is steered relative to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Body {
-    Earth,
-    Moon,
-}
-
-impl Body {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Body::Earth => "earth",
-            Body::Moon => "moon",
-        }
+named_enum! {
+    /// The body a velocity-pointing burn is steered relative to.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Body {
+        Earth = "earth",
+        Moon = "moon",
     }
 }
 

@@ -5,42 +5,19 @@ use std::borrow::Cow;
 
 use serde::Serialize;
 
-/// How a case ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Status {
-    /// Reached h = 0 under the mains.
-    Landed,
-    /// Climbed back out of the atmosphere (through the skip-out altitude, or still above the
-    /// entry interface at the time limit).
-    SkipOut,
-    /// Flight-time limit reached inside the atmosphere.
-    TimeLimit,
-    /// The integration broke down (non-finite state, step-size underflow, step budget).
-    Failed,
-}
-
-impl Status {
-    pub const ALL: [Status; 4] = [
-        Status::Landed,
-        Status::SkipOut,
-        Status::TimeLimit,
-        Status::Failed,
-    ];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Status::Landed => "landed",
-            Status::SkipOut => "skip_out",
-            Status::TimeLimit => "time_limit",
-            Status::Failed => "failed",
-        }
-    }
-}
-
-impl std::fmt::Display for Status {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
+named_enum! {
+    /// How a case ended.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+    pub enum Status {
+        /// Reached h = 0 under the mains.
+        Landed = "landed",
+        /// Climbed back out of the atmosphere (through the skip-out altitude, or still above
+        /// the entry interface at the time limit).
+        SkipOut = "skip_out",
+        /// Flight-time limit reached inside the atmosphere.
+        TimeLimit = "time_limit",
+        /// The integration broke down (non-finite state, step-size underflow, step budget).
+        Failed = "failed",
     }
 }
 

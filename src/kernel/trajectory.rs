@@ -3,22 +3,13 @@
 
 use serde::Serialize;
 
-/// Flight phase of the entry kernel.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Phase {
-    Entry,
-    Drogue,
-    Main,
-}
-
-impl Phase {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Phase::Entry => "entry",
-            Phase::Drogue => "drogue",
-            Phase::Main => "main",
-        }
+named_enum! {
+    /// Flight phase of the entry kernel.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Phase {
+        Entry = "entry",
+        Drogue = "drogue",
+        Main = "main",
     }
 }
 

@@ -135,35 +135,19 @@ pub struct BurnRecord {
     pub propellant_kg: f64,
 }
 
-/// Flight phase, for the time history.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum CisPhase {
-    LunarOrbit,
-    EscapeBurn,
-    Coast,
-    CorrectionBurn,
-    Approach,
+named_enum! {
+    /// Flight phase, for the time history.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum CisPhase {
+        LunarOrbit = "lunar_orbit",
+        EscapeBurn = "escape_burn",
+        Coast = "coast",
+        CorrectionBurn = "correction_burn",
+        Approach = "approach",
+    }
 }
 
 impl CisPhase {
-    pub const ALL: [CisPhase; 5] = [
-        CisPhase::LunarOrbit,
-        CisPhase::EscapeBurn,
-        CisPhase::Coast,
-        CisPhase::CorrectionBurn,
-        CisPhase::Approach,
-    ];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            CisPhase::LunarOrbit => "lunar_orbit",
-            CisPhase::EscapeBurn => "escape_burn",
-            CisPhase::Coast => "coast",
-            CisPhase::CorrectionBurn => "correction_burn",
-            CisPhase::Approach => "approach",
-        }
-    }
-
     fn after_burn(kind: BurnKind) -> Self {
         match kind {
             BurnKind::Escape => CisPhase::Coast,
@@ -220,33 +204,22 @@ pub enum StopAt {
     Perigee,
 }
 
-/// How a flight ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FlightStatus {
-    /// Reached the entry interface.
-    EntryInterface,
-    /// Reached the perigee (in [`StopAt::Perigee`] mode).
-    Perigee,
-    /// Hit the Moon's surface.
-    MoonImpact,
-    /// Passed perigee above the entry interface: misses the Earth.
-    MissedEarth,
-    /// Mission time limit.
-    TimeLimit,
-    /// The integration broke down.
-    Failed,
-}
-
-impl FlightStatus {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            FlightStatus::EntryInterface => "entry_interface",
-            FlightStatus::Perigee => "perigee",
-            FlightStatus::MoonImpact => "moon_impact",
-            FlightStatus::MissedEarth => "missed_earth",
-            FlightStatus::TimeLimit => "time_limit",
-            FlightStatus::Failed => "failed",
-        }
+named_enum! {
+    /// How a flight ended.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum FlightStatus {
+        /// Reached the entry interface.
+        EntryInterface = "entry_interface",
+        /// Reached the perigee (in [`StopAt::Perigee`] mode).
+        Perigee = "perigee",
+        /// Hit the Moon's surface.
+        MoonImpact = "moon_impact",
+        /// Passed perigee above the entry interface: misses the Earth.
+        MissedEarth = "missed_earth",
+        /// Mission time limit.
+        TimeLimit = "time_limit",
+        /// The integration broke down.
+        Failed = "failed",
     }
 }
 

@@ -422,17 +422,14 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
     let table_step_s = table_step_h * 3600.0;
 
     let g = raw.gravity.clone().unwrap_or_default();
-    let third_body = match word(
+    let third_body = word(
         "gravity.third_body",
         &g.third_body,
-        &["correct", "paper"],
-        "correct",
+        &ThirdBody::NAMES,
+        ThirdBody::default().as_str(),
     )?
-    .as_str()
-    {
-        "paper" => ThirdBody::Paper,
-        _ => ThirdBody::Correct,
-    };
+    .parse::<ThirdBody>()
+    .expect("`word` accepts the names only");
     let earth_j2 = finite("gravity.earth_j2", g.earth_j2, EARTH_J2)?;
     if !(0.0..0.01).contains(&earth_j2) {
         return Err(err(
@@ -542,17 +539,14 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
             &["velocity", "anti-velocity", "inertial"],
             "velocity",
         )?;
-        let body = match word(
+        let body = word(
             &format!("{section}.relative_to"),
             relative_to,
-            &["earth", "moon"],
+            &Body::NAMES,
             default_body,
         )?
-        .as_str()
-        {
-            "moon" => Body::Moon,
-            _ => Body::Earth,
-        };
+        .parse::<Body>()
+        .expect("`word` accepts the names only");
         match d.as_str() {
             "inertial" => {
                 let u = vector.ok_or_else(|| {
@@ -834,7 +828,7 @@ mod tests {
     #[test]
     fn defaults_are_the_papers_mission() {
         let s = parse("[sweep]\n").unwrap();
-        assert_eq!(s.epoch.jd_utc, 2_461_125.5);
+        assert_eq!(s.epoch.jd_utc(), 2_461_125.5);
         assert_eq!(s.oms.thrust_n, 26_689.3);
         assert_eq!(s.auxiliary.thrust_n, 444.822);
         assert!((s.stack_mass_kg - 23_053.8).abs() < 0.05);

@@ -51,22 +51,15 @@ pub fn j2(mu: f64, j2: f64, radius_m: f64, r: &Vector3<f64>) -> Vector3<f64> {
     )
 }
 
-/// Which form of the Moon's acceleration is used.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum ThirdBody {
-    /// Direct and indirect terms: the acceleration relative to the (accelerated) Earth.
-    #[default]
-    Correct,
-    /// Eq. 5 as printed: the direct term only.
-    Paper,
-}
-
-impl ThirdBody {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ThirdBody::Correct => "correct",
-            ThirdBody::Paper => "paper",
-        }
+named_enum! {
+    /// Which form of the Moon's acceleration is used.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+    pub enum ThirdBody {
+        /// Direct and indirect terms: the acceleration relative to the (accelerated) Earth.
+        #[default]
+        Correct = "correct",
+        /// Eq. 5 as printed: the direct term only.
+        Paper = "paper",
     }
 }
 

@@ -35,12 +35,11 @@ use arrow_schema::{DataType, Field, SchemaRef};
 use super::fsio::{self, Digest};
 use super::schema::{
     cases_schema, phase_key, status_key, trajectories_schema, CASES_EVENT_F64, CASES_INPUT_F64,
-    CASES_LOAD_F64, CASES_PEAK_F64, CASES_TABLE, DICTIONARY_ENCODED_COLUMNS, PHASE_VALUES,
-    SCHEMA_VERSION, SCHEMA_VERSION_KEY, STATUS_VALUES, TABLE_KEY, TRAJECTORIES_TABLE,
-    TRAJECTORY_F64,
+    CASES_LOAD_F64, CASES_PEAK_F64, CASES_TABLE, DICTIONARY_ENCODED_COLUMNS, SCHEMA_VERSION,
+    SCHEMA_VERSION_KEY, TABLE_KEY, TRAJECTORIES_TABLE, TRAJECTORY_F64,
 };
 use crate::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
-use crate::kernel::TrajectorySample;
+use crate::kernel::{Phase, Status, TrajectorySample};
 
 /// Most rows in one row group; a part with more rows gets several row groups.
 pub const MAX_ROW_GROUP_ROWS: usize = 65_536;
@@ -319,7 +318,7 @@ fn cases_batch_with_schema(
         status.append_value(status_key(row.result.status));
         message.append_option(row.result.message.as_deref());
     }
-    let status_values: ArrayRef = Arc::new(StringArray::from_iter_values(STATUS_VALUES));
+    let status_values: ArrayRef = Arc::new(StringArray::from_iter_values(Status::NAMES));
     columns.push(Arc::new(DictionaryArray::try_new(
         status.finish(),
         status_values,
@@ -427,7 +426,7 @@ fn trajectories_batch(
         vehicles.values.clone(),
     )?));
     columns.push(Arc::new(time_s.finish()));
-    let phase_values: ArrayRef = Arc::new(StringArray::from_iter_values(PHASE_VALUES));
+    let phase_values: ArrayRef = Arc::new(StringArray::from_iter_values(Phase::NAMES));
     columns.push(Arc::new(DictionaryArray::try_new(
         phase.finish(),
         phase_values,

@@ -110,31 +110,14 @@ pub const TRAJECTORIES_TABLE: &str = "trajectories";
 /// Name of the optional density-profile column of `cases`.
 pub const DENSITY_PERTURBATION: &str = "density_perturbation";
 
-/// Dictionary values of `cases.status`, indexed by [`status_key`] (the `Status::as_str`
-/// names; a unit test keeps them in step).
-pub const STATUS_VALUES: [&str; 4] = ["landed", "skip_out", "time_limit", "failed"];
-
-/// Dictionary values of `trajectories.phase`, indexed by [`phase_key`] (the `Phase::as_str`
-/// names).
-pub const PHASE_VALUES: [&str; 3] = ["entry", "drogue", "main"];
-
-/// Index of `status` in [`STATUS_VALUES`].
+/// Key of `status` in the `cases.status` dictionary, whose values are [`Status::NAMES`].
 pub const fn status_key(status: Status) -> i32 {
-    match status {
-        Status::Landed => 0,
-        Status::SkipOut => 1,
-        Status::TimeLimit => 2,
-        Status::Failed => 3,
-    }
+    status as i32
 }
 
-/// Index of `phase` in [`PHASE_VALUES`].
+/// Key of `phase` in the `trajectories.phase` dictionary, whose values are [`Phase::NAMES`].
 pub const fn phase_key(phase: Phase) -> i32 {
-    match phase {
-        Phase::Entry => 0,
-        Phase::Drogue => 1,
-        Phase::Main => 2,
-    }
+    phase as i32
 }
 
 /// Reads one Float64 input column of `cases` from a row's inputs.
@@ -300,12 +283,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn dictionary_values_are_the_kernel_names() {
+    fn dictionary_keys_index_the_names() {
         for status in Status::ALL {
-            assert_eq!(STATUS_VALUES[status_key(status) as usize], status.as_str());
+            assert_eq!(Status::NAMES[status_key(status) as usize], status.as_str());
         }
-        for phase in [Phase::Entry, Phase::Drogue, Phase::Main] {
-            assert_eq!(PHASE_VALUES[phase_key(phase) as usize], phase.as_str());
+        for phase in Phase::ALL {
+            assert_eq!(Phase::NAMES[phase_key(phase) as usize], phase.as_str());
         }
     }
 
