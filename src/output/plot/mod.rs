@@ -22,6 +22,7 @@
 
 mod corridor;
 mod dispersion;
+mod ellipse;
 mod maps;
 mod style;
 
@@ -33,7 +34,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 pub use corridor::{corridor_boundaries, BoundaryPoint};
-pub use dispersion::{ellipse_coverage, DispersionEllipse};
+pub use ellipse::{ellipse_coverage, DispersionEllipse};
 
 use super::fonts::ensure_fonts;
 use crate::campaign::spec::{Factor, FactorName};
