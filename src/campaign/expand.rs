@@ -153,12 +153,12 @@ impl<'a> Expansion<'a> {
 
         let mut alpha_deg = 0.0;
         let mut gamma_deg = 0.0;
-        let mut bank_deg = nominal.bank_rad.to_degrees();
+        let mut bank_deg = nominal.bank_deg;
         let mut velocity = nominal.velocity_m_s;
         let mut altitude = nominal.altitude_m;
-        let mut heading_deg = nominal.heading_rad.to_degrees();
-        let mut latitude_deg = nominal.latitude_rad.to_degrees();
-        let mut longitude_deg = nominal.longitude_rad.to_degrees();
+        let mut heading_deg = nominal.heading_deg;
+        let mut latitude_deg = nominal.latitude_deg;
+        let mut longitude_deg = nominal.longitude_deg;
         let mut mass = vehicle.mass_kg;
         for (pos, (name, _)) in spec.factors.iter().enumerate() {
             let v = self.factor_value(pos, k);

@@ -3,11 +3,9 @@
 use clap::{Args, ValueEnum};
 
 use super::{usage, EXIT_OK};
-use crate::campaign::spec::{DEFAULT_RK4_DT_S, MAX_RK4_DT_S};
-use crate::integrate::{AdaptiveSettings, IntegratorChoice};
-use crate::kernel::{
-    simulate, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings, DEFAULT_RTOL,
-};
+use crate::campaign::spec::MAX_RK4_DT_S;
+use crate::integrate::{AdaptiveSettings, IntegratorChoice, DEFAULT_RK4_DT_S};
+use crate::kernel::{simulate, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings};
 use crate::physics::atmosphere::standard_table;
 use crate::physics::heating::SUTTON_GRAVES_K_EARTH;
 use crate::physics::mass::crew_module_wet_mass_kg;
@@ -37,10 +35,10 @@ pub struct CaseArgs {
     #[arg(long, allow_hyphen_values = true)]
     gamma_deg: f64,
     /// Earth-relative speed at the entry interface, m/s.
-    #[arg(long, default_value_t = 11_000.0)]
+    #[arg(long, default_value_t = EntryInterface::default().velocity_m_s)]
     velocity_m_s: f64,
     /// Entry-interface altitude, m.
-    #[arg(long, default_value_t = 120_000.0)]
+    #[arg(long, default_value_t = EntryInterface::default().altitude_m)]
     altitude_m: f64,
     /// Heading, degrees north from east.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
@@ -75,7 +73,7 @@ pub struct CaseArgs {
     #[arg(long, default_value_t = SUTTON_GRAVES_K_EARTH)]
     heating_k: f64,
     /// Survivability limit on the entry load, g.
-    #[arg(long, default_value_t = 9.0)]
+    #[arg(long, default_value_t = KernelSettings::default().g_limit)]
     g_limit: f64,
     /// Custom vehicle: drag coefficient.
     #[arg(long)]
@@ -140,7 +138,7 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
                     "--dt-s {dt}: applies to --integrator rk4 only (the adaptive integrator takes --rtol)"
                 )));
             }
-            let rtol = a.rtol.unwrap_or(DEFAULT_RTOL);
+            let rtol = a.rtol.unwrap_or(AdaptiveSettings::default().rtol);
             if !(rtol.is_finite() && rtol > 0.0 && rtol < 1.0) {
                 return Err(usage(format!("--rtol {rtol}: must be in (0, 1)")));
             }
@@ -292,7 +290,7 @@ fn resolve_vehicle(a: &CaseArgs) -> anyhow::Result<Vehicle> {
                 "--vehicle custom needs all of --cd, --cl, --area-m2 and --nose-radius-m",
             ));
         };
-        use crate::physics::vehicle::{MAX_AREA_M2, MAX_COEFFICIENT, MAX_LENGTH_M};
+        use crate::campaign::spec::{MAX_AREA_M2, MAX_COEFFICIENT, MAX_LENGTH_M};
         for (flag, x, max) in [
             ("--cd", c_d, MAX_COEFFICIENT),
             ("--area-m2", area_m2, MAX_AREA_M2),

@@ -113,3 +113,28 @@ fn exit_code(err: &anyhow::Error) -> i32 {
     }
     EXIT_FAILURE
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    use crate::integrate::{AdaptiveSettings, DEFAULT_RK4_DT_S};
+
+    /// Defaults that clap cannot show itself (options refused with the other integrator) are
+    /// written in the help text; they must be the ones the code uses.
+    #[test]
+    fn case_help_states_the_integrators_defaults() {
+        let mut cli = super::Cli::command();
+        let help = cli
+            .find_subcommand_mut("case")
+            .expect("case subcommand")
+            .render_long_help()
+            .to_string();
+        for default in [
+            format!("default {DEFAULT_RK4_DT_S}"),
+            format!("default {:e}", AdaptiveSettings::default().rtol),
+        ] {
+            assert!(help.contains(&default), "`{default}` not in:\n{help}");
+        }
+    }
+}

@@ -20,9 +20,15 @@ pub struct AdaptiveSettings {
 }
 
 impl Default for AdaptiveSettings {
+    /// The entry kernel's settings, the one place they are defined. rtol 3e-7: over the
+    /// paper's corridor (three vehicles, α from −8° to 0°, γ from −7.6° to −5.6°,
+    /// `tests/suite/kernel.rs`) it keeps heat load within 5e-6 and g_max_entry within 3e-5 of a
+    /// converged run, inside the 1e-5 and 1e-4 the performance targets ask for, with a fifth
+    /// fewer steps than 1e-7. Looser (5e-7) leaves too thin a margin on heat load (6.6e-6 on
+    /// lofted entries).
     fn default() -> Self {
         Self {
-            rtol: 1e-7,
+            rtol: 3e-7,
             h_max_s: 60.0,
             h_min_s: 1e-10,
             max_steps: 200_000,

@@ -15,7 +15,7 @@ pub mod rk4;
 use nalgebra::SVector;
 
 pub use dopri5::{AdaptiveSettings, DormandPrince54};
-pub use rk4::Rk4;
+pub use rk4::{Rk4, DEFAULT_DT_S as DEFAULT_RK4_DT_S};
 
 /// A state vector of `N` components.
 pub type State<const N: usize> = SVector<f64, N>;
@@ -148,11 +148,16 @@ pub trait Propagator<const N: usize> {
 /// The integrator a case uses; chosen at run time, monomorphised in the hot loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum IntegratorChoice {
-    /// Dormand–Prince 5(4) with error control and dense output (the kernel's default, with
-    /// its own tolerance: `kernel::KernelSettings::default()`).
+    /// Dormand–Prince 5(4) with error control and dense output (the kernel's default).
     Adaptive(AdaptiveSettings),
     /// The paper's fixed-step RK4 (Eq. 1) with the given step in seconds.
     Rk4 { dt_s: f64 },
+}
+
+impl Default for IntegratorChoice {
+    fn default() -> Self {
+        Self::Adaptive(AdaptiveSettings::default())
+    }
 }
 
 #[inline]

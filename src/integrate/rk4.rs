@@ -7,6 +7,10 @@
 
 use super::{all_finite, IntegrationError, OdeSystem, Propagator, State, Stats, Step};
 
+/// The step when none is given, s (the paper gives none): 5× inside the largest step that
+/// keeps every case's status (`campaign::spec::MAX_RK4_DT_S`).
+pub const DEFAULT_DT_S: f64 = 0.1;
+
 #[derive(Clone, Debug)]
 pub struct Rk4<const N: usize> {
     dt: f64,

@@ -119,20 +119,10 @@ pub struct KernelSettings {
     pub descent: Descent,
 }
 
-/// Default relative tolerance of the entry kernel. Over the paper's corridor (three vehicles,
-/// α from −8° to 0°, γ from −7.6° to −5.6°, `tests/kernel.rs`) it keeps heat load within 5e-6
-/// and g_max_entry within 3e-5 of a converged run, inside the 1e-5 and 1e-4 the performance
-/// targets ask for, with a fifth fewer steps than 1e-7. Looser (5e-7) leaves too thin a margin
-/// on heat load (6.6e-6 on lofted entries).
-pub const DEFAULT_RTOL: f64 = 3e-7;
-
 impl Default for KernelSettings {
     fn default() -> Self {
         Self {
-            integrator: IntegratorChoice::Adaptive(crate::integrate::AdaptiveSettings {
-                rtol: DEFAULT_RTOL,
-                ..crate::integrate::AdaptiveSettings::default()
-            }),
+            integrator: IntegratorChoice::default(),
             rotating_earth: true,
             heating_k: SUTTON_GRAVES_K_EARTH,
             g_limit: 9.0,

@@ -15,9 +15,7 @@ mod result;
 mod simulate;
 mod trajectory;
 
-pub use case::{
-    Chute, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings, DEFAULT_RTOL,
-};
+pub use case::{Chute, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings};
 pub use result::{CaseResult, Status};
 pub use simulate::{simulate, simulate_recorded};
 pub use trajectory::{Phase, TrajectoryRecorder, TrajectorySample, TrajectorySink};

@@ -26,10 +26,9 @@ use super::error::StoreError;
 use super::fsio;
 use super::identity::CampaignIdentity;
 use super::parquet::read_part_footer;
-use super::schema::STATUS_VALUES;
 use super::status::{inspect, CampaignStatus, Verdict};
 use crate::campaign::spec::{parse_spec, CampaignSpec, Design};
-use crate::kernel::Status;
+use crate::kernel::{KernelSettings, Status};
 
 /// Rows per chunk handed to a scan's callback (the writer's row-group size).
 pub const CHUNK_ROWS: usize = 65_536;
@@ -42,9 +41,6 @@ pub const SPEC_PATH_KEY: &str = "reentry.spec_path";
 pub const SPEC_HASH_KEY: &str = "reentry.spec_hash";
 /// Metadata key holding the campaign name.
 pub const CAMPAIGN_KEY: &str = "reentry.campaign";
-
-/// The survivability limit when neither the spec nor anything else gives one (the paper's).
-pub const DEFAULT_G_LIMIT: f64 = 9.0;
 
 /// The columns every scan reads.
 const BASE_COLUMNS: [&str; 11] = [
@@ -186,11 +182,8 @@ fn decode(
             .ok_or_else(|| anyhow!("vehicle {name:?} is not one of the campaign's"))
     })?;
     let status = map_strings(column(batch, "status")?, "status", &mut |s| {
-        let i = STATUS_VALUES
-            .iter()
-            .position(|v| *v == s)
-            .ok_or_else(|| anyhow!("unknown status {s:?}"))?;
-        Ok(Status::ALL[i])
+        s.parse::<Status>()
+            .map_err(|_| anyhow!("unknown status {s:?}"))
     })?;
     let survivable = bool_column(batch, "survivable")?;
     let alpha = f64_column(batch, "alpha_deg")?;
@@ -392,11 +385,12 @@ impl CasesTable {
         })
     }
 
-    /// The survivability limit on `g_max_entry`: the spec's `limits.g_limit`, else 9 g.
+    /// The survivability limit on `g_max_entry`: the spec's `limits.g_limit`, else the
+    /// kernel's default.
     pub fn g_limit(&self) -> f64 {
         self.spec
             .as_ref()
-            .map_or(DEFAULT_G_LIMIT, |s| s.kernel.g_limit)
+            .map_or(KernelSettings::default().g_limit, |s| s.kernel.g_limit)
     }
 
     /// True for a full-factorial grid design (figures then treat the design values as

@@ -846,13 +846,13 @@ fn paper_grid_spec_converts_units() {
         other => panic!("{other:?}"),
     }
 
-    // [entry]: km → m, degrees → radians.
+    // [entry]: km → m; degrees kept exactly as given.
     close(s.entry.altitude_m, 120_000.0);
     close(s.entry.velocity_m_s, 11_000.0);
-    close(s.entry.heading_rad, PI / 2.0);
-    close(s.entry.latitude_rad, 28.5 * PI / 180.0);
-    close(s.entry.longitude_rad, -80.6 * PI / 180.0);
-    assert_eq!(s.entry.bank_rad, 0.0);
+    assert_eq!(s.entry.heading_deg, 90.0);
+    assert_eq!(s.entry.latitude_deg, 28.5);
+    assert_eq!(s.entry.longitude_deg, -80.6);
+    assert_eq!(s.entry.bank_deg, 0.0);
 
     // Factors keep their edge units, in FactorName::ALL order.
     assert_eq!(
@@ -926,8 +926,8 @@ fn monte_carlo_spec_converts_units() {
     // Unspecified entry values keep the defaults; given ones are converted.
     close(s.entry.altitude_m, 120_000.0);
     close(s.entry.velocity_m_s, 11_000.0);
-    close(s.entry.latitude_rad, -12.5 * PI / 180.0);
-    assert_eq!(s.entry.heading_rad, NominalEntry::default().heading_rad);
+    assert_eq!(s.entry.latitude_deg, -12.5);
+    assert_eq!(s.entry.heading_deg, NominalEntry::default().heading_deg);
 
     let names: Vec<FactorName> = s.factors.iter().map(|(n, _)| *n).collect();
     assert_eq!(
@@ -1112,6 +1112,34 @@ fn spec_hash_follows_meaning_not_text() {
 // ---------------------------------------------------------------------------------------------
 
 #[test]
+fn entry_angles_come_back_in_the_rows_exactly_as_given() {
+    use reentry::campaign::expand::Expansion;
+    // None of these is a multiple of a binary fraction of π: a round trip through radians
+    // would change their last digits (-178.7 came back as -178.70000000000002).
+    let text = r#"
+name = "degrees"
+seed = 1
+vehicles = ["sphere-cone-45"]
+[entry]
+heading_deg = -178.7
+latitude_deg = 28.3
+longitude_deg = -80.6
+bank_deg = 33.3
+[design]
+kind = "grid"
+[factors]
+alpha_deg = -3.0
+gamma_deg = -6.0
+"#;
+    let s = parse_spec(text, Path::new("degrees.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let x = Expansion::new(&s).case(0).inputs;
+    assert_eq!(x.entry_heading_deg, -178.7);
+    assert_eq!(x.entry_latitude_deg, 28.3);
+    assert_eq!(x.entry_longitude_deg, -80.6);
+    assert_eq!(x.bank_deg, 33.3);
+}
+
+#[test]
 fn huge_angles_are_reduced_modulo_360_before_conversion() {
     use reentry::campaign::expand::Expansion;
     // 1e17 is exact in a double; 10^17 ≡ 0 (mod 40) and ≡ 1 (mod 9), so 10^17 mod 360 = 280.
@@ -1133,8 +1161,8 @@ heading_deg = { distribution = "uniform", min = 0.5, max = 0.5000001 }
 density_scale_pct = { distribution = "uniform", min = -99.9, max = -99.8 }
 "#;
     let s = parse_spec(text, Path::new("angles.toml")).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(s.entry.longitude_rad, 280f64.to_radians());
-    assert_eq!(s.entry.heading_rad, (-280f64).to_radians());
+    assert_eq!(s.entry.longitude_deg, 1e17);
+    assert_eq!(s.entry.heading_deg, -1e17);
     let x = Expansion::new(&s).case(0);
     assert_eq!(x.case.bank_rad, 280f64.to_radians());
     assert_eq!(x.case.entry.longitude_rad, 280f64.to_radians());
@@ -1143,6 +1171,7 @@ density_scale_pct = { distribution = "uniform", min = -99.9, max = -99.8 }
     assert!((flown - (-280.0 + 0.5)).abs() < 1e-6, "{flown}");
     // The row keeps the degrees as given.
     assert_eq!(x.inputs.bank_deg, 1e17);
+    assert_eq!(x.inputs.entry_longitude_deg, 1e17);
     // No silent floor on the density scale: 1 - 99.9 % .. 1 - 99.8 % is flown as drawn.
     assert!(
         (0.001 - 1e-12..=0.002 + 1e-12).contains(&x.density_scale),

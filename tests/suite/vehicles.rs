@@ -4,13 +4,16 @@
 //! Expected values are the paper's printed numbers, the independent AMAT reference
 //! (shared/reference/README.md) or hand calculations written out next to each check.
 
+use reentry::campaign::spec::{VehicleDef, VehicleError};
+use reentry::dynamics::entry::Canopy;
+use reentry::kernel::{simulate, EntryCase, EntryInterface, EntryVehicle, KernelSettings, Status};
 use reentry::physics::aero::{
     lift_drag, sphere_cone_axial_normal, truncated_sphere_axial_normal, AeroCoefficients,
 };
+use reentry::physics::atmosphere::standard_table;
 use reentry::physics::mass::{crew_module_wet_mass_kg, MassInputs};
 use reentry::physics::vehicle::{
-    builtin, drag_area_m2, inflation_fraction, Parachutes, Shape, ShapeKind, Vehicle, VehicleDef,
-    VehicleError, BUILTIN_NAMES,
+    builtin, inflation_fraction, Parachutes, Shape, ShapeKind, Vehicle, BUILTIN_NAMES,
 };
 
 fn close(actual: f64, expected: f64, tol: f64) {
@@ -308,22 +311,30 @@ fn default_parachutes_are_the_papers() {
 
 #[test]
 fn drag_area_grows_smoothly_over_the_fill() {
+    // The canopy as the dynamics fly it (one parachute model: `dynamics::entry::Canopy`).
     let main = Parachutes::default().main;
     let full = main.full_drag_area_m2();
     let tf = main.fill_time_s;
     assert!(tf > 0.0);
-    close(drag_area_m2(&main, -1.0), 0.0, 0.0);
-    close(drag_area_m2(&main, f64::NAN), 0.0, 0.0);
-    close(drag_area_m2(&main, 0.0), 0.0, 0.0);
+    let t0 = 100.0;
+    let canopy = Canopy {
+        deploy_time_s: t0,
+        cd_area_m2: full,
+        fill_time_s: tf,
+    };
+    let at = |t: f64| canopy.drag_area_m2(t0 + t);
+    close(at(-1.0), 0.0, 0.0);
+    close(canopy.drag_area_m2(f64::NAN), 0.0, 0.0);
+    close(at(0.0), 0.0, 0.0);
     // Smoothstep 3τ² − 2τ³: τ = ½ → ½, τ = ¼ → 3/16 − 2/64 = 0.15625.
-    close(drag_area_m2(&main, 0.5 * tf), 0.5 * full, 1e-9);
-    close(main.drag_area_m2(0.25 * tf), 0.15625 * full, 1e-9);
-    close(drag_area_m2(&main, tf), full, 0.0);
-    close(drag_area_m2(&main, 10.0 * tf), full, 0.0);
+    close(at(0.5 * tf), 0.5 * full, 1e-9);
+    close(at(0.25 * tf), 0.15625 * full, 1e-9);
+    close(at(tf), full, 0.0);
+    close(at(10.0 * tf), full, 0.0);
     // Monotone, and with zero slope at both ends (C¹ with the constant pieces).
     let mut last = 0.0;
     for i in 0..=1000 {
-        let a = drag_area_m2(&main, tf * f64::from(i) / 1000.0);
+        let a = at(tf * f64::from(i) / 1000.0);
         assert!(a >= last);
         last = a;
     }
@@ -331,26 +342,45 @@ fn drag_area_grows_smoothly_over_the_fill() {
     assert!(inflation_fraction(h, tf) / h < 1e-5);
     assert!((1.0 - inflation_fraction(tf - h, tf)) / h < 1e-5);
     // Fill time 0: the paper's instantaneous switch.
-    let inst = Parachutes::instantaneous().drogue;
-    close(drag_area_m2(&inst, 0.0), 19.11, 1e-9);
-    close(drag_area_m2(&inst, -1e-9), 0.0, 0.0);
+    let inst = Canopy {
+        fill_time_s: 0.0,
+        cd_area_m2: Parachutes::instantaneous().drogue.full_drag_area_m2(),
+        ..canopy
+    };
+    close(inst.drag_area_m2(t0), 19.11, 1e-9);
+    close(inst.drag_area_m2(t0 - 1e-9), 0.0, 0.0);
 }
 
 #[test]
 fn drogues_are_released_when_mains_deploy() {
-    let p = Parachutes::instantaneous();
-    close(p.total_drag_area_m2(None, None), 0.0, 0.0);
-    close(p.total_drag_area_m2(Some(3.0), None), 19.11, 1e-9);
-    close(p.total_drag_area_m2(Some(3.0), Some(0.0)), 2451.3825, 1e-9);
-    let keep = Parachutes {
-        release_drogues_at_main: false,
-        ..p
+    // At the water the capsule sinks at its terminal speed v = sqrt(2 m g / (ρ₀ Σ C_D·A)), so
+    // keeping the drogues (19.11 m²) beside the capsule and the mains slows it by
+    // sqrt(ΣA_released / ΣA_kept); m, g and ρ₀ cancel.
+    let air = standard_table();
+    let fly = |release: bool| {
+        let mut v = builtin("sphere-cone-60").unwrap();
+        v.parachutes.release_drogues_at_main = release;
+        let case = EntryCase {
+            vehicle: EntryVehicle::at_alpha(&v, (-3.0f64).to_radians()),
+            entry: EntryInterface::default(),
+            bank_rad: 0.0,
+        };
+        let r = simulate(&case, &KernelSettings::default(), air);
+        assert_eq!(r.status, Status::Landed);
+        (
+            r.splash_speed_m_s.unwrap(),
+            EntryVehicle::at_alpha(&v, (-3.0f64).to_radians()),
+        )
     };
-    close(
-        keep.total_drag_area_m2(Some(3.0), Some(0.0)),
-        19.11 + 2451.3825,
-        1e-9,
-    );
+    let (released, ev) = fly(true);
+    let (kept, _) = fly(false);
+    let capsule = ev.c_d * ev.reference_area_m2;
+    let a_released = capsule + ev.main.cd_area_m2;
+    let a_kept = a_released + ev.drogue.cd_area_m2;
+    let expected = (a_released / a_kept).sqrt();
+    // 1.1e-6 off: the terminal state is quasi-steady, not exactly v = const (density and
+    // gravity change along the last metres, and a small horizontal speed remains).
+    close(kept / released, expected, 3e-6);
 }
 
 // ---------------------------------------------------------------------------------------------

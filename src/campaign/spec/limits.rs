@@ -32,9 +32,6 @@ pub const MAX_NAME_LEN: usize = 128;
 /// every part file.
 pub const MAX_SPEC_BYTES: u64 = 1 << 20;
 
-/// Step of the fixed-step RK4 when `[integrator] method = "rk4"` gives no `dt_s`, s.
-pub const DEFAULT_RK4_DT_S: f64 = 0.1;
-
 /// Largest RK4 step, s. Measured over the paper's corridor (α −10..0°, γ −7.5..−5.5°, a
 /// 40 × 40 grid, the three built-in vehicles) against an adaptive run at rtol 1e-10: every
 /// case keeps its status up to dt = 2.05 s with the quasi-steady descent and up to 1.4 s with
@@ -73,3 +70,14 @@ pub const MAX_SIGMA_PCT: f64 = 100.0;
 pub const MAX_HEATING_K: f64 = 1e-2;
 
 pub use crate::campaign::sampling::dist::Z_MAX;
+
+// Upper bounds of a vehicle's numbers: far beyond any entry vehicle, tight enough that forces,
+// heat rates and ballistic coefficients stay finite whatever the rest of the case.
+/// Longest length (nose or base radius), m: the largest entry vehicles are ~10 m across.
+pub const MAX_LENGTH_M: f64 = 100.0;
+/// Largest area (reference or canopy), m²: Orion's three mains total 1,401 m².
+pub const MAX_AREA_M2: f64 = 1e5;
+/// Largest |aerodynamic coefficient|: Newtonian flow gives C_D ≤ 2 (a flat plate, C_p,max 2).
+pub const MAX_COEFFICIENT: f64 = 10.0;
+/// Highest parachute deploy Mach number.
+pub const MAX_DEPLOY_MACH: f64 = 10.0;

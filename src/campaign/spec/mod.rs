@@ -99,7 +99,7 @@
 //! ## `[[vehicle]]`
 //!
 //! One table per user-defined vehicle, with the fields of
-//! [`VehicleDef`](crate::physics::vehicle::VehicleDef): `name`, `shape` (`"sphere-cone"`,
+//! [`VehicleDef`]: `name`, `shape` (`"sphere-cone"`,
 //! `"truncated-sphere"` or `"custom"`) and the shape's parameters, or `base = "<built-in>"`
 //! to start from a built-in vehicle and override some fields; optional `mass_kg`, `cp_max`
 //! and `[vehicle.parachutes.drogue]` / `[vehicle.parachutes.main]` overrides. A user-defined
@@ -114,9 +114,9 @@
 //! The nominal entry interface, used by every case unless a factor varies the same quantity:
 //! `altitude_km` (default 120, > 0, at most 1000), `velocity_m_s` (11000, > 0, at most
 //! 100000), `heading_deg` (0, north from east), `latitude_deg` (0, strictly between −90 and
-//! 90), `longitude_deg` (0) and `bank_deg` (0). Altitude is converted to metres and angles
-//! to radians in [`NominalEntry`]; heading, longitude and bank are first reduced modulo 360°
-//! (exactly, so `longitude_deg = 1e17` is 280°). A quantity is given either here or in
+//! 90), `longitude_deg` (0) and `bank_deg` (0). Altitude is converted to metres; angles stay
+//! in degrees as given in [`NominalEntry`] and in the rows, and what is flown is reduced modulo
+//! 360° first (exactly, so `longitude_deg = 1e17` flies at 280°). A quantity is given either here or in
 //! `[factors]`, not in both; the flight-path angle and the angle of attack are factors only.
 //!
 //! ## `[design]`
@@ -286,9 +286,11 @@ pub mod limits;
 pub mod model;
 mod names;
 mod parse;
+mod vehicle;
 
 pub use file::{read_data_file, read_spec_file};
 pub use limits::*;
 pub use model::*;
 pub use names::{check_name, check_text, printable, NAME_ALPHABET};
 pub use parse::{load_spec, parse_spec, SpecError};
+pub use vehicle::{ParachuteStageDef, ParachutesDef, VehicleDef, VehicleError};

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use crate::kernel::KernelSettings;
+use crate::kernel::{EntryInterface, KernelSettings};
 use crate::physics::vehicle::Vehicle;
 
 /// A probability distribution over one scalar, in the unit of the quantity it describes.
@@ -176,26 +176,29 @@ impl Default for OutputSpec {
     }
 }
 
-/// The nominal entry interface and attitude, SI (angles in radians).
+/// The nominal entry interface and attitude. Angles stay in the degrees the user gave (rows
+/// report them as given; the expansion reduces and converts what is flown).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NominalEntry {
     pub altitude_m: f64,
     pub velocity_m_s: f64,
-    pub heading_rad: f64,
-    pub latitude_rad: f64,
-    pub longitude_rad: f64,
-    pub bank_rad: f64,
+    pub heading_deg: f64,
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    pub bank_deg: f64,
 }
 
 impl Default for NominalEntry {
+    /// The kernel's entry interface ([`EntryInterface::default`]), flown without bank.
     fn default() -> Self {
+        let ei = EntryInterface::default();
         Self {
-            altitude_m: 120_000.0,
-            velocity_m_s: 11_000.0,
-            heading_rad: 0.0,
-            latitude_rad: 0.0,
-            longitude_rad: 0.0,
-            bank_rad: 0.0,
+            altitude_m: ei.altitude_m,
+            velocity_m_s: ei.velocity_m_s,
+            heading_deg: ei.heading_rad.to_degrees(),
+            latitude_deg: ei.latitude_rad.to_degrees(),
+            longitude_deg: ei.longitude_rad.to_degrees(),
+            bank_deg: 0.0,
         }
     }
 }

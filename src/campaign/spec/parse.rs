@@ -22,21 +22,22 @@ use toml::Spanned;
 
 use super::file::read_spec_file;
 use super::limits::{
-    DEFAULT_RK4_DT_S, MAX_ALTITUDE_KM, MAX_BATCHES, MAX_BATCH_SIZE, MAX_DISPERSION_PCT,
-    MAX_HEATING_K, MAX_LIST_LEN, MAX_MASS_KG, MAX_RK4_DT_S, MAX_SIGMA_PCT, MAX_TOTAL_CASES,
-    MAX_VEHICLES, MAX_VELOCITY_M_S, Z_MAX,
+    MAX_ALTITUDE_KM, MAX_BATCHES, MAX_BATCH_SIZE, MAX_DISPERSION_PCT, MAX_HEATING_K, MAX_LIST_LEN,
+    MAX_MASS_KG, MAX_RK4_DT_S, MAX_SIGMA_PCT, MAX_TOTAL_CASES, MAX_VEHICLES, MAX_VELOCITY_M_S,
+    Z_MAX,
 };
 use super::model::{
     CampaignSpec, DensityProfileSpec, Design, Dispersions, Distribution, Factor, FactorName,
     NominalEntry, OutputSpec, TrajectorySpec,
 };
 use super::names::{check_name, check_text, printable};
+use super::vehicle::{VehicleDef, VehicleError};
 use crate::campaign::sampling::dist::support;
 use crate::campaign::sampling::gauss_markov::{DEFAULT_CORRELATION_KM, DEFAULT_SIGMA_PCT};
 use crate::campaign::sampling::sobol::MAX_POINTS as MAX_SOBOL_POINTS;
 use crate::integrate::{AdaptiveSettings, IntegratorChoice};
 use crate::kernel::{Descent, KernelSettings};
-use crate::physics::vehicle::{builtin, Vehicle, VehicleDef, VehicleError, BUILTIN_NAMES};
+use crate::physics::vehicle::{builtin, Vehicle, BUILTIN_NAMES};
 
 // ---------------------------------------------------------------------------------------------
 // Public API
@@ -558,7 +559,7 @@ impl Bases {
             ),
             heading: draws(
                 "the flown heading",
-                design(FactorName::HeadingDeg, e.heading_rad.to_degrees()),
+                design(FactorName::HeadingDeg, e.heading_deg),
                 Op::Add,
                 Domain::Any,
                 " deg",
@@ -1369,20 +1370,15 @@ impl<'a> Cx<'a> {
                 continue;
             }
             let e = &mut read.entry;
-            // Angles without bounds are reduced modulo 360 degrees before the conversion,
-            // exactly, so that a huge angle keeps its precision.
-            let angle = |v: f64| (v % 360.0).to_radians();
             match key {
                 "velocity_m_s" => {
                     let (domain, unit) = factor_domain(FactorName::VelocityMS);
                     e.velocity_m_s = self.number_in(&n, domain, unit)?;
                 }
-                "heading_deg" => e.heading_rad = angle(self.number(&n)?),
-                "latitude_deg" => {
-                    e.latitude_rad = self.number_in(&n, Domain::Angle90, " deg")?.to_radians()
-                }
-                "longitude_deg" => e.longitude_rad = angle(self.number(&n)?),
-                "bank_deg" => e.bank_rad = angle(self.number(&n)?),
+                "heading_deg" => e.heading_deg = self.number(&n)?,
+                "latitude_deg" => e.latitude_deg = self.number_in(&n, Domain::Angle90, " deg")?,
+                "longitude_deg" => e.longitude_deg = self.number(&n)?,
+                "bank_deg" => e.bank_deg = self.number(&n)?,
                 _ => unreachable!("keys were checked"),
             }
         }
@@ -2136,7 +2132,7 @@ impl<'a> Cx<'a> {
                         }
                         dt
                     }
-                    None => DEFAULT_RK4_DT_S,
+                    None => crate::integrate::DEFAULT_RK4_DT_S,
                 };
                 Ok(IntegratorChoice::Rk4 { dt_s })
             }
