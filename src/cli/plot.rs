@@ -5,7 +5,7 @@ use std::time::Instant;
 use clap::Args;
 
 use super::{FormatArg, EXIT_OK};
-use crate::output::plot::plot_campaign;
+use crate::output::plot::{plot_campaign, Written};
 
 #[derive(Args, Debug)]
 pub struct PlotArgs {
@@ -30,15 +30,8 @@ pub fn run(a: PlotArgs) -> anyhow::Result<i32> {
         crate::store::mission::verify(&a.dir)?;
         let out = a.out.clone().unwrap_or_else(|| a.dir.join("figures"));
 
-        let paths = crate::output::mission_plots::draw_mission_figures(&a.dir, &out, format)?;
-        for p in &paths {
-            println!("wrote       {}", p.display());
-        }
-        println!(
-            "figures     {} in {:.1} s",
-            paths.len(),
-            start.elapsed().as_secs_f64()
-        );
+        let written = crate::output::plot::plot_mission(&a.dir, &out, format)?;
+        print_written(&written, start);
         return Ok(EXIT_OK);
     }
     let plotted = plot_campaign(&a.dir, a.out.as_deref(), format, a.allow_incomplete)?;
@@ -48,8 +41,12 @@ pub fn run(a: PlotArgs) -> anyhow::Result<i32> {
             a.dir.display()
         );
     }
-    let written = plotted.written;
-    for w in &written {
+    print_written(&plotted.written, start);
+    Ok(EXIT_OK)
+}
+
+fn print_written(written: &[Written], start: Instant) {
+    for w in written {
         println!(
             "wrote       {} ({}×{}): {}",
             w.path.display(),
@@ -63,5 +60,4 @@ pub fn run(a: PlotArgs) -> anyhow::Result<i32> {
         written.len(),
         start.elapsed().as_secs_f64()
     );
-    Ok(EXIT_OK)
 }

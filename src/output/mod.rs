@@ -1,11 +1,10 @@
 //! Outputs read from a verified store: `reentry report` and the figures of `reentry plot`.
 //!
 //! - [`report`]: per-vehicle summary of a campaign's `cases` table, in one pass.
-//! - [`plot`]: the paper's Figs. 8–10, the corridor and the dispersion figures;
-//!   [`mission_plots`]: Figs. 6, 7 and 11 of a mission directory.
+//! - [`plot`]: the paper's Figs. 8–10, the corridor and the dispersion figures, and Figs. 6, 7
+//!   and 11 of a mission directory, all in one style.
 //! - [`fonts`]: the font embedded in the binary, so figures draw on a headless machine.
 
 pub mod fonts;
-pub mod mission_plots;
 pub mod plot;
 pub mod report;

@@ -16,12 +16,12 @@ use std::path::{Path, PathBuf};
 
 use ::parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use ::parquet::arrow::ProjectionMask;
-use anyhow::{anyhow, bail, ensure, Context, Result};
-use arrow_array::cast::AsArray;
-use arrow_array::types::{Int64Type, UInt64Type};
-use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, RecordBatch};
-use arrow_schema::DataType;
+use anyhow::{anyhow, ensure, Context, Result};
+use arrow_array::{Array, Float64Array, RecordBatch};
 
+use super::columns::{
+    bool_column, column, f64_column, map_strings, nullable_f64_column, u64_values,
+};
 use super::error::StoreError;
 use super::fsio;
 use super::identity::CampaignIdentity;
@@ -221,96 +221,6 @@ fn decode(
         });
     }
     Ok(())
-}
-
-/// Maps every value of a string column (a dictionary with any integer key, or plain, large or
-/// view strings) through `f`, calling `f` once per distinct dictionary value.
-fn map_strings<T: Copy>(
-    array: &ArrayRef,
-    name: &str,
-    f: &mut impl FnMut(&str) -> Result<T>,
-) -> Result<Vec<T>> {
-    ensure!(array.null_count() == 0, "column `{name}` has nulls");
-    match array.data_type() {
-        DataType::Dictionary(_, _) => {
-            let dict = array
-                .as_any_dictionary_opt()
-                .ok_or_else(|| anyhow!("column `{name}`: unreadable dictionary"))?;
-            let values = dict.values();
-            if values.is_empty() {
-                ensure!(array.is_empty(), "column `{name}`: empty dictionary");
-                return Ok(Vec::new());
-            }
-            let mapped = map_strings(values, name, f)?;
-            Ok(dict.normalized_keys().iter().map(|&k| mapped[k]).collect())
-        }
-        DataType::Utf8 => {
-            let s = array.as_string::<i32>();
-            (0..s.len()).map(|i| f(s.value(i))).collect()
-        }
-        DataType::LargeUtf8 => {
-            let s = array.as_string::<i64>();
-            (0..s.len()).map(|i| f(s.value(i))).collect()
-        }
-        DataType::Utf8View => {
-            let s = array.as_string_view();
-            (0..s.len()).map(|i| f(s.value(i))).collect()
-        }
-        other => bail!("column `{name}` has type {other}, expected strings"),
-    }
-}
-
-fn column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a ArrayRef> {
-    batch
-        .column_by_name(name)
-        .ok_or_else(|| anyhow!("no column `{name}`"))
-}
-
-/// A non-null Float64 column.
-fn f64_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a Float64Array> {
-    let a = nullable_f64_column(batch, name)?;
-    ensure!(a.null_count() == 0, "column `{name}` has nulls");
-    Ok(a)
-}
-
-fn nullable_f64_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a Float64Array> {
-    let a = column(batch, name)?;
-    a.as_any().downcast_ref::<Float64Array>().ok_or_else(|| {
-        anyhow!(
-            "column `{name}` has type {}, expected Float64",
-            a.data_type()
-        )
-    })
-}
-
-/// A non-null unsigned integer column (UInt64, or Int64 without negative values).
-fn u64_values(a: &ArrayRef, name: &str) -> Result<Vec<u64>> {
-    ensure!(a.null_count() == 0, "column `{name}` has nulls");
-    if let Some(a) = a.as_primitive_opt::<UInt64Type>() {
-        return Ok(a.values().to_vec());
-    }
-    if let Some(a) = a.as_primitive_opt::<Int64Type>() {
-        return a
-            .values()
-            .iter()
-            .map(|&v| u64::try_from(v).map_err(|_| anyhow!("column `{name}` holds {v}")))
-            .collect();
-    }
-    bail!(
-        "column `{name}` has type {}, expected UInt64",
-        a.data_type()
-    )
-}
-
-fn bool_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a BooleanArray> {
-    let a = column(batch, name)?;
-    ensure!(a.null_count() == 0, "column `{name}` has nulls");
-    a.as_boolean_opt().ok_or_else(|| {
-        anyhow!(
-            "column `{name}` has type {}, expected Boolean",
-            a.data_type()
-        )
-    })
 }
 
 /// A campaign's verified `cases` table, opened for scanning.

@@ -15,7 +15,8 @@
 //! - [`fsio`]: atomic, digesting writes; regular-file opens (no symlink followed, no FIFO
 //!   blocking); quarantine.
 //! - [`identity`], [`journal`], [`lock`]: `campaign.json`, the journals, the locks.
-//! - [`parquet`], [`schema`]: the tables' encodings; [`cases`]: their one typed reader.
+//! - [`parquet`], [`schema`]: the tables' encodings; [`columns`]: the one typed column
+//!   reader, used by [`cases`] (the campaign table) and by the mission figures.
 //! - [`verify`]: what makes a batch done, the same for every command; [`status`]: a whole
 //!   directory against it; [`run`]: a campaign run or resumed on it.
 //! - [`mission`]: the outputs of `reentry mission`, with the same identity and verification.
@@ -24,6 +25,7 @@
 //! by `status`, refused by `report`/`plot`, moved to `quarantine/` and redone by `run`.
 
 pub mod cases;
+pub mod columns;
 pub mod error;
 pub mod fsio;
 pub mod identity;

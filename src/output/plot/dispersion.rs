@@ -398,7 +398,7 @@ impl Figure for SplashFigure<'_> {
             .label_style(font(TICK_PX))
             .x_labels(11)
             .y_labels(9)
-            .x_label_formatter(&|v| format!("{:.dx$}", wrap180(*v)))
+            .x_label_formatter(&|v| signed(wrap180(*v), dx))
             .y_label_formatter(&|v| signed(*v, dy))
             .light_line_style(WHITE.mix(0.0))
             .bold_line_style(LIGHT_GREY)
@@ -473,59 +473,5 @@ impl Figure for SplashFigure<'_> {
         entries.push((Marker::Cross(BLACK), "mean".into()));
         draw_legend_strip(&legend, &entries)?;
         Ok(())
-    }
-}
-
-/// Longitude and latitude ranges widened (never narrowed) about their centres so that a
-/// kilometre east spans as many pixels as a kilometre north at the map's mid-latitude, on a
-/// plot area of `plot_px` (width, height) pixels: ellipses then look like ellipses.
-fn equal_km_scales(
-    lon: (f64, f64),
-    lat: (f64, f64),
-    plot_px: (f64, f64),
-) -> ((f64, f64), (f64, f64)) {
-    // km per degree east at the mid-latitude over km per degree north (sphere), kept away
-    // from 0 so a polar map stays finite.
-    let mid = (0.5 * (lat.0 + lat.1)).clamp(-89.0, 89.0);
-    let east_per_north = mid.to_radians().cos().max(1e-3);
-    let (east_km_px, north_km_px) = (
-        (lon.1 - lon.0) * east_per_north / plot_px.0,
-        (lat.1 - lat.0) / plot_px.1,
-    );
-    let widen = |(a, b): (f64, f64), f: f64| {
-        let (c, half) = (0.5 * (a + b), 0.5 * (b - a) * f);
-        (c - half, c + half)
-    };
-    if east_km_px > north_km_px {
-        let lat = widen(lat, east_km_px / north_km_px);
-        (lon, (lat.0.max(-90.0), lat.1.min(90.0)))
-    } else {
-        (widen(lon, north_km_px / east_km_px), lat)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::equal_km_scales;
-
-    #[test]
-    fn a_km_east_and_a_km_north_span_the_same_pixels() {
-        // At 60° N a degree of longitude is half a degree of latitude (cos 60° = ½).
-        for (lon, lat, px) in [
-            ((10.0, 12.0), (59.0, 61.0), (800.0, 600.0)),
-            ((10.0, 30.0), (59.5, 60.5), (800.0, 600.0)),
-            ((-1.0, 1.0), (-0.2, 0.2), (1000.0, 500.0)),
-        ] {
-            let (x, y) = equal_km_scales(lon, lat, px);
-            let mid = (0.5 * (y.0 + y.1)).to_radians().cos();
-            let east = (x.1 - x.0) * mid / px.0;
-            let north = (y.1 - y.0) / px.1;
-            assert!(
-                (east / north - 1.0).abs() < 1e-12,
-                "{lon:?} {lat:?}: {east} vs {north}"
-            );
-            // Widened, never narrowed.
-            assert!(x.0 <= lon.0 && x.1 >= lon.1 && y.0 <= lat.0 && y.1 >= lat.1);
-        }
     }
 }

@@ -13,6 +13,9 @@
 //! | `hist-heat-load.*`, `hist-g-max-entry.*`, `hist-tps.*` | histograms per vehicle (dispersed campaigns) |
 //! | `splash.*` | splashdown points with 1σ, 2σ, 3σ ellipses (dispersed campaigns) |
 //!
+//! A mission directory (`reentry mission`) gets its own figures ([`plot_mission`]), in the
+//! same style: `lunar-fig6.*`, `lunar-fig7.*` (with a sweep) and `lunar-fig11.*`.
+//!
 //! The maps and the corridor need cases at more than one (α, γ); a campaign that flies one
 //! design point only gets the histograms and the splashdown figure. "Dispersed" means a
 //! sampling design or any dispersion in the spec. The classification
@@ -24,6 +27,7 @@ mod corridor;
 mod dispersion;
 mod ellipse;
 mod maps;
+mod mission;
 mod style;
 
 use std::fs;
@@ -35,6 +39,7 @@ use plotters::prelude::*;
 
 pub use corridor::{corridor_boundaries, BoundaryPoint};
 pub use ellipse::{ellipse_coverage, DispersionEllipse};
+pub use mission::plot_mission;
 
 use super::fonts::ensure_fonts;
 use crate::campaign::spec::{Factor, FactorName};

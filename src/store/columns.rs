@@ -1,0 +1,147 @@
+//! Typed access to the columns of a record batch, tolerant of how other tools write them
+//! (dictionary or plain, large or view strings, Int64 ids): the one column reader of the store.
+//! A wrong type or a missing column is an error naming the column, never a panic.
+
+use std::path::Path;
+
+use anyhow::{anyhow, bail, ensure, Result};
+use arrow_array::cast::AsArray;
+use arrow_array::types::{Int64Type, UInt64Type};
+use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, RecordBatch};
+use arrow_schema::DataType;
+
+/// A whole small table (a mission's), read into memory and read by column name.
+pub struct Table {
+    batches: Vec<RecordBatch>,
+}
+
+impl Table {
+    pub fn read(path: &Path) -> Result<Self> {
+        Ok(Self {
+            batches: super::parquet::read_parquet(path)?,
+        })
+    }
+
+    /// A Float64 column, nulls as `None`.
+    pub fn f64s(&self, name: &str) -> Result<Vec<Option<f64>>> {
+        let mut out = Vec::new();
+        for b in &self.batches {
+            let a = nullable_f64_column(b, name)?;
+            out.extend((0..a.len()).map(|i| a.is_valid(i).then(|| a.value(i))));
+        }
+        Ok(out)
+    }
+
+    /// A non-null string column.
+    pub fn strings(&self, name: &str) -> Result<Vec<String>> {
+        let mut out = Vec::new();
+        for b in &self.batches {
+            out.extend(map_strings(column(b, name)?, name, &mut |s| {
+                Ok(s.to_string())
+            })?);
+        }
+        Ok(out)
+    }
+
+    /// The first value of a Float64 column (a summary table's one row), if any and not null.
+    pub fn first_f64(&self, name: &str) -> Result<Option<f64>> {
+        Ok(self.f64s(name)?.first().copied().flatten())
+    }
+}
+
+/// Maps every value of a string column (a dictionary with any integer key, or plain, large or
+/// view strings) through `f`, calling `f` once per distinct dictionary value.
+pub(crate) fn map_strings<T: Clone>(
+    array: &ArrayRef,
+    name: &str,
+    f: &mut impl FnMut(&str) -> Result<T>,
+) -> Result<Vec<T>> {
+    ensure!(array.null_count() == 0, "column `{name}` has nulls");
+    match array.data_type() {
+        DataType::Dictionary(_, _) => {
+            let dict = array
+                .as_any_dictionary_opt()
+                .ok_or_else(|| anyhow!("column `{name}`: unreadable dictionary"))?;
+            let values = dict.values();
+            if values.is_empty() {
+                ensure!(array.is_empty(), "column `{name}`: empty dictionary");
+                return Ok(Vec::new());
+            }
+            let mapped = map_strings(values, name, f)?;
+            Ok(dict
+                .normalized_keys()
+                .iter()
+                .map(|&k| mapped[k].clone())
+                .collect())
+        }
+        DataType::Utf8 => {
+            let s = array.as_string::<i32>();
+            (0..s.len()).map(|i| f(s.value(i))).collect()
+        }
+        DataType::LargeUtf8 => {
+            let s = array.as_string::<i64>();
+            (0..s.len()).map(|i| f(s.value(i))).collect()
+        }
+        DataType::Utf8View => {
+            let s = array.as_string_view();
+            (0..s.len()).map(|i| f(s.value(i))).collect()
+        }
+        other => bail!("column `{name}` has type {other}, expected strings"),
+    }
+}
+
+pub(crate) fn column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a ArrayRef> {
+    batch
+        .column_by_name(name)
+        .ok_or_else(|| anyhow!("no column `{name}`"))
+}
+
+/// A non-null Float64 column.
+pub(crate) fn f64_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a Float64Array> {
+    let a = nullable_f64_column(batch, name)?;
+    ensure!(a.null_count() == 0, "column `{name}` has nulls");
+    Ok(a)
+}
+
+pub(crate) fn nullable_f64_column<'a>(
+    batch: &'a RecordBatch,
+    name: &str,
+) -> Result<&'a Float64Array> {
+    let a = column(batch, name)?;
+    a.as_any().downcast_ref::<Float64Array>().ok_or_else(|| {
+        anyhow!(
+            "column `{name}` has type {}, expected Float64",
+            a.data_type()
+        )
+    })
+}
+
+/// A non-null unsigned integer column (UInt64, or Int64 without negative values).
+pub(crate) fn u64_values(a: &ArrayRef, name: &str) -> Result<Vec<u64>> {
+    ensure!(a.null_count() == 0, "column `{name}` has nulls");
+    if let Some(a) = a.as_primitive_opt::<UInt64Type>() {
+        return Ok(a.values().to_vec());
+    }
+    if let Some(a) = a.as_primitive_opt::<Int64Type>() {
+        return a
+            .values()
+            .iter()
+            .map(|&v| u64::try_from(v).map_err(|_| anyhow!("column `{name}` holds {v}")))
+            .collect();
+    }
+    bail!(
+        "column `{name}` has type {}, expected UInt64",
+        a.data_type()
+    )
+}
+
+pub(crate) fn bool_column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a BooleanArray> {
+    let a = column(batch, name)?;
+    ensure!(a.null_count() == 0, "column `{name}` has nulls");
+    a.as_boolean_opt().ok_or_else(|| {
+        anyhow!(
+            "column `{name}` has type {}, expected Boolean",
+            a.data_type()
+        )
+    })
+}
