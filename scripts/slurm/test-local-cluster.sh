@@ -64,12 +64,14 @@ if [ -n "$need_install" ]; then
     apt-get update -qq
     apt-get install -y -qq --no-install-recommends slurmctld slurmd slurm-client munge >/dev/null
 fi
-BIN=$repo/target/release/reentry
+# The cargo profile to build and use (scripts/test.sh sets `ci`, the one its tests built).
+profile=${REENTRY_CARGO_PROFILE:-release}
+BIN=$repo/target/$profile/reentry
 if command -v cargo >/dev/null 2>&1; then
-    say "cargo build --release"
-    cargo build --release --locked --quiet
+    say "cargo build --profile $profile"
+    cargo build --profile "$profile" --locked --quiet
 fi
-[ -x "$BIN" ] || die "$BIN is missing (cargo build --release)"
+[ -x "$BIN" ] || die "$BIN is missing (cargo build --profile $profile)"
 export REENTRY=$BIN
 PY=${REENTRY_PYTHON:-$(scripts/python-env.sh)}
 
