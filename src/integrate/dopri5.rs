@@ -7,7 +7,7 @@
 use super::{all_finite, IntegrationError, OdeSystem, Propagator, State, Stats, Step};
 
 /// Tolerances and limits of the adaptive method.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct AdaptiveSettings {
     /// Relative tolerance applied to every component.
     pub rtol: f64,

@@ -146,7 +146,7 @@ pub trait Propagator<const N: usize> {
 }
 
 /// The integrator a case uses; chosen at run time, monomorphised in the hot loop.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub enum IntegratorChoice {
     /// Dormand–Prince 5(4) with error control and dense output (the kernel's default).
     Adaptive(AdaptiveSettings),

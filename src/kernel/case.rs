@@ -91,7 +91,7 @@ impl EntryVehicle {
 }
 
 /// How the descent under the open mains is flown.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize)]
 pub enum Descent {
     /// Quasi-steady terminal descent once the canopy is open and settled (see
     /// `kernel::descent`): about 15 steps instead of about 800.
@@ -102,7 +102,7 @@ pub enum Descent {
 }
 
 /// How a case is flown and judged; shared by every case of a campaign.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct KernelSettings {
     pub integrator: IntegratorChoice,
     /// Earth rotation on (the paper) or off (the planar reference model).

@@ -30,6 +30,12 @@ fn close(actual: f64, expected: f64) {
 const BAD: &[(&str, usize, Option<&str>, &str)] = &[
     // Unknown keys.
     ("unknown-key-top.toml", 4, Some("sede"), "unknown field `sede` (did you mean `seed`?)"),
+    (
+        "mission-spec.toml",
+        4,
+        Some("epoch"),
+        "this is a mission spec (it has `epoch` and no [design]): use `reentry mission",
+    ),
     ("unknown-key-entry.toml", 14, Some("entry.altitud_km"), "unknown field `altitud_km`"),
     ("unknown-key-factors.toml", 12, Some("factors.alpha_rad"), "unknown field `alpha_rad`"),
     (

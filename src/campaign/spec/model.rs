@@ -7,7 +7,7 @@ use crate::kernel::{EntryInterface, KernelSettings};
 use crate::physics::vehicle::Vehicle;
 
 /// A probability distribution over one scalar, in the unit of the quantity it describes.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub enum Distribution {
     Uniform {
         min: f64,
@@ -27,7 +27,7 @@ pub enum Distribution {
 }
 
 /// How one factor varies across the cases of a design.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub enum Factor {
     /// One value for every case.
     Fixed(f64),
@@ -57,7 +57,7 @@ impl Factor {
 }
 
 /// The case inputs a factor can vary. Values are in the unit of the factor's name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 pub enum FactorName {
     AlphaDeg,
     GammaDeg,
@@ -104,7 +104,7 @@ impl FactorName {
 }
 
 /// How the factor space is covered, per vehicle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub enum Design {
     /// Full factorial over every factor's levels.
     Grid,
@@ -117,7 +117,7 @@ pub enum Design {
 }
 
 /// The altitude-correlated density perturbation profile (first-order Gauss–Markov in altitude).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct DensityProfileSpec {
     /// 1σ of ln ρ (as percent) at altitudes (km), linearly interpolated, held beyond the ends.
     pub sigma_pct: Vec<(f64, f64)>,
@@ -126,7 +126,7 @@ pub struct DensityProfileSpec {
 }
 
 /// Per-case random departures from the nominal case. `None` = not dispersed.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Dispersions {
     /// Whole-profile density scale, percent departure from 1.
     pub density_scale_pct: Option<Distribution>,
@@ -150,7 +150,7 @@ impl Dispersions {
 }
 
 /// Which time histories to keep.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct TrajectorySpec {
     /// Every k-th case (by case_id), 0 = none.
     pub every: u64,
@@ -160,7 +160,7 @@ pub struct TrajectorySpec {
     pub interval_s: f64,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct OutputSpec {
     /// Cases per batch: the unit of parallel work, of checkpointing, and of a Parquet part file.
     pub batch_size: u64,
@@ -178,7 +178,7 @@ impl Default for OutputSpec {
 
 /// The nominal entry interface and attitude. Angles stay in the degrees the user gave (rows
 /// report them as given; the expansion reduces and converts what is flown).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct NominalEntry {
     pub altitude_m: f64,
     pub velocity_m_s: f64,

@@ -61,6 +61,13 @@ pub struct SpecError {
     pub message: String,
 }
 
+impl SpecError {
+    /// The documented exit code: a spec that does not validate is bad input.
+    pub fn exit_code(&self) -> i32 {
+        crate::exit::USAGE
+    }
+}
+
 impl fmt::Display for SpecError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.path.display())?;
@@ -103,24 +110,41 @@ impl CampaignSpec {
     /// layout (comments, whitespace, key order, `120` vs `120.0`) do not enter it; any change of
     /// a value that reaches the run does.
     ///
-    /// The digest is 128-bit FNV-1a over the `Debug` rendering of those parts. It is a change
-    /// detector (to recognise that a campaign's outputs belong to this spec), not a
-    /// cryptographic hash.
+    /// The digest is 128-bit FNV-1a over a canonical serialisation of those parts (JSON in
+    /// field order, numbers in their shortest round-trip form), so it changes only when a
+    /// value does, not when a type's `Debug` output does. It is a change detector (to
+    /// recognise that a campaign's outputs belong to this spec), not a cryptographic hash.
     pub fn spec_hash(&self) -> String {
-        let meaning = format!(
-            "{:?}",
-            (
-                self.seed,
-                &self.vehicles,
-                &self.entry,
-                &self.design,
-                &self.factors,
-                &self.dispersions,
-                &self.kernel,
-                &self.output,
+        #[derive(serde::Serialize)]
+        struct Meaning<'a> {
+            seed: u64,
+            vehicles: &'a [Vehicle],
+            entry: &'a NominalEntry,
+            design: &'a Design,
+            factors: &'a [(FactorName, Factor)],
+            dispersions: &'a Dispersions,
+            kernel: &'a KernelSettings,
+            output: &'a OutputSpec,
+        }
+        let meaning = Meaning {
+            seed: self.seed,
+            vehicles: &self.vehicles,
+            entry: &self.entry,
+            design: &self.design,
+            factors: &self.factors,
+            dispersions: &self.dispersions,
+            kernel: &self.kernel,
+            output: &self.output,
+        };
+        // Plain data with string keys only: serialising cannot fail (the `Debug` rendering
+        // stands in should it ever).
+        let canonical = serde_json::to_string(&meaning).unwrap_or_else(|e| {
+            format!(
+                "{e}: {:?}",
+                (self.seed, &self.vehicles, &self.entry, &self.factors)
             )
-        );
-        format!("{:032x}", fnv1a_128(meaning.as_bytes()))
+        });
+        format!("{:032x}", fnv1a_128(canonical.as_bytes()))
     }
 }
 
@@ -136,6 +160,18 @@ fn fnv1a_128(bytes: &[u8]) -> u128 {
 // ---------------------------------------------------------------------------------------------
 // Vocabulary
 // ---------------------------------------------------------------------------------------------
+
+/// Top-level keys of a mission spec (`mission::spec`) that a campaign spec never has.
+const MISSION_ONLY_KEYS: &[&str] = &[
+    "epoch",
+    "ephemeris",
+    "gravity",
+    "lunar_orbit",
+    "engines",
+    "escape",
+    "correction",
+    "sweep",
+];
 
 const TOP_KEYS: &[&str] = &[
     "name",
@@ -1007,6 +1043,27 @@ impl<'a> Cx<'a> {
                 "the spec is empty; a campaign needs at least `name`, `seed`, `vehicles`, a \
                  [design] table and a [factors] table with alpha_deg and gamma_deg",
             ));
+        }
+        // Keys only a mission spec has: say which command reads it instead of naming the
+        // first unknown key.
+        if !top.map.contains_key("design") {
+            if let Some((key, _)) = top
+                .map
+                .iter()
+                .filter(|(k, _)| MISSION_ONLY_KEYS.contains(&k.get_ref().as_ref()))
+                .min_by_key(|(k, _)| k.span().start)
+            {
+                return Err(self.err(
+                    key.span(),
+                    key.get_ref(),
+                    format!(
+                        "this is a mission spec (it has `{}` and no [design]): use `reentry \
+                         mission {}`",
+                        key.get_ref(),
+                        printable(&self.path.display().to_string())
+                    ),
+                ));
+            }
         }
         self.check_keys_with(&top, TOP_KEYS, |key| match key {
             "vehicle_defs" | "vehicle_def" => Some("define vehicles with [[vehicle]]".into()),
