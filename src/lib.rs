@@ -14,6 +14,8 @@
 #[macro_use]
 pub mod named;
 
+pub mod exit;
+
 pub mod campaign;
 pub mod cli;
 pub mod dynamics;

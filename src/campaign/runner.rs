@@ -9,7 +9,6 @@
 use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use anyhow::{Context, Result};
 use rayon::prelude::*;
 
 use super::expand::Expansion;
@@ -38,13 +37,25 @@ pub struct FlownBatch<'a> {
 /// Receives each flown batch, from worker threads, in no particular order. An error stops the
 /// run (batches already handed over stay handed over).
 pub trait BatchSink: Sync {
-    fn batch(&self, flown: FlownBatch<'_>) -> Result<()>;
+    type Error: Send;
+    fn batch(&self, flown: FlownBatch<'_>) -> Result<(), Self::Error>;
 }
 
 impl<S: BatchSink + ?Sized> BatchSink for &S {
-    fn batch(&self, flown: FlownBatch<'_>) -> Result<()> {
+    type Error = S::Error;
+    fn batch(&self, flown: FlownBatch<'_>) -> Result<(), S::Error> {
         (**self).batch(flown)
     }
+}
+
+/// Why flying the batches stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError<E> {
+    #[error("starting the worker threads: {0}")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
+    /// The sink refused a batch.
+    #[error(transparent)]
+    Sink(E),
 }
 
 /// What flying the batches took.
@@ -57,23 +68,22 @@ pub struct Flown {
 
 /// Flies `batches` (batch number, its case ids) on `threads` worker threads (None: all
 /// cores), handing each to `sink`; a progress display unless `quiet`.
-pub fn fly_batches(
+pub fn fly_batches<S: BatchSink>(
     spec: &CampaignSpec,
     exp: &Expansion<'_>,
     batches: &[(u64, Range<u64>)],
     threads: Option<usize>,
     quiet: bool,
-    sink: &impl BatchSink,
-) -> Result<Flown> {
+    sink: &S,
+) -> Result<Flown, RunError<S::Error>> {
     let todo: u64 = batches.iter().map(|(_, r)| r.end - r.start).sum();
     let progress = super::progress::Progress::new(todo, quiet);
     let computed = AtomicU64::new(0);
     let failed = AtomicU64::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
-        .build()
-        .context("starting the worker threads")?;
-    let result: Result<()> = pool.install(|| {
+        .build()?;
+    let result: Result<(), S::Error> = pool.install(|| {
         batches.par_iter().try_for_each(|(b, range)| {
             let (rows, histories) = fly_batch(exp, spec, range.clone());
             sink.batch(FlownBatch {
@@ -92,7 +102,7 @@ pub fn fly_batches(
         })
     });
     progress.finish();
-    result?;
+    result.map_err(RunError::Sink)?;
     Ok(Flown {
         cases: computed.load(Ordering::Relaxed),
         failed: failed.load(Ordering::Relaxed),

@@ -10,11 +10,11 @@ use super::{usage, EXIT_OK};
 use crate::mission::flight::BurnKind;
 use crate::mission::spec::load_mission_spec;
 use crate::mission::{case_gamma_deg, run_mission};
-use crate::output::mission_plots::draw_mission_figures;
+use crate::output::plot::plot_mission;
 use crate::store::mission::{prepare, write_mission};
 
 /// The mission ran to its end but did not land (missed the Earth, hit the Moon, skipped out, …).
-pub const EXIT_NOT_LANDED: i32 = 3;
+pub const EXIT_NOT_LANDED: i32 = crate::exit::NOT_ALL_SUCCEEDED;
 
 #[derive(Args, Debug)]
 pub struct MissionArgs {
@@ -58,7 +58,10 @@ pub fn run(a: MissionArgs) -> anyhow::Result<i32> {
     let figures = if a.no_plots {
         Vec::new()
     } else {
-        draw_mission_figures(&dir, &dir.join("figures"), a.format.into())?
+        plot_mission(&dir, &dir.join("figures"), a.format.into())?
+            .into_iter()
+            .map(|w| w.path)
+            .collect()
     };
 
     let burn = |k: BurnKind| o.flight.burns.iter().find(|b| b.kind == k);

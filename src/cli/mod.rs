@@ -14,9 +14,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 /// failure (I/O, …), 2 bad input (a flag, a spec, a directory that is not what the command
 /// needs, a lock held), 3 the work completed but some cases failed (or, for `mission`, did
 /// not land), 4 (`status`) the campaign is incomplete.
-pub const EXIT_OK: i32 = 0;
-pub const EXIT_FAILURE: i32 = 1;
-pub const EXIT_USAGE: i32 = crate::store::error::EXIT_USAGE;
+pub use crate::exit::{FAILURE as EXIT_FAILURE, OK as EXIT_OK, USAGE as EXIT_USAGE};
 
 /// A problem with what the user gave us (exit code 2), as opposed to a failure while working.
 #[derive(Debug, thiserror::Error)]
@@ -104,10 +102,16 @@ pub fn main() -> i32 {
 /// The documented exit code of an error, from the typed error at its root.
 fn exit_code(err: &anyhow::Error) -> i32 {
     for cause in err.chain() {
-        if cause.is::<UsageError>() || cause.is::<crate::campaign::spec::SpecError>() {
+        if cause.is::<UsageError>() {
             return EXIT_USAGE;
         }
+        if let Some(e) = cause.downcast_ref::<crate::campaign::spec::SpecError>() {
+            return e.exit_code();
+        }
         if let Some(e) = cause.downcast_ref::<crate::store::StoreError>() {
+            return e.exit_code();
+        }
+        if let Some(e) = cause.downcast_ref::<crate::mission::MissionError>() {
             return e.exit_code();
         }
     }

@@ -19,7 +19,7 @@ use crate::store::status::Verdict;
 pub const MAX_THREADS: usize = 1024;
 
 /// Some cases ended `failed` (every case has its row; the campaign itself completed).
-pub const EXIT_CASES_FAILED: i32 = 3;
+pub const EXIT_CASES_FAILED: i32 = crate::exit::NOT_ALL_SUCCEEDED;
 
 #[derive(Args, Debug)]
 pub struct RunArgs {

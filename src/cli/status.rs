@@ -11,7 +11,7 @@ use crate::kernel::Status;
 use crate::store::status::{inspect, CampaignStatus, CaseRange, ProblemKind, SplitSource, Verdict};
 
 /// Some batches of the campaign are missing or damaged, or files are out of place: rerun.
-pub const EXIT_INCOMPLETE: i32 = 4;
+pub const EXIT_INCOMPLETE: i32 = crate::exit::INCOMPLETE;
 
 /// Most items of a list printed in full (the JSON output has them all).
 const SHOW_RANGES: usize = 10;

@@ -12,6 +12,7 @@
 //!    service module jettisoned (entry mass = crew module).
 
 pub mod conics;
+pub mod error;
 pub mod flight;
 pub mod handover;
 pub mod spec;
@@ -19,7 +20,8 @@ pub mod sweep;
 
 use std::time::Instant;
 
-use anyhow::{anyhow, bail, Context, Result};
+pub use error::MissionError;
+
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -50,7 +52,7 @@ use sweep::{SweepCase, SweepOutcome};
 
 /// The Moon's table for a spec: the analytic series tabulated over the mission window, or the
 /// Horizons file (which must cover the window).
-pub fn moon_table(spec: &MissionSpec) -> Result<HermiteTable> {
+pub fn moon_table(spec: &MissionSpec) -> Result<HermiteTable, MissionError> {
     let t0 = spec.epoch.tdb_seconds();
     let t1 = t0 + spec.max_time_s;
     match &spec.ephemeris {
@@ -61,22 +63,29 @@ pub fn moon_table(spec: &MissionSpec) -> Result<HermiteTable> {
             )
         }
         EphemerisSource::Horizons(path) => {
-            let text = crate::campaign::spec::read_data_file(path, MAX_HORIZONS_BYTES)
-                .map_err(|e| anyhow!("reading the Horizons table {}: {e}", path.display()))?;
+            let text =
+                crate::campaign::spec::read_data_file(path, MAX_HORIZONS_BYTES).map_err(|why| {
+                    MissionError::EphemerisFile {
+                        path: path.clone(),
+                        why,
+                    }
+                })?;
             let table = parse_horizons(&text, &path.display().to_string())
-                .with_context(|| format!("reading the Horizons table {}", path.display()))?
+                .map_err(|source| MissionError::EphemerisFormat {
+                    path: path.clone(),
+                    source,
+                })?
                 .with_interpolation(spec.interpolation);
             let (a, b) = table.span();
             if !(table.covers(t0) && table.covers(t1)) {
-                bail!(
-                    "{}: the table covers TDB JD {:.4}–{:.4}, but the mission needs {:.4}–{:.4} \
-                     (epoch + integrator.max_days)",
-                    path.display(),
-                    a / 86_400.0 + 2_451_545.0,
-                    b / 86_400.0 + 2_451_545.0,
-                    t0 / 86_400.0 + 2_451_545.0,
-                    t1 / 86_400.0 + 2_451_545.0
-                );
+                let jd = |s: f64| s / 86_400.0 + 2_451_545.0;
+                return Err(MissionError::EphemerisCoverage {
+                    path: path.clone(),
+                    from: jd(a),
+                    to: jd(b),
+                    need_from: jd(t0),
+                    need_to: jd(t1),
+                });
             }
             Ok(table)
         }
@@ -337,7 +346,10 @@ pub fn correction_at(spec: &MissionSpec, t_ign: f64, dv: f64) -> BurnPlan {
 }
 
 /// Flies the mission of `spec`. `progress` gets one line per stage.
-pub fn run_mission(spec: &MissionSpec, progress: &mut dyn FnMut(&str)) -> Result<MissionOutcome> {
+pub fn run_mission(
+    spec: &MissionSpec,
+    progress: &mut dyn FnMut(&str),
+) -> Result<MissionOutcome, MissionError> {
     let started = Instant::now();
     let table = moon_table(spec)?;
     let env = environment(spec, &table);

@@ -13,7 +13,6 @@
 //! interface goes to 0 as the perigee rises to the interface, so γ̃ joins it there, and a
 //! bracket may have a missing case at one end.
 
-use anyhow::{bail, Result};
 use rayon::prelude::*;
 
 use super::flight::{fly, CisPhase, Environment, FlightStatus, StopAt};
@@ -145,7 +144,7 @@ pub fn target_gamma(
     t_ign: f64,
     y_ign: &CislunarState,
     cases: &[SweepCase],
-) -> Result<TargetRoot> {
+) -> Result<TargetRoot, super::MissionError> {
     let target = spec.target_gamma_rad;
     let g = |c: &SweepCase| extended_gamma(spec, c).map(|x| x - target);
     let bracket = cases.windows(2).find_map(|w| match (g(&w[0]), g(&w[1])) {
@@ -162,11 +161,14 @@ pub fn target_gamma(
                     .map(|e| format!("{:.1} m/s → {:.3}°", c.dv_m_s, e.gamma_rad.to_degrees()))
             })
             .collect();
-        bail!(
-            "no pair of neighbouring sweep cases brackets the target γ = {:.3}° (cases that reach the entry interface: {}); widen [sweep] dv_min_m_s/dv_max_m_s or change the correction direction",
-            target.to_degrees(),
-            if reached.is_empty() { "none".to_string() } else { reached.join(", ") }
-        );
+        return Err(super::MissionError::NoBracket {
+            target_deg: target.to_degrees(),
+            reached: if reached.is_empty() {
+                "none".to_string()
+            } else {
+                reached.join(", ")
+            },
+        });
     };
     if ga == 0.0 {
         return Ok(TargetRoot {
@@ -195,7 +197,7 @@ pub fn target_gamma(
         1e-6,
     );
     if lost {
-        bail!("a correction ΔV between {a:.3} and {b:.3} m/s neither reached nor missed the Earth (Moon impact or time limit): γ(ΔV) is not continuous there");
+        return Err(super::MissionError::Discontinuous { a, b });
     }
     let c = fly_correction(spec, env, t_ign, y_ign, dv);
     let gamma = c.entry.map(|e| e.gamma_rad).unwrap_or(f64::NAN);

@@ -4,10 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-/// Exit code of bad input: a flag, a spec, a directory that is not what it must be.
-pub const EXIT_USAGE: i32 = 2;
-/// Exit code of a run-time failure (I/O, …).
-pub const EXIT_FAILURE: i32 = 1;
+pub use crate::exit::{FAILURE as EXIT_FAILURE, USAGE as EXIT_USAGE};
 
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {

@@ -26,7 +26,7 @@ use super::verify::{BestCase, Damage, Tally};
 use super::{identity_for, part_metadata};
 use crate::campaign::expand::Expansion;
 use crate::campaign::row::CaseRow;
-use crate::campaign::runner::{fly_batches, fly_case, BatchSink, FlownBatch, History};
+use crate::campaign::runner::{fly_batches, fly_case, BatchSink, FlownBatch, History, RunError};
 use crate::campaign::shard::Shard;
 use crate::campaign::spec::CampaignSpec;
 use crate::kernel::TrajectorySample;
@@ -124,7 +124,12 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
         .map(|b| (b, id.batch_range(b)))
         .collect();
     let todo: u64 = pending.iter().map(|(_, r)| r.end - r.start).sum();
-    let flown = fly_batches(spec, &exp, &pending, opts.threads, opts.quiet, &writer)?;
+    let flown = fly_batches(spec, &exp, &pending, opts.threads, opts.quiet, &writer).map_err(
+        |e| match e {
+            RunError::Sink(e) => e,
+            RunError::Threads(e) => anyhow::Error::new(e).context("starting the worker threads"),
+        },
+    )?;
 
     let mut tally = Tally::default();
     for v in verified.values() {
@@ -507,6 +512,7 @@ impl CampaignWriter {
 }
 
 impl BatchSink for CampaignWriter {
+    type Error = anyhow::Error;
     fn batch(&self, flown: FlownBatch<'_>) -> Result<()> {
         self.write_batch(flown.batch, flown.rows, flown.histories)
     }

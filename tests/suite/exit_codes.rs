@@ -379,3 +379,43 @@ fn mission_refuses_a_changed_spec_unless_fresh() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("mission/summary.parquet"), "{err}");
 }
+
+#[test]
+fn a_bad_horizons_table_is_bad_input_for_mission() {
+    let root = scratch("horizons");
+    let table = root.join("moon.txt");
+    fs::write(&table, "no $$SOE marker here\n").unwrap();
+    for (file, expect) in [
+        (root.join("missing.txt"), "missing.txt"),
+        (table.clone(), "moon.txt"),
+    ] {
+        let spec = root.join("mission.toml");
+        fs::write(
+            &spec,
+            format!(
+                "name = \"horizons\"\n[ephemeris]\nsource = \"horizons\"\nfile = \"{}\"\n[sweep]\n",
+                s(&file)
+            ),
+        )
+        .unwrap();
+        let (code, err) = code_and_err(&[
+            "mission",
+            s(&spec),
+            "--output",
+            s(&root.join("out")),
+            "--no-plots",
+        ]);
+        assert_eq!(code, Some(2), "{err}");
+        assert!(err.contains("reading the Horizons table"), "{err}");
+        assert!(err.contains(expect), "{err}");
+    }
+}
+
+#[test]
+fn a_mission_spec_given_to_validate_names_the_mission_command() {
+    let mission = Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns/lunar-return.toml");
+    let (code, err) = code_and_err(&["validate", s(&mission)]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("this is a mission spec"), "{err}");
+    assert!(err.contains("use `reentry mission"), "{err}");
+}
