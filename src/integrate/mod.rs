@@ -2,13 +2,15 @@
 //!
 //! A propagator advances an [`OdeSystem`] by one accepted step and returns a [`Step`] that carries
 //! a continuous extension over the step, so that events ([`events`]) and extrema are located on
-//! the interpolant rather than rounded to step boundaries. The caller owns the loop: it decides
-//! what happens between steps (phase changes, the paper's "dependent variables", Section III.A),
-//! which keeps one integrator usable for atmospheric entry and cislunar flight alike.
+//! the interpolant rather than rounded to step boundaries. One driver ([`driver::propagate`])
+//! owns the loop for every flight; the flight decides what happens between steps (phase
+//! changes, the paper's "dependent variables", Section III.A, control updates), which keeps
+//! one integrator usable for atmospheric entry and cislunar flight alike.
 //!
 //! States are fixed-size `nalgebra` vectors, so a step allocates nothing.
 
 pub mod dopri5;
+pub mod driver;
 pub mod events;
 pub mod rk4;
 

@@ -18,4 +18,4 @@ mod trajectory;
 pub use case::{Chute, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings};
 pub use result::{CaseResult, Status};
 pub use simulate::{simulate, simulate_recorded};
-pub use trajectory::{Phase, TrajectoryRecorder, TrajectorySample, TrajectorySink};
+pub use trajectory::{Phase, TrajectoryRecorder, TrajectorySample};

@@ -7,11 +7,13 @@ use super::case::{Descent, EntryCase, KernelSettings};
 use super::descent;
 use super::peak::PeakTracker;
 use super::result::{CaseResult, Status};
-use super::trajectory::{Phase, TrajectorySample, TrajectorySink};
+use super::trajectory::{Phase, TrajectorySample};
 use crate::dynamics::entry::{
-    AeroConfig, Canopy, EntryDynamics, EntryState, Planet, GAMMA, H, HEAT, LAT, LON, N, PSI, V,
+    AeroConfig, Canopy, EntryDynamics, EntryState, Observables, Planet, GAMMA, H, HEAT, LAT, LON,
+    N, PSI, V,
 };
-use crate::integrate::events::locate_zero;
+use crate::integrate::driver::{propagate, Earliest, Flight, Next, Sink};
+use crate::integrate::events::{locate_zero, Direction};
 use crate::integrate::{DormandPrince54, IntegratorChoice, Propagator, Rk4, State, Stats, Step};
 use crate::physics::density::DensityModel;
 use crate::physics::heating::{tps_mass_fraction_pct, J_M2_PER_J_CM2};
@@ -31,7 +33,7 @@ pub fn simulate<D: DensityModel>(
 }
 
 /// Flies one case, offering samples of its time history to `sink`.
-pub fn simulate_recorded<D: DensityModel, S: TrajectorySink>(
+pub fn simulate_recorded<D: DensityModel, S: Sink<TrajectorySample>>(
     case: &EntryCase,
     settings: &KernelSettings,
     air: &D,
@@ -69,17 +71,253 @@ enum Event {
     SkipOut,
 }
 
-fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
+/// One case as a [`Flight`] of the driver: its phases (entry, drogues, mains), its events
+/// (canopy deploy Mach numbers, splashdown, skip-out), its peaks and its samples.
+struct EntryFlight<'a, D: DensityModel, S> {
+    case: &'a EntryCase,
+    settings: &'a KernelSettings,
+    air: &'a D,
+    sink: S,
+    dyn_: EntryDynamics<'a, D>,
+    capsule_cd_area: f64,
+    phase: Phase,
+    /// The step before the current one in this phase (peaks straddling a step boundary).
+    prev: Option<Step<N>>,
+    g_entry: PeakTracker,
+    /// Loads under the canopies; g_max is the larger of this and g_max_entry (one tracker per
+    /// phase, so the entry's peak is not searched twice).
+    g_canopy: PeakTracker,
+    heat: PeakTracker,
+    /// Observables at the current point (carried from the end of the last step).
+    here: Observables,
+    /// Observables at the end of the step just located, and whether an event cut it short.
+    at_t1: Observables,
+    cut: bool,
+    /// Work of the quasi-steady descent, when it is used.
+    extra: Stats,
+    /// Why the sink ended the flight, if it did.
+    sink_stop: Option<String>,
+    r: CaseResult,
+}
+
+impl<'a, D: DensityModel, S: Sink<TrajectorySample>> EntryFlight<'a, D, S> {
+    fn record(&mut self, t: f64, y: &EntryState) {
+        if self.sink_stop.is_none() && self.sink.wants_samples() {
+            let s = sample(&self.dyn_, self.phase, t, y);
+            self.sink_stop = match self.sink.record(s) {
+                Ok(true) => None,
+                Ok(false) => Some("the trajectory sink ended the flight".to_string()),
+                Err(e) => Some(format!("the trajectory sink failed: {e}")),
+            };
+        }
+    }
+
+    /// Opens the next canopy at `(t, y)` and starts the new phase.
+    fn deploy(&mut self, t: f64, y: &EntryState) {
+        self.phase = deploy(
+            self.phase,
+            t,
+            y,
+            self.case,
+            self.capsule_cd_area,
+            &mut self.dyn_,
+            &mut self.r,
+        );
+        self.here = self.dyn_.observe(t, y);
+        self.prev = None;
+        for p in [&mut self.g_entry, &mut self.g_canopy, &mut self.heat] {
+            p.begin_phase();
+        }
+    }
+
+    /// The sink's verdict, once it has one: the flight ends, and says why.
+    fn stopped_by_sink(&mut self) -> bool {
+        match self.sink_stop.take() {
+            Some(why) => {
+                self.r.status = Status::Failed;
+                self.r.message = Some(Cow::Owned(why));
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+impl<'a, D: DensityModel, S: Sink<TrajectorySample>> Flight<N> for EntryFlight<'a, D, S> {
+    type System = EntryDynamics<'a, D>;
+    type Event = Event;
+
+    fn system(&self) -> &Self::System {
+        &self.dyn_
+    }
+
+    fn abs_tolerance(&self) -> Option<State<N>> {
+        Some(abs_tolerance(rtol_of(self.settings), self.phase))
+    }
+
+    fn before_step(&mut self, t: f64, y: &EntryState) -> Next {
+        if self.stopped_by_sink() {
+            return Next::Stop;
+        }
+        // A deploy condition already met when a phase starts (e.g. a case that begins
+        // subsonic) fires at once rather than never.
+        if let Some(m) = deploy_mach(self.phase, self.case) {
+            if self.here.mach <= m {
+                self.deploy(t, y);
+                return Next::Restart;
+            }
+        }
+        if t >= self.settings.max_time_s {
+            if y[H] > self.case.entry.altitude_m {
+                self.r.status = Status::SkipOut;
+                self.r.message = Some("still above the entry interface at the time limit".into());
+            } else {
+                self.r.status = Status::TimeLimit;
+                self.r.message = Some("flight-time limit reached inside the atmosphere".into());
+            }
+            return Next::Stop;
+        }
+        Next::Continue
+    }
+
+    fn step_limit(&self, _t: f64) -> f64 {
+        self.settings.max_time_s
+    }
+
+    fn locate(&mut self, step: &Step<N>) -> Option<(f64, Event)> {
+        let (y0, y1) = (&step.y0, &step.y1);
+        let (t0, t1) = (step.t0, step.t1());
+        let mut event = Earliest::default();
+        if Direction::Falling.crosses(y0[H], y1[H]) {
+            let h = |t| step.eval_component(t, H);
+            let te = locate_zero(h, t0, t1, y0[H], y1[H], EVENT_TIME_TOL_S);
+            event.consider(te, Event::Splash);
+        }
+        let skip = self.settings.skip_out_altitude_m;
+        let (g0, g1) = (y0[H] - skip, y1[H] - skip);
+        if Direction::Rising.crosses(g0, g1) {
+            let g = |t: f64| step.eval_component(t, H) - skip;
+            event.consider(
+                locate_zero(g, t0, t1, g0, g1, EVENT_TIME_TOL_S),
+                Event::SkipOut,
+            );
+        }
+        self.at_t1 = self.dyn_.observe(t1, y1);
+        if let Some(m) = deploy_mach(self.phase, self.case) {
+            let (g0, g1) = (self.here.mach - m, self.at_t1.mach - m);
+            if Direction::Falling.crosses(g0, g1) {
+                let g = |t: f64| self.dyn_.mach(&step.eval(t)) - m;
+                event.consider(
+                    locate_zero(g, t0, t1, g0, g1, EVENT_TIME_TOL_S),
+                    Event::Deploy,
+                );
+            }
+        }
+        self.cut = event.time().is_some();
+        event.get()
+    }
+
+    fn flown(&mut self, step: Step<N>, t_end: f64, y_end: &EntryState) {
+        let at_end = if self.cut {
+            self.dyn_.observe(t_end, y_end)
+        } else {
+            self.at_t1
+        };
+        // Peaks over the part of the step actually flown in this phase.
+        let kinks = self.air.kinks_m();
+        let dyn_ = &self.dyn_;
+        let load = |t: f64, s: &EntryState| dyn_.load_factor(t, s);
+        let loads = (self.here.load_factor, at_end.load_factor);
+        let tracker = if self.phase == Phase::Entry {
+            &mut self.g_entry
+        } else {
+            &mut self.g_canopy
+        };
+        tracker.observe(self.prev.as_ref(), &step, t_end, loads, kinks, load);
+        let qdot = |_t: f64, s: &EntryState| dyn_.heat_rate(s);
+        let rates = (self.here.heat_rate, at_end.heat_rate);
+        self.heat
+            .observe(self.prev.as_ref(), &step, t_end, rates, kinks, qdot);
+        self.here = at_end;
+        self.prev = Some(step);
+        self.record(t_end, y_end);
+    }
+
+    fn after(&mut self, event: Option<Event>, t: &mut f64, y: &mut EntryState) -> Next {
+        if self.stopped_by_sink() {
+            return Next::Stop;
+        }
+        let e = &self.case.entry;
+        match event {
+            None => {
+                if self.phase == Phase::Main
+                    && self.settings.descent == Descent::QuasiSteady
+                    && descent::ready(&self.dyn_, *t, y)
+                {
+                    let rtol = rtol_of(self.settings);
+                    let (dyn_, phase) = (&self.dyn_, self.phase);
+                    let (sink, sink_stop) = (&mut self.sink, &mut self.sink_stop);
+                    let wants = sink.wants_samples();
+                    let done = descent::descend(dyn_, *t, y, rtol, |ts, ys| {
+                        if wants && sink_stop.is_none() {
+                            match sink.record(sample(dyn_, phase, ts, ys)) {
+                                Ok(true) => {}
+                                Ok(false) => {
+                                    *sink_stop = Some("the trajectory sink ended the flight".into())
+                                }
+                                Err(e) => {
+                                    *sink_stop = Some(format!("the trajectory sink failed: {e}"))
+                                }
+                            }
+                        }
+                    });
+                    match done {
+                        Ok(s) => {
+                            self.extra = s.stats;
+                            *t = s.time_s;
+                            *y = s.state;
+                            land(&mut self.r, *t, y, e, self.dyn_.planet.radius_m);
+                        }
+                        Err(err) => {
+                            self.r.status = Status::Failed;
+                            self.r.message =
+                                Some(Cow::Owned(format!("quasi-steady descent failed: {err}")));
+                        }
+                    }
+                    self.stopped_by_sink();
+                    return Next::Stop;
+                }
+                Next::Continue
+            }
+            Some(Event::Splash) => {
+                land(&mut self.r, *t, y, e, self.dyn_.planet.radius_m);
+                Next::Stop
+            }
+            Some(Event::SkipOut) => {
+                self.r.status = Status::SkipOut;
+                self.r.message = Some("climbed through the skip-out altitude".into());
+                Next::Stop
+            }
+            Some(Event::Deploy) => {
+                self.deploy(*t, y);
+                self.record(*t, y);
+                Next::Restart
+            }
+        }
+    }
+}
+
+fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>>(
     mut prop: P,
     case: &EntryCase,
     settings: &KernelSettings,
     air: &D,
-    sink: &mut S,
+    sink: S,
 ) -> CaseResult {
     let v = &case.vehicle;
     let e = &case.entry;
     let capsule_cd_area = v.c_d * v.reference_area_m2;
-    let mut dyn_ = EntryDynamics {
+    let dyn_ = EntryDynamics {
         planet: Planet::earth(settings.rotating_earth),
         density: air,
         mass_kg: v.mass_kg,
@@ -102,218 +340,68 @@ fn fly<P: Propagator<N>, D: DensityModel, S: TrajectorySink>(
         0.0,
     ]);
     let mut t = 0.0;
-    let mut phase = Phase::Entry;
-    let mut prev: Option<Step<N>> = None;
-    let mut g_entry = PeakTracker::default();
-    // Loads under the canopies; g_max is the larger of this and g_max_entry (one tracker per
-    // phase, so the entry's peak is not searched twice).
-    let mut g_canopy = PeakTracker::default();
-    let mut heat = PeakTracker::default();
-    let mut r = CaseResult {
-        status: Status::Failed,
-        message: None,
-        g_max_entry: 0.0,
-        g_max: 0.0,
-        survivable: false,
-        peak_heat_rate_w_cm2: 0.0,
-        heat_load_j_cm2: 0.0,
-        tps_fraction_pct: 0.0,
-        g_max_entry_time_s: 0.0,
-        peak_heat_rate_time_s: 0.0,
-        drogue_time_s: None,
-        drogue_altitude_m: None,
-        main_time_s: None,
-        main_altitude_m: None,
-        splash_time_s: None,
-        splash_latitude_deg: None,
-        splash_longitude_deg: None,
-        splash_speed_m_s: None,
-        downrange_km: None,
-        final_time_s: 0.0,
-        steps: 0,
-        rhs_evals: 0,
+    let here = dyn_.observe(t, &y);
+    let mut f = EntryFlight {
+        case,
+        settings,
+        air,
+        sink,
+        dyn_,
+        capsule_cd_area,
+        phase: Phase::Entry,
+        prev: None,
+        g_entry: PeakTracker::default(),
+        g_canopy: PeakTracker::default(),
+        heat: PeakTracker::default(),
+        here,
+        at_t1: here,
+        cut: false,
+        extra: Stats::default(),
+        sink_stop: None,
+        r: CaseResult {
+            status: Status::Failed,
+            message: None,
+            g_max_entry: 0.0,
+            g_max: 0.0,
+            survivable: false,
+            peak_heat_rate_w_cm2: 0.0,
+            heat_load_j_cm2: 0.0,
+            tps_fraction_pct: 0.0,
+            g_max_entry_time_s: 0.0,
+            peak_heat_rate_time_s: 0.0,
+            drogue_time_s: None,
+            drogue_altitude_m: None,
+            main_time_s: None,
+            main_altitude_m: None,
+            splash_time_s: None,
+            splash_latitude_deg: None,
+            splash_longitude_deg: None,
+            splash_speed_m_s: None,
+            downrange_km: None,
+            final_time_s: 0.0,
+            steps: 0,
+            rhs_evals: 0,
+        },
     };
-    if sink.wants_samples() {
-        sink.record(sample(&dyn_, phase, t, &y));
-    }
-    // Work of the quasi-steady descent, when it is used.
-    let mut extra = Stats::default();
-    // Observables at the current point (carried from the end of the last step).
-    let mut here = dyn_.observe(t, &y);
-
-    loop {
-        // A deploy condition already met when a phase starts (e.g. a case that begins
-        // subsonic) fires at once rather than never.
-        if let Some(m) = deploy_mach(phase, case) {
-            if here.mach <= m {
-                phase = deploy(phase, t, &y, case, capsule_cd_area, &mut dyn_, &mut r);
-                here = dyn_.observe(t, &y);
-                prop.restart();
-                prop.set_abs_tolerance(abs_tolerance(rtol_of(settings), phase));
-                prev = None;
-                for p in [&mut g_entry, &mut g_canopy, &mut heat] {
-                    p.begin_phase();
-                }
-                continue;
-            }
-        }
-        if t >= settings.max_time_s {
-            if y[H] > e.altitude_m {
-                r.status = Status::SkipOut;
-                r.message = Some("still above the entry interface at the time limit".into());
-            } else {
-                r.status = Status::TimeLimit;
-                r.message = Some("flight-time limit reached inside the atmosphere".into());
-            }
-            break;
-        }
-        let step = match prop.step(&dyn_, t, &y, settings.max_time_s) {
-            Ok(s) => s,
-            Err(err) => {
-                r.status = Status::Failed;
-                r.message = Some(Cow::Owned(format!(
-                    "integration failed in the {} phase: {err}",
-                    phase.as_str()
-                )));
-                break;
-            }
-        };
-        let y1 = step.y1;
-        let (t0, t1) = (step.t0, step.t1());
-
-        // Earliest event inside the step.
-        let mut event: Option<(f64, Event)> = None;
-        let mut consider = |te: f64, ev: Event| {
-            if event.is_none_or(|(tb, _)| te < tb) {
-                event = Some((te, ev));
-            }
-        };
-        if y[H] > 0.0 && y1[H] <= 0.0 {
-            let te = locate_zero(
-                |t| step.eval_component(t, H),
-                t0,
-                t1,
-                y[H],
-                y1[H],
-                EVENT_TIME_TOL_S,
-            );
-            consider(te, Event::Splash);
-        }
-        let skip = settings.skip_out_altitude_m;
-        if y[H] < skip && y1[H] >= skip {
-            let g = |t: f64| step.eval_component(t, H) - skip;
-            let te = locate_zero(g, t0, t1, y[H] - skip, y1[H] - skip, EVENT_TIME_TOL_S);
-            consider(te, Event::SkipOut);
-        }
-        let at_t1 = dyn_.observe(t1, &y1);
-        if let Some(m) = deploy_mach(phase, case) {
-            let (g0, g1) = (here.mach - m, at_t1.mach - m);
-            if g0 > 0.0 && g1 <= 0.0 {
-                let g = |t: f64| dyn_.mach(&step.eval(t)) - m;
-                consider(
-                    locate_zero(g, t0, t1, g0, g1, EVENT_TIME_TOL_S),
-                    Event::Deploy,
-                );
-            }
-        }
-        let (t_end, y_end, at_end) = match event {
-            Some((te, _)) => {
-                let ye = step.eval(te);
-                (te, ye, dyn_.observe(te, &ye))
-            }
-            None => (t1, y1, at_t1),
-        };
-
-        // Peaks over the part of the step actually flown in this phase.
-        let kinks = air.kinks_m();
-        let load = |t: f64, s: &EntryState| dyn_.load_factor(t, s);
-        let (l0, l1) = (here.load_factor, at_end.load_factor);
-        if phase == Phase::Entry {
-            g_entry.observe(prev.as_ref(), &step, t_end, (l0, l1), kinks, load);
-        } else {
-            g_canopy.observe(prev.as_ref(), &step, t_end, (l0, l1), kinks, load);
-        }
-        let qdot = |_t: f64, s: &EntryState| dyn_.heat_rate(s);
-        heat.observe(
-            prev.as_ref(),
-            &step,
-            t_end,
-            (here.heat_rate, at_end.heat_rate),
-            kinks,
-            qdot,
-        );
-        here = at_end;
-
-        prev = Some(step);
-        t = t_end;
-        y = y_end;
-        if sink.wants_samples() {
-            sink.record(sample(&dyn_, phase, t, &y));
-        }
-
-        match event {
-            None => {
-                if phase == Phase::Main
-                    && settings.descent == Descent::QuasiSteady
-                    && descent::ready(&dyn_, t, &y)
-                {
-                    let rtol = rtol_of(settings);
-                    let wants = sink.wants_samples();
-                    let done = descent::descend(&dyn_, t, &y, rtol, |ts, ys| {
-                        if wants {
-                            sink.record(sample(&dyn_, phase, ts, ys));
-                        }
-                    });
-                    match done {
-                        Ok(s) => {
-                            extra = s.stats;
-                            t = s.time_s;
-                            y = s.state;
-                            land(&mut r, t, &y, e, dyn_.planet.radius_m);
-                        }
-                        Err(err) => {
-                            r.status = Status::Failed;
-                            r.message =
-                                Some(Cow::Owned(format!("quasi-steady descent failed: {err}")));
-                        }
-                    }
-                    break;
-                }
-            }
-            Some((_, Event::Splash)) => {
-                land(&mut r, t, &y, e, dyn_.planet.radius_m);
-                break;
-            }
-            Some((_, Event::SkipOut)) => {
-                r.status = Status::SkipOut;
-                r.message = Some("climbed through the skip-out altitude".into());
-                break;
-            }
-            Some((_, Event::Deploy)) => {
-                phase = deploy(phase, t, &y, case, capsule_cd_area, &mut dyn_, &mut r);
-                here = dyn_.observe(t, &y);
-                prop.restart();
-                prop.set_abs_tolerance(abs_tolerance(rtol_of(settings), phase));
-                prev = None;
-                for p in [&mut g_entry, &mut g_canopy, &mut heat] {
-                    p.begin_phase();
-                }
-                if sink.wants_samples() {
-                    sink.record(sample(&dyn_, phase, t, &y));
-                }
-            }
-        }
+    f.record(t, &y);
+    if let Err(err) = propagate(&mut f, &mut prop, &mut t, &mut y) {
+        f.r.status = Status::Failed;
+        f.r.message = Some(Cow::Owned(format!(
+            "integration failed in the {} phase: {err}",
+            f.phase.as_str()
+        )));
     }
 
+    let mut r = f.r;
     let stats = prop.stats();
-    r.steps = stats.accepted + extra.accepted;
-    r.rhs_evals = stats.rhs_evals + extra.rhs_evals;
+    r.steps = stats.accepted + f.extra.accepted;
+    r.rhs_evals = stats.rhs_evals + f.extra.rhs_evals;
     r.final_time_s = t;
-    r.g_max_entry = g_entry.value;
-    r.g_max_entry_time_s = g_entry.time_s;
-    r.g_max = g_entry.value.max(g_canopy.value);
-    r.peak_heat_rate_w_cm2 = heat.value / J_M2_PER_J_CM2;
-    r.peak_heat_rate_time_s = heat.time_s;
+    r.g_max_entry = f.g_entry.value;
+    r.g_max_entry_time_s = f.g_entry.time_s;
+    r.g_max = f.g_entry.value.max(f.g_canopy.value);
+    r.peak_heat_rate_w_cm2 = f.heat.value / J_M2_PER_J_CM2;
+    r.peak_heat_rate_time_s = f.heat.time_s;
     r.heat_load_j_cm2 = y[HEAT] / J_M2_PER_J_CM2;
     r.tps_fraction_pct = tps_mass_fraction_pct(r.heat_load_j_cm2);
     r.survivable = r.status == Status::Landed && r.g_max_entry < settings.g_limit;

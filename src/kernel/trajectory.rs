@@ -3,6 +3,8 @@
 
 use serde::Serialize;
 
+use crate::integrate::driver::Sink;
+
 named_enum! {
     /// Flight phase of the entry kernel.
     #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,21 +32,6 @@ pub struct TrajectorySample {
     pub heat_load_j_cm2: f64,
 }
 
-pub trait TrajectorySink {
-    /// Whether samples are wanted at all (lets the kernel skip building them).
-    fn wants_samples(&self) -> bool;
-    fn record(&mut self, sample: TrajectorySample);
-}
-
-impl TrajectorySink for () {
-    #[inline]
-    fn wants_samples(&self) -> bool {
-        false
-    }
-    #[inline]
-    fn record(&mut self, _sample: TrajectorySample) {}
-}
-
 /// Keeps every sample offered, thinned to at most one per `min_interval_s` (events always kept).
 #[derive(Clone, Debug, Default)]
 pub struct TrajectoryRecorder {
@@ -61,17 +48,17 @@ impl TrajectoryRecorder {
     }
 }
 
-impl TrajectorySink for TrajectoryRecorder {
-    fn wants_samples(&self) -> bool {
-        true
-    }
-    fn record(&mut self, sample: TrajectorySample) {
+impl Sink<TrajectorySample> for TrajectoryRecorder {
+    type Error = std::convert::Infallible;
+
+    fn record(&mut self, sample: TrajectorySample) -> Result<bool, Self::Error> {
         if let Some(last) = self.samples.last() {
             let phase_change = last.phase != sample.phase;
             if !phase_change && sample.time_s - last.time_s < self.min_interval_s {
-                return;
+                return Ok(true);
             }
         }
         self.samples.push(sample);
+        Ok(true)
     }
 }

@@ -12,8 +12,9 @@ use nalgebra::Vector3;
 use crate::dynamics::cislunar::{
     position, velocity, Body, CislunarDynamics, CislunarState, Steering, Thrust, MASS, N,
 };
-use crate::integrate::events::locate_zero;
-use crate::integrate::{AdaptiveSettings, DormandPrince54, Propagator, State, Step};
+use crate::integrate::driver::{propagate, Earliest, Flight, Next, Sink};
+use crate::integrate::events::{locate_zero, Direction};
+use crate::integrate::{AdaptiveSettings, DormandPrince54, State, Step};
 use crate::physics::ephemeris::HermiteTable;
 use crate::physics::gravity::{EarthMoonGravity, MOON_RADIUS_M};
 
@@ -172,28 +173,6 @@ pub struct CisSample {
     pub moon: Vector3<f64>,
 }
 
-/// Receives samples; `()` keeps none.
-pub trait CisSink {
-    fn wants_samples(&self) -> bool;
-    fn record(&mut self, s: CisSample);
-}
-
-impl CisSink for () {
-    fn wants_samples(&self) -> bool {
-        false
-    }
-    fn record(&mut self, _s: CisSample) {}
-}
-
-impl CisSink for Vec<CisSample> {
-    fn wants_samples(&self) -> bool {
-        true
-    }
-    fn record(&mut self, s: CisSample) {
-        self.push(s);
-    }
-}
-
 /// Where a flight stops.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StopAt {
@@ -239,10 +218,265 @@ pub struct FlightEnd {
     pub steps: u64,
 }
 
+/// A flight of the spacecraft as a [`Flight`] of the driver: its burns (started by time or
+/// altitude, ended by time: control updates), its events and its samples.
+struct CisFlight<'a, S> {
+    env: &'a Environment<'a>,
+    burns: &'a [BurnPlan],
+    stop: StopAt,
+    sample_interval_s: f64,
+    sink: S,
+    sys: CislunarDynamics<'a, HermiteTable>,
+    phase: CisPhase,
+    /// The next planned burn.
+    next: usize,
+    /// The burn on: (index, end time, thrust).
+    active: Option<(usize, f64, Thrust)>,
+    last_sample: f64,
+    sink_stop: Option<String>,
+    end: FlightEnd,
+}
+
+impl<S: Sink<CisSample>> CisFlight<'_, S> {
+    fn record(&mut self, t: f64, y: &CislunarState) {
+        if self.sink_stop.is_none() && self.sink.wants_samples() {
+            let s = CisSample {
+                t,
+                y: *y,
+                phase: self.phase,
+                moon: self.env.moon_state(t).0,
+            };
+            self.sink_stop = match self.sink.record(s) {
+                Ok(true) => None,
+                Ok(false) => Some("the sample sink ended the flight".to_string()),
+                Err(e) => Some(format!("the sample sink failed: {e}")),
+            };
+        }
+    }
+
+    fn stopped_by_sink(&mut self) -> bool {
+        match self.sink_stop.take() {
+            Some(why) => {
+                self.end.status = FlightStatus::Failed;
+                self.end.message = Some(why);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Ignites the next burn at `(t, y)`: its thrust is on until its end time (a burn of no
+    /// duration is recorded at once).
+    fn ignite(&mut self, t: f64, y: &CislunarState) {
+        let i = self.next;
+        self.next += 1;
+        self.end.ignitions.push((t, *y));
+        let plan = &self.burns[i];
+        let thrust = plan.thrust();
+        let dt = thrust.duration_for_dv(y[MASS], plan.dv_m_s);
+        if dt <= 0.0 {
+            self.end.burns.push(BurnRecord {
+                kind: plan.kind,
+                t_start: t,
+                t_end: t,
+                y_start: *y,
+                y_end: *y,
+                dv_m_s: plan.dv_m_s,
+                propellant_kg: 0.0,
+            });
+            self.active = None;
+            self.phase = CisPhase::after_burn(plan.kind);
+        } else {
+            self.active = Some((i, t + dt, thrust));
+            self.phase = CisPhase::during_burn(plan.kind);
+        }
+        self.sys = self.env.dynamics(self.active.map(|a| a.2));
+    }
+
+    fn moon_distance(&self, t: f64, step: &Step<N>) -> f64 {
+        (pos_at(step, t) - self.env.moon_state(t).0).norm()
+    }
+}
+
+impl<'a, S: Sink<CisSample>> Flight<N> for CisFlight<'a, S> {
+    type System = CislunarDynamics<'a, HermiteTable>;
+    type Event = Ev;
+
+    fn system(&self) -> &Self::System {
+        &self.sys
+    }
+
+    fn before_step(&mut self, t: f64, _y: &CislunarState) -> Next {
+        if self.stopped_by_sink() {
+            return Next::Stop;
+        }
+        if t >= self.env.max_time_s {
+            self.end.status = FlightStatus::TimeLimit;
+            return Next::Stop;
+        }
+        Next::Continue
+    }
+
+    fn step_limit(&self, t: f64) -> f64 {
+        let mut limit = self.env.max_time_s;
+        if let Some((_, te, _)) = self.active {
+            limit = limit.min(te);
+        } else if let Some(plan) = self.burns.get(self.next) {
+            if let Trigger::Time(tb) = plan.trigger {
+                limit = limit.min(tb.max(t));
+            }
+        }
+        limit
+    }
+
+    fn locate(&mut self, step: &Step<N>) -> Option<(f64, Ev)> {
+        let (t0, t1) = (step.t0, step.t1());
+        let env = self.env;
+        let mut event = Earliest::default();
+        let mut watch = |g: &dyn Fn(f64) -> f64, direction: Direction, ev: Ev| {
+            if let Some(te) = crossing(g, t0, t1, direction) {
+                event.consider(te, ev);
+            }
+        };
+        watch(
+            &|t| self.moon_distance(t, step) - MOON_RADIUS_M,
+            Direction::Falling,
+            Ev::MoonImpact,
+        );
+        if self.stop == StopAt::EntryInterface {
+            let g = |t| pos_at(step, t).norm() - env.entry_radius_m;
+            watch(&g, Direction::Falling, Ev::EntryInterface);
+        }
+        // Altitude trigger of the next burn.
+        if self.active.is_none() {
+            if let Some(plan) = self.burns.get(self.next) {
+                if let Trigger::AltitudeBelow(h) = plan.trigger {
+                    let rr = env.gravity.earth_radius_m + h;
+                    watch(
+                        &|t| pos_at(step, t).norm() - rr,
+                        Direction::Falling,
+                        Ev::Ignite,
+                    );
+                }
+            }
+        }
+        // Perigee passage (outside the Moon's sphere of influence, no burn on).
+        let outside_soi = self.moon_distance(t1, step) > MOON_SOI_M;
+        if self.active.is_none() && outside_soi {
+            let g = |t| {
+                let s = step.eval(t);
+                position(&s).dot(&velocity(&s))
+            };
+            watch(&g, Direction::Rising, Ev::Perigee);
+        }
+        // The 100,000 km mark (recorded, not a stop).
+        if self.end.fig6_mark.is_none() && outside_soi {
+            let rr = env.gravity.earth_radius_m + FIG6_ALTITUDE_M;
+            let g = |t| pos_at(step, t).norm() - rr;
+            if let Some(te) = crossing(&g, t0, t1, Direction::Falling) {
+                if event.time().is_none_or(|tb| te <= tb) {
+                    self.end.fig6_mark = Some((te, step.eval(te)));
+                }
+            }
+        }
+        event.get()
+    }
+
+    fn flown(&mut self, step: Step<N>, t_end: f64, _y_end: &CislunarState) {
+        self.end.steps += 1;
+        if self.sink.wants_samples() {
+            let mut ts = self.last_sample + self.sample_interval_s;
+            while ts < t_end {
+                if ts > step.t0 {
+                    self.record(ts, &step.eval(ts));
+                }
+                self.last_sample = ts;
+                ts += self.sample_interval_s;
+            }
+        }
+    }
+
+    fn after(&mut self, event: Option<Ev>, t: &mut f64, y: &mut CislunarState) -> Next {
+        let (t, y) = (*t, *y);
+        if let Some(ev) = event {
+            if self.sink.wants_samples() {
+                self.record(t, &y);
+                self.last_sample = t;
+            }
+            if self.stopped_by_sink() {
+                return Next::Stop;
+            }
+            match ev {
+                Ev::MoonImpact => self.end.status = FlightStatus::MoonImpact,
+                Ev::EntryInterface => self.end.status = FlightStatus::EntryInterface,
+                Ev::Perigee => {
+                    if self.stop == StopAt::Perigee {
+                        self.end.status = FlightStatus::Perigee;
+                    } else {
+                        self.end.status = FlightStatus::MissedEarth;
+                        self.end.message = Some(format!(
+                            "perigee at {:.1} km altitude, above the entry interface",
+                            (position(&y).norm() - self.env.gravity.earth_radius_m) / 1e3
+                        ));
+                    }
+                }
+                Ev::Ignite => {
+                    self.ignite(t, &y);
+                    return Next::Restart;
+                }
+            }
+            return Next::Stop;
+        }
+
+        // Control updates due at the step's end: a burn's end, a timed ignition.
+        let mut next = Next::Continue;
+        if let Some((i, te, _)) = self.active {
+            if t >= te {
+                let (ts, ys) = *self
+                    .end
+                    .ignitions
+                    .last()
+                    .expect("an active burn has ignited");
+                self.end.burns.push(BurnRecord {
+                    kind: self.burns[i].kind,
+                    t_start: ts,
+                    t_end: t,
+                    y_start: ys,
+                    y_end: y,
+                    dv_m_s: self.burns[i].dv_m_s,
+                    propellant_kg: ys[MASS] - y[MASS],
+                });
+                self.active = None;
+                self.sys = self.env.dynamics(None);
+                self.phase = CisPhase::after_burn(self.burns[i].kind);
+                next = Next::Restart;
+                if self.sink.wants_samples() {
+                    self.record(t, &y);
+                    self.last_sample = t;
+                }
+            }
+        }
+        if self.active.is_none() {
+            if let Some(plan) = self.burns.get(self.next) {
+                if let Trigger::Time(tb) = plan.trigger {
+                    if t >= tb {
+                        self.ignite(t, &y);
+                        next = Next::Restart;
+                    }
+                }
+            }
+        }
+        if self.stopped_by_sink() {
+            return Next::Stop;
+        }
+        next
+    }
+}
+
 /// Flies from `(t0, y0)` in `phase` through the `burns` (in order) until `stop`, offering a
 /// sample every `sample_interval_s` (and at every event) to `sink`.
 #[allow(clippy::too_many_arguments)]
-pub fn fly<S: CisSink>(
+pub fn fly<S: Sink<CisSample>>(
     env: &Environment<'_>,
     t0: f64,
     y0: CislunarState,
@@ -253,62 +487,34 @@ pub fn fly<S: CisSink>(
     sink: &mut S,
 ) -> FlightEnd {
     let mut prop = DormandPrince54::new(env.integrator, env.atol());
-    let mut t = t0;
-    let mut y = y0;
-    let mut phase = phase0;
-    let mut next = 0usize;
-    // Active burn: (index, end time, thrust).
-    let mut active: Option<(usize, f64, Thrust)> = None;
-    let mut end = FlightEnd {
-        status: FlightStatus::Failed,
-        message: None,
-        t,
-        y,
-        burns: Vec::with_capacity(burns.len()),
-        fig6_mark: None,
-        ignitions: Vec::with_capacity(burns.len()),
-        steps: 0,
-    };
-    let mut last_sample = f64::NEG_INFINITY;
-    let record = |sink: &mut S, t: f64, y: &CislunarState, phase: CisPhase| {
-        sink.record(CisSample {
+    let (mut t, mut y) = (t0, y0);
+    let mut f = CisFlight {
+        env,
+        burns,
+        stop,
+        sample_interval_s,
+        sink,
+        sys: env.dynamics(None),
+        phase: phase0,
+        next: 0,
+        active: None,
+        last_sample: f64::NEG_INFINITY,
+        sink_stop: None,
+        end: FlightEnd {
+            status: FlightStatus::Failed,
+            message: None,
             t,
-            y: *y,
-            phase,
-            moon: env.moon_state(t).0,
-        })
+            y,
+            burns: Vec::with_capacity(burns.len()),
+            fig6_mark: None,
+            ignitions: Vec::with_capacity(burns.len()),
+            steps: 0,
+        },
     };
-    if sink.wants_samples() {
-        record(sink, t, &y, phase);
-        last_sample = t;
+    if f.sink.wants_samples() {
+        f.record(t, &y);
+        f.last_sample = t;
     }
-
-    // Ignites burn `i` at the current (t, y).
-    let ignite = |i: usize,
-                  t: f64,
-                  y: &CislunarState,
-                  end: &mut FlightEnd|
-     -> Option<(usize, f64, Thrust)> {
-        end.ignitions.push((t, *y));
-        let plan = &burns[i];
-        let thrust = plan.thrust();
-        let dt = thrust.duration_for_dv(y[MASS], plan.dv_m_s);
-        if dt <= 0.0 {
-            end.burns.push(BurnRecord {
-                kind: plan.kind,
-                t_start: t,
-                t_end: t,
-                y_start: *y,
-                y_end: *y,
-                dv_m_s: plan.dv_m_s,
-                propellant_kg: 0.0,
-            });
-            None
-        } else {
-            Some((i, t + dt, thrust))
-        }
-    };
-
     // A burn due at the start.
     if let Some(plan) = burns.first() {
         let due = match plan.trigger {
@@ -316,203 +522,25 @@ pub fn fly<S: CisSink>(
             Trigger::AltitudeBelow(h) => position(&y).norm() <= env.gravity.earth_radius_m + h,
         };
         if due {
-            active = ignite(0, t, &y, &mut end);
-            phase = match active {
-                Some(_) => CisPhase::during_burn(plan.kind),
-                None => CisPhase::after_burn(plan.kind),
-            };
-            next = 1;
+            f.ignite(t, &y);
         }
     }
-
-    loop {
-        if t >= env.max_time_s {
-            end.status = FlightStatus::TimeLimit;
-            break;
-        }
-        let mut t_limit = env.max_time_s;
-        if let Some((_, te, _)) = active {
-            t_limit = t_limit.min(te);
-        } else if let Some(plan) = burns.get(next) {
-            if let Trigger::Time(tb) = plan.trigger {
-                t_limit = t_limit.min(tb.max(t));
-            }
-        }
-        let dyn_ = env.dynamics(active.map(|a| a.2));
-        let step = match prop.step(&dyn_, t, &y, t_limit) {
-            Ok(s) => s,
-            Err(e) => {
-                end.status = FlightStatus::Failed;
-                end.message = Some(e.to_string());
-                break;
-            }
-        };
-        end.steps += 1;
-        let t1 = step.t1();
-
-        // Events within the step; the earliest wins.
-        let mut event: Option<(f64, Ev)> = None;
-        let mut consider = |te: f64, ev: Ev| {
-            if event.is_none_or(|(t_best, _)| te < t_best) {
-                event = Some((te, ev));
-            }
-        };
-        let moon_dist = |tt: f64, s: &Step<N>| (pos_at(s, tt) - env.moon_state(tt).0).norm();
-        // Moon impact.
-        {
-            let g = |tt: f64| moon_dist(tt, &step) - MOON_RADIUS_M;
-            let (g0, g1) = (g(step.t0), g(t1));
-            if let Some(te) = crossing(g, step.t0, t1, g0, g1, Dir::Falling) {
-                consider(te, Ev::MoonImpact);
-            }
-        }
-        // Entry interface.
-        if stop == StopAt::EntryInterface {
-            let g = |tt: f64| pos_at(&step, tt).norm() - env.entry_radius_m;
-            let (g0, g1) = (g(step.t0), g(t1));
-            if let Some(te) = crossing(g, step.t0, t1, g0, g1, Dir::Falling) {
-                consider(te, Ev::EntryInterface);
-            }
-        }
-        // Altitude trigger of the next burn.
-        if active.is_none() {
-            if let Some(plan) = burns.get(next) {
-                if let Trigger::AltitudeBelow(h) = plan.trigger {
-                    let rr = env.gravity.earth_radius_m + h;
-                    let g = |tt: f64| pos_at(&step, tt).norm() - rr;
-                    let (g0, g1) = (g(step.t0), g(t1));
-                    if let Some(te) = crossing(g, step.t0, t1, g0, g1, Dir::Falling) {
-                        consider(te, Ev::Ignite);
-                    }
-                }
-            }
-        }
-        // Perigee passage (outside the Moon's sphere of influence, no burn on).
-        if active.is_none() && moon_dist(t1, &step) > MOON_SOI_M {
-            let g = |tt: f64| {
-                let s = step.eval(tt);
-                position(&s).dot(&velocity(&s))
-            };
-            let (g0, g1) = (g(step.t0), g(t1));
-            if let Some(te) = crossing(g, step.t0, t1, g0, g1, Dir::Rising) {
-                consider(te, Ev::Perigee);
-            }
-        }
-        // The 100,000 km mark (recorded, not a stop).
-        if end.fig6_mark.is_none() && moon_dist(t1, &step) > MOON_SOI_M {
-            let rr = env.gravity.earth_radius_m + FIG6_ALTITUDE_M;
-            let g = |tt: f64| pos_at(&step, tt).norm() - rr;
-            let (g0, g1) = (g(step.t0), g(t1));
-            if let Some(te) = crossing(g, step.t0, t1, g0, g1, Dir::Falling) {
-                let ev_first = event.is_none_or(|(tb, _)| te <= tb);
-                if ev_first {
-                    end.fig6_mark = Some((te, step.eval(te)));
-                }
-            }
-        }
-
-        let t_new = event.map_or(t1, |(te, _)| te);
-        // Samples up to t_new.
-        if sink.wants_samples() {
-            let mut ts = last_sample + sample_interval_s;
-            while ts < t_new {
-                if ts > step.t0 {
-                    record(sink, ts, &step.eval(ts), phase);
-                }
-                last_sample = ts;
-                ts += sample_interval_s;
-            }
-        }
-        y = if t_new == t1 {
-            step.y1
-        } else {
-            step.eval(t_new)
-        };
-        t = t_new;
-
-        if let Some((_, ev)) = event {
-            prop.restart();
-            if sink.wants_samples() {
-                record(sink, t, &y, phase);
-                last_sample = t;
-            }
-            match ev {
-                Ev::MoonImpact => {
-                    end.status = FlightStatus::MoonImpact;
-                    break;
-                }
-                Ev::EntryInterface => {
-                    end.status = FlightStatus::EntryInterface;
-                    break;
-                }
-                Ev::Perigee => {
-                    if stop == StopAt::Perigee {
-                        end.status = FlightStatus::Perigee;
-                    } else {
-                        end.status = FlightStatus::MissedEarth;
-                        end.message = Some(format!(
-                            "perigee at {:.1} km altitude, above the entry interface",
-                            (position(&y).norm() - env.gravity.earth_radius_m) / 1e3
-                        ));
-                    }
-                    break;
-                }
-                Ev::Ignite => {
-                    let kind = burns[next].kind;
-                    active = ignite(next, t, &y, &mut end);
-                    phase = match active {
-                        Some(_) => CisPhase::during_burn(kind),
-                        None => CisPhase::after_burn(kind),
-                    };
-                    next += 1;
-                    continue;
-                }
-            }
-        }
-
-        // Burn end or a timed ignition at the step's end.
-        if let Some((i, te, _)) = active {
-            if t >= te {
-                let (ts, ys) = *end.ignitions.last().expect("an active burn has ignited");
-                end.burns.push(BurnRecord {
-                    kind: burns[i].kind,
-                    t_start: ts,
-                    t_end: t,
-                    y_start: ys,
-                    y_end: y,
-                    dv_m_s: burns[i].dv_m_s,
-                    propellant_kg: ys[MASS] - y[MASS],
-                });
-                active = None;
-                phase = CisPhase::after_burn(burns[i].kind);
-                prop.restart();
-                if sink.wants_samples() {
-                    record(sink, t, &y, phase);
-                    last_sample = t;
-                }
-            }
-        }
-        if active.is_none() {
-            if let Some(plan) = burns.get(next) {
-                if let Trigger::Time(tb) = plan.trigger {
-                    if t >= tb {
-                        let kind = plan.kind;
-                        active = ignite(next, t, &y, &mut end);
-                        phase = match active {
-                            Some(_) => CisPhase::during_burn(kind),
-                            None => CisPhase::after_burn(kind),
-                        };
-                        next += 1;
-                        prop.restart();
-                    }
-                }
-            }
-        }
+    if let Err(e) = propagate(&mut f, &mut prop, &mut t, &mut y) {
+        f.end.status = FlightStatus::Failed;
+        f.end.message = Some(e.to_string());
     }
+    let mut end = f.end;
     end.t = t;
     end.y = y;
-    if sink.wants_samples() && last_sample < t {
-        record(sink, t, &y, phase);
+    if f.sink.wants_samples() && f.last_sample < t {
+        let s = CisSample {
+            t,
+            y,
+            phase: f.phase,
+            moon: env.moon_state(t).0,
+        };
+        // The flight is over: what the sink says of its last sample changes nothing.
+        let _ = f.sink.record(s);
     }
     end
 }
@@ -525,12 +553,6 @@ enum Ev {
     Perigee,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Dir {
-    Falling,
-    Rising,
-}
-
 #[inline]
 fn pos_at(step: &Step<N>, t: f64) -> Vector3<f64> {
     Vector3::new(
@@ -540,22 +562,19 @@ fn pos_at(step: &Step<N>, t: f64) -> Vector3<f64> {
     )
 }
 
-/// The crossing of `g` in (a, b], if its end values change sign in direction `dir`. A function
+/// The crossing of `g` in (a, b], if its end values change sign in `direction`. A function
 /// that dips through zero and back within the step (a grazing pass) is caught by checking the
 /// interpolant's midpoint too.
-fn crossing<G: Fn(f64) -> f64>(g: G, a: f64, b: f64, ga: f64, gb: f64, dir: Dir) -> Option<f64> {
-    let crosses = |x: f64, y: f64| match dir {
-        Dir::Falling => x > 0.0 && y <= 0.0,
-        Dir::Rising => x < 0.0 && y >= 0.0,
-    };
-    if crosses(ga, gb) {
-        return Some(locate_zero(&g, a, b, ga, gb, EVENT_TIME_TOL_S));
+fn crossing(g: &dyn Fn(f64) -> f64, a: f64, b: f64, direction: Direction) -> Option<f64> {
+    let (ga, gb) = (g(a), g(b));
+    if direction.crosses(ga, gb) {
+        return Some(locate_zero(g, a, b, ga, gb, EVENT_TIME_TOL_S));
     }
     // Grazing within one step: both ends on the "before" side but the middle across.
     let m = 0.5 * (a + b);
     let gm = g(m);
-    if crosses(ga, gm) {
-        return Some(locate_zero(&g, a, m, ga, gm, EVENT_TIME_TOL_S));
+    if direction.crosses(ga, gm) {
+        return Some(locate_zero(g, a, m, ga, gm, EVENT_TIME_TOL_S));
     }
     None
 }
