@@ -153,13 +153,14 @@ impl<const N: usize> DormandPrince54<N> {
 }
 
 impl<const N: usize> Propagator<N> for DormandPrince54<N> {
-    fn step<S: OdeSystem<N>>(
+    fn step_into<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
         t: f64,
         y: &State<N>,
         t_limit: f64,
-    ) -> Result<Step<N>, IntegrationError> {
+        out: &mut Step<N>,
+    ) -> Result<(), IntegrationError> {
         let k1 = match self.fsal {
             Some((tf, f)) if tf == t => f,
             _ => {
@@ -246,9 +247,9 @@ impl<const N: usize> Propagator<N> for DormandPrince54<N> {
                     h_new
                 });
                 self.fsal = Some((t + h, k7));
-                let mut step = Step::hermite(t, h, *y, y1, k1, k7);
-                step.r5 = (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h;
-                return Ok(step);
+                *out = Step::hermite(t, h, *y, y1, k1, k7);
+                out.r5 = (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h;
+                return Ok(());
             }
             self.stats.rejected += 1;
             rejected_last = true;

@@ -45,8 +45,9 @@ pub trait Flight<const N: usize> {
     fn locate(&mut self, step: &Step<N>) -> Option<(f64, Self::Event)>;
 
     /// `step` was flown up to `t_end` (its end, or the event's time), reaching `y_end`: peaks,
-    /// samples.
-    fn flown(&mut self, step: Step<N>, t_end: f64, y_end: &State<N>);
+    /// samples. `prev` is the step before it since the last restart (a peak may straddle the
+    /// two).
+    fn flown(&mut self, prev: Option<&Step<N>>, step: &Step<N>, t_end: f64, y_end: &State<N>);
 
     /// After a step: its event, or (`None`) a scheduled action due at `t`. The flight may
     /// move `(t, y)` (a closed-form segment to the end).
@@ -60,6 +61,9 @@ pub trait Flight<const N: usize> {
 
 /// Flies `flight` from `(t, y)` with `prop` until it stops; `(t, y)` is then where it stopped.
 /// A propagator failure ends the flight with the error, `(t, y)` at the last good point.
+// Inlined into each flight's caller, so that a step stays where the propagator put it (moving
+// it into `prev` is free there, and a copy per step otherwise).
+#[inline(always)]
 pub fn propagate<const N: usize, F: Flight<N>, P: Propagator<N>>(
     flight: &mut F,
     prop: &mut P,
@@ -72,28 +76,47 @@ pub fn propagate<const N: usize, F: Flight<N>, P: Propagator<N>>(
             prop.set_abs_tolerance(atol);
         }
     };
+    // Two slots, used in turn: the step just flown becomes the previous one without being
+    // copied (a step is some 60 numbers).
+    let mut slots = [Step::default(), Step::default()];
+    let mut k = 0;
+    // Whether the other slot holds the step before this one since the last restart.
+    let mut have_prev = false;
     loop {
         match flight.before_step(*t, y) {
             Next::Continue => {}
             Next::Restart => {
                 restart(prop, flight);
+                have_prev = false;
                 continue;
             }
             Next::Stop => return Ok(()),
         }
         let limit = flight.step_limit(*t);
-        let step = prop.step(flight.system(), *t, y, limit)?;
-        let event = flight.locate(&step);
+        let (a, b) = slots.split_at_mut(1);
+        let (step, prev) = if k == 0 {
+            (&mut a[0], &b[0])
+        } else {
+            (&mut b[0], &a[0])
+        };
+        prop.step_into(flight.system(), *t, y, limit, step)?;
+        let step = &*step;
+        let event = flight.locate(step);
         let (t_end, y_end) = match event {
             Some((te, _)) => (te, step.eval(te)),
             None => (step.t1(), step.y1),
         };
-        flight.flown(step, t_end, &y_end);
+        flight.flown(have_prev.then_some(prev), step, t_end, &y_end);
+        k = 1 - k;
+        have_prev = true;
         *t = t_end;
         *y = y_end;
         match flight.after(event.map(|(_, e)| e), t, y) {
             Next::Continue => {}
-            Next::Restart => restart(prop, flight),
+            Next::Restart => {
+                restart(prop, flight);
+                have_prev = false;
+            }
             Next::Stop => return Ok(()),
         }
     }
@@ -257,7 +280,7 @@ mod tests {
             e.get()
         }
 
-        fn flown(&mut self, _step: Step<2>, _t_end: f64, _y_end: &State<2>) {}
+        fn flown(&mut self, _: Option<&Step<2>>, _: &Step<2>, _: f64, _: &State<2>) {}
 
         fn after(&mut self, event: Option<Ev>, t: &mut f64, _y: &mut State<2>) -> Next {
             if let Some(Ev::Zero) = event {

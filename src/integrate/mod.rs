@@ -54,6 +54,14 @@ pub struct Step<const N: usize> {
     r5: State<N>,
 }
 
+impl<const N: usize> Default for Step<N> {
+    /// A zero step at t = 0 (a slot to be filled).
+    fn default() -> Self {
+        let z = State::<N>::zeros();
+        Self::hermite(0.0, 0.0, z, z, z, z)
+    }
+}
+
 impl<const N: usize> Step<N> {
     /// Builds the cubic Hermite extension from end values and end derivatives.
     pub fn hermite(
@@ -124,18 +132,34 @@ pub enum IntegrationError {
     TooManySteps { limit: u64 },
 }
 
-/// A one-step method with dense output. The caller loops; between calls it may change the
-/// system (a new flight phase) and must then call [`Propagator::restart`], which drops
-/// anything remembered from the previous step's derivative (FSAL) because it is no longer valid.
+/// A one-step method with dense output. The driver ([`driver::propagate`]) loops; between
+/// calls a flight may change the system (a new phase, a control update), and the driver then
+/// calls [`Propagator::restart`], which drops anything remembered from the previous step's
+/// derivative (FSAL) because it is no longer valid.
 pub trait Propagator<const N: usize> {
-    /// Takes one accepted step from `(t, y)`, never beyond `t_limit`.
+    /// Takes one accepted step from `(t, y)`, never beyond `t_limit`, into `out`.
+    fn step_into<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &State<N>,
+        t_limit: f64,
+        out: &mut Step<N>,
+    ) -> Result<(), IntegrationError>;
+
+    /// [`step_into`](Self::step_into) returning the step. The driver uses `step_into` with
+    /// two slots in turn, so that no step (some 60 numbers) is copied per step.
     fn step<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
         t: f64,
         y: &State<N>,
         t_limit: f64,
-    ) -> Result<Step<N>, IntegrationError>;
+    ) -> Result<Step<N>, IntegrationError> {
+        let mut step = Step::default();
+        self.step_into(sys, t, y, t_limit, &mut step)?;
+        Ok(step)
+    }
 
     /// Forgets the derivative carried over from the last step (after a discontinuity).
     fn restart(&mut self);

@@ -31,13 +31,14 @@ impl<const N: usize> Rk4<N> {
 }
 
 impl<const N: usize> Propagator<N> for Rk4<N> {
-    fn step<S: OdeSystem<N>>(
+    fn step_into<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
         t: f64,
         y: &State<N>,
         t_limit: f64,
-    ) -> Result<Step<N>, IntegrationError> {
+        out: &mut Step<N>,
+    ) -> Result<(), IntegrationError> {
         if self.stats.accepted >= self.max_steps {
             return Err(IntegrationError::TooManySteps {
                 limit: self.max_steps,
@@ -64,7 +65,8 @@ impl<const N: usize> Propagator<N> for Rk4<N> {
         }
         self.stats.accepted += 1;
         self.carry = Some((t + h, f1));
-        Ok(Step::hermite(t, h, *y, y1, f0, f1))
+        *out = Step::hermite(t, h, *y, y1, f0, f1);
+        Ok(())
     }
 
     fn restart(&mut self) {

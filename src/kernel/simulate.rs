@@ -81,8 +81,6 @@ struct EntryFlight<'a, D: DensityModel, S> {
     dyn_: EntryDynamics<'a, D>,
     capsule_cd_area: f64,
     phase: Phase,
-    /// The step before the current one in this phase (peaks straddling a step boundary).
-    prev: Option<Step<N>>,
     g_entry: PeakTracker,
     /// Loads under the canopies; g_max is the larger of this and g_max_entry (one tracker per
     /// phase, so the entry's peak is not searched twice).
@@ -101,6 +99,7 @@ struct EntryFlight<'a, D: DensityModel, S> {
 }
 
 impl<'a, D: DensityModel, S: Sink<TrajectorySample>> EntryFlight<'a, D, S> {
+    #[inline]
     fn record(&mut self, t: f64, y: &EntryState) {
         if self.sink_stop.is_none() && self.sink.wants_samples() {
             let s = sample(&self.dyn_, self.phase, t, y);
@@ -124,14 +123,17 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>> EntryFlight<'a, D, S> {
             &mut self.r,
         );
         self.here = self.dyn_.observe(t, y);
-        self.prev = None;
         for p in [&mut self.g_entry, &mut self.g_canopy, &mut self.heat] {
             p.begin_phase();
         }
     }
 
     /// The sink's verdict, once it has one: the flight ends, and says why.
+    #[inline]
     fn stopped_by_sink(&mut self) -> bool {
+        if self.sink_stop.is_none() {
+            return false;
+        }
         match self.sink_stop.take() {
             Some(why) => {
                 self.r.status = Status::Failed;
@@ -147,14 +149,17 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>> Flight<N> for EntryFlight<'
     type System = EntryDynamics<'a, D>;
     type Event = Event;
 
+    #[inline]
     fn system(&self) -> &Self::System {
         &self.dyn_
     }
 
+    #[inline]
     fn abs_tolerance(&self) -> Option<State<N>> {
         Some(abs_tolerance(rtol_of(self.settings), self.phase))
     }
 
+    #[inline(always)]
     fn before_step(&mut self, t: f64, y: &EntryState) -> Next {
         if self.stopped_by_sink() {
             return Next::Stop;
@@ -180,10 +185,12 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>> Flight<N> for EntryFlight<'
         Next::Continue
     }
 
+    #[inline]
     fn step_limit(&self, _t: f64) -> f64 {
         self.settings.max_time_s
     }
 
+    #[inline(always)]
     fn locate(&mut self, step: &Step<N>) -> Option<(f64, Event)> {
         let (y0, y1) = (&step.y0, &step.y1);
         let (t0, t1) = (step.t0, step.t1());
@@ -217,7 +224,8 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>> Flight<N> for EntryFlight<'
         event.get()
     }
 
-    fn flown(&mut self, step: Step<N>, t_end: f64, y_end: &EntryState) {
+    #[inline(always)]
+    fn flown(&mut self, prev: Option<&Step<N>>, step: &Step<N>, t_end: f64, y_end: &EntryState) {
         let at_end = if self.cut {
             self.dyn_.observe(t_end, y_end)
         } else {
@@ -233,16 +241,15 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>> Flight<N> for EntryFlight<'
         } else {
             &mut self.g_canopy
         };
-        tracker.observe(self.prev.as_ref(), &step, t_end, loads, kinks, load);
+        tracker.observe(prev, step, t_end, loads, kinks, load);
         let qdot = |_t: f64, s: &EntryState| dyn_.heat_rate(s);
         let rates = (self.here.heat_rate, at_end.heat_rate);
-        self.heat
-            .observe(self.prev.as_ref(), &step, t_end, rates, kinks, qdot);
+        self.heat.observe(prev, step, t_end, rates, kinks, qdot);
         self.here = at_end;
-        self.prev = Some(step);
         self.record(t_end, y_end);
     }
 
+    #[inline(always)]
     fn after(&mut self, event: Option<Event>, t: &mut f64, y: &mut EntryState) -> Next {
         if self.stopped_by_sink() {
             return Next::Stop;
@@ -349,7 +356,6 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>>(
         dyn_,
         capsule_cd_area,
         phase: Phase::Entry,
-        prev: None,
         g_entry: PeakTracker::default(),
         g_canopy: PeakTracker::default(),
         heat: PeakTracker::default(),

@@ -382,7 +382,7 @@ impl<'a, S: Sink<CisSample>> Flight<N> for CisFlight<'a, S> {
         event.get()
     }
 
-    fn flown(&mut self, step: Step<N>, t_end: f64, _y_end: &CislunarState) {
+    fn flown(&mut self, _: Option<&Step<N>>, step: &Step<N>, t_end: f64, _: &CislunarState) {
         self.end.steps += 1;
         if self.sink.wants_samples() {
             let mut ts = self.last_sample + self.sample_interval_s;
