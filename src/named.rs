@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-/// A name that is none of an enum's ([`named_enum!`]).
+/// A name that is none of an enum's (declared with `named_enum!`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct UnknownName {
     pub given: String,

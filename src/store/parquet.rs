@@ -6,7 +6,7 @@
 //! which also returns the digest of the bytes written, for the journal.
 //!
 //! Encoding: zstd level [`ZSTD_LEVEL`], Parquet dictionary encoding for the columns in
-//! [`DICTIONARY_ENCODED_COLUMNS`](super::schema::DICTIONARY_ENCODED_COLUMNS) (plain for the
+//! [`super::schema::DICTIONARY_ENCODED_COLUMNS`] (plain for the
 //! rest), page-level statistics on every column, at most [`MAX_ROW_GROUP_ROWS`] rows per row
 //! group (one row group per part below that). The caller's metadata goes into both the
 //! Parquet key-value metadata and the Arrow schema metadata (pyarrow shows only the latter),

@@ -1,6 +1,6 @@
 //! `reentry plot`: a campaign's figures, drawn from its `cases` table alone (no case is
 //! re-flown), as PNG or SVG, with the font embedded in the binary
-//! ([`ensure_fonts`](crate::output::fonts::ensure_fonts)), so it works on a headless machine
+//! ([`crate::output::fonts::ensure_fonts`]), so it works on a headless machine
 //! without system fonts.
 //!
 //! Figures (file names in `FIGDIR`, default `DIR/figures/`):

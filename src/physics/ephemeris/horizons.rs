@@ -15,7 +15,7 @@
 //! What the header says is honoured: `Output units` (KM-S, KM-D, AU-D), a `Reference plane`
 //! of the ecliptic (rotated to the equator by ε = 84381.448″, Horizons' obliquity of J2000),
 //! the time scale (`JDTDB` or `JDUT`, or a trailing `TDB`/`UT` on text records; UT is taken
-//! as UTC and moved to TDB by 69.184 s), and the centre, which must be the Earth (`Center
+//! as UTC and moved to TDB by `hifitime`, leap seconds and all), and the centre, which must be the Earth (`Center
 //! body name: Earth (399)` or a geocentric site). A table without velocities (VEC_TABLE 1)
 //! gets velocities estimated from the positions. Lines other than records (blank, `LT=`
 //! lines of VEC_TABLE 3 and extra columns) are ignored.
