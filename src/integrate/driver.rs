@@ -181,6 +181,25 @@ impl<T, S: Sink<T> + ?Sized> Sink<T> for &mut S {
     }
 }
 
+/// Offers the sample `make` builds to `sink`, unless `verdict` already holds why the flight
+/// must end (samples are built only for a sink that wants them). A sink that ends or fails
+/// the flight leaves its reason in `verdict`, for the flight to stop on.
+#[inline]
+pub fn offer<T, S: Sink<T>>(
+    sink: &mut S,
+    verdict: &mut Option<String>,
+    what: &str,
+    make: impl FnOnce() -> T,
+) {
+    if verdict.is_none() && sink.wants_samples() {
+        *verdict = match sink.record(make()) {
+            Ok(true) => None,
+            Ok(false) => Some(format!("the {what} ended the flight")),
+            Err(e) => Some(format!("the {what} failed: {e}")),
+        };
+    }
+}
+
 /// The sink that keeps nothing and costs nothing.
 impl<T> Sink<T> for () {
     type Error = std::convert::Infallible;

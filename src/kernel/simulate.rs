@@ -12,7 +12,7 @@ use crate::dynamics::entry::{
     AeroConfig, Canopy, EntryDynamics, EntryState, Observables, Planet, GAMMA, H, HEAT, LAT, LON,
     N, PSI, V,
 };
-use crate::integrate::driver::{propagate, Earliest, Flight, Next, Sink};
+use crate::integrate::driver::{offer, propagate, Earliest, Flight, Next, Sink};
 use crate::integrate::events::{locate_zero, Direction};
 use crate::integrate::{DormandPrince54, IntegratorChoice, Propagator, Rk4, State, Stats, Step};
 use crate::physics::density::DensityModel;
@@ -20,6 +20,8 @@ use crate::physics::heating::{tps_mass_fraction_pct, J_M2_PER_J_CM2};
 
 /// Events are located to this precision in time, s (the requirement is 1 ms).
 const EVENT_TIME_TOL_S: f64 = 1e-7;
+/// What the kernel calls its sink in messages.
+const SINK: &str = "trajectory sink";
 /// Step budget of the fixed-step method (the adaptive one has its own setting).
 const RK4_MAX_STEPS: u64 = 10_000_000;
 
@@ -101,14 +103,10 @@ struct EntryFlight<'a, D: DensityModel, S> {
 impl<'a, D: DensityModel, S: Sink<TrajectorySample>> EntryFlight<'a, D, S> {
     #[inline]
     fn record(&mut self, t: f64, y: &EntryState) {
-        if self.sink_stop.is_none() && self.sink.wants_samples() {
-            let s = sample(&self.dyn_, self.phase, t, y);
-            self.sink_stop = match self.sink.record(s) {
-                Ok(true) => None,
-                Ok(false) => Some("the trajectory sink ended the flight".to_string()),
-                Err(e) => Some(format!("the trajectory sink failed: {e}")),
-            };
-        }
+        let (dyn_, phase) = (&self.dyn_, self.phase);
+        offer(&mut self.sink, &mut self.sink_stop, SINK, || {
+            sample(dyn_, phase, t, y)
+        });
     }
 
     /// Opens the next canopy at `(t, y)` and starts the new phase.
@@ -264,19 +262,8 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>> Flight<N> for EntryFlight<'
                     let rtol = rtol_of(self.settings);
                     let (dyn_, phase) = (&self.dyn_, self.phase);
                     let (sink, sink_stop) = (&mut self.sink, &mut self.sink_stop);
-                    let wants = sink.wants_samples();
                     let done = descent::descend(dyn_, *t, y, rtol, |ts, ys| {
-                        if wants && sink_stop.is_none() {
-                            match sink.record(sample(dyn_, phase, ts, ys)) {
-                                Ok(true) => {}
-                                Ok(false) => {
-                                    *sink_stop = Some("the trajectory sink ended the flight".into())
-                                }
-                                Err(e) => {
-                                    *sink_stop = Some(format!("the trajectory sink failed: {e}"))
-                                }
-                            }
-                        }
+                        offer(sink, sink_stop, SINK, || sample(dyn_, phase, ts, ys))
                     });
                     match done {
                         Ok(s) => {

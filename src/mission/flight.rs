@@ -12,7 +12,7 @@ use nalgebra::Vector3;
 use crate::dynamics::cislunar::{
     position, velocity, Body, CislunarDynamics, CislunarState, Steering, Thrust, MASS, N,
 };
-use crate::integrate::driver::{propagate, Earliest, Flight, Next, Sink};
+use crate::integrate::driver::{offer, propagate, Earliest, Flight, Next, Sink};
 use crate::integrate::events::{locate_zero, Direction};
 use crate::integrate::{AdaptiveSettings, DormandPrince54, State, Step};
 use crate::physics::ephemeris::HermiteTable;
@@ -239,19 +239,15 @@ struct CisFlight<'a, S> {
 
 impl<S: Sink<CisSample>> CisFlight<'_, S> {
     fn record(&mut self, t: f64, y: &CislunarState) {
-        if self.sink_stop.is_none() && self.sink.wants_samples() {
-            let s = CisSample {
+        let (env, phase) = (self.env, self.phase);
+        offer(&mut self.sink, &mut self.sink_stop, "sample sink", || {
+            CisSample {
                 t,
                 y: *y,
-                phase: self.phase,
-                moon: self.env.moon_state(t).0,
-            };
-            self.sink_stop = match self.sink.record(s) {
-                Ok(true) => None,
-                Ok(false) => Some("the sample sink ended the flight".to_string()),
-                Err(e) => Some(format!("the sample sink failed: {e}")),
-            };
-        }
+                phase,
+                moon: env.moon_state(t).0,
+            }
+        });
     }
 
     fn stopped_by_sink(&mut self) -> bool {

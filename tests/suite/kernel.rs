@@ -486,3 +486,60 @@ fn default_settings_are_within_the_accuracy_targets() {
         worst.0, worst.1
     );
 }
+
+#[test]
+fn a_sink_can_end_or_fail_a_case_and_the_row_says_why() {
+    use reentry::integrate::driver::Sink;
+    use reentry::kernel::TrajectorySample;
+    use reentry::physics::atmosphere::standard_table;
+    /// Takes `n` samples, then answers `stop` (Ok(false)) or an error.
+    struct Until {
+        n: usize,
+        fail: bool,
+        seen: usize,
+    }
+    impl Sink<TrajectorySample> for Until {
+        type Error = String;
+        fn record(&mut self, _s: TrajectorySample) -> Result<bool, String> {
+            self.seen += 1;
+            match (self.seen < self.n, self.fail) {
+                (true, _) => Ok(true),
+                (false, false) => Ok(false),
+                (false, true) => Err("disk full".into()),
+            }
+        }
+    }
+    let vehicle = reentry::physics::vehicle::builtin("truncated-sphere").unwrap();
+    let case = EntryCase {
+        vehicle: EntryVehicle::at_alpha(&vehicle, (-3.52f64).to_radians()),
+        entry: EntryInterface::default(),
+        bank_rad: 0.0,
+    };
+    for fail in [false, true] {
+        let mut sink = Until {
+            n: 5,
+            fail,
+            seen: 0,
+        };
+        let r = simulate_recorded(
+            &case,
+            &KernelSettings::default(),
+            standard_table(),
+            &mut sink,
+        );
+        assert_eq!(r.status, Status::Failed);
+        assert_eq!(sink.seen, 5, "no sample offered after the sink's verdict");
+        let m = r.message.unwrap();
+        if fail {
+            assert_eq!(m, "the trajectory sink failed: disk full");
+        } else {
+            assert_eq!(m, "the trajectory sink ended the flight");
+        }
+        // Stopped at the fifth sample, long before splashdown.
+        assert!(
+            r.final_time_s < 60.0 && r.splash_time_s.is_none(),
+            "{}",
+            r.final_time_s
+        );
+    }
+}
