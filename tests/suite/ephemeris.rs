@@ -89,7 +89,8 @@ fn analytic_moon_within_50_km_of_de421_over_2026() {
         max_radial / 1e3,
         max_angle.to_degrees() * 3600.0
     );
-    assert!(max < 50e3, "max error {max} m");
+    // Measured 18.9 km (docs/lunar-return.md); the truncated series' own error budget.
+    assert!(max < 22e3, "max error {max} m");
 }
 
 #[test]
@@ -136,6 +137,7 @@ fn analytic_moon_agrees_with_the_de421_fixture() {
         worst / 1e3,
         worst_v
     );
-    assert!(worst < 50e3, "{worst}");
-    assert!(worst_v < 1.0, "{worst_v}");
+    // Measured 9.59 km and 0.040 m/s over March 2026.
+    assert!(worst < 12e3, "{worst}");
+    assert!(worst_v < 0.06, "{worst_v}");
 }

@@ -69,14 +69,15 @@ fn reproduces_amat_planar_reference() {
         r.g_max_entry, r.peak_heat_rate_w_cm2, r.heat_load_j_cm2
     );
     assert!(r.drogue_time_s.is_none());
-    assert!(rel(r.g_max_entry, 9.57959) < 1e-4, "g {}", r.g_max_entry);
+    // Achieved: 4.3e-7, 1.5e-6, 1.3e-6; the reference is printed to 5.2e-7, 3.5e-6, 4.7e-7.
+    assert!(rel(r.g_max_entry, 9.57959) < 2e-6, "g {}", r.g_max_entry);
     assert!(
-        rel(r.peak_heat_rate_w_cm2, 144.463) < 1e-4,
+        rel(r.peak_heat_rate_w_cm2, 144.463) < 6e-6,
         "q {}",
         r.peak_heat_rate_w_cm2
     );
     assert!(
-        rel(r.heat_load_j_cm2, 10653.68) < 1e-4,
+        rel(r.heat_load_j_cm2, 10653.68) < 5e-6,
         "Q {}",
         r.heat_load_j_cm2
     );
@@ -94,6 +95,7 @@ fn amat_reference_time_to_10_km() {
     let t10 = a.time_s
         + (a.altitude_m - 10_000.0) / (a.altitude_m - b.altitude_m) * (b.time_s - a.time_s);
     eprintln!("AMAT case: t(10 km) = {t10}");
+    // Achieved 5.3e-5: the crossing is interpolated linearly between recorded steps.
     assert!(rel(t10, 331.012) < 1e-4, "t(10 km) = {t10}");
 }
 

@@ -243,8 +243,15 @@ fn the_shipped_mission_reaches_the_entry_interface_and_lands() {
     let spec = load_mission_spec(&spec_path()).unwrap();
     let o = run_mission(&spec, &mut |_| {}).unwrap();
     let e = o.entry.expect("reaches the entry interface");
+    // The correction burn is solved for the spec's target γ (−6.13°, Section VI.B) by a
+    // bracketed root search to 1e-6 m/s in ΔV: dγ/dΔV ≈ −0.14°/(m/s) (Fig. 7), so γ lands
+    // within about 1e-7°.
     let gamma = e.gamma_rad.to_degrees();
-    assert!((-8.0..=-4.0).contains(&gamma), "γ = {gamma}");
+    assert!(
+        (gamma - spec.target_gamma_rad.to_degrees()).abs() < 1e-6,
+        "γ = {gamma}"
+    );
+    assert!((spec.target_gamma_rad.to_degrees() + 6.13).abs() < 1e-12);
     assert!((e.altitude_m - 120e3).abs() < 1e-3);
     // Lunar-return entry speed: between the parabolic-minus-Moon-energy 10.4 and 11.2 km/s.
     assert!(
