@@ -241,13 +241,62 @@ pub struct SweepSpec {
     pub fly_entry: bool,
 }
 
-/// A rejected spec: file, field, message. Displayed as `path: `field`: message`.
+/// A rejected spec: file, position, field, message. Displayed as
+/// `path:line:column: `field`: message`, as a campaign spec's errors are, leaving out what is
+/// unknown (a value left to its default has no position).
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("{path}: {}{message}", field.as_ref().map(|f| format!("`{f}`: ")).unwrap_or_default())]
+#[error(
+    "{path}{}: {}{message}",
+    position.map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default(),
+    field.as_ref().map(|f| format!("`{f}`: ")).unwrap_or_default()
+)]
 pub struct MissionSpecError {
     pub path: String,
+    /// Line and column (1-based) of the field's key, or of the nearest table around it that
+    /// the spec writes.
+    pub position: Option<(usize, usize)>,
     pub field: Option<String>,
     pub message: String,
+}
+
+impl MissionSpecError {
+    /// The documented exit code: a spec that does not validate is bad input.
+    pub fn exit_code(&self) -> i32 {
+        crate::exit::USAGE
+    }
+}
+
+/// Line and column (1-based) of byte `offset` of `text`.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (
+        before.matches('\n').count() + 1,
+        before[line_start..].chars().count() + 1,
+    )
+}
+
+/// Where the dotted `field` (e.g. `gravity.earth_j2`) is written in `text`: its key, else the
+/// nearest enclosing table's key; `None` if nothing of it is written.
+fn field_position(text: &str, field: &str) -> Option<(usize, usize)> {
+    let root = toml::de::DeTable::parse(text).ok()?;
+    let mut table = root.get_ref();
+    let mut found = None;
+    for part in field.split('.') {
+        let Some((key, value)) = table.get_key_value(part) else {
+            break;
+        };
+        found = Some(key.span().start);
+        match value.get_ref() {
+            toml::de::DeValue::Table(t) => table = t,
+            _ => break,
+        }
+    }
+    found.map(|offset| line_column(text, offset))
 }
 
 /// OMS engine thrust, N (Section V.F).
@@ -282,11 +331,9 @@ pub const MAX_TABLE_STEP_H: f64 = 24.0;
 pub fn load_mission_spec(path: &Path) -> Result<MissionSpec, MissionSpecError> {
     let text = read_spec_file(path).map_err(|e| MissionSpecError {
         path: path.display().to_string(),
+        position: e.line.zip(e.column),
         field: None,
-        message: match (e.line, e.column) {
-            (Some(line), Some(column)) => format!("{} (line {line}, column {column})", e.message),
-            _ => e.message,
-        },
+        message: e.message,
     })?;
     parse_mission_spec(&text, path)
 }
@@ -297,13 +344,15 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
     let p = path.display().to_string();
     let err = |field: &str, message: String| MissionSpecError {
         path: p.clone(),
+        position: field_position(text, field),
         field: Some(field.to_string()),
         message,
     };
     let raw: RawSpec = toml::from_str(text).map_err(|e| MissionSpecError {
         path: p.clone(),
+        position: e.span().map(|s| line_column(text, s.start)),
         field: None,
-        message: e.to_string().trim_end().replace('\n', "\n  "),
+        message: e.message().trim_end().to_string(),
     })?;
 
     let positive = |field: &str, v: Option<f64>, default: f64| -> Result<f64, MissionSpecError> {

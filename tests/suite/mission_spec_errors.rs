@@ -61,11 +61,7 @@ const BAD: &[(&str, Option<&str>, &str)] = &[
         "the name defaults to the file's name, and \"bad+name\" contains '+'; set `name`",
     ),
     // "# not UTF-8\n" is 12 bytes, `name = "lunar` 13 more.
-    (
-        "binary.toml",
-        None,
-        "not UTF-8 text: byte 25 (0xFF); (line 2, column 14)",
-    ),
+    ("binary.toml", None, "not UTF-8 text: byte 25 (0xFF)"),
 ];
 
 fn contains_in_order(message: &str, fragment: &str) -> bool {
@@ -90,7 +86,7 @@ fn every_bad_mission_spec_is_refused_with_field_and_message() {
                 let shown = e.to_string();
                 if e.field.as_deref() != field
                     || !contains_in_order(&e.message, fragment)
-                    || !shown.starts_with(&format!("{}: ", path.display()))
+                    || !shown.starts_with(&path.display().to_string())
                     || shown.chars().any(|c| c.is_control())
                 {
                     failures.push(format!("{file}: got {shown:?} (field {:?})", e.field));
@@ -99,6 +95,32 @@ fn every_bad_mission_spec_is_refused_with_field_and_message() {
         }
     }
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+#[test]
+fn errors_point_at_the_line_and_column_of_the_field() {
+    // (file, line and column of the offending key, as the files are written); a value left
+    // to its default (the name taken from the file's name) has no position.
+    for (file, at) in [
+        ("max-days-too-long.toml", Some((5, 1))),
+        ("description-escape.toml", Some((2, 1))),
+        ("binary.toml", Some((2, 14))),
+        ("bad+name.toml", None),
+    ] {
+        let path = dir().join(file);
+        let e = load_mission_spec(&path).unwrap_err();
+        assert_eq!(e.position, at, "{file}: {e}");
+        if let Some((l, c)) = at {
+            assert!(e
+                .to_string()
+                .starts_with(&format!("{}:{l}:{c}: ", path.display())));
+        }
+    }
+    // A key that does not belong, found by toml's own pass: its position too.
+    let text = "name = \"m\"\n[sweep]\n\n[escape]\nphase = 3\n";
+    let e = reentry::mission::spec::parse_mission_spec(text, Path::new("m.toml")).unwrap_err();
+    assert_eq!(e.position, Some((5, 1)), "{e}");
+    assert!(e.message.contains("unknown field `phase`"), "{e}");
 }
 
 #[test]
