@@ -1,5 +1,6 @@
-//! The case loop: step, look for events on the step's dense output, refine peaks, change
-//! phase at events, until splashdown or another ending.
+//! One case as a flight of the driver (`integrate::driver`): its events on each step's dense
+//! output (canopy deploy Mach numbers, splashdown, skip-out), its peaks refined over each
+//! step flown, its phase changes, until splashdown or another ending.
 
 use std::borrow::Cow;
 

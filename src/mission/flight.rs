@@ -1,7 +1,7 @@
-//! The cislunar propagation loop: steps of the shared Dormand–Prince integrator on
-//! [`CislunarDynamics`], with burns switched on and off between steps (the integrator is
-//! restarted at each switch, as the entry kernel does at its phase changes) and events located
-//! on the step's dense output: descent through a burn's trigger altitude, the entry interface,
+//! A cislunar flight as a flight of the driver (`integrate::driver`): steps of the shared
+//! Dormand–Prince integrator on [`CislunarDynamics`], with burns switched on and off at
+//! control updates (the integrator restarts at each, as the entry kernel does at its phase
+//! changes) and events located on the step's dense output: descent through a burn's trigger altitude, the entry interface,
 //! impact on the Moon, perigee passage, and the 100,000 km mark of Fig. 6.
 //!
 //! Nothing is allocated per step: samples go to a caller's sink, which the searches leave
