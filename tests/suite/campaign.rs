@@ -13,12 +13,7 @@ use reentry::store::parquet::read_parquet;
 const BIN: &str = env!("CARGO_BIN_EXE_reentry");
 
 fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("campaign-tests")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::common::scratch("campaign-tests", name)
 }
 
 /// A small dispersed campaign: 2 vehicles × `samples` Latin-hypercube points.

@@ -26,12 +26,7 @@ fn code_and_err(args: &[&str]) -> (Option<i32>, String) {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("exit-codes")
-        .join(name);
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
+    crate::common::scratch("exit-codes", name)
 }
 
 fn s(p: &Path) -> &str {

@@ -49,12 +49,7 @@ batch_size = {BATCH}
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("status-tests")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::common::scratch("status-tests", name)
 }
 
 fn write_spec(dir: &Path, seed: u64) -> PathBuf {

@@ -45,3 +45,14 @@ impl DensityModel for Fluids1976 {
         (s.density_kg_m3, s.speed_of_sound_m_s)
     }
 }
+
+/// A fresh, empty directory `group/name` under cargo's per-target scratch directory (each
+/// test module has its own group, each test its own name).
+pub fn scratch(group: &str, name: &str) -> std::path::PathBuf {
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(group)
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
