@@ -259,39 +259,13 @@ fn home_of(key: &str) -> Option<&'static str> {
         .map(|(_, home)| *home)
 }
 
-/// Edit distance with adjacent transpositions (optimal string alignment), for "did you mean"
-/// hints.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[0] = i;
-    }
-    for (j, cell) in d[0].iter_mut().enumerate() {
-        *cell = j;
-    }
-    for i in 1..=a.len() {
-        for j in 1..=b.len() {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut best = (d[i - 1][j] + 1)
-                .min(d[i][j - 1] + 1)
-                .min(d[i - 1][j - 1] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                best = best.min(d[i - 2][j - 2] + 1);
-            }
-            d[i][j] = best;
-        }
-    }
-    d[a.len()][b.len()]
-}
-
 /// The closest of `allowed` to `given`, if it is close enough to be a likely typo.
 fn suggestion<'n>(given: &str, allowed: &[&'n str]) -> Option<&'n str> {
     let limit = (given.chars().count() / 3).clamp(1, 3);
     allowed
         .iter()
-        .map(|a| (edit_distance(given, a), *a))
+        // Optimal string alignment: a swap of two neighbours counts as one edit.
+        .map(|a| (strsim::osa_distance(given, a), *a))
         .filter(|(d, _)| *d <= limit)
         .min_by_key(|(d, _)| *d)
         .map(|(_, a)| a)
@@ -2426,8 +2400,8 @@ gamma_deg = [-7.0, -6.0]
     fn suggestions() {
         assert_eq!(suggestion("sede", TOP_KEYS), Some("seed"));
         assert_eq!(suggestion("zzzzzz", TOP_KEYS), None);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("sede", "seed"), 1);
+        // A long key costs time linear in its length, not a table of its square.
+        assert_eq!(suggestion(&"x".repeat(100_000), TOP_KEYS), None);
     }
 
     #[test]
