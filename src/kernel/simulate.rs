@@ -130,17 +130,12 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>> EntryFlight<'a, D, S> {
     /// The sink's verdict, once it has one: the flight ends, and says why.
     #[inline]
     fn stopped_by_sink(&mut self) -> bool {
-        if self.sink_stop.is_none() {
+        let Some(why) = self.sink_stop.take() else {
             return false;
-        }
-        match self.sink_stop.take() {
-            Some(why) => {
-                self.r.status = Status::Failed;
-                self.r.message = Some(Cow::Owned(why));
-                true
-            }
-            None => false,
-        }
+        };
+        self.r.status = Status::Failed;
+        self.r.message = Some(Cow::Owned(why));
+        true
     }
 }
 

@@ -251,14 +251,12 @@ impl<S: Sink<CisSample>> CisFlight<'_, S> {
     }
 
     fn stopped_by_sink(&mut self) -> bool {
-        match self.sink_stop.take() {
-            Some(why) => {
-                self.end.status = FlightStatus::Failed;
-                self.end.message = Some(why);
-                true
-            }
-            None => false,
-        }
+        let Some(why) = self.sink_stop.take() else {
+            return false;
+        };
+        self.end.status = FlightStatus::Failed;
+        self.end.message = Some(why);
+        true
     }
 
     /// Ignites the next burn at `(t, y)`: its thrust is on until its end time (a burn of no

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::flight::{Engine, Pointing};
-use crate::campaign::spec::{check_name, check_text, read_spec_file};
+use crate::campaign::spec::{check_name, check_text, line_column, read_spec_file};
 use crate::dynamics::cislunar::Body;
 use crate::physics::ephemeris::interp::Interpolation;
 use crate::physics::gravity::{ThirdBody, EARTH_J2, MOON_MU_M3_S2};
@@ -264,20 +264,6 @@ impl MissionSpecError {
     pub fn exit_code(&self) -> i32 {
         crate::exit::USAGE
     }
-}
-
-/// Line and column (1-based) of byte `offset` of `text`.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let mut offset = offset.min(text.len());
-    while !text.is_char_boundary(offset) {
-        offset -= 1;
-    }
-    let before = &text[..offset];
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    (
-        before.matches('\n').count() + 1,
-        before[line_start..].chars().count() + 1,
-    )
 }
 
 /// Where the dotted `field` (e.g. `gravity.earth_j2`) is written in `text`: its key, else the

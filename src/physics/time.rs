@@ -143,6 +143,10 @@ impl Epoch {
 
 /// TDB seconds since J2000.0 of a UTC Julian day (tables given in UT, e.g. by Horizons).
 pub fn tdb_seconds_of_jd_utc(jd_utc: f64) -> f64 {
+    if !jd_utc.is_finite() {
+        // hifitime panics on a non-finite duration; the callers refuse these first.
+        return f64::NAN;
+    }
     hifitime::Epoch::from_jde_utc(jd_utc).to_tdb_seconds()
 }
 

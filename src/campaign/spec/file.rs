@@ -46,11 +46,7 @@ pub fn read_spec_file(path: &Path) -> Result<String, SpecError> {
         let bytes = e.as_bytes();
         // The valid prefix is text: place the bad byte by line and column in it.
         let before = std::str::from_utf8(&bytes[..at]).unwrap_or("");
-        let line = before.matches('\n').count() + 1;
-        let column = before[before.rfind('\n').map_or(0, |i| i + 1)..]
-            .chars()
-            .count()
-            + 1;
+        let (line, column) = line_column(before, before.len());
         SpecError {
             line: Some(line),
             column: Some(column),
@@ -155,4 +151,19 @@ fn open_nonblocking(path: &Path) -> std::io::Result<File> {
         options.custom_flags(libc::O_NONBLOCK);
     }
     options.open(path)
+}
+
+/// 1-based line and column (in characters) of byte `offset` of `text` (rounded down to a
+/// character boundary): where every spec error points.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (
+        before.matches('\n').count() + 1,
+        before[line_start..].chars().count() + 1,
+    )
 }

@@ -288,7 +288,7 @@ mod names;
 mod parse;
 mod vehicle;
 
-pub use file::{read_data_file, read_spec_file};
+pub use file::{line_column, read_data_file, read_spec_file};
 pub use limits::*;
 pub use model::*;
 pub use names::{check_name, check_text, printable, NAME_ALPHABET};

@@ -743,15 +743,7 @@ struct Cx<'a> {
 impl<'a> Cx<'a> {
     /// 1-based line and column (in characters) of a byte offset.
     fn line_col(&self, offset: usize) -> (usize, usize) {
-        let mut offset = offset.min(self.text.len());
-        while !self.text.is_char_boundary(offset) {
-            offset -= 1;
-        }
-        let before = &self.text[..offset];
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-        let line = before.matches('\n').count() + 1;
-        let column = before[line_start..].chars().count() + 1;
-        (line, column)
+        super::file::line_column(self.text, offset)
     }
 
     fn err(&self, span: Range<usize>, field: &str, message: impl Into<String>) -> SpecError {

@@ -377,19 +377,7 @@ impl Figure for SplashFigure<'_> {
             .y_label_area_size(y_label_px)
             .build_cartesian_2d(lon.0..lon.1, lat.0..lat.1)
             .plot()?;
-        let span = |r: (f64, f64)| r.1 - r.0;
-        let dec = |s: f64| {
-            if s >= 20.0 {
-                0
-            } else if s >= 2.0 {
-                1
-            } else if s >= 0.2 {
-                2
-            } else {
-                3
-            }
-        };
-        let (dx, dy) = (dec(span(lon)), dec(span(lat)));
+        let (dx, dy) = (tick_decimals(lon.1 - lon.0), tick_decimals(lat.1 - lat.0));
         chart
             .configure_mesh()
             .x_desc("splashdown longitude (deg E)")

@@ -174,17 +174,6 @@ fn place(lat_deg: f64, lon_deg: f64) -> String {
     )
 }
 
-/// Tick decimals for an axis spanning `span` units with about nine ticks: as many as the
-/// tick step needs (a step of 2 gets none, 0.05 two).
-fn decimals(span: f64) -> usize {
-    let step = nice_step((span / 9.0).max(1e-12));
-    if step >= 1.0 {
-        0
-    } else {
-        (-step.log10() - 1e-9).ceil().min(6.0) as usize
-    }
-}
-
 /// The range of the finite values, padded by `pad` of its span on both sides.
 fn padded(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) {
     let (lo, hi) = values
@@ -200,20 +189,11 @@ fn padded(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) {
     (lo - pad * s, hi + pad * s)
 }
 
-/// Ranges about `pts`, padded, and widened so that a unit spans as many pixels in x as in y.
+/// Ranges about `pts`, padded, on equal scales.
 fn equal_aspect(pts: &[(f64, f64)], pad: f64, plot_px: (f64, f64)) -> ((f64, f64), (f64, f64)) {
     let x = padded(pts.iter().map(|p| p.0), pad);
     let y = padded(pts.iter().map(|p| p.1), pad);
-    let (ux, uy) = ((x.1 - x.0) / plot_px.0, (y.1 - y.0) / plot_px.1);
-    let widen = |(a, b): (f64, f64), f: f64| {
-        let (c, h) = (0.5 * (a + b), 0.5 * (b - a) * f);
-        (c - h, c + h)
-    };
-    if ux > uy {
-        (x, widen(y, ux / uy))
-    } else {
-        (widen(x, uy / ux), y)
-    }
+    equal_scales(x, y, 1.0, plot_px)
 }
 
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
@@ -259,7 +239,7 @@ fn panel<'a, DB: DrawingBackend>(
         .y_label_area_size(Y_LABEL_PX)
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .plot()?;
-    let dy = decimals(y.1 - y.0);
+    let dy = tick_decimals(y.1 - y.0);
     chart
         .configure_mesh()
         .x_desc(x_desc)
@@ -278,7 +258,7 @@ fn panel<'a, DB: DrawingBackend>(
 }
 
 fn signed_ticks(span: f64) -> impl Fn(f64) -> String {
-    let d = decimals(span);
+    let d = tick_decimals(span);
     move |v| signed(v, d)
 }
 
@@ -676,7 +656,7 @@ impl Figure for Fig11<'_> {
                 padded(track.iter().map(|p| p.1), 0.15),
                 plot_px(rt.dim_in_pixel()),
             );
-            let dx = decimals(lon.1 - lon.0);
+            let dx = tick_decimals(lon.1 - lon.0);
             let mut c = panel(
                 &rt,
                 "entry ground track: 120 km to touchdown",
@@ -737,16 +717,6 @@ pub fn plot_mission(dir: &Path, out: &Path, format: Format) -> Result<Vec<Writte
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn tick_decimals_follow_the_step() {
-        // About nine ticks over 16 units: a step of 2, whole numbers; over 4: 0.5, one
-        // decimal; over 0.2: 0.05 (the 1-2-5 step above 0.2 / 9), two decimals.
-        assert_eq!(decimals(16.0), 0);
-        assert_eq!(decimals(500.0), 0);
-        assert_eq!(decimals(4.0), 1);
-        assert_eq!(decimals(0.2), 2);
-    }
 
     #[test]
     fn places_are_written_with_hemispheres() {

@@ -403,31 +403,49 @@ pub fn draw_colour_bar<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Longitude and latitude ranges widened (never narrowed) about their centres so that a
-/// kilometre east spans as many pixels as a kilometre north at the map's mid-latitude, on a
-/// plot area of `plot_px` (width, height) pixels: ellipses then look like ellipses.
+/// Ranges `x`, `y` widened (never narrowed) about their centres so that a length spans as
+/// many pixels along x as along y on a plot area of `plot_px` (width, height) pixels, one unit
+/// of x being `x_unit` units of y: circles then look like circles.
+pub fn equal_scales(
+    x: (f64, f64),
+    y: (f64, f64),
+    x_unit: f64,
+    plot_px: (f64, f64),
+) -> ((f64, f64), (f64, f64)) {
+    let (ux, uy) = ((x.1 - x.0) * x_unit / plot_px.0, (y.1 - y.0) / plot_px.1);
+    let widen = |(a, b): (f64, f64), f: f64| {
+        let (c, half) = (0.5 * (a + b), 0.5 * (b - a) * f);
+        (c - half, c + half)
+    };
+    if ux > uy {
+        (x, widen(y, ux / uy))
+    } else {
+        (widen(x, uy / ux), y)
+    }
+}
+
+/// Longitude and latitude ranges on [`equal_scales`] in kilometres at the map's
+/// mid-latitude (ellipses then look like ellipses), latitude kept within ±90°.
 pub fn equal_km_scales(
     lon: (f64, f64),
     lat: (f64, f64),
     plot_px: (f64, f64),
 ) -> ((f64, f64), (f64, f64)) {
-    // km per degree east at the mid-latitude over km per degree north (sphere), kept away
-    // from 0 so a polar map stays finite.
+    // km per degree east over km per degree north (sphere), kept away from 0 so that a polar
+    // map stays finite.
     let mid = (0.5 * (lat.0 + lat.1)).clamp(-89.0, 89.0);
-    let east_per_north = mid.to_radians().cos().max(1e-3);
-    let (east_km_px, north_km_px) = (
-        (lon.1 - lon.0) * east_per_north / plot_px.0,
-        (lat.1 - lat.0) / plot_px.1,
-    );
-    let widen = |(a, b): (f64, f64), f: f64| {
-        let (c, half) = (0.5 * (a + b), 0.5 * (b - a) * f);
-        (c - half, c + half)
-    };
-    if east_km_px > north_km_px {
-        let lat = widen(lat, east_km_px / north_km_px);
-        (lon, (lat.0.max(-90.0), lat.1.min(90.0)))
+    let (lon, lat) = equal_scales(lon, lat, mid.to_radians().cos().max(1e-3), plot_px);
+    (lon, (lat.0.max(-90.0), lat.1.min(90.0)))
+}
+
+/// Tick decimals for an axis spanning `span` units with about nine ticks: as many as the
+/// tick step needs (a step of 2 gets none, 0.05 two).
+pub fn tick_decimals(span: f64) -> usize {
+    let step = nice_step((span / 9.0).max(1e-12));
+    if step >= 1.0 {
+        0
     } else {
-        (widen(lon, north_km_px / east_km_px), lat)
+        (-step.log10() - 1e-9).ceil().min(6.0) as usize
     }
 }
 
@@ -486,5 +504,15 @@ mod tests {
             // Widened, never narrowed.
             assert!(x.0 <= lon.0 && x.1 >= lon.1 && y.0 <= lat.0 && y.1 >= lat.1);
         }
+    }
+
+    #[test]
+    fn tick_decimals_follow_the_step() {
+        // About nine ticks over 16 units: a step of 2, whole numbers; over 4: 0.5, one
+        // decimal; over 0.2: 0.05 (the 1-2-5 step above 0.2 / 9), two decimals.
+        assert_eq!(tick_decimals(16.0), 0);
+        assert_eq!(tick_decimals(500.0), 0);
+        assert_eq!(tick_decimals(4.0), 1);
+        assert_eq!(tick_decimals(0.2), 2);
     }
 }

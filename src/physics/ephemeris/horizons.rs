@@ -243,6 +243,17 @@ pub fn parse_horizons(text: &str, name: &str) -> Result<HermiteTable, HorizonsEr
         ));
     }
 
+    // `nan` and `inf` parse as numbers: refuse them here, before any arithmetic or time-scale
+    // conversion sees them.
+    for r in &records {
+        let values = std::iter::once(r.jd).chain(r.pos.iter().chain(&r.vel).flatten().copied());
+        if values.clone().any(|v| !v.is_finite()) {
+            return Err(fmt(
+                r.line,
+                "a record holds a value that is not a finite number".into(),
+            ));
+        }
+    }
     let has_vel = records.iter().all(|r| r.vel.iter().all(Option::is_some));
     let rot = if ecliptic {
         // Ecliptic of J2000 → equator: rotate the frame by −ε about x.
@@ -358,6 +369,17 @@ $$EOE
         let bad = TEXT.replace("Y = 3.229153290699623E+05", "Y = 3.22x");
         let e = parse_horizons(&bad, "x").unwrap_err();
         assert!(e.to_string().starts_with("line 8:"), "{e}");
+        // Values that parse but are not finite (hifitime would refuse a NaN Julian day).
+        for (from, to) in [
+            (
+                "2461125.750000000 = A.D. 2026-Mar-26 06:00:00.0000 TDB",
+                "2461125.75e999 UT",
+            ),
+            ("Z = 1.711508348126144E+05", "Z = nan"),
+        ] {
+            let e = parse_horizons(&TEXT.replace(from, to), "x").unwrap_err();
+            assert!(e.to_string().contains("not a finite number"), "{e}");
+        }
         let moon_centred = TEXT.replace("Earth (399)", "Moon (301)");
         assert!(parse_horizons(&moon_centred, "x").is_err());
     }
