@@ -9,7 +9,8 @@
 
 use super::row::{CaseInputs, DENSITY_PROFILE_NODES, DENSITY_PROFILE_STEP_KM};
 use super::sampling::{dist, gauss_markov, lhs, rng, sobol};
-use super::spec::{CampaignSpec, Design, Distribution, Factor, FactorName};
+use super::spec::{CampaignSpec, Design, Distribution, Factor, FactorName, TargetSpec};
+use crate::guidance::Target;
 use crate::kernel::{Chute, EntryCase, EntryInterface, EntryVehicle};
 
 const P_DENSITY_SCALE: u64 = rng::purpose("dispersion.density_scale_pct");
@@ -32,6 +33,10 @@ pub struct ExpandedCase {
     pub density_scale: f64,
     /// ln-density perturbation at the nodes, exactly the f32 values stored in the row.
     pub density_profile: Option<[f64; DENSITY_PROFILE_NODES]>,
+    /// Where a guided case is to land.
+    pub target: Option<Target>,
+    /// The nominal vehicle, as the flight computer knows it (no dispersions).
+    pub onboard_vehicle: EntryVehicle,
 }
 
 /// The spec, prepared for random access by case_id.
@@ -160,6 +165,8 @@ impl<'a> Expansion<'a> {
         let mut latitude_deg = nominal.latitude_deg;
         let mut longitude_deg = nominal.longitude_deg;
         let mut mass = vehicle.mass_kg;
+        let mut target_downrange_km = None;
+        let mut target_crossrange_km = None;
         for (pos, (name, _)) in spec.factors.iter().enumerate() {
             let v = self.factor_value(pos, k);
             match name {
@@ -172,6 +179,8 @@ impl<'a> Expansion<'a> {
                 FactorName::LatitudeDeg => latitude_deg = v,
                 FactorName::LongitudeDeg => longitude_deg = v,
                 FactorName::MassKg => mass = v,
+                FactorName::TargetDownrangeKm => target_downrange_km = Some(v),
+                FactorName::TargetCrossrangeKm => target_crossrange_km = Some(v),
             }
         }
 
@@ -211,7 +220,9 @@ impl<'a> Expansion<'a> {
             buf
         });
 
-        let mut ev = EntryVehicle::at_alpha(vehicle, alpha_deg.to_radians());
+        let mut onboard_vehicle = EntryVehicle::at_alpha(vehicle, alpha_deg.to_radians());
+        onboard_vehicle.mass_kg = mass;
+        let mut ev = onboard_vehicle;
         ev.mass_kg = mass * (1.0 + d_mass / 100.0);
         ev.c_d *= 1.0 + d_cd / 100.0;
         ev.c_l *= 1.0 + d_cl / 100.0;
@@ -237,6 +248,33 @@ impl<'a> Expansion<'a> {
             },
             bank_rad: reduce_deg(bank_deg).to_radians(),
         };
+        // The target is laid out from the design point's entry, before its dispersions: the
+        // flight computer is told where to land, whatever the entry it then flies.
+        let target = spec.guidance.target.map(|t| match t {
+            TargetSpec::AlongTrack {
+                downrange_km,
+                crossrange_km,
+            } => {
+                let down = target_downrange_km.or(downrange_km).unwrap_or(0.0);
+                let cross = target_crossrange_km.unwrap_or(crossrange_km);
+                target_downrange_km = Some(down);
+                target_crossrange_km = Some(cross);
+                Target::along_track(
+                    latitude_deg.to_radians(),
+                    reduce_deg(longitude_deg).to_radians(),
+                    reduce_deg(heading_deg).to_radians(),
+                    down * 1e3,
+                    cross * 1e3,
+                )
+            }
+            TargetSpec::Geographic {
+                latitude_deg,
+                longitude_deg,
+            } => Target {
+                latitude_rad: latitude_deg.to_radians(),
+                longitude_rad: reduce_deg(longitude_deg).to_radians(),
+            },
+        });
         let inputs = CaseInputs {
             case_id,
             vehicle_index: vehicle_index as u16,
@@ -263,12 +301,17 @@ impl<'a> Expansion<'a> {
             d_heading_deg: d_heading,
             d_parachute_cd_pct: d_chute,
             density_perturbation: stored,
+            guidance_law: spec.guidance.law,
+            target_downrange_km,
+            target_crossrange_km,
         };
         ExpandedCase {
             inputs,
             case,
             density_scale,
             density_profile,
+            target,
+            onboard_vehicle,
         }
     }
 

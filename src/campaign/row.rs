@@ -2,6 +2,7 @@
 //! the kernel's results. Plain numbers only, so that filling a batch allocates nothing per
 //! case; the vehicle is an index into the campaign's vehicle list.
 
+use crate::guidance::{GuidanceLaw, Outcome};
 use crate::kernel::CaseResult;
 
 /// Grid of the density perturbation profile: nodes every `DENSITY_PROFILE_STEP_KM` from 0 km.
@@ -42,10 +43,17 @@ pub struct CaseInputs {
     pub d_parachute_cd_pct: f64,
     /// ln-density perturbation at the profile nodes (all 0 when the profile is off).
     pub density_perturbation: [f32; DENSITY_PROFILE_NODES],
+    /// The guidance flown, and the design values of an along-track target (None for a point
+    /// target and unguided cases).
+    pub guidance_law: GuidanceLaw,
+    pub target_downrange_km: Option<f64>,
+    pub target_crossrange_km: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseRow {
     pub input: CaseInputs,
     pub result: CaseResult,
+    /// How a guided case met its target (None when unguided).
+    pub guidance: Option<Outcome>,
 }

@@ -14,7 +14,11 @@ use rayon::prelude::*;
 use super::expand::Expansion;
 use super::row::{CaseRow, DENSITY_PROFILE_STEP_KM};
 use super::spec::CampaignSpec;
-use crate::kernel::{simulate, simulate_recorded, TrajectoryRecorder, TrajectorySample};
+use crate::dynamics::entry::Planet;
+use crate::guidance::{Outcome, PredictorCorrector};
+use crate::kernel::{
+    simulate, simulate_controlled, simulate_recorded, TrajectoryRecorder, TrajectorySample,
+};
 use crate::physics::atmosphere::standard_table;
 use crate::physics::density::DispersedAtmosphere;
 
@@ -162,18 +166,52 @@ pub fn fly_case(
         x.density_profile.as_ref().map(|p| &p[..]),
         DENSITY_PROFILE_STEP_KM * 1e3,
     );
-    let (result, samples) = if record {
-        let mut rec = TrajectoryRecorder::new(interval_s);
-        let r = simulate_recorded(&x.case, &spec.kernel, &air, &mut rec);
-        (r, Some(rec.samples))
-    } else {
-        (simulate(&x.case, &spec.kernel, &air), None)
+    let mut rec = record.then(|| TrajectoryRecorder::new(interval_s));
+    let (result, guidance) = match x.target {
+        None => {
+            let r = match &mut rec {
+                Some(rec) => simulate_recorded(&x.case, &spec.kernel, &air, rec),
+                None => simulate(&x.case, &spec.kernel, &air),
+            };
+            (r, None)
+        }
+        Some(target) => {
+            // The flight computer's models: the nominal vehicle and atmosphere.
+            let g = &spec.guidance;
+            let mut law = PredictorCorrector::new(
+                g.settings,
+                target,
+                x.onboard_vehicle,
+                Planet::earth(spec.kernel.rotating_earth),
+                standard_table(),
+                g.limits,
+                x.case.bank_rad,
+            );
+            let r = match &mut rec {
+                Some(rec) => {
+                    simulate_controlled(&x.case, &spec.kernel, &air, rec, &mut law, g.limits)
+                }
+                None => {
+                    simulate_controlled(&x.case, &spec.kernel, &air, &mut (), &mut law, g.limits)
+                }
+            };
+            let outcome = Outcome::new(
+                target,
+                &x.case.entry,
+                &r,
+                law.bank_reversals,
+                law.status,
+                law.predictions,
+            );
+            (r, Some(outcome))
+        }
     };
     (
         CaseRow {
             input: x.inputs,
             result,
+            guidance,
         },
-        samples,
+        rec.map(|r| r.samples),
     )
 }

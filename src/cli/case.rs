@@ -5,8 +5,7 @@ use clap::{Args, ValueEnum};
 use super::{usage, EXIT_OK};
 use crate::campaign::spec::MAX_RK4_DT_S;
 use crate::dynamics::entry::Planet;
-use crate::guidance::geo::{along_cross, central_angle, destination};
-use crate::guidance::{GuidanceSettings, PredictorCorrector, Target};
+use crate::guidance::{GuidanceLaw, GuidanceSettings, Outcome, PredictorCorrector, Target};
 use crate::integrate::{AdaptiveSettings, IntegratorChoice, DEFAULT_RK4_DT_S};
 use crate::kernel::control::ActuatorLimits;
 use crate::kernel::{
@@ -14,7 +13,6 @@ use crate::kernel::{
     KernelSettings,
 };
 use crate::physics::atmosphere::standard_table;
-use crate::physics::constants::EARTH_RADIUS_M;
 use crate::physics::heating::{HeatingModels, RadiativeModel, SUTTON_GRAVES_K_EARTH};
 use crate::physics::mass::crew_module_wet_mass_kg;
 use crate::physics::vehicle::{self, Parachutes, Shape, Vehicle, BUILTIN_NAMES};
@@ -107,7 +105,7 @@ pub struct CaseArgs {
     /// Guidance cycle, s (default 1).
     #[arg(long)]
     guidance_cycle_s: Option<f64>,
-    /// Bank magnitude at the end of the guidance profile, deg (default 70).
+    /// Bank magnitude at the end of the guidance profile, deg (default 50).
     #[arg(long)]
     final_bank_deg: Option<f64>,
     /// Survivability limit on the entry load, g.
@@ -320,7 +318,7 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
         println!("{}", serde_json::to_string_pretty(&obj)?);
     } else {
         print_table(&vehicle, &a, &case, &result);
-        if let Some(g) = &guidance {
+        if let Some(GuidanceReport { outcome: g, .. }) = &guidance {
             println!(
                 "guidance              {}, target lat {:.4} deg, lon {:.4} deg",
                 g.guidance_status, g.target_latitude_deg, g.target_longitude_deg
@@ -549,22 +547,13 @@ fn guidance_setup(
                     num(c)
                 )));
             }
-            // ψ from east toward north; a bearing from north toward east.
-            let b0 = std::f64::consts::FRAC_PI_2 - e.heading_rad;
-            let (lat, lon) = destination(
+            Target::along_track(
                 e.latitude_rad,
                 e.longitude_rad,
-                b0,
-                r * 1e3 / EARTH_RADIUS_M,
-            );
-            // The track's bearing at its end, then a right angle to the right.
-            let back = crate::guidance::geo::bearing(lat, lon, e.latitude_rad, e.longitude_rad);
-            let b1 = back + std::f64::consts::PI + std::f64::consts::FRAC_PI_2;
-            let (lat, lon) = destination(lat, lon, b1, c * 1e3 / EARTH_RADIUS_M);
-            Target {
-                latitude_rad: lat,
-                longitude_rad: lon,
-            }
+                e.heading_rad,
+                r * 1e3,
+                c * 1e3,
+            )
         }
         (None, Some(lat), Some(lon)) => {
             if a.target_crossrange_km.is_some() {
@@ -613,20 +602,12 @@ fn guidance_setup(
     Ok(Some((gs, target)))
 }
 
-/// What a guided case adds to its output, named as the guidance columns will be.
+/// What a guided case adds to its output: the cases table's guidance columns.
 #[derive(serde::Serialize)]
 struct GuidanceReport {
-    guidance_law: &'static str,
-    target_latitude_deg: f64,
-    target_longitude_deg: f64,
-    /// Great-circle distance splashdown–target (null unless landed).
-    miss_km: Option<f64>,
-    /// Along the entry-point-to-target track, positive long; across it, positive right.
-    miss_downrange_km: Option<f64>,
-    miss_crossrange_km: Option<f64>,
-    bank_reversals: u32,
-    guidance_status: &'static str,
-    guidance_predictions: u64,
+    guidance_law: GuidanceLaw,
+    #[serde(flatten)]
+    outcome: Outcome,
 }
 
 impl GuidanceReport {
@@ -635,32 +616,16 @@ impl GuidanceReport {
         case: &EntryCase,
         r: &CaseResult,
     ) -> Self {
-        let t = law.target;
-        let tgt = (t.latitude_rad, t.longitude_rad);
-        let start = (case.entry.latitude_rad, case.entry.longitude_rad);
-        let splash = r
-            .splash_latitude_deg
-            .zip(r.splash_longitude_deg)
-            .map(|(la, lo)| (la.to_radians(), lo.to_radians()));
-        let km = EARTH_RADIUS_M / 1e3;
-        let (along, cross) = match splash {
-            Some(p) => {
-                let (at_p, xt_p) = along_cross(start, tgt, p);
-                let (at_t, _) = along_cross(start, tgt, tgt);
-                (Some((at_p - at_t) * km), Some(xt_p * km))
-            }
-            None => (None, None),
-        };
         Self {
-            guidance_law: "predictor-corrector",
-            target_latitude_deg: t.latitude_rad.to_degrees(),
-            target_longitude_deg: crate::kernel::wrap_deg(t.longitude_rad.to_degrees()),
-            miss_km: splash.map(|p| central_angle(p.0, p.1, tgt.0, tgt.1) * km),
-            miss_downrange_km: along,
-            miss_crossrange_km: cross,
-            bank_reversals: law.bank_reversals,
-            guidance_status: law.status.as_str(),
-            guidance_predictions: law.predictions,
+            guidance_law: GuidanceLaw::PredictorCorrector,
+            outcome: Outcome::new(
+                law.target,
+                &case.entry,
+                r,
+                law.bank_reversals,
+                law.status,
+                law.predictions,
+            ),
         }
     }
 }

@@ -6,6 +6,7 @@
 //!   splashdown under a bank-magnitude profile linear in energy and corrects the profile's
 //!   one parameter until the prediction lands on the target's range; the bank's sign comes
 //!   from a crossrange deadband (bank reversals).
+//! - [`Target`] and [`Outcome`]: where a case is to land, and its miss.
 //! - [`geo`]: great-circle geometry for targets and misses (the physics layer's).
 //!
 //! A law sees what a flight computer sees: the state, the sensed aerodynamic acceleration, and
@@ -13,5 +14,7 @@
 
 pub use crate::physics::geo;
 pub mod predictor_corrector;
+mod target;
 
 pub use predictor_corrector::{GuidanceSettings, GuidanceStatus, PredictorCorrector, Target};
+pub use target::{GuidanceLaw, Outcome};

@@ -22,7 +22,7 @@
 use crate::dynamics::entry::{
     AeroConfig, Canopy, EntryDynamics, EntryState, Planet, H, LAT, LON, PSI, V,
 };
-use crate::integrate::{Propagator, Rk4};
+use crate::integrate::advance;
 use crate::kernel::control::{Actuator, ActuatorLimits, BankControl, Sensed};
 use crate::kernel::EntryVehicle;
 use crate::physics::constants::G0_M_S2;
@@ -135,6 +135,8 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
     bank_now: Actuator,
     /// The solution of the last cycle, rad, and the bank's sign.
     sigma0: f64,
+    /// d(range error)/dσ₀ of the last cycle (NaN before one is measured).
+    slope: f64,
     sign: f64,
     command: f64,
     density_gain: f64,
@@ -168,6 +170,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             limits,
             bank_now: Actuator::new(limits, initial_bank_rad),
             sigma0: initial_bank_rad.abs().clamp(0.0, std::f64::consts::PI),
+            slope: f64::NAN,
             sign,
             command: initial_bank_rad,
             density_gain: 1.0,
@@ -222,13 +225,14 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         let r_f = self.planet.radius_m + 20_000.0;
         let e_f = 0.5 * s.end_speed_m_s * s.end_speed_m_s - self.planet.mu_m3_s2 / r_f;
         let span = (e0 - e_f).max(1.0);
-        let mut prop = Rk4::new(s.predictor_step_s, 100_000);
         let (mut t, mut y) = (t, *y);
         let t_end = t + 5_000.0;
         // The bank follows the profile through the actuator, from the slew it is in now.
         let mut bank = self.bank_now;
         let ticks = (s.predictor_step_s / self.limits.tick_s).round().max(1.0) as usize;
         let tick = s.predictor_step_s / ticks as f64;
+        let coast = s.activation_g * G0_M_S2;
+        let lift_drag = (cd * cd + cl * cl).sqrt() / v.mass_kg;
         // Hypersonic flight under the profile, to Mach 1.
         loop {
             // Below the end speed the flight computer commands σ_f: so does the prediction.
@@ -239,23 +243,28 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             };
             let mag = sigma0 + (s.final_bank_rad - sigma0) * frac;
             bank.command_rad = self.sign * mag;
-            let sigma = if bank.slewing() {
+            let aero = 0.5 * air.density(y[H]) * y[V] * y[V] * lift_drag;
+            let (sigma, dt) = if aero < coast {
+                // Out of the sensible atmosphere (a skip's arc, or before entry) the flight
+                // is near Keplerian and the bank has time to settle: five times the step
+                // loses nothing measurable.
+                bank.bank_rad = bank.command_rad;
+                bank.rate_rad_s = 0.0;
+                (bank.command_rad, 5.0 * s.predictor_step_s)
+            } else if bank.slewing() {
                 // The mean bank over the step.
                 let mut sum = 0.0;
                 for _ in 0..ticks {
                     bank.tick(tick);
                     sum += bank.bank_rad;
                 }
-                sum / ticks as f64
+                (sum / ticks as f64, s.predictor_step_s)
             } else {
-                bank.command_rad
+                (bank.command_rad, s.predictor_step_s)
             };
             let sys = self.dynamics(&air, cd, cl, sigma);
-            // The bank changed: the derivative carried from the last step is not this one's.
-            prop.restart();
-            let step = prop.step(&sys, t, &y, t_end).ok()?;
-            t = step.t1();
-            y = step.y1;
+            y = advance(&sys, t, &y, dt);
+            t += dt;
             if !y.iter().all(|x| x.is_finite()) {
                 return None;
             }
@@ -274,15 +283,14 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             cd_area_m2: v.drogue.cd_area_m2,
             fill_time_s: v.drogue.fill_time_s,
         });
-        let mut prop = Rk4::new(0.5 * s.predictor_step_s, 100_000);
+        let dt = 0.5 * s.predictor_step_s;
         while y[H] > 0.0 && t < t_end {
             let (_, a) = self.air.density_and_sound_speed(y[H]);
             if y[V] <= v.main.deploy_mach * a {
                 break;
             }
-            let step = prop.step(&sys, t, &y, t_end).ok()?;
-            t = step.t1();
-            y = step.y1;
+            y = advance(&sys, t, &y, dt);
+            t += dt;
         }
         // Mains: their drag area grows over the fill, and the capsule is carried on during it
         // (about half a kilometre at 11 km/s entries); after it the fall is near vertical.
@@ -298,11 +306,10 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             fill_time_s: v.main.fill_time_s,
         });
         let t_open = t + v.main.fill_time_s;
-        let mut prop = Rk4::new(0.2, 100_000);
         while y[H] > 0.0 && t < t_open {
-            let step = prop.step(&sys, t, &y, t_open).ok()?;
-            t = step.t1();
-            y = step.y1;
+            let dt = (t_open - t).min(0.2);
+            y = advance(&sys, t, &y, dt);
+            t += dt;
         }
         y.iter()
             .all(|x| x.is_finite())
@@ -325,9 +332,11 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
     }
 
     /// The corrector: σ₀ for zero range error, from the last solution, within `budget`
-    /// predictions. The range falls as σ₀ grows (less lift up), so the root is bracketed by
-    /// stepping from the last solution in the direction the error asks for, then found by
-    /// the Illinois (modified regula falsi) method inside the bracket.
+    /// predictions. The range falls as σ₀ grows (less lift up). The first trial is a secant
+    /// step with the slope of the last cycle (the error changes little from one cycle to the
+    /// next, so one or two predictions usually do), further ones secant steps through the
+    /// last two trials until the root is bracketed, then the Illinois (modified regula falsi)
+    /// method inside the bracket. Steps are at most `STEP` before a bracket.
     fn correct(&mut self, t: f64, y: &EntryState, budget: u32) {
         use std::f64::consts::PI;
         // 1e-5 rad of range is 64 m: well inside the splashdown accuracy wanted.
@@ -348,12 +357,21 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             self.status = GuidanceStatus::Converged;
             return;
         }
-        // Bracket: long wants more bank, short less.
+        // Long wants more bank, short less.
         let dir = if f0 > 0.0 { 1.0 } else { -1.0 };
+        let usable = |slope: f64| slope.is_finite() && slope < 0.0;
         let (mut a, mut fa) = (x0, f0);
         let (mut b, mut fb);
+        let mut slope = self.slope;
         loop {
-            b = (a + dir * STEP).clamp(0.0, PI);
+            let dx = if usable(slope) && f0.abs() < ESCAPED {
+                (-fa / slope).clamp(-STEP, STEP)
+            } else {
+                dir * STEP
+            };
+            // Never back toward the other side of the last trial before a bracket.
+            let dx = if dx * dir <= 0.0 { dir * STEP } else { dx };
+            b = (a + dx).clamp(0.0, PI);
             if b == a {
                 // At a bound with the error still of one sign.
                 self.sigma0 = a;
@@ -361,7 +379,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
                 return;
             }
             if left.get() == 0 {
-                self.sigma0 = b;
+                self.sigma0 = a;
                 self.status = GuidanceStatus::Converged;
                 return;
             }
@@ -371,6 +389,12 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
                 return;
             };
             fb = f;
+            if fa.abs() < ESCAPED && fb.abs() < ESCAPED {
+                slope = (fb - fa) / (b - a);
+                if usable(slope) {
+                    self.slope = slope;
+                }
+            }
             if fb.abs() < TOL {
                 self.sigma0 = b;
                 self.status = GuidanceStatus::Converged;
@@ -454,7 +478,9 @@ impl<D: DensityModel> BankControl for PredictorCorrector<'_, D> {
         self.last_run = t;
         self.cycles += 1;
         let aero = sensed.drag_m_s2.hypot(sensed.lift_m_s2);
-        if !self.active && aero < self.settings.activation_g * G0_M_S2 {
+        if aero < self.settings.activation_g * G0_M_S2 {
+            // Before the atmosphere, or out of it on a skip (Apollo's Kepler phase): lift
+            // cannot steer there, so the command is held and nothing is predicted.
             return self.command;
         }
         if y[V] < self.settings.end_speed_m_s {

@@ -17,7 +17,7 @@ pub mod rk4;
 use nalgebra::SVector;
 
 pub use dopri5::{AdaptiveSettings, DormandPrince54};
-pub use rk4::{Rk4, DEFAULT_DT_S as DEFAULT_RK4_DT_S};
+pub use rk4::{advance, Rk4, DEFAULT_DT_S as DEFAULT_RK4_DT_S};
 
 /// A state vector of `N` components.
 pub type State<const N: usize> = SVector<f64, N>;

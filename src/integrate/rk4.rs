@@ -11,6 +11,30 @@ use super::{all_finite, IntegrationError, OdeSystem, Propagator, State, Stats, S
 /// keeps every case's status (`campaign::spec::MAX_RK4_DT_S`).
 pub const DEFAULT_DT_S: f64 = 0.1;
 
+/// One classic RK4 step of `h` from `(t, y)`, without dense output: four right-hand sides
+/// (for a predictor that needs only the end point).
+#[inline]
+pub fn advance<S: OdeSystem<N>, const N: usize>(sys: &S, t: f64, y: &State<N>, h: f64) -> State<N> {
+    advance_from(sys, t, y, h, sys.rhs(t, y))
+}
+
+/// [`advance`] with the derivative at the start already known.
+#[inline(always)]
+fn advance_from<S: OdeSystem<N>, const N: usize>(
+    sys: &S,
+    t: f64,
+    y: &State<N>,
+    h: f64,
+    f0: State<N>,
+) -> State<N> {
+    // Eq. 1, with k_i written as derivatives rather than increments.
+    let k1 = f0;
+    let k2 = sys.rhs(t + 0.5 * h, &(y + k1 * (0.5 * h)));
+    let k3 = sys.rhs(t + 0.5 * h, &(y + k2 * (0.5 * h)));
+    let k4 = sys.rhs(t + h, &(y + k3 * h));
+    y + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
+}
+
 #[derive(Clone, Debug)]
 pub struct Rk4<const N: usize> {
     dt: f64,
@@ -52,12 +76,7 @@ impl<const N: usize> Propagator<N> for Rk4<N> {
             }
         };
         let h = self.dt.min(t_limit - t);
-        // Eq. 1, with k_i written as derivatives rather than increments.
-        let k1 = f0;
-        let k2 = sys.rhs(t + 0.5 * h, &(y + k1 * (0.5 * h)));
-        let k3 = sys.rhs(t + 0.5 * h, &(y + k2 * (0.5 * h)));
-        let k4 = sys.rhs(t + h, &(y + k3 * h));
-        let y1 = y + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+        let y1 = advance_from(sys, t, y, h, f0);
         let f1 = sys.rhs(t + h, &y1);
         self.stats.rhs_evals += 4;
         if !all_finite(&y1) || !all_finite(&f1) {

@@ -19,6 +19,6 @@ mod trajectory;
 pub use case::{Chute, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings};
 pub use result::{CaseResult, Status};
 pub use simulate::{
-    simulate, simulate_controlled, simulate_recorded, wrap_deg, EXTRAPOLATED_SHARE,
+    simulate, simulate_controlled, simulate_recorded, wrap_deg, EXTRAPOLATED_SHARE, SKIP_LOAD_G,
 };
 pub use trajectory::{Phase, TrajectoryRecorder, TrajectorySample};

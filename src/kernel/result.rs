@@ -66,4 +66,7 @@ pub struct CaseResult {
     /// At least [`EXTRAPOLATED_SHARE`](crate::kernel::EXTRAPOLATED_SHARE) of the heat load
     /// came from a correlation outside its fit range.
     pub heating_extrapolated: bool,
+    /// Highest apogee of a skip: an altitude maximum after the first entry with the load
+    /// below [`SKIP_LOAD_G`](crate::kernel::SKIP_LOAD_G) (null when the flight did not skip).
+    pub skip_apogee_km: Option<f64>,
 }

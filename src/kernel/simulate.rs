@@ -30,6 +30,10 @@ const RK4_MAX_STEPS: u64 = 10_000_000;
 /// A row is `heating_extrapolated` when the heat load taken from a correlation outside its fit
 /// range is at least this share of the row's heat load.
 pub const EXTRAPOLATED_SHARE: f64 = 0.01;
+/// An altitude maximum after the first entry is a skip's apogee when the aerodynamic load
+/// there is below this, g: the vehicle has left the sensible atmosphere (the guidance's
+/// default activation threshold; Apollo's Kepler phase began below 0.2 g).
+pub const SKIP_LOAD_G: f64 = 0.05;
 
 /// Flies one case and returns its results.
 pub fn simulate<D: DensityModel>(
@@ -154,6 +158,11 @@ struct EntryFlight<'a, D: DensityModel, S, C> {
     next_guidance: f64,
     next_tick: f64,
     actuator: Actuator,
+    /// A guided flight: a climb through the skip-out altitude on an arc that comes back
+    /// within the time limit is a skip, not a skip-out.
+    guided: bool,
+    /// The highest skip apogee so far, m.
+    skip_apogee_m: Option<f64>,
 }
 
 impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> EntryFlight<'a, D, S, C> {
@@ -198,9 +207,9 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> EntryFlight
 
     #[inline]
     fn record(&mut self, t: f64, y: &EntryState) {
-        let (dyn_, phase) = (&self.dyn_, self.phase);
+        let (dyn_, phase, bank) = (&self.dyn_, self.phase, &self.actuator);
         offer(&mut self.sink, &mut self.sink_stop, SINK, || {
-            sample(dyn_, phase, t, y)
+            sample(dyn_, phase, bank, t, y)
         });
     }
 
@@ -224,6 +233,21 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> EntryFlight
             &mut self.heat_radiative,
         ] {
             p.begin_phase();
+        }
+    }
+
+    /// An altitude maximum in `step` (γ falls through zero before `t_end`): a skip's apogee
+    /// when it lies out of the sensible atmosphere after the first entry.
+    #[cold]
+    fn apogee(&mut self, step: &Step<N>, t_end: f64, y_end: &EntryState) {
+        if self.g_entry.value < SKIP_LOAD_G {
+            return;
+        }
+        let g = |t: f64| step.eval_component(t, GAMMA);
+        let ta = locate_zero(g, step.t0, t_end, step.y0[GAMMA], y_end[GAMMA], 1e-3);
+        let ya = step.eval(ta);
+        if self.dyn_.load_factor(ta, &ya) < SKIP_LOAD_G {
+            self.skip_apogee_m = Some(self.skip_apogee_m.map_or(ya[H], |h| h.max(ya[H])));
         }
     }
 
@@ -371,6 +395,9 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
             };
             self.radiative_outside_j_m2 += 0.5 * (outside(a) + outside(b)) * (t_end - step.t0);
         }
+        if self.phase == Phase::Entry && step.y0[GAMMA] > 0.0 && y_end[GAMMA] <= 0.0 {
+            self.apogee(step, t_end, y_end);
+        }
         self.here = at_end;
         self.record(t_end, y_end);
     }
@@ -395,10 +422,10 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
                     && descent::ready(&self.dyn_, *t, y)
                 {
                     let rtol = rtol_of(self.settings);
-                    let (dyn_, phase) = (&self.dyn_, self.phase);
+                    let (dyn_, phase, bank) = (&self.dyn_, self.phase, &self.actuator);
                     let (sink, sink_stop) = (&mut self.sink, &mut self.sink_stop);
                     let done = descent::descend(dyn_, *t, y, rtol, |ts, ys| {
-                        offer(sink, sink_stop, SINK, || sample(dyn_, phase, ts, ys))
+                        offer(sink, sink_stop, SINK, || sample(dyn_, phase, bank, ts, ys))
                     });
                     match done {
                         Ok(s) => {
@@ -423,6 +450,22 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
                 Next::Stop
             }
             Some(Event::SkipOut) => {
+                if self.guided {
+                    let left = self.settings.max_time_s - *t;
+                    match kepler_return(&self.dyn_.planet, y, self.case.entry.altitude_m) {
+                        Some(back) if back <= left => return Next::Continue,
+                        Some(_) => {
+                            self.r.status = Status::SkipOut;
+                            self.r.message = Some(
+                                "climbed through the skip-out altitude on an arc that comes \
+                                 back after the time limit"
+                                    .into(),
+                            );
+                            return Next::Stop;
+                        }
+                        None => {}
+                    }
+                }
                 self.r.status = Status::SkipOut;
                 self.r.message = Some("climbed through the skip-out altitude".into());
                 Next::Stop
@@ -491,6 +534,8 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
         control,
         next_tick: f64::INFINITY,
         actuator: Actuator::new(limits, case.bank_rad),
+        guided: false,
+        skip_apogee_m: None,
         r: CaseResult {
             status: Status::Failed,
             message: None,
@@ -519,8 +564,10 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
             heat_load_convective_j_cm2: 0.0,
             heat_load_radiative_j_cm2: 0.0,
             heating_extrapolated: false,
+            skip_apogee_km: None,
         },
     };
+    f.guided = f.next_guidance.is_finite();
     f.record(t, &y);
     if let Err(err) = propagate(&mut f, &mut prop, &mut t, &mut y) {
         f.r.status = Status::Failed;
@@ -552,6 +599,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
     } else {
         r.peak_convective_w_cm2 = r.peak_heat_rate_w_cm2;
     }
+    r.skip_apogee_km = f.skip_apogee_m.map(|h| h / 1e3);
     r.tps_fraction_pct = tps_mass_fraction_pct(r.heat_load_j_cm2);
     r.survivable = r.status == Status::Landed && r.g_max_entry < settings.g_limit;
     sanitize(&mut r);
@@ -639,6 +687,7 @@ fn deploy<D: DensityModel>(
 fn sample<D: DensityModel>(
     dyn_: &EntryDynamics<'_, D>,
     phase: Phase,
+    bank: &Actuator,
     t: f64,
     y: &EntryState,
 ) -> TrajectorySample {
@@ -658,7 +707,48 @@ fn sample<D: DensityModel>(
             (c + r) / J_M2_PER_J_CM2
         },
         heat_load_j_cm2: (y[HEAT] + y[HEAT_RAD]) / J_M2_PER_J_CM2,
+        bank_deg: bank.bank_rad.to_degrees(),
+        bank_command_deg: bank.command_rad.to_degrees(),
     }
+}
+
+/// The time until a vacuum (Kepler) arc from `y` falls back to `interface_m` of altitude, s;
+/// `None` when it never does (unbound, or a perigee above it). Two-body about a spherical
+/// Earth with the inertial velocity (the Earth-relative one plus the ground's ω × r): the arc
+/// above the skip-out altitude is drag-free to better than 1e-9 of sea-level density.
+fn kepler_return(planet: &Planet, y: &EntryState, interface_m: f64) -> Option<f64> {
+    let mu = planet.mu_m3_s2;
+    let r = planet.radius_m + y[H];
+    let (sg, cg) = y[GAMMA].sin_cos();
+    let (sp, cp) = y[PSI].sin_cos();
+    let east = y[V] * cg * cp + planet.omega_rad_s * r * y[LAT].cos();
+    let north = y[V] * cg * sp;
+    let up = y[V] * sg;
+    let v2 = east * east + north * north + up * up;
+    let energy = 0.5 * v2 - mu / r;
+    if energy >= 0.0 {
+        return None;
+    }
+    let a = -mu / (2.0 * energy);
+    let h2 = r * r * (east * east + north * north);
+    let e = (1.0 + 2.0 * energy * h2 / (mu * mu)).max(0.0).sqrt();
+    let r_back = planet.radius_m + interface_m;
+    if a * (1.0 - e) >= r_back || e < 1e-12 {
+        return None;
+    }
+    // Eccentric anomalies of the two radii on the outbound leg; the arc is symmetric about
+    // apogee, so the way back to r_back is (π − M_r) + (π − M_back) of mean anomaly.
+    let mean = |rr: f64| {
+        let ecc = ((1.0 - rr / a) / e).clamp(-1.0, 1.0).acos();
+        ecc - e * ecc.sin()
+    };
+    let n = (mu / (a * a * a)).sqrt();
+    let turn = if up >= 0.0 {
+        2.0 * std::f64::consts::PI - mean(r) - mean(r_back)
+    } else {
+        mean(r) - mean(r_back)
+    };
+    Some(turn.max(0.0) / n)
 }
 
 /// Longitude in (−180°, 180°].

@@ -30,6 +30,9 @@ pub struct TrajectorySample {
     pub load_factor_g: f64,
     pub heat_rate_w_cm2: f64,
     pub heat_load_j_cm2: f64,
+    /// The bank flown and the one commanded (equal without guidance, or when settled).
+    pub bank_deg: f64,
+    pub bank_command_deg: f64,
 }
 
 /// Keeps every sample offered, thinned to at most one per `min_interval_s` (events always kept).

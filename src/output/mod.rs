@@ -8,6 +8,7 @@
 
 pub mod error;
 pub mod fonts;
+pub mod guidance_report;
 pub mod plot;
 pub mod report;
 

@@ -17,6 +17,7 @@ use std::time::Instant;
 use crate::output::error::Result;
 use serde::Serialize;
 
+use super::guidance_report::{GuidanceAcc, TargetSummary, WITHIN_KM};
 use crate::campaign::spec::Design;
 use crate::store::cases::{CaseRecord, CasesTable};
 use crate::store::status::{StatusCounts, Verdict};
@@ -160,6 +161,8 @@ pub struct Report {
     /// Vehicles with a survivable case, by best TPS (lowest first; ties by name).
     pub ranking: Vec<RankEntry>,
     pub no_survivable_case: Vec<String>,
+    /// The guided cases per vehicle and target (empty when no case was guided).
+    pub guidance: Vec<TargetSummary>,
     pub paper: PaperHeadline,
     pub ours: Comparison,
     /// Wall time of the scan, s (not part of the JSON).
@@ -227,12 +230,14 @@ pub fn build_report(dir: &Path, allow_incomplete: bool) -> Result<Report> {
     let table = CasesTable::open(dir, allow_incomplete)?;
     let g_limit = table.g_limit();
     let mut accs: Vec<Acc> = Vec::new();
+    let mut guided = GuidanceAcc::default();
     let stats = table.scan(false, |rows, vehicles| {
         if accs.len() < vehicles.len() {
             accs.resize_with(vehicles.len(), Acc::default);
         }
         for r in rows {
             accs[usize::from(r.vehicle)].add(r, g_limit);
+            guided.add(r);
         }
         Ok(())
     })?;
@@ -313,6 +318,7 @@ pub fn build_report(dir: &Path, allow_incomplete: bool) -> Result<Report> {
         vehicles,
         ranking,
         no_survivable_case,
+        guidance: guided.finish(&table.vehicles),
         paper: PaperHeadline::default(),
         ours,
         scan_seconds,
@@ -336,6 +342,65 @@ impl Report {
         let mut s = String::new();
         let _ = self.write_text(&mut s);
         s
+    }
+
+    fn write_guidance(&self, s: &mut String) -> std::fmt::Result {
+        writeln!(s, "guided cases per vehicle and target (miss in km):")?;
+        let within: Vec<String> = WITHIN_KM.iter().map(|r| format!("<={r}")).collect();
+        writeln!(
+            s,
+            "  {:<18} {:<36} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>5}",
+            "vehicle",
+            "target",
+            "cases",
+            "landed",
+            "median",
+            "p95",
+            "p99",
+            "max",
+            within[0],
+            within[1],
+            within[2],
+            within[3],
+            "revs"
+        )?;
+        let km = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3}"));
+        for g in &self.guidance {
+            let w: Vec<String> = WITHIN_KM
+                .iter()
+                .map(|r| format!("{:.1}%", g.within_pct[&format!("{r} km")]))
+                .collect();
+            writeln!(
+                s,
+                "  {:<18} {:<36} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>5}",
+                g.vehicle,
+                g.target,
+                g.cases,
+                g.landed,
+                km(g.miss_median_km),
+                km(g.miss_p95_km),
+                km(g.miss_p99_km),
+                km(g.miss_max_km),
+                w[0],
+                w[1],
+                w[2],
+                w[3],
+                g.bank_reversals_median
+            )?;
+            let statuses: Vec<String> = g
+                .guidance_status
+                .iter()
+                .map(|(k, n)| format!("{k} {n}"))
+                .collect();
+            writeln!(
+                s,
+                "  {:<18} guidance status: {}; bank reversals at most {}",
+                "",
+                statuses.join(", "),
+                g.bank_reversals_max
+            )?;
+        }
+        writeln!(s)
     }
 
     fn write_text(&self, s: &mut String) -> std::fmt::Result {
@@ -390,6 +455,9 @@ impl Report {
             )?;
         }
         writeln!(s)?;
+        if !self.guidance.is_empty() {
+            self.write_guidance(s)?;
+        }
         writeln!(
             s,
             "best survivable case per vehicle (lowest TPS mass fraction):"

@@ -19,7 +19,8 @@ use ::parquet::arrow::ProjectionMask;
 use arrow_array::{Array, Float64Array, RecordBatch};
 
 use super::columns::{
-    bool_column, column, f64_column, map_strings, nullable_f64_column, u64_values,
+    bool_column, column, f64_column, map_nullable_strings, map_strings, nullable_f64_column,
+    nullable_u64_values, u64_values,
 };
 use super::error::{ensure_table as ensure, table_err, Context, Result, StoreError};
 use super::fsio;
@@ -27,6 +28,7 @@ use super::identity::CampaignIdentity;
 use super::parquet::read_part_footer;
 use super::status::{inspect, CampaignStatus, Verdict};
 use crate::campaign::spec::{parse_spec, CampaignSpec, Design};
+use crate::guidance::GuidanceStatus;
 use crate::kernel::{KernelSettings, Status};
 
 /// Rows per chunk handed to a scan's callback (the writer's row-group size).
@@ -55,6 +57,16 @@ const BASE_COLUMNS: [&str; 11] = [
     "tps_fraction_pct",
     "entry_gamma_deg",
 ];
+/// The guidance columns (schema version 3), read by every scan.
+const GUIDANCE_COLUMNS: [&str; 7] = [
+    "target_downrange_km",
+    "target_crossrange_km",
+    "target_latitude_deg",
+    "target_longitude_deg",
+    "miss_km",
+    "bank_reversals",
+    "guidance_status",
+];
 /// The splashdown columns, read when a scan asks for them.
 const SPLASH_COLUMNS: [&str; 2] = ["splash_latitude_deg", "splash_longitude_deg"];
 
@@ -76,6 +88,22 @@ pub struct CaseRecord {
     /// Splashdown point (None unless landed, or when the scan did not ask for it).
     pub splash_latitude_deg: Option<f64>,
     pub splash_longitude_deg: Option<f64>,
+    /// What a guided case adds (None when unguided).
+    pub guided: Option<GuidedRecord>,
+}
+
+/// A guided case's target and miss.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GuidedRecord {
+    /// Design target along the entry track (None for a point target).
+    pub target_downrange_km: Option<f64>,
+    pub target_crossrange_km: Option<f64>,
+    pub target_latitude_deg: f64,
+    pub target_longitude_deg: f64,
+    /// None unless landed.
+    pub miss_km: Option<f64>,
+    pub bank_reversals: u64,
+    pub status: GuidanceStatus,
 }
 
 impl From<&crate::campaign::row::CaseRow> for CaseRecord {
@@ -95,6 +123,15 @@ impl From<&crate::campaign::row::CaseRow> for CaseRecord {
             tps_fraction_pct: o.tps_fraction_pct,
             splash_latitude_deg: o.splash_latitude_deg,
             splash_longitude_deg: o.splash_longitude_deg,
+            guided: r.guidance.map(|g| GuidedRecord {
+                target_downrange_km: i.target_downrange_km,
+                target_crossrange_km: i.target_crossrange_km,
+                target_latitude_deg: g.target_latitude_deg,
+                target_longitude_deg: g.target_longitude_deg,
+                miss_km: g.miss_km,
+                bank_reversals: u64::from(g.bank_reversals),
+                status: g.guidance_status,
+            }),
         }
     }
 }
@@ -115,6 +152,7 @@ pub fn scan_part(
         let builder = ParquetRecordBatchReaderBuilder::try_new(file)?;
         let schema = builder.schema().clone();
         let mut wanted: Vec<&str> = BASE_COLUMNS.to_vec();
+        wanted.extend(GUIDANCE_COLUMNS);
         if splash {
             wanted.extend(SPLASH_COLUMNS);
         }
@@ -205,6 +243,41 @@ fn decode(
         (None, None)
     };
     let opt = |a: Option<&Float64Array>, i: usize| a.filter(|a| a.is_valid(i)).map(|a| a.value(i));
+    let guidance_status = map_nullable_strings(
+        column(batch, "guidance_status")?,
+        "guidance_status",
+        &mut |s| {
+            s.parse::<GuidanceStatus>()
+                .map_err(|_| table_err!("unknown guidance status {s:?}"))
+        },
+    )?;
+    let [down, cross, tlat, tlon, miss] = [
+        "target_downrange_km",
+        "target_crossrange_km",
+        "target_latitude_deg",
+        "target_longitude_deg",
+        "miss_km",
+    ]
+    .map(|name| nullable_f64_column(batch, name));
+    let (down, cross, tlat, tlon, miss) = (down?, cross?, tlat?, tlon?, miss?);
+    let reversals = nullable_u64_values(column(batch, "bank_reversals")?, "bank_reversals")?;
+    let guided = |i: usize| -> Result<Option<GuidedRecord>> {
+        let Some(status) = guidance_status[i] else {
+            return Ok(None);
+        };
+        let (Some(lat), Some(lon)) = (opt(Some(tlat), i), opt(Some(tlon), i)) else {
+            return Err(table_err!("a guided row without its target"));
+        };
+        Ok(Some(GuidedRecord {
+            target_downrange_km: opt(Some(down), i),
+            target_crossrange_km: opt(Some(cross), i),
+            target_latitude_deg: lat,
+            target_longitude_deg: lon,
+            miss_km: opt(Some(miss), i),
+            bank_reversals: reversals[i].unwrap_or(0),
+            status,
+        }))
+    };
     out.reserve(n);
     for i in 0..n {
         out.push(CaseRecord {
@@ -221,6 +294,7 @@ fn decode(
             tps_fraction_pct: tps.value(i),
             splash_latitude_deg: opt(lat, i),
             splash_longitude_deg: opt(lon, i),
+            guided: guided(i)?,
         });
     }
     Ok(())

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use super::error::{ensure_table as ensure, table_err, Result};
 use arrow_array::cast::AsArray;
-use arrow_array::types::{Int64Type, UInt64Type};
+use arrow_array::types::{Int64Type, UInt32Type, UInt64Type};
 use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, RecordBatch};
 use arrow_schema::DataType;
 
@@ -90,6 +90,79 @@ pub(crate) fn map_strings<T: Clone>(
             "column `{name}` has type {other}, expected strings"
         )),
     }
+}
+
+/// [`map_strings`] for a column with nulls (`None` where null).
+pub(crate) fn map_nullable_strings<T: Clone>(
+    array: &ArrayRef,
+    name: &str,
+    f: &mut impl FnMut(&str) -> Result<T>,
+) -> Result<Vec<Option<T>>> {
+    if array.null_count() == 0 {
+        return Ok(map_strings(array, name, f)?.into_iter().map(Some).collect());
+    }
+    let mapped: Vec<Option<T>> = match array.data_type() {
+        DataType::Dictionary(_, _) => {
+            let dict = array
+                .as_any_dictionary_opt()
+                .ok_or_else(|| table_err!("column `{name}`: unreadable dictionary"))?;
+            let values = map_strings(dict.values(), name, f)?;
+            let keys = dict.normalized_keys();
+            (0..array.len())
+                .map(|i| {
+                    array
+                        .is_valid(i)
+                        .then(|| values.get(keys[i]).cloned())
+                        .flatten()
+                })
+                .collect()
+        }
+        DataType::Utf8 => {
+            let s = array.as_string::<i32>();
+            (0..s.len())
+                .map(|i| s.is_valid(i).then(|| f(s.value(i))).transpose())
+                .collect::<Result<_>>()?
+        }
+        other => {
+            return Err(table_err!(
+                "column `{name}` has type {other}, expected strings"
+            ))
+        }
+    };
+    Ok(mapped)
+}
+
+/// A nullable unsigned integer column (UInt32, UInt64 or non-negative Int64), as u64.
+pub(crate) fn nullable_u64_values(a: &ArrayRef, name: &str) -> Result<Vec<Option<u64>>> {
+    fn collect<T: arrow_array::ArrowPrimitiveType>(
+        a: &arrow_array::PrimitiveArray<T>,
+        name: &str,
+        to: impl Fn(T::Native) -> Option<u64>,
+    ) -> Result<Vec<Option<u64>>> {
+        (0..a.len())
+            .map(|i| {
+                if a.is_null(i) {
+                    return Ok(None);
+                }
+                to(a.value(i))
+                    .map(Some)
+                    .ok_or_else(|| table_err!("column `{name}` holds a negative value"))
+            })
+            .collect()
+    }
+    if let Some(a) = a.as_primitive_opt::<UInt32Type>() {
+        return collect(a, name, |v| Some(u64::from(v)));
+    }
+    if let Some(a) = a.as_primitive_opt::<UInt64Type>() {
+        return collect(a, name, Some);
+    }
+    if let Some(a) = a.as_primitive_opt::<Int64Type>() {
+        return collect(a, name, |v| u64::try_from(v).ok());
+    }
+    Err(table_err!(
+        "column `{name}` has type {}, expected an unsigned integer",
+        a.data_type()
+    ))
 }
 
 pub(crate) fn column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a ArrayRef> {

@@ -27,18 +27,21 @@ use ::parquet::file::properties::{EnabledStatistics, WriterProperties};
 use ::parquet::file::statistics::Statistics;
 use ::parquet::schema::types::ColumnPath;
 use arrow_array::builder::{
-    BooleanBuilder, Float32Builder, Float64Builder, Int32Builder, StringBuilder, UInt64Builder,
+    BooleanBuilder, Float32Builder, Float64Builder, Int32Builder, StringBuilder, UInt32Builder,
+    UInt64Builder,
 };
 use arrow_array::{ArrayRef, DictionaryArray, FixedSizeListArray, RecordBatch, StringArray};
 use arrow_schema::{DataType, Field, SchemaRef};
 
 use super::fsio::{self, Digest};
 use super::schema::{
-    cases_schema, phase_key, status_key, trajectories_schema, CASES_EVENT_F64, CASES_HEATING_F64,
-    CASES_INPUT_F64, CASES_LOAD_F64, CASES_PEAK_F64, CASES_TABLE, DICTIONARY_ENCODED_COLUMNS,
+    cases_schema, guidance_law_key, guidance_status_key, phase_key, status_key,
+    trajectories_schema, CASES_EVENT_F64, CASES_HEATING_F64, CASES_INPUT_F64, CASES_LOAD_F64,
+    CASES_MISS_F64, CASES_PEAK_F64, CASES_TABLE, CASES_TARGET_F64, DICTIONARY_ENCODED_COLUMNS,
     SCHEMA_VERSION, SCHEMA_VERSION_KEY, TABLE_KEY, TRAJECTORIES_TABLE, TRAJECTORY_F64,
 };
 use crate::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
+use crate::guidance::{GuidanceLaw, GuidanceStatus};
 use crate::kernel::{Phase, Status, TrajectorySample};
 
 /// Most rows in one row group; a part with more rows gets several row groups.
@@ -365,6 +368,40 @@ fn cases_batch_with_schema(
         extrapolated.append_value(row.result.heating_extrapolated);
     }
     columns.push(Arc::new(extrapolated.finish()));
+    let mut apogee = Float64Builder::with_capacity(n);
+    let mut law = Int32Builder::with_capacity(n);
+    for row in rows {
+        apogee.append_option(row.result.skip_apogee_km);
+        law.append_value(guidance_law_key(row.input.guidance_law));
+    }
+    columns.push(Arc::new(apogee.finish()));
+    let law_values: ArrayRef = Arc::new(StringArray::from_iter_values(GuidanceLaw::NAMES));
+    columns.push(Arc::new(DictionaryArray::try_new(
+        law.finish(),
+        law_values,
+    )?));
+    for (_, get) in CASES_TARGET_F64.iter().chain(&CASES_MISS_F64) {
+        let mut b = Float64Builder::with_capacity(n);
+        for row in rows {
+            b.append_option(get(row));
+        }
+        columns.push(Arc::new(b.finish()));
+    }
+    let mut reversals = UInt32Builder::with_capacity(n);
+    let mut gstatus = Int32Builder::with_capacity(n);
+    let mut predictions = UInt64Builder::with_capacity(n);
+    for row in rows {
+        reversals.append_option(row.guidance.map(|g| g.bank_reversals));
+        gstatus.append_option(row.guidance.map(|g| guidance_status_key(g.guidance_status)));
+        predictions.append_option(row.guidance.map(|g| g.guidance_predictions));
+    }
+    columns.push(Arc::new(reversals.finish()));
+    let gstatus_values: ArrayRef = Arc::new(StringArray::from_iter_values(GuidanceStatus::NAMES));
+    columns.push(Arc::new(DictionaryArray::try_new(
+        gstatus.finish(),
+        gstatus_values,
+    )?));
+    columns.push(Arc::new(predictions.finish()));
 
     Ok(RecordBatch::try_new(schema.clone(), columns)?)
 }

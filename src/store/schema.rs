@@ -62,6 +62,18 @@
 //! | 49 | `heat_load_convective_j_cm2` | Float64 | J/cm² | convective heat load |
 //! | 50 | `heat_load_radiative_j_cm2` | Float64 | J/cm² | radiative heat load (0 without radiation) |
 //! | 51 | `heating_extrapolated` | Boolean | – | ≥ 1 % of the heat load came from a correlation outside its fit range |
+//! | 52 | `skip_apogee_km` | Float64, nullable | km | highest apogee of a skip (an altitude maximum after the first entry with the load below 0.05 g); null when the flight did not skip |
+//! | 53 | `guidance_law` | Dictionary<Int32, Utf8> | – | bank guidance flown: `none` (the case's constant bank) or `predictor-corrector` |
+//! | 54 | `target_downrange_km` | Float64, nullable | km | design target along the entry track (null: unguided, or a point target) |
+//! | 55 | `target_crossrange_km` | Float64, nullable | km | design target to the right of the track at its end |
+//! | 56 | `target_latitude_deg` | Float64, nullable | deg | target latitude (null when unguided) |
+//! | 57 | `target_longitude_deg` | Float64, nullable | deg | target longitude |
+//! | 58 | `miss_km` | Float64, nullable | km | great-circle distance splashdown–target (null unless guided and landed) |
+//! | 59 | `miss_downrange_km` | Float64, nullable | km | miss along the entry-point-to-target great circle, positive long |
+//! | 60 | `miss_crossrange_km` | Float64, nullable | km | miss across it, positive to the right |
+//! | 61 | `bank_reversals` | UInt32, nullable | – | bank reversals commanded by the lateral logic |
+//! | 62 | `guidance_status` | Dictionary<Int32, Utf8>, nullable | – | how the law ended: `inactive`, `converged`, `saturated`, `no_solution` |
+//! | 63 | `guidance_predictions` | UInt64, nullable | – | predictor runs the law made (its cost) |
 //!
 //! Times are from the entry interface. Numbers are those of the case with the density
 //! profile off; with it on, every column from `status` on moves one place to the right.
@@ -84,6 +96,8 @@
 //! | 12 | `load_factor_g` | Float64 | g0 | aerodynamic load factor |
 //! | 13 | `heat_rate_w_cm2` | Float64 | W/cm² | stagnation heat rate, convective + radiative |
 //! | 14 | `heat_load_j_cm2` | Float64 | J/cm² | heat load accumulated so far |
+//! | 15 | `bank_deg` | Float64 | deg | bank angle flown (the actuator's) |
+//! | 16 | `bank_command_deg` | Float64 | deg | bank angle commanded (= `bank_deg` without guidance) |
 //!
 //! All `trajectories` columns are non-null.
 //!
@@ -97,7 +111,8 @@ use std::sync::Arc;
 
 use arrow_schema::{DataType, Field, Schema};
 
-use crate::campaign::row::{CaseInputs, DENSITY_PROFILE_NODES};
+use crate::campaign::row::{CaseInputs, CaseRow, DENSITY_PROFILE_NODES};
+use crate::guidance::{GuidanceLaw, GuidanceStatus};
 use crate::kernel::{CaseResult, Phase, Status, TrajectorySample};
 
 /// Metadata key naming the table of a part file: `cases` or `trajectories`.
@@ -105,7 +120,7 @@ pub const TABLE_KEY: &str = "reentry.table";
 /// Metadata key holding [`SCHEMA_VERSION`].
 pub const SCHEMA_VERSION_KEY: &str = "reentry.schema_version";
 /// Version of the column contract described in this module.
-pub const SCHEMA_VERSION: &str = "2";
+pub const SCHEMA_VERSION: &str = "3";
 
 /// Value of [`TABLE_KEY`] in `cases` parts.
 pub const CASES_TABLE: &str = "cases";
@@ -120,6 +135,16 @@ pub const fn status_key(status: Status) -> i32 {
     status as i32
 }
 
+/// Key of `guidance_law` in its dictionary, whose values are [`GuidanceLaw::NAMES`].
+pub const fn guidance_law_key(law: GuidanceLaw) -> i32 {
+    law as i32
+}
+
+/// Key of `guidance_status` in its dictionary, whose values are [`GuidanceStatus::NAMES`].
+pub const fn guidance_status_key(status: GuidanceStatus) -> i32 {
+    status as i32
+}
+
 /// Key of `phase` in the `trajectories.phase` dictionary, whose values are [`Phase::NAMES`].
 pub const fn phase_key(phase: Phase) -> i32 {
     phase as i32
@@ -131,6 +156,8 @@ pub type InputF64 = fn(&CaseInputs) -> f64;
 pub type ResultF64 = fn(&CaseResult) -> f64;
 /// Reads one nullable Float64 result column of `cases` from a row's results.
 pub type ResultOptF64 = fn(&CaseResult) -> Option<f64>;
+/// Reads one nullable Float64 column of `cases` from a whole row.
+pub type RowOptF64 = fn(&CaseRow) -> Option<f64>;
 /// Reads one Float64 column of `trajectories` from a sample.
 pub type SampleF64 = fn(&TrajectorySample) -> f64;
 
@@ -199,8 +226,31 @@ pub const CASES_EVENT_F64: [(&str, ResultOptF64); 9] = [
     ("downrange_km", |r| r.downrange_km),
 ];
 
+/// `cases` nullable Float64 target columns after `guidance_law` (schema version 3).
+pub const CASES_TARGET_F64: [(&str, RowOptF64); 4] = [
+    ("target_downrange_km", |r| r.input.target_downrange_km),
+    ("target_crossrange_km", |r| r.input.target_crossrange_km),
+    ("target_latitude_deg", |r| {
+        r.guidance.map(|g| g.target_latitude_deg)
+    }),
+    ("target_longitude_deg", |r| {
+        r.guidance.map(|g| g.target_longitude_deg)
+    }),
+];
+
+/// `cases` nullable Float64 miss columns after the target's.
+pub const CASES_MISS_F64: [(&str, RowOptF64); 3] = [
+    ("miss_km", |r| r.guidance.and_then(|g| g.miss_km)),
+    ("miss_downrange_km", |r| {
+        r.guidance.and_then(|g| g.miss_downrange_km)
+    }),
+    ("miss_crossrange_km", |r| {
+        r.guidance.and_then(|g| g.miss_crossrange_km)
+    }),
+];
+
 /// `trajectories` Float64 columns after `phase`, in table order.
-pub const TRAJECTORY_F64: [(&str, SampleF64); 10] = [
+pub const TRAJECTORY_F64: [(&str, SampleF64); 12] = [
     ("altitude_m", |s| s.altitude_m),
     ("velocity_m_s", |s| s.velocity_m_s),
     ("gamma_deg", |s| s.gamma_deg),
@@ -211,16 +261,20 @@ pub const TRAJECTORY_F64: [(&str, SampleF64); 10] = [
     ("load_factor_g", |s| s.load_factor_g),
     ("heat_rate_w_cm2", |s| s.heat_rate_w_cm2),
     ("heat_load_j_cm2", |s| s.heat_load_j_cm2),
+    ("bank_deg", |s| s.bank_deg),
+    ("bank_command_deg", |s| s.bank_command_deg),
 ];
 
 /// Columns written with Parquet dictionary encoding: the strings, plus the design factors,
 /// which take a handful of distinct values per campaign. Every other column is plain-encoded
 /// (a dictionary over continuous values only costs space and time).
-pub const DICTIONARY_ENCODED_COLUMNS: [&str; 8] = [
+pub const DICTIONARY_ENCODED_COLUMNS: [&str; 10] = [
     "vehicle",
     "status",
     "message",
     "phase",
+    "guidance_law",
+    "guidance_status",
     "design_index",
     "alpha_deg",
     "gamma_deg",
@@ -276,6 +330,14 @@ pub fn cases_schema(density_profile: bool) -> Schema {
         fields.push(Field::new(name, DataType::Float64, false));
     }
     fields.push(Field::new("heating_extrapolated", DataType::Boolean, false));
+    fields.push(Field::new("skip_apogee_km", DataType::Float64, true));
+    fields.push(Field::new("guidance_law", dictionary_utf8(), false));
+    for (name, _) in CASES_TARGET_F64.iter().chain(&CASES_MISS_F64) {
+        fields.push(Field::new(*name, DataType::Float64, true));
+    }
+    fields.push(Field::new("bank_reversals", DataType::UInt32, true));
+    fields.push(Field::new("guidance_status", dictionary_utf8(), true));
+    fields.push(Field::new("guidance_predictions", DataType::UInt64, true));
     Schema::new(fields)
 }
 
@@ -308,6 +370,18 @@ mod tests {
         }
         for phase in Phase::ALL {
             assert_eq!(Phase::NAMES[phase_key(phase) as usize], phase.as_str());
+        }
+        for law in GuidanceLaw::ALL {
+            assert_eq!(
+                GuidanceLaw::NAMES[guidance_law_key(law) as usize],
+                law.as_str()
+            );
+        }
+        for s in GuidanceStatus::ALL {
+            assert_eq!(
+                GuidanceStatus::NAMES[guidance_status_key(s) as usize],
+                s.as_str()
+            );
         }
     }
 

@@ -78,6 +78,9 @@ fn inputs(case_id: u64, vehicle_index: u16, k: f64) -> CaseInputs {
         d_heading_deg: -0.05 * k,
         d_parachute_cd_pct: 0.7 * k,
         density_perturbation,
+        guidance_law: Default::default(),
+        target_downrange_km: None,
+        target_crossrange_km: None,
     }
 }
 
@@ -110,6 +113,7 @@ fn landed(k: f64, g_max_entry: f64) -> CaseResult {
         heat_load_convective_j_cm2: 20_000.0 + k,
         heat_load_radiative_j_cm2: 10_000.0 + 1.0 / (1.0 + k),
         heating_extrapolated: k > 2.0,
+        skip_apogee_km: None,
     }
 }
 
@@ -148,18 +152,22 @@ fn sample_rows() -> Vec<CaseRow> {
         CaseRow {
             input: inputs(3, 0, 1.0),
             result: landed(1.0, 6.5),
+            guidance: None,
         },
         CaseRow {
             input: inputs(1, 1, 2.0),
             result: landed(2.0, 11.25),
+            guidance: None,
         },
         CaseRow {
             input: inputs(1 << 63, 0, 3.0),
             result: not_landed(Status::SkipOut, 3.0, "skipped out at h = 150 km"),
+            guidance: None,
         },
         CaseRow {
             input: inputs((1 << 63) + 9, 1, 4.0),
             result: failed,
+            guidance: None,
         },
     ]
 }
@@ -754,6 +762,8 @@ fn samples(n: usize, k: f64) -> Vec<TrajectorySample> {
                 load_factor_g: (t / 10.0).sin().abs() * 8.0,
                 heat_rate_w_cm2: 300.0 * (-t / 100.0).exp(),
                 heat_load_j_cm2: 30.0 * t,
+                bank_deg: 30.0,
+                bank_command_deg: 30.0 + t / 1e3,
             }
         })
         .collect()
@@ -925,7 +935,11 @@ fn fixture_rows(n: usize) -> (Vec<CaseRow>, Vec<String>) {
             result.tps_fraction_pct = 8.0 + rng.unit() * 8.0;
             result.g_max_entry = g;
             result.survivable = result.status == Status::Landed && g < 9.0;
-            CaseRow { input, result }
+            CaseRow {
+                input,
+                result,
+                guidance: None,
+            }
         })
         .collect();
     (rows, names)

@@ -116,6 +116,9 @@ fn row(
             d_heading_deg: 0.0,
             d_parachute_cd_pct: 0.0,
             density_perturbation: [0.0; DENSITY_PROFILE_NODES],
+            guidance_law: Default::default(),
+            target_downrange_km: None,
+            target_crossrange_km: None,
         },
         result: CaseResult {
             status,
@@ -146,7 +149,9 @@ fn row(
             heat_load_convective_j_cm2: 1000.0 * tps,
             heat_load_radiative_j_cm2: 0.0,
             heating_extrapolated: false,
+            skip_apogee_km: None,
         },
+        guidance: None,
     }
 }
 

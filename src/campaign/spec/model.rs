@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use crate::guidance::{GuidanceLaw, GuidanceSettings};
+use crate::kernel::control::ActuatorLimits;
 use crate::kernel::{EntryInterface, KernelSettings};
 use crate::physics::vehicle::Vehicle;
 
@@ -68,10 +70,13 @@ pub enum FactorName {
     LatitudeDeg,
     LongitudeDeg,
     MassKg,
+    /// Guided cases: the target along and across the design point's entry track.
+    TargetDownrangeKm,
+    TargetCrossrangeKm,
 }
 
 impl FactorName {
-    pub const ALL: [FactorName; 9] = [
+    pub const ALL: [FactorName; 11] = [
         FactorName::AlphaDeg,
         FactorName::GammaDeg,
         FactorName::BankDeg,
@@ -81,6 +86,8 @@ impl FactorName {
         FactorName::LatitudeDeg,
         FactorName::LongitudeDeg,
         FactorName::MassKg,
+        FactorName::TargetDownrangeKm,
+        FactorName::TargetCrossrangeKm,
     ];
 
     /// The key in the spec's `[factors]` (and `[entry]`) table.
@@ -95,6 +102,8 @@ impl FactorName {
             FactorName::LatitudeDeg => "latitude_deg",
             FactorName::LongitudeDeg => "longitude_deg",
             FactorName::MassKg => "mass_kg",
+            FactorName::TargetDownrangeKm => "target_downrange_km",
+            FactorName::TargetCrossrangeKm => "target_crossrange_km",
         }
     }
 
@@ -203,6 +212,45 @@ impl Default for NominalEntry {
     }
 }
 
+/// Where guided cases are to land.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub enum TargetSpec {
+    /// Along the great circle that leaves each design point's entry interface on its heading
+    /// (before dispersions: a dispersed entry does not move the target), then across it to
+    /// the right at its end. `None`: the downrange is `factors.target_downrange_km` (as the
+    /// crossrange is `factors.target_crossrange_km` when that factor is given).
+    AlongTrack {
+        downrange_km: Option<f64>,
+        crossrange_km: f64,
+    },
+    /// A fixed point.
+    Geographic {
+        latitude_deg: f64,
+        longitude_deg: f64,
+    },
+}
+
+/// The `[guidance]` section: the law every case flies and its parameters.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct GuidanceSpec {
+    pub law: GuidanceLaw,
+    /// Present when `law` guides.
+    pub target: Option<TargetSpec>,
+    pub settings: GuidanceSettings,
+    /// The truth model's bank actuator.
+    pub limits: ActuatorLimits,
+}
+
+impl GuidanceSpec {
+    pub fn is_default(&self) -> bool {
+        *self == GuidanceSpec::default()
+    }
+
+    pub fn guided(&self) -> bool {
+        self.law != GuidanceLaw::None
+    }
+}
+
 /// A validated campaign.
 #[derive(Clone, Debug)]
 pub struct CampaignSpec {
@@ -219,5 +267,6 @@ pub struct CampaignSpec {
     pub factors: Vec<(FactorName, Factor)>,
     pub dispersions: Dispersions,
     pub kernel: KernelSettings,
+    pub guidance: GuidanceSpec,
     pub output: OutputSpec,
 }

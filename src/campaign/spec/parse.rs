@@ -28,13 +28,14 @@ use super::limits::{
 };
 use super::model::{
     CampaignSpec, DensityProfileSpec, Design, Dispersions, Distribution, Factor, FactorName,
-    NominalEntry, OutputSpec, TrajectorySpec,
+    GuidanceSpec, NominalEntry, OutputSpec, TargetSpec, TrajectorySpec,
 };
 use super::names::{check_name, check_text, printable};
 use super::vehicle::{VehicleDef, VehicleError};
 use crate::campaign::sampling::dist::support;
 use crate::campaign::sampling::gauss_markov::{DEFAULT_CORRELATION_KM, DEFAULT_SIGMA_PCT};
 use crate::campaign::sampling::sobol::MAX_POINTS as MAX_SOBOL_POINTS;
+use crate::guidance::GuidanceLaw;
 use crate::integrate::{AdaptiveSettings, IntegratorChoice};
 use crate::kernel::{Descent, KernelSettings};
 use crate::physics::heating::{ConvectiveModel, RadiativeModel};
@@ -125,6 +126,9 @@ impl CampaignSpec {
             factors: &'a [(FactorName, Factor)],
             dispersions: &'a Dispersions,
             kernel: &'a KernelSettings,
+            // Absent while unguided, so that the specs of the open-loop study keep their hash.
+            #[serde(skip_serializing_if = "GuidanceSpec::is_default")]
+            guidance: &'a GuidanceSpec,
             output: &'a OutputSpec,
         }
         let meaning = Meaning {
@@ -135,6 +139,7 @@ impl CampaignSpec {
             factors: &self.factors,
             dispersions: &self.dispersions,
             kernel: &self.kernel,
+            guidance: &self.guidance,
             output: &self.output,
         };
         // Plain data with string keys only: serialising cannot fail (the `Debug` rendering
@@ -187,6 +192,7 @@ const TOP_KEYS: &[&str] = &[
     "integrator",
     "limits",
     "physics",
+    "guidance",
     "output",
 ];
 const ENTRY_KEYS: &[&str] = &[
@@ -219,6 +225,28 @@ const LIMITS_KEYS: &[&str] = &["g_limit", "max_time_s", "skip_out_altitude_km"];
 const PHYSICS_KEYS: &[&str] = &["rotating_earth", "heating_k", "descent", "heating"];
 const HEATING_KEYS: &[&str] = &["convective", "radiative"];
 const OUTPUT_KEYS: &[&str] = &["batch_size", "trajectories"];
+const GUIDANCE_KEYS: &[&str] = &[
+    "law",
+    "target",
+    "cycle_s",
+    "activation_g",
+    "final_bank_deg",
+    "end_speed_m_s",
+    "predictor_step_s",
+    "max_predictions",
+    "deadband_high_deg",
+    "deadband_low_deg",
+    "estimator_gain",
+    "bank_rate_deg_s",
+    "bank_accel_deg_s2",
+];
+const ALONG_TRACK_KEYS: &[&str] = &["downrange_km", "crossrange_km"];
+const GEOGRAPHIC_KEYS: &[&str] = &["latitude_deg", "longitude_deg"];
+/// Target ranges: half the Earth's circumference (beyond it the short way round is the other
+/// way), and crossranges far beyond what a capsule's lift reaches.
+const MAX_TARGET_DOWNRANGE_KM: f64 = 20_000.0;
+const MAX_TARGET_CROSSRANGE_KM: f64 = 5_000.0;
+const WHY_DOWNRANGE: &str = "half the Earth's circumference";
 const TRAJECTORY_KEYS: &[&str] = &["every", "best", "interval_s"];
 
 fn backticked(names: &[&str]) -> String {
@@ -317,6 +345,8 @@ enum Domain {
     Percent,
     /// A signed percent departure: between ±MAX_DISPERSION_PCT.
     SignedPercent,
+    /// Between the two bounds, both included.
+    Between(f64, f64),
 }
 
 const WHY_VELOCITY: &str = "above any solar-system entry: meteoroids arrive at 72 km/s at most";
@@ -343,6 +373,7 @@ impl Domain {
             Domain::PositiveUpTo(max, _) => (open(0.0), closed(max)),
             Domain::Percent => (open(-100.0), closed(MAX_DISPERSION_PCT)),
             Domain::SignedPercent => (closed(-MAX_DISPERSION_PCT), closed(MAX_DISPERSION_PCT)),
+            Domain::Between(lo, hi) => (closed(lo), closed(hi)),
         }
     }
 
@@ -379,6 +410,7 @@ impl Domain {
             Domain::SignedPercent => {
                 format!("between -{MAX_DISPERSION_PCT} % and {MAX_DISPERSION_PCT} %")
             }
+            Domain::Between(lo, hi) => format!("between {}{unit} and {}{unit}", show(lo), show(hi)),
         }
     }
 
@@ -592,6 +624,14 @@ fn factor_domain(name: FactorName) -> (Domain, &'static str) {
         FactorName::VelocityMS => (Domain::PositiveUpTo(MAX_VELOCITY_M_S, WHY_VELOCITY), " m/s"),
         FactorName::AltitudeKm => (Domain::PositiveUpTo(MAX_ALTITUDE_KM, WHY_ALTITUDE), " km"),
         FactorName::MassKg => (Domain::PositiveUpTo(MAX_MASS_KG, WHY_MASS), " kg"),
+        FactorName::TargetDownrangeKm => (
+            Domain::PositiveUpTo(MAX_TARGET_DOWNRANGE_KM, WHY_DOWNRANGE),
+            " km",
+        ),
+        FactorName::TargetCrossrangeKm => (
+            Domain::Between(-MAX_TARGET_CROSSRANGE_KM, MAX_TARGET_CROSSRANGE_KM),
+            " km",
+        ),
     }
 }
 
@@ -1072,6 +1112,7 @@ impl<'a> Cx<'a> {
         };
         self.limits(&top, &mut kernel, &entry, &factors)?;
         self.physics(&top, &mut kernel)?;
+        let guidance = self.guidance(&top, &factors)?;
         let output = self.output(&top)?;
         self.sizes(&top, design, &factors, vehicles.len(), &output)?;
 
@@ -1090,6 +1131,7 @@ impl<'a> Cx<'a> {
                 .collect(),
             dispersions,
             kernel,
+            guidance,
             output,
         })
     }
@@ -2277,6 +2319,235 @@ impl<'a> Cx<'a> {
             }
         }
         Ok(())
+    }
+
+    /// The `[guidance]` section, checked against the target factors of `[factors]`.
+    fn guidance(
+        &self,
+        top: &Tbl<'_, '_>,
+        factors: &[(FactorName, Factor, Range<usize>)],
+    ) -> Res<GuidanceSpec> {
+        let mut g = GuidanceSpec::default();
+        let target_factor = factors.iter().find(|(f, ..)| {
+            matches!(
+                f,
+                FactorName::TargetDownrangeKm | FactorName::TargetCrossrangeKm
+            )
+        });
+        let t = self.optional_table(top, "guidance")?;
+        if let Some(t) = &t {
+            self.check_keys(t, GUIDANCE_KEYS)?;
+            if let Some(n) = t.get("law") {
+                g.law = self
+                    .choice(&n, &GuidanceLaw::NAMES)?
+                    .parse()
+                    .expect("a listed name parses");
+            }
+        }
+        let t = match t {
+            Some(t) if g.guided() => t,
+            t => {
+                // Unguided: nothing else may be given.
+                return self.unguided(t.as_ref(), target_factor).map(|()| g);
+            }
+        };
+        let varies_downrange = factors
+            .iter()
+            .any(|(f, ..)| *f == FactorName::TargetDownrangeKm);
+        g.target = Some(self.target(&t, target_factor, varies_downrange)?);
+        let s = &mut g.settings;
+        let deg = |v: f64| v.to_radians();
+        for (key, domain, unit) in [
+            ("cycle_s", Domain::Between(0.1, 60.0), " s"),
+            ("activation_g", Domain::Between(0.001, 1.0), " g"),
+            ("final_bank_deg", Domain::Between(0.0, 180.0), " deg"),
+            ("end_speed_m_s", Domain::Between(100.0, 5000.0), " m/s"),
+            ("predictor_step_s", Domain::Between(0.05, 30.0), " s"),
+            ("deadband_high_deg", Domain::Between(0.0, 30.0), " deg"),
+            ("deadband_low_deg", Domain::Between(0.0, 30.0), " deg"),
+            ("estimator_gain", Domain::Between(0.0, 1.0), ""),
+            ("bank_rate_deg_s", Domain::Between(0.1, 360.0), " deg/s"),
+            ("bank_accel_deg_s2", Domain::Between(0.1, 3600.0), " deg/s²"),
+        ] {
+            let Some(n) = t.get(key) else { continue };
+            let v = self.number_in(&n, domain, unit)?;
+            match key {
+                "cycle_s" => s.cycle_s = v,
+                "activation_g" => s.activation_g = v,
+                "final_bank_deg" => s.final_bank_rad = deg(v),
+                "end_speed_m_s" => s.end_speed_m_s = v,
+                "predictor_step_s" => s.predictor_step_s = v,
+                "deadband_high_deg" => s.deadband_high_rad = deg(v),
+                "deadband_low_deg" => s.deadband_low_rad = deg(v),
+                "estimator_gain" => s.estimator_gain = v,
+                "bank_rate_deg_s" => g.limits.rate_rad_s = deg(v),
+                _ => g.limits.accel_rad_s2 = deg(v),
+            }
+        }
+        if let Some(n) = t.get("max_predictions") {
+            let m = self.integer_at_least(&n, 1)?;
+            if m > 100 {
+                return Err(self.err(
+                    n.span(),
+                    &n.field,
+                    format!("must be at most 100 predictions a cycle, got {m}"),
+                ));
+            }
+            s.max_predictions = m as u32;
+        }
+        if s.deadband_low_rad > s.deadband_high_rad {
+            let n = t
+                .get("deadband_low_deg")
+                .or_else(|| t.get("deadband_high_deg"))
+                .expect("a default pair is ordered");
+            return Err(self.err(
+                n.span(),
+                &n.field,
+                format!(
+                    "the deadband at the end speed ({} deg) must not be wider than the one at                      entry speed, deadband_high_deg ({} deg)",
+                    show(s.deadband_low_rad.to_degrees()),
+                    show(s.deadband_high_rad.to_degrees())
+                ),
+            ));
+        }
+        Ok(g)
+    }
+
+    /// An unguided campaign gives no guidance parameter and no target factor.
+    fn unguided(
+        &self,
+        t: Option<&Tbl<'_, '_>>,
+        target_factor: Option<&(FactorName, Factor, Range<usize>)>,
+    ) -> Res<()> {
+        let stray = t.and_then(|t| {
+            t.nodes()
+                .into_iter()
+                .find(|(k, _)| *k != "law")
+                .map(|(_, n)| (n.key.clone(), n.field))
+        });
+        let stray = stray.or_else(|| {
+            target_factor.map(|(f, _, span)| (span.clone(), format!("factors.{}", f.key())))
+        });
+        match stray {
+            Some((span, field)) => Err(self.err(
+                span,
+                &field,
+                "applies to guided cases only; set [guidance] law = \"predictor-corrector\"",
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// The guided cases' target: `target = { downrange_km, crossrange_km }` or
+    /// `{ latitude_deg, longitude_deg }`, or the target factors.
+    fn target(
+        &self,
+        t: &Tbl<'_, '_>,
+        factor: Option<&(FactorName, Factor, Range<usize>)>,
+        varies_downrange: bool,
+    ) -> Res<TargetSpec> {
+        let example = "a table, e.g. target = { downrange_km = 3000.0, crossrange_km = 0.0 } or \
+                       target = { latitude_deg = -10.0, longitude_deg = 27.0 }";
+        let need_downrange = |span: Range<usize>, field: &str| {
+            self.err(
+                span,
+                field,
+                "an along-track target needs `downrange_km` (here, or as \
+                 factors.target_downrange_km)",
+            )
+        };
+        let Some(n) = t.get("target") else {
+            if factor.is_none() {
+                return Err(self.missing(
+                    t,
+                    "target",
+                    format!(
+                        "guided cases need a target: {example}, or factors.target_downrange_km"
+                    ),
+                ));
+            }
+            if !varies_downrange {
+                return Err(need_downrange(t.span.clone(), &t.path("target")));
+            }
+            return Ok(TargetSpec::AlongTrack {
+                downrange_km: None,
+                crossrange_km: 0.0,
+            });
+        };
+        let tt = self.table(&n, example)?;
+        let geographic = GEOGRAPHIC_KEYS.iter().any(|k| tt.has(k));
+        let along = ALONG_TRACK_KEYS.iter().any(|k| tt.has(k));
+        if geographic && along {
+            return Err(self.err(
+                tt.span.clone(),
+                &tt.field,
+                "give the target either along the entry track (downrange_km, crossrange_km) or \
+                 as a point (latitude_deg, longitude_deg), not both",
+            ));
+        }
+        if geographic {
+            self.check_keys(&tt, GEOGRAPHIC_KEYS)?;
+            if let Some((f, _, span)) = factor {
+                return Err(self.err(
+                    span.clone(),
+                    &format!("factors.{}", f.key()),
+                    "varies a target along the entry track, but `guidance.target` is a fixed \
+                     point (latitude_deg, longitude_deg); give one or the other",
+                ));
+            }
+            let get = |key: &str, domain: Domain| -> Res<f64> {
+                match tt.get(key) {
+                    Some(n) => self.number_in(&n, domain, " deg"),
+                    None => Err(self.missing(
+                        &tt,
+                        key,
+                        format!(
+                            "missing `{key}`: a point target needs latitude_deg and \
+                             longitude_deg"
+                        ),
+                    )),
+                }
+            };
+            return Ok(TargetSpec::Geographic {
+                latitude_deg: get("latitude_deg", Domain::Between(-90.0, 90.0))?,
+                longitude_deg: get("longitude_deg", Domain::Any)?,
+            });
+        }
+        self.check_keys(&tt, ALONG_TRACK_KEYS)?;
+        let mut downrange_km = None;
+        let mut crossrange_km = 0.0;
+        for (key, name) in [
+            ("downrange_km", FactorName::TargetDownrangeKm),
+            ("crossrange_km", FactorName::TargetCrossrangeKm),
+        ] {
+            let Some(n) = tt.get(key) else { continue };
+            if let Some((_, _, span)) = factor.filter(|(f, ..)| *f == name) {
+                let (line, _) = self.line_col(span.start);
+                return Err(self.err(
+                    n.key.clone(),
+                    &n.field,
+                    format!(
+                        "is given both here and as `factors.{}` (line {line}); give it in one \
+                         place: here for one target, in [factors] to vary it",
+                        name.key()
+                    ),
+                ));
+            }
+            let (domain, unit) = factor_domain(name);
+            let v = self.number_in(&n, domain, unit)?;
+            if key == "downrange_km" {
+                downrange_km = Some(v);
+            } else {
+                crossrange_km = v;
+            }
+        }
+        if downrange_km.is_none() && !varies_downrange {
+            return Err(need_downrange(tt.span.clone(), &tt.field));
+        }
+        Ok(TargetSpec::AlongTrack {
+            downrange_km,
+            crossrange_km,
+        })
     }
 
     fn output(&self, top: &Tbl<'_, '_>) -> Res<OutputSpec> {

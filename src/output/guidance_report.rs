@@ -1,0 +1,153 @@
+//! The guidance part of `reentry report`: per vehicle and target, the miss statistics, the
+//! bank reversals and the law's statuses of the guided cases.
+//!
+//! Percentiles need every miss of a group: they are kept as f32 (4 bytes a guided case, 4 MB
+//! for a million), the only part of the report that grows with the table.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::guidance::GuidanceStatus;
+use crate::store::cases::CaseRecord;
+
+/// Miss radii whose shares are reported, km.
+pub const WITHIN_KM: [f64; 4] = [1.0, 2.0, 5.0, 10.0];
+
+/// One vehicle's cases flown to one target.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TargetSummary {
+    pub vehicle: String,
+    /// How the spec gave the target: "downrange 3000 km, crossrange 0 km" or "lat …, lon …".
+    pub target: String,
+    pub target_latitude_deg: f64,
+    pub target_longitude_deg: f64,
+    pub cases: u64,
+    /// Cases with a miss (landed).
+    pub landed: u64,
+    pub miss_median_km: Option<f64>,
+    pub miss_p95_km: Option<f64>,
+    pub miss_p99_km: Option<f64>,
+    pub miss_max_km: Option<f64>,
+    /// Share of all the group's cases (landed or not) within each of [`WITHIN_KM`], %.
+    pub within_pct: BTreeMap<String, f64>,
+    pub bank_reversals_median: f64,
+    pub bank_reversals_max: u64,
+    /// Cases per guidance status.
+    pub guidance_status: BTreeMap<&'static str, u64>,
+}
+
+/// Accumulates the guided cases of a scan.
+#[derive(Default)]
+pub struct GuidanceAcc {
+    groups: BTreeMap<(u16, String), Group>,
+}
+
+#[derive(Default)]
+struct Group {
+    latitude_deg: f64,
+    longitude_deg: f64,
+    cases: u64,
+    misses: Vec<f32>,
+    reversals: Vec<u32>,
+    status: [u64; GuidanceStatus::ALL.len()],
+}
+
+impl GuidanceAcc {
+    pub fn add(&mut self, r: &CaseRecord) {
+        let Some(g) = r.guided else { return };
+        let key = match g.target_downrange_km {
+            Some(d) => format!(
+                "downrange {} km, crossrange {} km",
+                d,
+                g.target_crossrange_km.unwrap_or(0.0)
+            ),
+            None => format!(
+                "lat {:.4} deg, lon {:.4} deg",
+                g.target_latitude_deg, g.target_longitude_deg
+            ),
+        };
+        let group = self.groups.entry((r.vehicle, key)).or_default();
+        group.latitude_deg = g.target_latitude_deg;
+        group.longitude_deg = g.target_longitude_deg;
+        group.cases += 1;
+        if let Some(m) = g.miss_km {
+            group.misses.push(m as f32);
+        }
+        group
+            .reversals
+            .push(g.bank_reversals.min(u64::from(u32::MAX)) as u32);
+        group.status[g.status as usize] += 1;
+    }
+
+    /// The summaries, by vehicle (in the campaign's order) and target.
+    pub fn finish(self, vehicles: &[String]) -> Vec<TargetSummary> {
+        self.groups
+            .into_iter()
+            .map(|((v, target), mut g)| {
+                g.misses.sort_by(f32::total_cmp);
+                g.reversals.sort_unstable();
+                let m = &g.misses;
+                let pct = |p: f64| nearest_rank(m, p).map(f64::from);
+                let within_pct = WITHIN_KM
+                    .iter()
+                    .map(|&r| {
+                        let n = m.iter().filter(|&&x| f64::from(x) <= r).count();
+                        (format!("{r} km"), 100.0 * n as f64 / g.cases as f64)
+                    })
+                    .collect();
+                let guidance_status = GuidanceStatus::ALL
+                    .iter()
+                    .filter(|s| g.status[**s as usize] > 0)
+                    .map(|s| (s.as_str(), g.status[*s as usize]))
+                    .collect();
+                TargetSummary {
+                    vehicle: vehicles
+                        .get(usize::from(v))
+                        .cloned()
+                        .unwrap_or_else(|| format!("vehicle {v}")),
+                    target,
+                    target_latitude_deg: g.latitude_deg,
+                    target_longitude_deg: g.longitude_deg,
+                    cases: g.cases,
+                    landed: m.len() as u64,
+                    miss_median_km: pct(0.5),
+                    miss_p95_km: pct(0.95),
+                    miss_p99_km: pct(0.99),
+                    miss_max_km: m.last().map(|&x| f64::from(x)),
+                    within_pct,
+                    bank_reversals_median: nearest_rank(&g.reversals, 0.5).map_or(0.0, f64::from),
+                    bank_reversals_max: g.reversals.last().map_or(0, |&r| u64::from(r)),
+                    guidance_status,
+                }
+            })
+            .collect()
+    }
+}
+
+/// The nearest-rank `p`-quantile of sorted `xs`: the smallest value with at least a share `p`
+/// of the values at or below it.
+fn nearest_rank<T: Copy>(xs: &[T], p: f64) -> Option<T> {
+    if xs.is_empty() {
+        return None;
+    }
+    let rank = (p * xs.len() as f64).ceil().max(1.0) as usize;
+    Some(xs[rank.min(xs.len()) - 1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_rank_by_hand() {
+        let xs: Vec<u32> = (1..=100).collect();
+        assert_eq!(nearest_rank(&xs, 0.5), Some(50));
+        assert_eq!(nearest_rank(&xs, 0.95), Some(95));
+        assert_eq!(nearest_rank(&xs, 0.99), Some(99));
+        assert_eq!(nearest_rank(&[7u32], 0.99), Some(7));
+        assert_eq!(nearest_rank::<u32>(&[], 0.5), None);
+        // Four values: the median is the second (50 % at or below it).
+        assert_eq!(nearest_rank(&[1u32, 2, 3, 4], 0.5), Some(2));
+    }
+}
