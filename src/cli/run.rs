@@ -8,7 +8,7 @@ use super::{usage, EXIT_OK};
 use crate::campaign::expand::Expansion;
 use crate::campaign::progress::fmt_duration;
 use crate::campaign::shard::Shard;
-use crate::campaign::spec::{load_spec, CampaignSpec, Design, Factor};
+use crate::campaign::spec::{load_spec, CampaignSpec, Design, Factor, TargetSpec};
 use crate::integrate::IntegratorChoice;
 use crate::kernel::Status;
 use crate::store::run::{self as runner, RunOptions, RunSummary};
@@ -301,4 +301,32 @@ pub fn print_plan(spec: &CampaignSpec) {
         k.max_time_s,
         k.skip_out_altitude_m / 1e3
     );
+    let g = &spec.guidance;
+    let target = match g.target {
+        None => String::new(),
+        Some(TargetSpec::AlongTrack {
+            downrange_km,
+            crossrange_km,
+        }) => {
+            let down =
+                downrange_km.map_or("factors.target_downrange_km".into(), |d| format!("{d} km"));
+            format!(", target {down} along the entry track, {crossrange_km} km to its right")
+        }
+        Some(TargetSpec::Geographic {
+            latitude_deg,
+            longitude_deg,
+        }) => format!(", target lat {latitude_deg} deg, lon {longitude_deg} deg"),
+    };
+    let s = &g.settings;
+    let settings = if g.guided() {
+        format!(
+            "; cycle {} s, final bank {} deg, bank rate {} deg/s",
+            s.cycle_s,
+            s.final_bank_rad.to_degrees(),
+            g.limits.rate_rad_s.to_degrees()
+        )
+    } else {
+        " (each case flies its constant bank)".into()
+    };
+    println!("guidance    {}{target}{settings}", g.law);
 }

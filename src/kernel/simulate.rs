@@ -807,3 +807,37 @@ fn sanitize(r: &mut CaseResult) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A state on a non-rotating Earth at altitude `h` with horizontal speed `v` (γ = 0: an
+    /// apsis of its Kepler orbit).
+    fn horizontal(h: f64, v: f64) -> EntryState {
+        EntryState::from([v, 0.0, 0.0, h, 0.0, 0.0, 0.0, 0.0])
+    }
+
+    #[test]
+    fn kepler_return_from_apogee_to_the_mean_radius() {
+        let p = Planet::earth(false);
+        let (mu, re) = (p.mu_m3_s2, p.radius_m);
+        // Apogee at 300 km, perigee at 100 km: v at apogee from vis-viva.
+        let (ra, rp) = (re + 300e3, re + 100e3);
+        let a = 0.5 * (ra + rp);
+        let e = (ra - rp) / (ra + rp);
+        let v = (mu * (2.0 / ra - 1.0 / a)).sqrt();
+        // At r = a the eccentric anomaly is π/2 (r = a(1 − e cos E)), so from apogee (E = π)
+        // the mean anomaly swept is π − (π/2 − e) = π/2 + e.
+        let back = kepler_return(&p, &horizontal(300e3, v), 200e3).unwrap();
+        let expected = (std::f64::consts::FRAC_PI_2 + e) / (mu / (a * a * a)).sqrt();
+        assert!(
+            (back - expected).abs() < 1e-9 * expected,
+            "{back} {expected}"
+        );
+        // A perigee above the interface never comes back; nor does an escape.
+        assert!(kepler_return(&p, &horizontal(300e3, v), 50e3).is_none());
+        let escape = (2.0 * mu / ra).sqrt() * 1.01;
+        assert!(kepler_return(&p, &horizontal(300e3, escape), 100e3).is_none());
+    }
+}

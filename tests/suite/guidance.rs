@@ -132,11 +132,96 @@ fn the_density_estimate_absorbs_an_atmosphere_the_law_does_not_know() {
 }
 
 #[test]
+fn skip_entries_land_within_a_kilometre_of_long_targets() {
+    // 6,000–10,000 km need a skip: the law lofts the capsule out of the sensible atmosphere
+    // and brings it back. Each lands within 1 km; the longer two fly a real skip (an apogee
+    // with the load below 0.05 g), and none of them is a skip-out. Measured: misses
+    // 0.41–0.78 km, apogees 95–122 km, g_max_entry 5.7–8.3 g.
+    for down in [6_000.0, 8_000.0, 10_000.0] {
+        for cross in [0.0, 100.0, -100.0] {
+            let (r, status, miss) = fly(standard_table(), target(down, cross));
+            assert_eq!(r.status, Status::Landed, "{down} {cross}: {:?}", r.message);
+            assert_eq!(status, GuidanceStatus::Converged, "{down} {cross}");
+            assert!(miss < 1.0, "{down} km, {cross} km: missed by {miss} km");
+            if down >= 8_000.0 {
+                let apogee = r.skip_apogee_km.unwrap_or(0.0);
+                assert!(
+                    (90.0..200.0).contains(&apogee),
+                    "{down} {cross}: skip apogee {apogee} km"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_skip_that_comes_back_is_a_flight_and_one_that_leaves_is_a_skip_out() {
+    // Guided to 14,000 km the law saturates lift up: the capsule climbs through the skip-out
+    // altitude (200 km) on an arc that falls back within the time limit, so the kernel flies
+    // on to a splashdown (far short: the target is out of reach), and the row says so.
+    let (r, status, _) = fly(standard_table(), target(14_000.0, 0.0));
+    assert_eq!(r.status, Status::Landed, "{:?}", r.message);
+    assert_eq!(status, GuidanceStatus::Saturated);
+    assert!(r.skip_apogee_km.unwrap() > 200.0, "{:?}", r.skip_apogee_km);
+    // The same climb without guidance (the paper's open-loop entry, full lift up at a shallow
+    // γ) ends at the skip-out altitude, as the paper counts it.
+    let mut c = case();
+    c.entry.gamma_rad = (-5.0f64).to_radians();
+    let r = reentry::kernel::simulate(&c, &KernelSettings::default(), standard_table());
+    assert_eq!(r.status, Status::SkipOut, "{:?}", r.message);
+    assert!(r.splash_time_s.is_none());
+}
+
+#[test]
 fn an_unreachable_target_saturates_and_says_so() {
     // 20,000 km, half the globe: every bank the law can choose lands short or leaves for
-    // good, and it flies full lift up, saying it is saturated. (The kernel then ends the case
-    // as `skip_out` at 200 km: skips that come back are not flown yet.)
+    // good, and it flies full lift up, saying it is saturated.
     let (r, status, miss) = fly(standard_table(), target(20_000.0, 0.0));
     assert_eq!(status, GuidanceStatus::Saturated, "{:?}", r.status);
     assert!(miss > 1_000.0);
+}
+
+/// The Monte Carlo acceptance: the shipped `campaigns/guided-footprint.toml` (1,000 dispersed
+/// cases at each of a 3,000 km and an 8,000 km target), run by the CLI, summarised by
+/// `reentry report --json`.
+#[test]
+fn the_dispersed_footprint_is_within_a_few_kilometres() {
+    let spec = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/campaigns/guided-footprint.toml"
+    );
+    let out = crate::common::scratch("guidance", "footprint");
+    let bin = env!("CARGO_BIN_EXE_reentry");
+    let run = std::process::Command::new(bin)
+        .args(["run", spec, "--quiet", "--output"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report = std::process::Command::new(bin)
+        .args(["report", "--json"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(report.status.success());
+    let json: serde_json::Value = serde_json::from_slice(&report.stdout).unwrap();
+    let v = &json["vehicles"][0];
+    assert_eq!(v["status_counts"]["failed"], 0, "{v}");
+    let groups = json["guidance"].as_array().unwrap();
+    assert_eq!(groups.len(), 2);
+    // Measured: median 0.61 and 0.62 km, 99th percentile 1.29 and 1.49 km, max 1.65 and
+    // 2.69 km; 1,000 of 1,000 land at each target.
+    for g in groups {
+        assert_eq!(g["cases"], 1000, "{g}");
+        assert_eq!(g["landed"], 1000, "{g}");
+        let median = g["miss_median_km"].as_f64().unwrap();
+        let p99 = g["miss_p99_km"].as_f64().unwrap();
+        assert!(median <= 1.0, "{g}");
+        assert!(p99 <= 5.0, "{g}");
+        assert_eq!(g["within_pct"]["5 km"], 100.0, "{g}");
+    }
 }

@@ -381,7 +381,7 @@ fn bits(xs: &[f64]) -> Vec<u64> {
 }
 
 /// The contract column list without the density profile, independent of the schema module.
-const CASES_COLUMNS: [&str; 51] = [
+const CASES_COLUMNS: [&str; 63] = [
     "case_id",
     "vehicle",
     "design_index",
@@ -433,6 +433,18 @@ const CASES_COLUMNS: [&str; 51] = [
     "heat_load_convective_j_cm2",
     "heat_load_radiative_j_cm2",
     "heating_extrapolated",
+    "skip_apogee_km",
+    "guidance_law",
+    "target_downrange_km",
+    "target_crossrange_km",
+    "target_latitude_deg",
+    "target_longitude_deg",
+    "miss_km",
+    "miss_downrange_km",
+    "miss_crossrange_km",
+    "bank_reversals",
+    "guidance_status",
+    "guidance_predictions",
 ];
 
 /// The contract column list; the profile column goes after the inputs.
@@ -448,7 +460,10 @@ fn expected_cases_columns(profile: bool) -> Vec<&'static str> {
 fn expected_type(name: &str) -> (DataType, bool) {
     match name {
         "case_id" | "design_index" | "steps" | "rhs_evals" => (DataType::UInt64, false),
-        "vehicle" | "status" => (dictionary_utf8(), false),
+        "vehicle" | "status" | "guidance_law" => (dictionary_utf8(), false),
+        "guidance_status" => (dictionary_utf8(), true),
+        "bank_reversals" => (DataType::UInt32, true),
+        "guidance_predictions" => (DataType::UInt64, true),
         "message" => (DataType::Utf8, true),
         "survivable" | "heating_extrapolated" => (DataType::Boolean, false),
         "density_perturbation" => (
@@ -466,7 +481,15 @@ fn expected_type(name: &str) -> (DataType, bool) {
         | "splash_latitude_deg"
         | "splash_longitude_deg"
         | "splash_speed_m_s"
-        | "downrange_km" => (DataType::Float64, true),
+        | "downrange_km"
+        | "skip_apogee_km"
+        | "target_downrange_km"
+        | "target_crossrange_km"
+        | "target_latitude_deg"
+        | "target_longitude_deg"
+        | "miss_km"
+        | "miss_downrange_km"
+        | "miss_crossrange_km" => (DataType::Float64, true),
         _ => (DataType::Float64, false),
     }
 }
@@ -820,7 +843,9 @@ fn trajectories_round_trip() {
                 "mach",
                 "load_factor_g",
                 "heat_rate_w_cm2",
-                "heat_load_j_cm2"
+                "heat_load_j_cm2",
+                "bank_deg",
+                "bank_command_deg"
             ]
         );
         assert!(schema.fields().iter().all(|f| !f.is_nullable()));
@@ -839,6 +864,8 @@ fn trajectories_round_trip() {
             "load_factor_g",
             "heat_rate_w_cm2",
             "heat_load_j_cm2",
+            "bank_deg",
+            "bank_command_deg",
         ]
         .iter()
         .map(|n| f64s(batch, n))
@@ -861,6 +888,8 @@ fn trajectories_round_trip() {
                 s.load_factor_g,
                 s.heat_rate_w_cm2,
                 s.heat_load_j_cm2,
+                s.bank_deg,
+                s.bank_command_deg,
             ];
             for (c, w) in cols.iter().zip(want) {
                 assert_eq!(c[r].to_bits(), w.to_bits());

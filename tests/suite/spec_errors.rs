@@ -28,6 +28,45 @@ fn close(actual: f64, expected: f64) {
 
 /// (file in tests/specs/bad, line, field, fragment of the message).
 const BAD: &[(&str, usize, Option<&str>, &str)] = &[
+    // Guidance.
+    ("guidance-cycle-zero.toml", 16, Some("guidance.cycle_s"), "must be between 0.1 s and 60 s, got 0"),
+    (
+        "guidance-downrange-too-far.toml",
+        15,
+        Some("guidance.target.downrange_km"),
+        "must be at most 20000 km (half the Earth's circumference), got 25000",
+    ),
+    (
+        "guidance-downrange-twice.toml",
+        16,
+        Some("guidance.target.downrange_km"),
+        "is given both here and as `factors.target_downrange_km` (line 12)",
+    ),
+    (
+        "guidance-key-unguided.toml",
+        14,
+        Some("guidance.cycle_s"),
+        "applies to guided cases only; set [guidance] law = \"predictor-corrector\"",
+    ),
+    (
+        "guidance-law-typo.toml",
+        14,
+        Some("guidance.law"),
+        "unknown value \"predictor_corrector\" (did you mean \"predictor-corrector\"?)",
+    ),
+    ("guidance-no-target.toml", 13, Some("guidance.target"), "guided cases need a target"),
+    (
+        "guidance-target-both.toml",
+        15,
+        Some("guidance.target"),
+        "give the target either along the entry track",
+    ),
+    (
+        "guidance-target-factor-unguided.toml",
+        12,
+        Some("factors.target_downrange_km"),
+        "applies to guided cases only",
+    ),
     // Unknown keys.
     ("unknown-key-top.toml", 4, Some("sede"), "unknown field `sede` (did you mean `seed`?)"),
     (
