@@ -86,15 +86,14 @@ fn benches(c: &mut Criterion) {
     }
 }
 
-/// One guided case to a 3,000 km target (the truncated sphere at α −20°). Slow (a prediction
-/// per corrector step, some 1,400 a case), so few samples.
+/// One guided case to a 3,000 km direct target and one to an 8,000 km skip target (the
+/// truncated sphere at α −20°). Slow (one to two predictions a guidance cycle, 1,000–1,300 a
+/// case), so few samples.
 fn guided(c: &mut Criterion) {
     use reentry::dynamics::entry::Planet;
-    use reentry::guidance::geo::destination;
     use reentry::guidance::{GuidanceSettings, PredictorCorrector, Target};
     use reentry::kernel::control::ActuatorLimits;
     use reentry::kernel::simulate_controlled;
-    use reentry::physics::constants::EARTH_RADIUS_M;
     let air = standard_table();
     let case = EntryCase {
         vehicle: EntryVehicle::at_alpha(
@@ -104,40 +103,33 @@ fn guided(c: &mut Criterion) {
         entry: EntryInterface::default(),
         bank_rad: 0.0,
     };
-    let (lat, lon) = destination(
-        0.0,
-        0.0,
-        std::f64::consts::FRAC_PI_2,
-        3.0e6 / EARTH_RADIUS_M,
-    );
-    let target = Target {
-        latitude_rad: lat,
-        longitude_rad: lon,
-    };
     let settings = KernelSettings::default();
     let mut g = c.benchmark_group("guided");
     g.sample_size(10);
-    g.bench_function("case_guided_3000_km", |b| {
-        b.iter(|| {
-            let law = PredictorCorrector::new(
-                GuidanceSettings::default(),
-                target,
-                case.vehicle,
-                Planet::earth(true),
-                air,
-                ActuatorLimits::default(),
-                0.0,
-            );
-            black_box(simulate_controlled(
-                black_box(&case),
-                &settings,
-                air,
-                &mut (),
-                law,
-                ActuatorLimits::default(),
-            ))
-        })
-    });
+    for km in [3000, 8000] {
+        let target = Target::along_track(0.0, 0.0, 0.0, f64::from(km) * 1e3, 0.0);
+        g.bench_function(format!("case_guided_{km}_km"), |b| {
+            b.iter(|| {
+                let law = PredictorCorrector::new(
+                    GuidanceSettings::default(),
+                    target,
+                    case.vehicle,
+                    Planet::earth(true),
+                    air,
+                    ActuatorLimits::default(),
+                    0.0,
+                );
+                black_box(simulate_controlled(
+                    black_box(&case),
+                    &settings,
+                    air,
+                    &mut (),
+                    law,
+                    ActuatorLimits::default(),
+                ))
+            })
+        });
+    }
     g.finish();
 }
 

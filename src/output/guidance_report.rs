@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::guidance::GuidanceStatus;
-use crate::store::cases::CaseRecord;
+use crate::store::cases::{CaseRecord, GuidedRecord};
 
 /// Miss radii whose shares are reported, km.
 pub const WITHIN_KM: [f64; 4] = [1.0, 2.0, 5.0, 10.0];
@@ -53,20 +53,26 @@ struct Group {
     status: [u64; GuidanceStatus::ALL.len()],
 }
 
+/// How a guided case's target reads in the report and the figures: "downrange 3000 km,
+/// crossrange 0 km" for an along-track target, "lat …, lon …" for a point.
+pub fn target_label(g: &GuidedRecord) -> String {
+    match g.target_downrange_km {
+        Some(d) => format!(
+            "downrange {} km, crossrange {} km",
+            d,
+            g.target_crossrange_km.unwrap_or(0.0)
+        ),
+        None => format!(
+            "lat {:.4} deg, lon {:.4} deg",
+            g.target_latitude_deg, g.target_longitude_deg
+        ),
+    }
+}
+
 impl GuidanceAcc {
     pub fn add(&mut self, r: &CaseRecord) {
         let Some(g) = r.guided else { return };
-        let key = match g.target_downrange_km {
-            Some(d) => format!(
-                "downrange {} km, crossrange {} km",
-                d,
-                g.target_crossrange_km.unwrap_or(0.0)
-            ),
-            None => format!(
-                "lat {:.4} deg, lon {:.4} deg",
-                g.target_latitude_deg, g.target_longitude_deg
-            ),
-        };
+        let key = target_label(&g);
         let group = self.groups.entry((r.vehicle, key)).or_default();
         group.latitude_deg = g.target_latitude_deg;
         group.longitude_deg = g.target_longitude_deg;

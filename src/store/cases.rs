@@ -58,12 +58,14 @@ const BASE_COLUMNS: [&str; 11] = [
     "entry_gamma_deg",
 ];
 /// The guidance columns (schema version 3), read by every scan.
-const GUIDANCE_COLUMNS: [&str; 7] = [
+const GUIDANCE_COLUMNS: [&str; 9] = [
     "target_downrange_km",
     "target_crossrange_km",
     "target_latitude_deg",
     "target_longitude_deg",
     "miss_km",
+    "miss_downrange_km",
+    "miss_crossrange_km",
     "bank_reversals",
     "guidance_status",
 ];
@@ -100,8 +102,11 @@ pub struct GuidedRecord {
     pub target_crossrange_km: Option<f64>,
     pub target_latitude_deg: f64,
     pub target_longitude_deg: f64,
-    /// None unless landed.
+    /// None unless landed; the miss along (positive long) and across (positive right) the
+    /// entry-to-target track.
     pub miss_km: Option<f64>,
+    pub miss_downrange_km: Option<f64>,
+    pub miss_crossrange_km: Option<f64>,
     pub bank_reversals: u64,
     pub status: GuidanceStatus,
 }
@@ -129,6 +134,8 @@ impl From<&crate::campaign::row::CaseRow> for CaseRecord {
                 target_latitude_deg: g.target_latitude_deg,
                 target_longitude_deg: g.target_longitude_deg,
                 miss_km: g.miss_km,
+                miss_downrange_km: g.miss_downrange_km,
+                miss_crossrange_km: g.miss_crossrange_km,
                 bank_reversals: u64::from(g.bank_reversals),
                 status: g.guidance_status,
             }),
@@ -251,15 +258,18 @@ fn decode(
                 .map_err(|_| table_err!("unknown guidance status {s:?}"))
         },
     )?;
-    let [down, cross, tlat, tlon, miss] = [
+    let [down, cross, tlat, tlon, miss, miss_down, miss_cross] = [
         "target_downrange_km",
         "target_crossrange_km",
         "target_latitude_deg",
         "target_longitude_deg",
         "miss_km",
+        "miss_downrange_km",
+        "miss_crossrange_km",
     ]
     .map(|name| nullable_f64_column(batch, name));
     let (down, cross, tlat, tlon, miss) = (down?, cross?, tlat?, tlon?, miss?);
+    let (miss_down, miss_cross) = (miss_down?, miss_cross?);
     let reversals = nullable_u64_values(column(batch, "bank_reversals")?, "bank_reversals")?;
     let guided = |i: usize| -> Result<Option<GuidedRecord>> {
         let Some(status) = guidance_status[i] else {
@@ -274,6 +284,8 @@ fn decode(
             target_latitude_deg: lat,
             target_longitude_deg: lon,
             miss_km: opt(Some(miss), i),
+            miss_downrange_km: opt(Some(miss_down), i),
+            miss_crossrange_km: opt(Some(miss_cross), i),
             bank_reversals: reversals[i].unwrap_or(0),
             status,
         }))

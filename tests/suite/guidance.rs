@@ -104,7 +104,7 @@ fn fly<D: DensityModel>(truth: &D, t: Target) -> (CaseResult, GuidanceStatus, f6
 
 #[test]
 fn direct_entries_land_within_a_kilometre_of_their_targets() {
-    // Measured: 0.27–0.66 km, with g_max_entry 5.5–8.6 g.
+    // Measured: 0.37–0.77 km, with g_max_entry 5.5–8.6 g.
     for down in [2_000.0, 3_000.0, 4_500.0] {
         for cross in [0.0, 100.0, -100.0] {
             let (r, status, miss) = fly(standard_table(), target(down, cross));
@@ -119,10 +119,11 @@ fn direct_entries_land_within_a_kilometre_of_their_targets() {
 #[test]
 fn the_density_estimate_absorbs_an_atmosphere_the_law_does_not_know() {
     // The truth is 10 % denser than the onboard atmosphere; the sensed drag says so.
-    // Measured: 0.65 km at 2,000 km, 0.53 km at 4,500 km (0.45 and 0.49 in the nominal air).
+    // Measured: 0.67 km at 2,000 km, 0.65 km at 4,500 km (0.47 and 0.61 in the nominal air).
     for down in [2_000.0, 4_500.0] {
         let (_, _, open) = fly(&Denser(1.0), target(down, 0.0));
         let (_, status, miss) = fly(&Denser(1.1), target(down, 0.0));
+        println!("{down} km: {miss:.3} km in the denser air, {open:.3} km in the nominal");
         assert_eq!(status, GuidanceStatus::Converged);
         assert!(
             miss < 1.0,

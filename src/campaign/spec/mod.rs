@@ -72,6 +72,10 @@
 //! heating_k = 1.74153e-4            # Sutton–Graves constant, SI (> 0, at most 1e-2)
 //! descent = "quasi-steady"          # or "full": Eqs. 7–12 all the way to the water
 //!
+//! [guidance]                        # optional; default law = "none" (constant bank)
+//! law = "predictor-corrector"
+//! target = { downrange_km = 3000.0, crossrange_km = 0.0 }
+//!
 //! [output]                          # optional
 //! batch_size = 4096                 # cases per batch and per Parquet part, 1 ..= 1000000
 //!                                   # (at most 1000000 batches)
@@ -137,7 +141,9 @@
 //! The case inputs that vary over the design, each in the unit of its name: `alpha_deg`
 //! (angle of attack) and `gamma_deg` (entry flight-path angle, negative below the horizon)
 //! are required; `bank_deg`, `velocity_m_s`, `altitude_km`, `heading_deg`, `latitude_deg`,
-//! `longitude_deg` and `mass_kg` (replacing the vehicle's mass) are optional. Factors keep
+//! `longitude_deg` and `mass_kg` (replacing the vehicle's mass) are optional, and so are
+//! `target_downrange_km` (0, 20000] and `target_crossrange_km` [−5000, 5000] of guided
+//! campaigns (see `[guidance]`). Factors keep
 //! these units in the model (see [`FactorName`]) and are stored in the order of
 //! [`FactorName::ALL`], whatever the order in the file. Each factor is one of:
 //!
@@ -220,6 +226,20 @@
 //! `descent`: `"quasi-steady"` (default; the terminal descent under the open mains as a
 //! quasi-steady model, see `kernel::descent`) or `"full"`.
 //! Anything not given keeps [`KernelSettings::default`](crate::kernel::KernelSettings).
+//!
+//! ## `[guidance]`
+//!
+//! `law`: `"none"` (default: every case flies its constant bank, and no other guidance key
+//! or target factor may be given) or `"predictor-corrector"`, which needs a target: `target =
+//! { downrange_km, crossrange_km }` (along the great circle leaving each design point's entry
+//! on its heading, then to its right; crossrange default 0; either may instead be a factor,
+//! not both) or `target = { latitude_deg, longitude_deg }` (latitude in [−90, 90]). The law's
+//! parameters, each with its range and default: `cycle_s` [0.1, 60] (1), `activation_g`
+//! [0.001, 1] (0.05), `final_bank_deg` [0, 180] (50), `end_speed_m_s` [100, 5000] (800),
+//! `predictor_step_s` [0.05, 30] (2), `max_predictions` 1 ..= 100 (4), `deadband_high_deg`
+//! and `deadband_low_deg` [0, 30] (0.8, 0.005; low ≤ high), `estimator_gain` [0, 1] (0.1),
+//! and the truth actuator's `bank_rate_deg_s` [0.1, 360] (20) and `bank_accel_deg_s2`
+//! [0.1, 3600] (10). See `docs/guidance.md`.
 //!
 //! ## `[output]`
 //!

@@ -26,6 +26,7 @@
 mod corridor;
 mod dispersion;
 mod ellipse;
+mod footprint;
 mod maps;
 mod mission;
 mod style;
@@ -144,6 +145,9 @@ pub struct CampaignData {
     pub entry_velocity_m_s: Option<f64>,
     pub rows: u64,
     pub vehicles: Vec<VehicleData>,
+    /// Guided cases' misses per vehicle and target: (vehicle name, target label, points of
+    /// (crossrange, downrange) km), in the order first met.
+    pub misses: Vec<(String, String, Vec<(f32, f32)>)>,
     /// What is missing or damaged, when drawn with `allow_incomplete` from verified parts only.
     pub missing: Option<String>,
 }
@@ -154,6 +158,7 @@ impl CampaignData {
         let table = CasesTable::open(dir, allow_incomplete)?;
         let g_limit = table.g_limit();
         let mut vehicles: Vec<VehicleData> = Vec::new();
+        let mut misses: Vec<(String, String, Vec<(f32, f32)>)> = Vec::new();
         let stats = table.scan(true, |rows, names| {
             while vehicles.len() < names.len() {
                 vehicles.push(VehicleData {
@@ -163,6 +168,20 @@ impl CampaignData {
                 });
             }
             for r in rows {
+                if let Some(g) = &r.guided {
+                    let label = crate::output::guidance_report::target_label(g);
+                    let name = &names[usize::from(r.vehicle)];
+                    let at = match misses.iter().position(|(v, l, _)| v == name && *l == label) {
+                        Some(i) => i,
+                        None => {
+                            misses.push((name.clone(), label, Vec::new()));
+                            misses.len() - 1
+                        }
+                    };
+                    if let (Some(d), Some(c)) = (g.miss_downrange_km, g.miss_crossrange_km) {
+                        misses[at].2.push((c as f32, d as f32));
+                    }
+                }
                 let v = &mut vehicles[usize::from(r.vehicle)];
                 let (lat, lon) = match (r.splash_latitude_deg, r.splash_longitude_deg) {
                     (Some(a), Some(b)) => (a as f32, b as f32),
@@ -246,6 +265,7 @@ impl CampaignData {
             entry_velocity_m_s,
             rows: stats.rows,
             vehicles,
+            misses,
             missing: (table.status.verdict == crate::store::status::Verdict::Incomplete)
                 .then(|| table.status.missing_summary()),
         })
@@ -380,7 +400,8 @@ impl Stems {
     }
 }
 
-const FIXED_STEMS: [&str; 6] = [
+const FIXED_STEMS: [&str; 7] = [
+    "footprint",
     "tps-map-combined",
     "corridor",
     "hist-heat-load",
@@ -461,6 +482,10 @@ pub fn plot_campaign(
         }
         let splash = dispersion::SplashFigure::new(&data);
         written.push(save(&splash, &out, format, &mut stems, true)?);
+    }
+    if data.misses.iter().any(|(_, _, p)| !p.is_empty()) {
+        let f = footprint::FootprintFigure::new(&data);
+        written.push(save(&f, &out, format, &mut stems, true)?);
     }
     Ok(Plotted {
         written,
