@@ -131,6 +131,10 @@ impl VehicleData {
     }
 }
 
+/// One vehicle's guided cases to one target: (vehicle name, target label, misses as
+/// (crossrange, downrange) km).
+pub type MissGroup = (String, String, Vec<(f32, f32)>);
+
 /// Everything the figures draw.
 #[derive(Clone, Debug)]
 pub struct CampaignData {
@@ -145,9 +149,8 @@ pub struct CampaignData {
     pub entry_velocity_m_s: Option<f64>,
     pub rows: u64,
     pub vehicles: Vec<VehicleData>,
-    /// Guided cases' misses per vehicle and target: (vehicle name, target label, points of
-    /// (crossrange, downrange) km), in the order first met.
-    pub misses: Vec<(String, String, Vec<(f32, f32)>)>,
+    /// Guided cases' misses per vehicle and target, in the order first met.
+    pub misses: Vec<MissGroup>,
     /// What is missing or damaged, when drawn with `allow_incomplete` from verified parts only.
     pub missing: Option<String>,
 }
@@ -158,7 +161,7 @@ impl CampaignData {
         let table = CasesTable::open(dir, allow_incomplete)?;
         let g_limit = table.g_limit();
         let mut vehicles: Vec<VehicleData> = Vec::new();
-        let mut misses: Vec<(String, String, Vec<(f32, f32)>)> = Vec::new();
+        let mut misses: Vec<MissGroup> = Vec::new();
         let stats = table.scan(true, |rows, names| {
             while vehicles.len() < names.len() {
                 vehicles.push(VehicleData {
