@@ -19,8 +19,8 @@ use ::parquet::arrow::ProjectionMask;
 use arrow_array::{Array, Float64Array, RecordBatch};
 
 use super::columns::{
-    bool_column, column, f64_column, map_nullable_strings, map_strings, nullable_f64_column,
-    nullable_u64_values, u64_values,
+    bool_column, column, f64_column, has_null_type, map_nullable_strings, map_strings,
+    nullable_f64_column, nullable_u64_values, u64_values,
 };
 use super::error::{ensure_table as ensure, table_err, Context, Result, StoreError};
 use super::fsio;
@@ -168,6 +168,17 @@ pub fn scan_part(
             let index = schema
                 .index_of(name)
                 .map_err(|_| table_err!("no column `{name}`"))?;
+            // A column another tool wrote as all-null of type Null (pandas does, for a
+            // column with no value): the guidance columns may be all null, so such a one
+            // is left out and read as nulls; any other is refused (never handed to the
+            // Parquet reader, which cannot decode it).
+            if has_null_type(schema.field(index).data_type()) {
+                ensure!(
+                    GUIDANCE_COLUMNS.contains(name),
+                    "column `{name}` has type Null"
+                );
+                continue;
+            }
             roots.push(index);
         }
         let mask = ProjectionMask::roots(builder.parquet_schema(), roots);
@@ -250,14 +261,14 @@ fn decode(
         (None, None)
     };
     let opt = |a: Option<&Float64Array>, i: usize| a.filter(|a| a.is_valid(i)).map(|a| a.value(i));
-    let guidance_status = map_nullable_strings(
-        column(batch, "guidance_status")?,
-        "guidance_status",
-        &mut |s| {
+    // Guidance columns left out of the read (all-null, see `scan_part`) read as nulls.
+    let guidance_status = match batch.column_by_name("guidance_status") {
+        Some(c) => map_nullable_strings(c, "guidance_status", &mut |s| {
             s.parse::<GuidanceStatus>()
                 .map_err(|_| table_err!("unknown guidance status {s:?}"))
-        },
-    )?;
+        })?,
+        None => vec![None; n],
+    };
     let [down, cross, tlat, tlon, miss, miss_down, miss_cross] = [
         "target_downrange_km",
         "target_crossrange_km",
@@ -267,25 +278,35 @@ fn decode(
         "miss_downrange_km",
         "miss_crossrange_km",
     ]
-    .map(|name| nullable_f64_column(batch, name));
+    .map(|name| {
+        batch
+            .column_by_name(name)
+            .map(|_| nullable_f64_column(batch, name))
+            .transpose()
+    });
     let (down, cross, tlat, tlon, miss) = (down?, cross?, tlat?, tlon?, miss?);
     let (miss_down, miss_cross) = (miss_down?, miss_cross?);
-    let reversals = nullable_u64_values(column(batch, "bank_reversals")?, "bank_reversals")?;
+    let reversals = match batch.column_by_name("bank_reversals") {
+        Some(c) => nullable_u64_values(c, "bank_reversals")?,
+        None => vec![None; n],
+    };
+    // NaN where another tool turned a null into one (the store writes none).
+    let num = |a: Option<&Float64Array>, i: usize| opt(a, i).filter(|x| !x.is_nan());
     let guided = |i: usize| -> Result<Option<GuidedRecord>> {
         let Some(status) = guidance_status[i] else {
             return Ok(None);
         };
-        let (Some(lat), Some(lon)) = (opt(Some(tlat), i), opt(Some(tlon), i)) else {
+        let (Some(lat), Some(lon)) = (num(tlat, i), num(tlon, i)) else {
             return Err(table_err!("a guided row without its target"));
         };
         Ok(Some(GuidedRecord {
-            target_downrange_km: opt(Some(down), i),
-            target_crossrange_km: opt(Some(cross), i),
+            target_downrange_km: num(down, i),
+            target_crossrange_km: num(cross, i),
             target_latitude_deg: lat,
             target_longitude_deg: lon,
-            miss_km: opt(Some(miss), i),
-            miss_downrange_km: opt(Some(miss_down), i),
-            miss_crossrange_km: opt(Some(miss_cross), i),
+            miss_km: num(miss, i),
+            miss_downrange_km: num(miss_down, i),
+            miss_crossrange_km: num(miss_cross, i),
             bank_reversals: reversals[i].unwrap_or(0),
             status,
         }))

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use super::error::{ensure_table as ensure, table_err, Result};
 use arrow_array::cast::AsArray;
-use arrow_array::types::{Int64Type, UInt32Type, UInt64Type};
+use arrow_array::types::{Float64Type, Int64Type, UInt32Type, UInt64Type};
 use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, RecordBatch};
 use arrow_schema::DataType;
 
@@ -106,16 +106,26 @@ pub(crate) fn map_nullable_strings<T: Clone>(
             let dict = array
                 .as_any_dictionary_opt()
                 .ok_or_else(|| table_err!("column `{name}`: unreadable dictionary"))?;
-            let values = map_strings(dict.values(), name, f)?;
+            // Only the values valid rows point at are mapped: a dictionary read back from an
+            // all-null column may hold placeholders.
+            let names = map_strings(dict.values(), name, &mut |s| Ok(s.to_string()))?;
             let keys = dict.normalized_keys();
-            (0..array.len())
-                .map(|i| {
-                    array
-                        .is_valid(i)
-                        .then(|| values.get(keys[i]).cloned())
-                        .flatten()
-                })
-                .collect()
+            let mut mapped: Vec<Option<T>> = vec![None; names.len()];
+            let mut out = Vec::with_capacity(array.len());
+            for (i, &k) in keys.iter().enumerate().take(array.len()) {
+                if !array.is_valid(i) {
+                    out.push(None);
+                    continue;
+                }
+                let value = names
+                    .get(k)
+                    .ok_or_else(|| table_err!("column `{name}`: key {k} outside its dictionary"))?;
+                if mapped[k].is_none() {
+                    mapped[k] = Some(f(value)?);
+                }
+                out.push(mapped[k].clone());
+            }
+            out
         }
         DataType::Utf8 => {
             let s = array.as_string::<i32>();
@@ -159,10 +169,40 @@ pub(crate) fn nullable_u64_values(a: &ArrayRef, name: &str) -> Result<Vec<Option
     if let Some(a) = a.as_primitive_opt::<Int64Type>() {
         return collect(a, name, |v| u64::try_from(v).ok());
     }
+    // pandas turns an integer column with nulls into float64, NaN where null.
+    if let Some(a) = a.as_primitive_opt::<Float64Type>() {
+        return (0..a.len())
+            .map(|i| {
+                let v = a.value(i);
+                if a.is_null(i) || v.is_nan() {
+                    Ok(None)
+                } else if v >= 0.0 && v.fract() == 0.0 && v < 2f64.powi(64) {
+                    Ok(Some(v as u64))
+                } else {
+                    Err(table_err!("column `{name}` holds {v}, not a count"))
+                }
+            })
+            .collect();
+    }
     Err(table_err!(
         "column `{name}` has type {}, expected an unsigned integer",
         a.data_type()
     ))
+}
+
+/// Whether a column type holds the Null type anywhere (an all-null column as pandas writes
+/// one: `null`, or a dictionary of `null`). The Parquet reader cannot decode such a column
+/// (it panics), so the store never hands it one.
+pub(crate) fn has_null_type(t: &DataType) -> bool {
+    match t {
+        DataType::Null => true,
+        DataType::Dictionary(k, v) => has_null_type(k) || has_null_type(v),
+        DataType::List(f) | DataType::LargeList(f) | DataType::FixedSizeList(f, _) => {
+            has_null_type(f.data_type())
+        }
+        DataType::Struct(fields) => fields.iter().any(|f| has_null_type(f.data_type())),
+        _ => false,
+    }
 }
 
 pub(crate) fn column<'a>(batch: &'a RecordBatch, name: &str) -> Result<&'a ArrayRef> {

@@ -262,6 +262,18 @@ pub fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>> {
         let builder = ParquetRecordBatchReaderBuilder::try_new(file)?;
         // The builder's schema carries the file's metadata; the batches' own does not.
         let schema = builder.schema().clone();
+        // An all-null column another tool wrote as type Null is refused here: the Parquet
+        // reader cannot decode one (it panics), and the store never writes one.
+        if let Some(f) = schema
+            .fields()
+            .iter()
+            .find(|f| super::columns::has_null_type(f.data_type()))
+        {
+            return Err(StoreError::Table(format!(
+                "column `{}` has type Null",
+                f.name()
+            )));
+        }
         let reader = builder.with_batch_size(MAX_ROW_GROUP_ROWS).build()?;
         reader
             .map(|batch| Ok(batch?.with_schema(schema.clone())?))

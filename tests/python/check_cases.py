@@ -41,7 +41,10 @@ from checks import Checks
 REL_TOL = 1e-12
 
 UINT64_COLUMNS = {"case_id", "design_index", "steps", "rhs_evals"}
-CATEGORY_COLUMNS = {"vehicle", "status"}
+CATEGORY_COLUMNS = {"vehicle", "status", "guidance_law", "guidance_status"}
+# Nullable counts of guided cases: DuckDB keeps their type, pandas makes them float64 (NaN
+# where null) as it does every integer column with nulls.
+NULLABLE_UINT_COLUMNS = {"bank_reversals": "UINTEGER", "guidance_predictions": "UBIGINT"}
 BOOL_COLUMNS = {"survivable", "heating_extrapolated"}
 STRING_COLUMNS = {"message"}
 LIST_COLUMNS = {"density_perturbation"}
@@ -64,6 +67,8 @@ def is_null(x):
 
 
 def expected_duckdb_type(name):
+    if name in NULLABLE_UINT_COLUMNS:
+        return {NULLABLE_UINT_COLUMNS[name]}
     if name in UINT64_COLUMNS:
         return {"UBIGINT"}
     if name in CATEGORY_COLUMNS or name in STRING_COLUMNS:
@@ -76,6 +81,8 @@ def expected_duckdb_type(name):
 
 
 def pandas_dtype_ok(name, dtype):
+    if name in NULLABLE_UINT_COLUMNS:
+        return str(dtype) in ("float64", "object", "UInt32", "UInt64", "uint32", "uint64")
     if name in UINT64_COLUMNS:
         return str(dtype) == "uint64"
     if name in CATEGORY_COLUMNS:

@@ -225,4 +225,23 @@ fn the_dispersed_footprint_is_within_a_few_kilometres() {
         assert!(p99 <= 5.0, "{g}");
         assert_eq!(g["within_pct"]["5 km"], 100.0, "{g}");
     }
+    // The footprint figure is drawn for a guided campaign.
+    let figs = out.join("figures");
+    let plot = std::process::Command::new(bin)
+        .args(["plot", "--out"])
+        .arg(&figs)
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        plot.status.success(),
+        "{}",
+        String::from_utf8_lossy(&plot.stderr)
+    );
+    let png = std::fs::read(figs.join("footprint.png")).unwrap();
+    assert!(
+        png.starts_with(b"\x89PNG") && png.len() > 20_000,
+        "{} bytes",
+        png.len()
+    );
 }
