@@ -801,6 +801,7 @@ fn sanitize(r: &mut CaseResult) {
         &mut r.splash_longitude_deg,
         &mut r.splash_speed_m_s,
         &mut r.downrange_km,
+        &mut r.skip_apogee_km,
     ] {
         if x.is_some_and(|v| !v.is_finite()) {
             *x = None;

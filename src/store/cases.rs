@@ -57,8 +57,9 @@ const BASE_COLUMNS: [&str; 11] = [
     "tps_fraction_pct",
     "entry_gamma_deg",
 ];
-/// The guidance columns (schema version 3), read by every scan.
-const GUIDANCE_COLUMNS: [&str; 9] = [
+/// The guidance columns (schema version 3), read by every scan: the nullable Float64 ones,
+/// then the rest.
+const GUIDANCE_F64: [&str; 7] = [
     "target_downrange_km",
     "target_crossrange_km",
     "target_latitude_deg",
@@ -66,9 +67,8 @@ const GUIDANCE_COLUMNS: [&str; 9] = [
     "miss_km",
     "miss_downrange_km",
     "miss_crossrange_km",
-    "bank_reversals",
-    "guidance_status",
 ];
+const GUIDANCE_OTHER: [&str; 2] = ["bank_reversals", "guidance_status"];
 /// The splashdown columns, read when a scan asks for them.
 const SPLASH_COLUMNS: [&str; 2] = ["splash_latitude_deg", "splash_longitude_deg"];
 
@@ -159,7 +159,8 @@ pub fn scan_part(
         let builder = ParquetRecordBatchReaderBuilder::try_new(file)?;
         let schema = builder.schema().clone();
         let mut wanted: Vec<&str> = BASE_COLUMNS.to_vec();
-        wanted.extend(GUIDANCE_COLUMNS);
+        wanted.extend(GUIDANCE_F64);
+        wanted.extend(GUIDANCE_OTHER);
         if splash {
             wanted.extend(SPLASH_COLUMNS);
         }
@@ -174,7 +175,7 @@ pub fn scan_part(
             // Parquet reader, which cannot decode it).
             if has_null_type(schema.field(index).data_type()) {
                 ensure!(
-                    GUIDANCE_COLUMNS.contains(name),
+                    GUIDANCE_F64.contains(name) || GUIDANCE_OTHER.contains(name),
                     "column `{name}` has type Null"
                 );
                 continue;
@@ -269,16 +270,7 @@ fn decode(
         })?,
         None => vec![None; n],
     };
-    let [down, cross, tlat, tlon, miss, miss_down, miss_cross] = [
-        "target_downrange_km",
-        "target_crossrange_km",
-        "target_latitude_deg",
-        "target_longitude_deg",
-        "miss_km",
-        "miss_downrange_km",
-        "miss_crossrange_km",
-    ]
-    .map(|name| {
+    let [down, cross, tlat, tlon, miss, miss_down, miss_cross] = GUIDANCE_F64.map(|name| {
         batch
             .column_by_name(name)
             .map(|_| nullable_f64_column(batch, name))
