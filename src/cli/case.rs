@@ -108,6 +108,12 @@ pub struct CaseArgs {
     /// Bank magnitude at the end of the guidance profile, deg (default 50).
     #[arg(long)]
     final_bank_deg: Option<f64>,
+    /// Bank actuator's rate limit, deg/s (default 20; with --guidance).
+    #[arg(long)]
+    bank_rate_deg_s: Option<f64>,
+    /// Bank actuator's acceleration limit, deg/s² (default 10; with --guidance).
+    #[arg(long)]
+    bank_accel_deg_s2: Option<f64>,
     /// Survivability limit on the entry load, g.
     #[arg(long, default_value_t = KernelSettings::default().g_limit)]
     g_limit: f64,
@@ -243,24 +249,17 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
     let guided = guidance_setup(&a, &case)?;
     let fly = || match &guided {
         None => (simulate(std::hint::black_box(&case), &settings, air), None),
-        Some((gs, target)) => {
+        Some((gs, target, limits)) => {
             let mut law = PredictorCorrector::new(
                 *gs,
                 *target,
                 case.vehicle,
                 Planet::earth(settings.rotating_earth),
                 air,
-                ActuatorLimits::default(),
+                *limits,
                 case.bank_rad,
             );
-            let r = simulate_controlled(
-                &case,
-                &settings,
-                air,
-                &mut (),
-                &mut law,
-                ActuatorLimits::default(),
-            );
+            let r = simulate_controlled(&case, &settings, air, &mut (), &mut law, *limits);
             (r, Some(law))
         }
     };
@@ -510,7 +509,7 @@ fn print_table(vehicle: &Vehicle, a: &CaseArgs, case: &EntryCase, r: &crate::ker
 fn guidance_setup(
     a: &CaseArgs,
     case: &EntryCase,
-) -> anyhow::Result<Option<(GuidanceSettings, Target)>> {
+) -> anyhow::Result<Option<(GuidanceSettings, Target, ActuatorLimits)>> {
     let target_flags = [
         ("--target-downrange-km", a.target_downrange_km.is_some()),
         ("--target-crossrange-km", a.target_crossrange_km.is_some()),
@@ -518,6 +517,8 @@ fn guidance_setup(
         ("--target-longitude-deg", a.target_longitude_deg.is_some()),
         ("--guidance-cycle-s", a.guidance_cycle_s.is_some()),
         ("--final-bank-deg", a.final_bank_deg.is_some()),
+        ("--bank-rate-deg-s", a.bank_rate_deg_s.is_some()),
+        ("--bank-accel-deg-s2", a.bank_accel_deg_s2.is_some()),
     ];
     if a.guidance == "none" {
         if let Some((flag, _)) = target_flags.iter().find(|(_, given)| *given) {
@@ -599,7 +600,29 @@ fn guidance_setup(
         }
         gs.final_bank_rad = b.to_radians();
     }
-    Ok(Some((gs, target)))
+    let mut limits = ActuatorLimits::default();
+    for (flag, given, max, to) in [
+        (
+            "--bank-rate-deg-s",
+            a.bank_rate_deg_s,
+            360.0,
+            &mut limits.rate_rad_s,
+        ),
+        (
+            "--bank-accel-deg-s2",
+            a.bank_accel_deg_s2,
+            3600.0,
+            &mut limits.accel_rad_s2,
+        ),
+    ] {
+        if let Some(v) = given {
+            if !(v.is_finite() && (0.1..=max).contains(&v)) {
+                return Err(usage(format!("{flag} {}: must be in [0.1, {max}]", num(v))));
+            }
+            *to = v.to_radians();
+        }
+    }
+    Ok(Some((gs, target, limits)))
 }
 
 /// What a guided case adds to its output: the cases table's guidance columns.

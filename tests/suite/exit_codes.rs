@@ -243,6 +243,26 @@ fn case_flags() {
     assert_eq!(code, Some(2), "{err}");
     let (code, _) = with(&["--bogus"]);
     assert_eq!(code, Some(2));
+    // Guidance flags: only with guidance, and within their ranges.
+    let (code, err) = with(&["--bank-rate-deg-s", "10"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("applies with --guidance predictor-corrector only"),
+        "{err}"
+    );
+    let guided = ["--guidance", "predictor-corrector", "--target-downrange-km"];
+    let (code, err) = with(&[&guided[..], &["3000", "--bank-accel-deg-s2", "0"]].concat());
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("--bank-accel-deg-s2 0: must be in [0.1, 3600]"),
+        "{err}"
+    );
+    let (code, err) = with(&[&guided[..], &["25000"]].concat());
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("must be in (0, 20000] km"), "{err}");
+    let (code, err) = with(&["--guidance", "predictor-corrector"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("needs a target"), "{err}");
 
     // Angles are reduced modulo 360° before conversion: 1e17 = 277777777777777 · 360 + 280
     // exactly, so 1e17° flies as 280° does (and 1e17 has no fraction to lose).
