@@ -120,9 +120,14 @@ mod tests {
         let t = Target::along_track(0.0, 0.0, 0.0, 1.0e6, 1.0e5);
         assert!((t.longitude_rad - 1.0e6 / r).abs() < 1e-12, "{t:?}");
         assert!((t.latitude_rad + 1.0e5 / r).abs() < 1e-12, "{t:?}");
-        // Due north (ψ = 90°): the right is east.
+        // Due north (ψ = 90°) to φ1 = 1000 km / R, then east (the right) by δ = 100 km / R on
+        // a great circle: sin φ2 = sin φ1 cos δ (it bends back toward the equator) and
+        // tan Δλ = tan δ / cos φ1 (Napier's rules for the right spherical triangle).
         let t = Target::along_track(0.0, 0.0, std::f64::consts::FRAC_PI_2, 1.0e6, 1.0e5);
-        assert!((t.latitude_rad - 1.0e6 / r).abs() < 1e-12, "{t:?}");
-        assert!(t.longitude_rad > 0.0);
+        let (phi1, delta) = (1.0e6 / r, 1.0e5 / r);
+        let phi2 = (phi1.sin() * delta.cos()).asin();
+        let dlon = (delta.tan() / phi1.cos()).atan();
+        assert!((t.latitude_rad - phi2).abs() < 1e-12, "{t:?} {phi2}");
+        assert!((t.longitude_rad - dlon).abs() < 1e-12, "{t:?} {dlon}");
     }
 }
