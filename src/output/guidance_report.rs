@@ -133,7 +133,7 @@ impl GuidanceAcc {
 
 /// The nearest-rank `p`-quantile of sorted `xs`: the smallest value with at least a share `p`
 /// of the values at or below it.
-fn nearest_rank<T: Copy>(xs: &[T], p: f64) -> Option<T> {
+pub(crate) fn nearest_rank<T: Copy>(xs: &[T], p: f64) -> Option<T> {
     if xs.is_empty() {
         return None;
     }

@@ -5,6 +5,7 @@
 use super::style::*;
 use super::{CampaignData, Figure, PlotResult};
 use crate::output::error::Result;
+use crate::output::guidance_report::nearest_rank;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -138,6 +139,111 @@ impl Figure for FootprintFigure<'_> {
         entries.push((Marker::Line(GREY, false), "1 km".into()));
         entries.push((Marker::Line(GREY, true), "2 km, 5 km".into()));
         draw_legend_strip(&legend, &entries)?;
+        Ok(())
+    }
+}
+
+/// Histograms of the miss distance, one panel per vehicle and target.
+pub struct MissHistogram<'a> {
+    data: &'a CampaignData,
+}
+
+impl<'a> MissHistogram<'a> {
+    pub fn new(data: &'a CampaignData) -> Self {
+        Self { data }
+    }
+}
+
+impl Figure for MissHistogram<'_> {
+    fn stem(&self) -> String {
+        "hist-miss".into()
+    }
+
+    fn size(&self) -> (u32, u32) {
+        let n = self.data.misses.len().max(1) as u32;
+        (1200, (200 + 260 * n).max(700))
+    }
+
+    fn what(&self) -> String {
+        "histograms of the guided miss distance (km)".into()
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        root.fill(&WHITE).plot()?;
+        let d = self.data;
+        let head = draw_title(
+            root,
+            "Miss distance of the guided cases",
+            &[
+                d.describe(),
+                "great-circle distance splashdown–target of the landed cases; dashed: 1, 2 and 5 km"
+                    .into(),
+            ],
+        )?;
+        let (_, body) = root.split_vertically(head);
+        let panels = body.split_evenly((d.misses.len().max(1), 1));
+        for (panel, (vehicle, label, pts)) in panels.iter().zip(&d.misses) {
+            let mut miss: Vec<f64> = pts
+                .iter()
+                .map(|&(x, y)| f64::from(x).hypot(f64::from(y)))
+                .collect();
+            miss.sort_by(f64::total_cmp);
+            let top = miss.last().copied().unwrap_or(1.0).max(1.0) * 1.05;
+            let width = nice_step(top / 40.0);
+            let bins = (top / width).ceil().max(1.0) as usize;
+            let mut counts = vec![0u32; bins];
+            for m in &miss {
+                counts[((m / width) as usize).min(bins - 1)] += 1;
+            }
+            let peak = f64::from(counts.iter().copied().max().unwrap_or(1).max(1));
+            let x_max = bins as f64 * width;
+            let mut chart = ChartBuilder::on(panel)
+                .margin(16)
+                .margin_right(40)
+                .x_label_area_size(56)
+                .y_label_area_size(90)
+                .caption(
+                    format!(
+                        "{}, {label}: {} landed, median {:.2} km, 99th percentile {:.2} km",
+                        display_name(vehicle),
+                        miss.len(),
+                        nearest_rank(&miss, 0.5).unwrap_or(0.0),
+                        nearest_rank(&miss, 0.99).unwrap_or(0.0)
+                    ),
+                    font(TICK_PX),
+                )
+                .build_cartesian_2d(0.0..x_max, 0.0..peak * 1.15)
+                .plot()?;
+            chart
+                .configure_mesh()
+                .x_desc("miss (km)")
+                .y_desc("cases")
+                .axis_desc_style(font(AXIS_DESC_PX))
+                .label_style(font(TICK_PX))
+                .x_label_formatter(&|v| signed(*v, tick_decimals(x_max)))
+                .y_label_formatter(&|v| format!("{v:.0}"))
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(LIGHT_GREY)
+                .draw()
+                .plot()?;
+            let c = vehicle_colour(0);
+            chart
+                .draw_series(counts.iter().enumerate().map(|(i, &n)| {
+                    let x0 = i as f64 * width;
+                    Rectangle::new([(x0, 0.0), (x0 + width, f64::from(n))], c.mix(0.7).filled())
+                }))
+                .plot()?;
+            for r in RINGS_KM.iter().filter(|&&r| r < x_max) {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        [(*r, 0.0), (*r, peak * 1.15)],
+                        8,
+                        5,
+                        GREY.stroke_width(2),
+                    ))
+                    .plot()?;
+            }
+        }
         Ok(())
     }
 }

@@ -403,8 +403,9 @@ impl Stems {
     }
 }
 
-const FIXED_STEMS: [&str; 7] = [
+const FIXED_STEMS: [&str; 8] = [
     "footprint",
+    "hist-miss",
     "tps-map-combined",
     "corridor",
     "hist-heat-load",
@@ -489,6 +490,8 @@ pub fn plot_campaign(
     if data.misses.iter().any(|(_, _, p)| !p.is_empty()) {
         let f = footprint::FootprintFigure::new(&data);
         written.push(save(&f, &out, format, &mut stems, true)?);
+        let h = footprint::MissHistogram::new(&data);
+        written.push(save(&h, &out, format, &mut stems, true)?);
     }
     Ok(Plotted {
         written,
