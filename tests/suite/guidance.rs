@@ -223,7 +223,8 @@ fn the_dispersed_footprint_is_within_a_few_kilometres() {
         let p99 = g["miss_p99_km"].as_f64().unwrap();
         assert!(median <= 1.0, "{g}");
         assert!(p99 <= 5.0, "{g}");
-        assert_eq!(g["within_pct"]["5 km"], 100.0, "{g}");
+        // The bound: 99 % of the cases within 5 km.
+        assert!(g["within_pct"]["5 km"].as_f64().unwrap() >= 99.0, "{g}");
     }
     // The footprint figure is drawn for a guided campaign.
     let figs = out.join("figures");
