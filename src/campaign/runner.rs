@@ -14,11 +14,8 @@ use rayon::prelude::*;
 use super::expand::Expansion;
 use super::row::{CaseRow, DENSITY_PROFILE_STEP_KM};
 use super::spec::CampaignSpec;
-use crate::dynamics::entry::Planet;
-use crate::guidance::{Outcome, PredictorCorrector};
-use crate::kernel::{
-    simulate, simulate_controlled, simulate_recorded, TrajectoryRecorder, TrajectorySample,
-};
+use crate::guidance::{fly_guided, Guided};
+use crate::kernel::{simulate, simulate_recorded, TrajectoryRecorder, TrajectorySample};
 use crate::physics::atmosphere::standard_table;
 use crate::physics::density::DispersedAtmosphere;
 
@@ -176,33 +173,16 @@ pub fn fly_case(
             (r, None)
         }
         Some(target) => {
-            // The flight computer's models: the nominal vehicle and atmosphere.
-            let g = &spec.guidance;
-            let mut law = PredictorCorrector::new(
-                g.settings,
+            let g = Guided {
+                settings: spec.guidance.settings,
+                limits: spec.guidance.limits,
                 target,
-                x.onboard_vehicle,
-                Planet::earth(spec.kernel.rotating_earth),
-                standard_table(),
-                g.limits,
-                x.case.bank_rad,
-            );
-            let r = match &mut rec {
-                Some(rec) => {
-                    simulate_controlled(&x.case, &spec.kernel, &air, rec, &mut law, g.limits)
-                }
-                None => {
-                    simulate_controlled(&x.case, &spec.kernel, &air, &mut (), &mut law, g.limits)
-                }
+                onboard: x.onboard_vehicle,
             };
-            let outcome = Outcome::new(
-                target,
-                &x.case.entry,
-                &r,
-                law.bank_reversals,
-                law.status,
-                law.predictions,
-            );
+            let (r, outcome) = match &mut rec {
+                Some(rec) => fly_guided(&x.case, &spec.kernel, &air, rec, &g),
+                None => fly_guided(&x.case, &spec.kernel, &air, &mut (), &g),
+            };
             (r, Some(outcome))
         }
     };

@@ -4,14 +4,10 @@ use clap::{Args, ValueEnum};
 
 use super::{usage, EXIT_OK};
 use crate::campaign::spec::MAX_RK4_DT_S;
-use crate::dynamics::entry::Planet;
-use crate::guidance::{GuidanceLaw, GuidanceSettings, Outcome, PredictorCorrector, Target};
+use crate::guidance::{fly_guided, GuidanceLaw, GuidanceSettings, Guided, Outcome, Target};
 use crate::integrate::{AdaptiveSettings, IntegratorChoice, DEFAULT_RK4_DT_S};
 use crate::kernel::control::ActuatorLimits;
-use crate::kernel::{
-    simulate, simulate_controlled, CaseResult, Descent, EntryCase, EntryInterface, EntryVehicle,
-    KernelSettings,
-};
+use crate::kernel::{simulate, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings};
 use crate::physics::atmosphere::standard_table;
 use crate::physics::heating::{HeatingModels, RadiativeModel, SUTTON_GRAVES_K_EARTH};
 use crate::physics::mass::crew_module_wet_mass_kg;
@@ -249,31 +245,25 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
     let guided = guidance_setup(&a, &case)?;
     let fly = || match &guided {
         None => (simulate(std::hint::black_box(&case), &settings, air), None),
-        Some((gs, target, limits)) => {
-            let mut law = PredictorCorrector::new(
-                *gs,
-                *target,
-                case.vehicle,
-                Planet::earth(settings.rotating_earth),
-                air,
-                *limits,
-                case.bank_rad,
-            );
-            let r = simulate_controlled(&case, &settings, air, &mut (), &mut law, *limits);
-            (r, Some(law))
+        Some(g) => {
+            let (r, outcome) = fly_guided(&case, &settings, air, &mut (), g);
+            (r, Some(outcome))
         }
     };
     let mut times = Vec::with_capacity(a.repeat as usize);
-    let (mut result, mut law) = fly();
+    let (mut result, mut outcome) = fly();
     if a.repeat > 1 {
         for _ in 0..a.repeat {
             let t0 = std::time::Instant::now();
-            (result, law) = fly();
+            (result, outcome) = fly();
             times.push(t0.elapsed().as_secs_f64());
         }
         times.sort_by(f64::total_cmp);
     }
-    let guidance = law.map(|l| GuidanceReport::of(&l, &case, &result));
+    let guidance = outcome.map(|outcome| GuidanceReport {
+        guidance_law: GuidanceLaw::PredictorCorrector,
+        outcome,
+    });
     let median_us = (!times.is_empty()).then(|| times[times.len() / 2] * 1e6);
     if a.json {
         let mut obj = serde_json::to_value(&result)?;
@@ -506,10 +496,7 @@ fn print_table(vehicle: &Vehicle, a: &CaseArgs, case: &EntryCase, r: &crate::ker
 }
 
 /// The guidance settings and target of `--guidance predictor-corrector`, checked.
-fn guidance_setup(
-    a: &CaseArgs,
-    case: &EntryCase,
-) -> anyhow::Result<Option<(GuidanceSettings, Target, ActuatorLimits)>> {
+fn guidance_setup(a: &CaseArgs, case: &EntryCase) -> anyhow::Result<Option<Guided>> {
     let target_flags = [
         ("--target-downrange-km", a.target_downrange_km.is_some()),
         ("--target-crossrange-km", a.target_crossrange_km.is_some()),
@@ -622,7 +609,12 @@ fn guidance_setup(
             *to = v.to_radians();
         }
     }
-    Ok(Some((gs, target, limits)))
+    Ok(Some(Guided {
+        settings: gs,
+        limits,
+        target,
+        onboard: case.vehicle,
+    }))
 }
 
 /// What a guided case adds to its output: the cases table's guidance columns.
@@ -631,24 +623,4 @@ struct GuidanceReport {
     guidance_law: GuidanceLaw,
     #[serde(flatten)]
     outcome: Outcome,
-}
-
-impl GuidanceReport {
-    fn of<D: crate::physics::density::DensityModel>(
-        law: &PredictorCorrector<'_, D>,
-        case: &EntryCase,
-        r: &CaseResult,
-    ) -> Self {
-        Self {
-            guidance_law: GuidanceLaw::PredictorCorrector,
-            outcome: Outcome::new(
-                law.target,
-                &case.entry,
-                r,
-                law.bank_reversals,
-                law.status,
-                law.predictions,
-            ),
-        }
-    }
 }

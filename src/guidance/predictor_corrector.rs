@@ -16,11 +16,15 @@
 //!   leaves a deadband that narrows linearly with speed.
 //! - **Density estimator**: the ratio of sensed to predicted drag, low-pass filtered, scales
 //!   the onboard atmosphere of the predictor.
+//! - **Load limiter**: when the coming load peak (to the bottom of the present dip) predicted
+//!   under the corrector's profile passes a share of the g limit, σ₀ is lowered (more lift
+//!   up) until the predicted peak meets it, or to 0° when even full lift up cannot: the load
+//!   has priority over the range.
 //!
 //! State knowledge is perfect (no navigation error); the vehicle model is the nominal one.
 
 use crate::dynamics::entry::{
-    AeroConfig, Canopy, EntryDynamics, EntryState, Planet, H, LAT, LON, PSI, V,
+    AeroConfig, Canopy, EntryDynamics, EntryState, Planet, GAMMA, H, LAT, LON, PSI, V,
 };
 use crate::integrate::advance;
 use crate::kernel::control::{Actuator, ActuatorLimits, BankControl, Sensed};
@@ -33,6 +37,15 @@ use super::geo::{bearing, central_angle, wrap_pi};
 
 /// The range error given to a prediction that leaves for good, rad: longer than any target.
 const ESCAPED: f64 = 1.0;
+
+/// In a later dip the predictor flies lift up from this share of the limiter's load: the
+/// limiter acts on the predicted peak, so in flight it starts lifting while the load is still
+/// well below the limit (at 3.7 g for an 8.55 g limit in a skip's re-entry, for one).
+/// Without this the law plans skips whose re-entry it cannot fly within the limit.
+const LATER_DIP_LIFT_UP: f64 = 0.8;
+
+/// Predictions of a cycle whose peak loads are remembered for the limiter.
+const TRIALS: usize = 8;
 
 /// Where the capsule is to land.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -64,6 +77,8 @@ pub struct GuidanceSettings {
     pub deadband_low_rad: f64,
     /// Weight of a new sensed-to-predicted drag ratio in the density estimate (0: off).
     pub estimator_gain: f64,
+    /// The load limiter holds the sensed load below this share of the g limit (0: off).
+    pub g_limiter_fraction: f64,
 }
 
 impl Default for GuidanceSettings {
@@ -78,6 +93,7 @@ impl Default for GuidanceSettings {
             deadband_high_rad: 0.8f64.to_radians(),
             deadband_low_rad: 0.005f64.to_radians(),
             estimator_gain: 0.1,
+            g_limiter_fraction: 0.95,
         }
     }
 }
@@ -142,10 +158,21 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
     density_gain: f64,
     active: bool,
     last_run: f64,
+    /// The load the limiter holds to, m/s² (infinite: no limiter).
+    load_limit_m_s2: f64,
+    /// The peak aerodynamic load of the last prediction, m/s².
+    last_peak_m_s2: f64,
+    /// The (σ₀, predicted peak load) of this cycle's latest predictions.
+    trials: [(f64, f64); TRIALS],
+    trial: usize,
+    /// The limiter's σ₀ of the last cycle (NaN: it did not act).
+    limited_sigma0: f64,
     pub status: GuidanceStatus,
     pub bank_reversals: u32,
     pub predictions: u64,
     pub cycles: u64,
+    /// Cycles at which the load limiter cut the bank the corrector asked for.
+    pub limited_cycles: u64,
 }
 
 impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
@@ -176,11 +203,27 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             density_gain: 1.0,
             active: false,
             last_run: f64::NEG_INFINITY,
+            load_limit_m_s2: f64::INFINITY,
+            last_peak_m_s2: 0.0,
+            trials: [(f64::NAN, 0.0); TRIALS],
+            trial: 0,
+            limited_sigma0: f64::NAN,
             status: GuidanceStatus::Inactive,
             bank_reversals: 0,
             predictions: 0,
             cycles: 0,
+            limited_cycles: 0,
         }
+    }
+
+    /// The law with its load limiter holding `g_limit_g` (the campaign's g limit) times
+    /// `g_limiter_fraction`.
+    pub fn with_load_limit(mut self, g_limit_g: f64) -> Self {
+        let share = self.settings.g_limiter_fraction;
+        if share > 0.0 && g_limit_g.is_finite() {
+            self.load_limit_m_s2 = share * g_limit_g * G0_M_S2;
+        }
+        self
     }
 
     fn energy(&self, y: &EntryState) -> f64 {
@@ -233,6 +276,11 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         let tick = s.predictor_step_s / ticks as f64;
         let coast = s.activation_g * G0_M_S2;
         let lift_drag = (cd * cd + cl * cl).sqrt() / v.mass_kg;
+        self.last_peak_m_s2 = 0.0;
+        // The limiter's window: the present dip, to its bottom. A later dip (the re-entry
+        // after a skip) flies a bank the later cycles choose, not this profile's, so its
+        // predicted load says little: it is limited when it comes.
+        let mut in_window = true;
         // Hypersonic flight under the profile, to Mach 1.
         loop {
             // Below the end speed the flight computer commands σ_f: so does the prediction.
@@ -241,9 +289,17 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             } else {
                 ((e0 - self.energy(&y)) / span).clamp(0.0, 1.0)
             };
-            let mag = sigma0 + (s.final_bank_rad - sigma0) * frac;
-            bank.command_rad = self.sign * mag;
             let aero = 0.5 * air.density(y[H]) * y[V] * y[V] * lift_drag;
+            let mut mag = sigma0 + (s.final_bank_rad - sigma0) * frac;
+            if in_window {
+                self.last_peak_m_s2 = self.last_peak_m_s2.max(aero);
+                in_window = y[GAMMA] < 0.0;
+            } else if y[GAMMA] < 0.0 && aero > LATER_DIP_LIFT_UP * self.load_limit_m_s2 {
+                // A later dip (after a skip) heading for the limit: the limiter will fly it
+                // lift up, and the range this prediction promises must allow for that.
+                mag = 0.0;
+            }
+            bank.command_rad = self.sign * mag;
             let (sigma, dt) = if aero < coast {
                 // Out of the sensible atmosphere (a skip's arc, or before entry) the flight
                 // is near Keplerian and the bank has time to settle: five times the step
@@ -345,8 +401,9 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         let left = std::cell::Cell::new(budget);
         let eval = |law: &mut Self, x: f64| -> Option<f64> {
             left.set(left.get().saturating_sub(1));
-            let p = law.predict(t, y, x)?;
-            Some(law.range_error(y, &p))
+            let p = law.predict(t, y, x);
+            law.remember(x);
+            Some(law.range_error(y, &p?))
         };
         let x0 = self.sigma0;
         let Some(f0) = eval(self, x0) else {
@@ -436,6 +493,97 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         self.status = GuidanceStatus::Converged;
     }
 
+    /// Keeps the peak load of the prediction just made at σ₀ = `x`.
+    fn remember(&mut self, x: f64) {
+        self.trials[self.trial % TRIALS] = (x, self.last_peak_m_s2);
+        self.trial += 1;
+    }
+
+    /// The predicted peak load at σ₀ = `x`, from this cycle's predictions or a new one.
+    fn peak_at(&mut self, t: f64, y: &EntryState, x: f64) -> Option<f64> {
+        if let Some(&(_, peak)) = self.trials.iter().find(|(s, _)| *s == x) {
+            return Some(peak);
+        }
+        let p = self.predict(t, y, x);
+        self.remember(x);
+        p.map(|_| self.last_peak_m_s2)
+    }
+
+    /// The load limiter: σ₀ lowered from the corrector's `sigma0` until the predicted peak
+    /// load meets the limit (regula falsi, Illinois, between full lift up and `sigma0`, from
+    /// the last cycle's answer), within `budget` predictions.
+    fn limit_load(&mut self, t: f64, y: &EntryState, sigma0: f64, budget: u32) -> f64 {
+        let limit = self.load_limit_m_s2;
+        if !limit.is_finite() {
+            return sigma0;
+        }
+        let Some(peak) = self.peak_at(t, y, sigma0) else {
+            return sigma0;
+        };
+        let f_hi = peak - limit;
+        if f_hi <= 0.0 {
+            self.limited_sigma0 = f64::NAN;
+            return sigma0;
+        }
+        self.limited_cycles += 1;
+        // 0.5 % of the limit: the peak's own error (2 s predictor steps) is larger.
+        let tol = 5e-3 * limit;
+        let (mut hi, mut fh) = (sigma0, f_hi);
+        let warm = self.limited_sigma0;
+        let first = if warm.is_finite() && warm < sigma0 {
+            warm
+        } else {
+            0.0
+        };
+        let Some(p) = self.peak_at(t, y, first) else {
+            return 0.0;
+        };
+        let (mut lo, mut fl) = (first, p - limit);
+        if fl > 0.0 {
+            if first == 0.0 {
+                // Full lift up and still over: the physics does not allow the limit.
+                self.limited_sigma0 = 0.0;
+                return 0.0;
+            }
+            (hi, fh) = (lo, fl);
+            match self.peak_at(t, y, 0.0) {
+                Some(p) if p > limit => {
+                    self.limited_sigma0 = 0.0;
+                    return 0.0;
+                }
+                Some(p) => (lo, fl) = (0.0, p - limit),
+                None => return 0.0,
+            }
+        }
+        let mut side = 0;
+        for _ in 0..budget {
+            if fl.abs() < tol {
+                break;
+            }
+            let x = hi - fh * (hi - lo) / (fh - fl);
+            let Some(p) = self.peak_at(t, y, x) else {
+                break;
+            };
+            let f = p - limit;
+            if f > 0.0 {
+                (hi, fh) = (x, f);
+                if side == 1 {
+                    fl *= 0.5;
+                }
+                side = 1;
+            } else {
+                (lo, fl) = (x, f);
+                if side == -1 {
+                    fh *= 0.5;
+                }
+                side = -1;
+            }
+        }
+        // The side that keeps the load below the limit.
+        self.limited_sigma0 = lo;
+        lo
+    }
+
     /// The lateral logic: the bank's sign. The crossrange is the target's angular distance
     /// from the great circle the velocity points along, χ = asin(sin d · sin Δψ) (d the range
     /// to go, Δψ the heading error); σ's sign flips when |χ| leaves a deadband that narrows
@@ -520,8 +668,10 @@ impl<D: DensityModel> BankControl for PredictorCorrector<'_, D> {
         };
         // The sign first, so that the predictions fly the reversal it may start.
         self.lateral(y);
+        self.trials = [(f64::NAN, 0.0); TRIALS];
         self.correct(t, y, budget);
-        self.command = self.sign * self.sigma0;
+        let mag = self.limit_load(t, y, self.sigma0, self.settings.max_predictions);
+        self.command = self.sign * mag;
         self.command
     }
 }

@@ -1,13 +1,11 @@
 //! Closed-loop guidance: the predictor-corrector flies the capsule to targets it can reach,
 //! seeing only the nominal models, the state and its sensors.
 
-use reentry::dynamics::entry::Planet;
-use reentry::guidance::geo::{central_angle, destination};
-use reentry::guidance::{GuidanceSettings, GuidanceStatus, PredictorCorrector, Target};
+use reentry::guidance::geo::destination;
+use reentry::guidance::{fly_guided, GuidanceSettings, GuidanceStatus, Guided, Target};
 use reentry::kernel::control::ActuatorLimits;
 use reentry::kernel::{
-    simulate_controlled, CaseResult, EntryCase, EntryInterface, EntryVehicle, KernelSettings,
-    Status,
+    simulate, CaseResult, EntryCase, EntryInterface, EntryVehicle, KernelSettings, Status,
 };
 use reentry::physics::atmosphere::standard_table;
 use reentry::physics::constants::EARTH_RADIUS_M;
@@ -66,40 +64,30 @@ fn target(down_km: f64, cross_km: f64) -> Target {
 /// Flies to `t` over `truth`: the result, the law's status and the miss in km (infinite
 /// unless landed).
 fn fly<D: DensityModel>(truth: &D, t: Target) -> (CaseResult, GuidanceStatus, f64) {
-    let c = case();
-    let settings = KernelSettings::default();
+    fly_from(truth, t, case(), GuidanceSettings::default())
+}
+
+/// As [`fly`], from the case `c` under the law's settings `gs`.
+fn fly_from<D: DensityModel>(
+    truth: &D,
+    t: Target,
+    c: EntryCase,
+    gs: GuidanceSettings,
+) -> (CaseResult, GuidanceStatus, f64) {
     // The law is built with the nominal vehicle and the standard atmosphere, whatever the
     // truth flies.
-    let mut law = PredictorCorrector::new(
-        GuidanceSettings::default(),
-        t,
-        c.vehicle,
-        Planet::earth(true),
-        standard_table(),
-        ActuatorLimits::default(),
-        c.bank_rad,
-    );
-    let r = simulate_controlled(
-        &c,
-        &settings,
-        truth,
-        &mut (),
-        &mut law,
-        ActuatorLimits::default(),
-    );
-    let miss = match (r.splash_latitude_deg, r.splash_longitude_deg) {
-        (Some(la), Some(lo)) => {
-            central_angle(
-                la.to_radians(),
-                lo.to_radians(),
-                t.latitude_rad,
-                t.longitude_rad,
-            ) * EARTH_RADIUS_M
-                / 1e3
-        }
-        _ => f64::INFINITY,
+    let g = Guided {
+        settings: gs,
+        limits: ActuatorLimits::default(),
+        target: t,
+        onboard: c.vehicle,
     };
-    (r, law.status, miss)
+    let (r, outcome) = fly_guided(&c, &KernelSettings::default(), truth, &mut (), &g);
+    (
+        r,
+        outcome.guidance_status,
+        outcome.miss_km.unwrap_or(f64::INFINITY),
+    )
 }
 
 #[test]
@@ -168,7 +156,7 @@ fn a_skip_that_comes_back_is_a_flight_and_one_that_leaves_is_a_skip_out() {
     // γ) ends at the skip-out altitude, as the paper counts it.
     let mut c = case();
     c.entry.gamma_rad = (-5.0f64).to_radians();
-    let r = reentry::kernel::simulate(&c, &KernelSettings::default(), standard_table());
+    let r = simulate(&c, &KernelSettings::default(), standard_table());
     assert_eq!(r.status, Status::SkipOut, "{:?}", r.message);
     assert!(r.splash_time_s.is_none());
 }
@@ -180,6 +168,61 @@ fn an_unreachable_target_saturates_and_says_so() {
     let (r, status, miss) = fly(standard_table(), target(20_000.0, 0.0));
     assert_eq!(status, GuidanceStatus::Saturated, "{:?}", r.status);
     assert!(miss > 1_000.0);
+}
+
+#[test]
+fn the_load_limiter_holds_the_g_limit_where_lift_up_can() {
+    // Steeper than the paper's entry, the law asks for more load than the 9 g limit allows
+    // (measured 9.62, 9.66 and 14.75 g with the limiter off); the limiter holds the predicted
+    // peak to 95 % of it (8.55 g; measured 8.52–8.53 g) and the target is still met.
+    let limit = 0.95 * KernelSettings::default().g_limit;
+    let off = GuidanceSettings {
+        g_limiter_fraction: 0.0,
+        ..GuidanceSettings::default()
+    };
+    for (gamma, down) in [(-7.0f64, 3_000.0), (-6.5, 2_000.0), (-7.0, 1_500.0)] {
+        let mut c = case();
+        c.entry.gamma_rad = gamma.to_radians();
+        let (free, _, _) = fly_from(standard_table(), target(down, 0.0), c, off);
+        let (r, status, miss) = fly_from(
+            standard_table(),
+            target(down, 0.0),
+            c,
+            GuidanceSettings::default(),
+        );
+        println!(
+            "γ {gamma}°, {down} km: {:.3} g unlimited, {:.3} g limited, miss {miss:.3} km",
+            free.g_max_entry, r.g_max_entry
+        );
+        assert_eq!(status, GuidanceStatus::Converged, "γ {gamma}°, {down} km");
+        assert!(miss < 1.0, "γ {gamma}°, {down} km: missed by {miss} km");
+        assert!(
+            r.g_max_entry <= 1.005 * limit && r.g_max_entry > 0.97 * limit,
+            "γ {gamma}°, {down} km: {} g against a limit of {limit} g",
+            r.g_max_entry
+        );
+        assert!(free.g_max_entry > 9.0, "{} g", free.g_max_entry);
+    }
+    // At γ −7.5° even full lift up passes 9 g (the open-loop entry at 0° bank: 9.67 g): the
+    // limiter can only fly lift up through the peak, and the load is that floor.
+    let mut c = case();
+    c.entry.gamma_rad = (-7.5f64).to_radians();
+    let floor = simulate(&c, &KernelSettings::default(), standard_table()).g_max_entry;
+    assert!(floor > 9.0, "{floor} g");
+    let (r, status, miss) = fly_from(
+        standard_table(),
+        target(3_000.0, 0.0),
+        c,
+        GuidanceSettings::default(),
+    );
+    println!("γ −7.5°: {} g limited, {floor} g at full lift up", r.g_max_entry);
+    assert!(
+        (r.g_max_entry - floor).abs() < 1e-3 * floor,
+        "{} g against full lift up's {floor} g",
+        r.g_max_entry
+    );
+    assert_eq!(status, GuidanceStatus::Converged);
+    assert!(miss < 1.0, "missed by {miss} km");
 }
 
 /// The Monte Carlo acceptance: the shipped `campaigns/guided-footprint.toml` (1,000 dispersed
@@ -214,8 +257,10 @@ fn the_dispersed_footprint_is_within_a_few_kilometres() {
     assert_eq!(v["status_counts"]["failed"], 0, "{v}");
     let groups = json["guidance"].as_array().unwrap();
     assert_eq!(groups.len(), 2);
-    // Measured: median 0.61 and 0.62 km, 99th percentile 1.29 and 1.49 km, max 1.65 and
-    // 2.69 km; 1,000 of 1,000 land at each target.
+    // Measured: median 0.61 and 0.64 km, 99th percentile 1.29 and 1.44 km, max 1.65 and
+    // 22.3 km (99.8 % within 5 km at 8,000 km); 1,000 of 1,000 land at each target, and the
+    // load limiter keeps every case under the 9 g limit (62 of 2,000 passed it without one).
+    assert_eq!(v["over_g_limit"], 0, "{v}");
     for g in groups {
         assert_eq!(g["cases"], 1000, "{g}");
         assert_eq!(g["landed"], 1000, "{g}");

@@ -238,8 +238,11 @@
 //! [0.001, 1] (0.05), `final_bank_deg` [0, 180] (50), `end_speed_m_s` [100, 5000] (800),
 //! `predictor_step_s` [0.05, 30] (2), `max_predictions` 1 ..= 100 (4), `deadband_high_deg`
 //! and `deadband_low_deg` [0, 30] (0.8, 0.005; low ≤ high), `estimator_gain` [0, 1] (0.1),
-//! and the truth actuator's `bank_rate_deg_s` [0.1, 360] (20) and `bank_accel_deg_s2`
-//! [0.1, 3600] (10). See `docs/guidance.md`.
+//! `g_limiter_fraction` [0, 1] (0.95: the load limiter holds the predicted peak to that share
+//! of `[limits] g_limit`; 0 turns it off), and the truth actuator's `bank_rate_deg_s` [0.1, 360] (20) and `bank_accel_deg_s2`
+//! [0.1, 3600] (10). A mission spec's `[guidance]` is the same section, for its entry (an
+//! along-track target is laid out from the entry interface the mission reaches). See
+//! `docs/guidance.md`.
 //!
 //! ## `[output]`
 //!
@@ -312,5 +315,5 @@ pub use file::{line_column, read_data_file, read_spec_file};
 pub use limits::*;
 pub use model::*;
 pub use names::{check_name, check_text, printable, NAME_ALPHABET};
-pub use parse::{load_spec, parse_spec, SpecError};
+pub use parse::{load_spec, parse_guidance_section, parse_spec, SpecError};
 pub use vehicle::{ParachuteStageDef, ParachutesDef, VehicleDef, VehicleError};

@@ -105,6 +105,19 @@ pub fn parse_spec(text: &str, path: &Path) -> Result<CampaignSpec, SpecError> {
     cx.campaign(&root)
 }
 
+/// Parses and validates the `[guidance]` section of any spec `text` (the mission spec's entry
+/// takes the same section as a campaign); the default (unguided) when it is absent.
+pub fn parse_guidance_section(text: &str, path: &Path) -> Result<GuidanceSpec, SpecError> {
+    let cx = Cx { path, text };
+    let root = DeTable::parse(text).map_err(|e| cx.syntax_error(&e))?;
+    let top = Tbl {
+        field: String::new(),
+        span: root.span(),
+        map: root.get_ref(),
+    };
+    cx.guidance(&top, &[])
+}
+
 impl CampaignSpec {
     /// A stable 128-bit digest (32 lowercase hex digits) of what the spec *means*: the seed, the
     /// resolved vehicles, the nominal entry, the design, the factors, the dispersions, the kernel
@@ -237,6 +250,7 @@ const GUIDANCE_KEYS: &[&str] = &[
     "deadband_high_deg",
     "deadband_low_deg",
     "estimator_gain",
+    "g_limiter_fraction",
     "bank_rate_deg_s",
     "bank_accel_deg_s2",
 ];
@@ -2366,6 +2380,7 @@ impl<'a> Cx<'a> {
             ("deadband_high_deg", Domain::Between(0.0, 30.0), " deg"),
             ("deadband_low_deg", Domain::Between(0.0, 30.0), " deg"),
             ("estimator_gain", Domain::Between(0.0, 1.0), ""),
+            ("g_limiter_fraction", Domain::Between(0.0, 1.0), ""),
             ("bank_rate_deg_s", Domain::Between(0.1, 360.0), " deg/s"),
             ("bank_accel_deg_s2", Domain::Between(0.1, 3600.0), " deg/s²"),
         ] {
@@ -2380,6 +2395,7 @@ impl<'a> Cx<'a> {
                 "deadband_high_deg" => s.deadband_high_rad = deg(v),
                 "deadband_low_deg" => s.deadband_low_rad = deg(v),
                 "estimator_gain" => s.estimator_gain = v,
+                "g_limiter_fraction" => s.g_limiter_fraction = v,
                 "bank_rate_deg_s" => g.limits.rate_rad_s = deg(v),
                 _ => g.limits.accel_rad_s2 = deg(v),
             }
