@@ -161,6 +161,21 @@ pub fn run(a: MissionArgs) -> anyhow::Result<i32> {
             );
         }
     }
+    if let Some(g) = &o.entry_guidance {
+        println!(
+            "guidance              {} ({}), target lat {:.4}°, lon {:.4}°",
+            spec.guidance.law, g.guidance_status, g.target_latitude_deg, g.target_longitude_deg
+        );
+        let km = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3}"));
+        println!(
+            "miss                  {} km (downrange {}, crossrange {}); {} bank reversals, {} predictions",
+            km(g.miss_km),
+            km(g.miss_downrange_km),
+            km(g.miss_crossrange_km),
+            g.bank_reversals,
+            g.guidance_predictions
+        );
+    }
     println!(
         "status                {}{}",
         o.status,

@@ -25,7 +25,9 @@ pub use error::MissionError;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
+use crate::campaign::spec::TargetSpec;
 use crate::dynamics::cislunar::{position, state, velocity, CislunarState, Thrust, MASS};
+use crate::guidance::{fly_guided, Guided, Outcome, Target};
 use crate::integrate::AdaptiveSettings;
 use crate::kernel::{
     simulate_recorded, CaseResult, EntryCase, EntryInterface, EntryVehicle, KernelSettings,
@@ -301,6 +303,8 @@ pub struct MissionOutcome {
     /// Inertial speed at the entry interface, m/s.
     pub entry_inertial_speed_m_s: Option<f64>,
     pub entry_result: Option<CaseResult>,
+    /// The guided entry's miss against its target (`None`: unguided).
+    pub entry_guidance: Option<Outcome>,
     pub entry_samples: Vec<TrajectorySample>,
     pub status: String,
     pub message: Option<String>,
@@ -315,23 +319,58 @@ pub fn entry_vehicle(spec: &MissionSpec) -> EntryVehicle {
     EntryVehicle::at_alpha(&v, spec.alpha_rad)
 }
 
-/// Flies the entry kernel from an entry interface.
+/// Flies the entry kernel from an entry interface, under the spec's guidance if it has one
+/// (an along-track target is laid out from this entry interface and its heading). The
+/// guidance outcome is `None` for an unguided entry.
 pub fn fly_entry(
     spec: &MissionSpec,
     ei: &EntryInterface,
     recorder: &mut TrajectoryRecorder,
-) -> CaseResult {
+) -> (CaseResult, Option<Outcome>) {
     let case = EntryCase {
         vehicle: entry_vehicle(spec),
         entry: *ei,
         bank_rad: spec.bank_rad,
     };
-    simulate_recorded(
-        &case,
-        &KernelSettings::default(),
-        standard_table(),
-        recorder,
-    )
+    let kernel = KernelSettings::default();
+    let g = &spec.guidance;
+    let target = match g.target {
+        Some(_) if !g.guided() => None,
+        Some(TargetSpec::AlongTrack {
+            downrange_km,
+            crossrange_km,
+        }) => Some(Target::along_track(
+            ei.latitude_rad,
+            ei.longitude_rad,
+            ei.heading_rad,
+            downrange_km.unwrap_or(0.0) * 1e3,
+            crossrange_km * 1e3,
+        )),
+        Some(TargetSpec::Geographic {
+            latitude_deg,
+            longitude_deg,
+        }) => Some(Target {
+            latitude_rad: latitude_deg.to_radians(),
+            longitude_rad: longitude_deg.to_radians(),
+        }),
+        None => None,
+    };
+    match target {
+        None => (
+            simulate_recorded(&case, &kernel, standard_table(), recorder),
+            None,
+        ),
+        Some(target) => {
+            let guided = Guided {
+                settings: g.settings,
+                limits: g.limits,
+                target,
+                onboard: case.vehicle,
+            };
+            let (r, outcome) = fly_guided(&case, &kernel, standard_table(), recorder, &guided);
+            (r, Some(outcome))
+        }
+    }
 }
 
 /// The correction burn plan with ΔV `dv` ignited at `t_ign`.
@@ -471,6 +510,7 @@ pub fn run_mission(
         entry: None,
         entry_inertial_speed_m_s: None,
         entry_result: None,
+        entry_guidance: None,
         entry_samples: Vec::new(),
         status: flight.status.as_str().to_string(),
         message: flight.message.clone(),
@@ -503,7 +543,8 @@ pub fn run_mission(
             spec.entry_mass_kg
         ));
         let mut rec = TrajectoryRecorder::new(spec.entry_interval_s);
-        let r = fly_entry(spec, &ei, &mut rec);
+        let (r, guidance) = fly_entry(spec, &ei, &mut rec);
+        outcome.entry_guidance = guidance;
         outcome.status = r.status.as_str().to_string();
         outcome.message = r.message.as_ref().map(|m| m.to_string());
         outcome.entry_epoch = Some(epoch);

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::flight::{Engine, Pointing};
-use crate::campaign::spec::{check_name, check_text, line_column, read_spec_file};
+use crate::campaign::spec::{
+    check_name, check_text, line_column, parse_guidance_section, read_spec_file, GuidanceSpec,
+};
 use crate::dynamics::cislunar::Body;
 use crate::physics::ephemeris::interp::Interpolation;
 use crate::physics::gravity::{ThirdBody, EARTH_J2, MOON_MU_M3_S2};
@@ -41,6 +43,9 @@ struct RawSpec {
     entry: Option<RawEntry>,
     integrator: Option<RawIntegrator>,
     output: Option<RawOutput>,
+    /// Read by the campaign spec's `[guidance]` parser ([`parse_guidance_section`]).
+    #[serde(rename = "guidance")]
+    _guidance: Option<serde::de::IgnoredAny>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]
@@ -225,6 +230,8 @@ pub struct MissionSpec {
     pub correction_pointing: Pointing,
     pub sweep: Option<SweepSpec>,
     pub entry_altitude_m: f64,
+    /// The entry's bank guidance (the campaign spec's `[guidance]` section).
+    pub guidance: GuidanceSpec,
     pub rtol: f64,
     pub max_step_s: f64,
     pub max_time_s: f64,
@@ -753,6 +760,12 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
             "must be below the kernel's 200 km skip-out altitude".into(),
         ));
     }
+    let guidance = parse_guidance_section(text, path).map_err(|e| MissionSpecError {
+        path: p.clone(),
+        position: e.line.zip(e.column),
+        field: e.field,
+        message: e.message,
+    })?;
     let ig = raw.integrator.clone().unwrap_or_default();
     let rtol = positive("integrator.rtol", ig.rtol, 1e-11)?;
     if rtol >= 1e-4 {
@@ -844,6 +857,7 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
         correction_pointing,
         sweep,
         entry_altitude_m,
+        guidance,
         rtol,
         max_step_s,
         max_time_s,

@@ -111,11 +111,8 @@ pub fn run_sweep(
             let mut c = fly_correction(spec, env, t_ign, y_ign, dv);
             if s.fly_entry {
                 if let Some(ei) = &c.entry {
-                    c.result = Some(fly_entry(
-                        spec,
-                        ei,
-                        &mut TrajectoryRecorder::new(f64::INFINITY),
-                    ));
+                    let (r, _) = fly_entry(spec, ei, &mut TrajectoryRecorder::new(f64::INFINITY));
+                    c.result = Some(r);
                 }
             }
             c

@@ -170,6 +170,15 @@ pub const SUMMARY_COLUMNS: &[&str] = &[
     "splash_latitude_deg",
     "splash_longitude_deg",
     "downrange_km",
+    "skip_apogee_km",
+    "guidance_law",
+    "target_latitude_deg",
+    "target_longitude_deg",
+    "miss_km",
+    "miss_downrange_km",
+    "miss_crossrange_km",
+    "bank_reversals",
+    "guidance_status",
     "wall_s",
 ];
 
@@ -189,6 +198,7 @@ pub fn summary_columns(spec: &MissionSpec, o: &MissionOutcome) -> Vec<Column> {
     let cor = burn(BurnKind::Correction);
     let propellant: f64 = o.flight.burns.iter().map(|b| b.propellant_kg).sum();
     let r = o.entry_result.as_ref();
+    let g = o.entry_guidance.as_ref();
     let e = o.entry.as_ref();
     let f = |n: &'static str, v: Option<f64>| Column::F64(n, vec![v]);
     let s = |n: &'static str, v: Option<String>| Column::Str(n, vec![v]);
@@ -243,6 +253,24 @@ pub fn summary_columns(spec: &MissionSpec, o: &MissionOutcome) -> Vec<Column> {
             r.and_then(|r| r.splash_longitude_deg),
         ),
         f("downrange_km", r.and_then(|r| r.downrange_km)),
+        f("skip_apogee_km", r.and_then(|r| r.skip_apogee_km)),
+        s(
+            "guidance_law",
+            r.map(|_| spec.guidance.law.as_str().to_string()),
+        ),
+        f("target_latitude_deg", g.map(|g| g.target_latitude_deg)),
+        f("target_longitude_deg", g.map(|g| g.target_longitude_deg)),
+        f("miss_km", g.and_then(|g| g.miss_km)),
+        f("miss_downrange_km", g.and_then(|g| g.miss_downrange_km)),
+        f("miss_crossrange_km", g.and_then(|g| g.miss_crossrange_km)),
+        Column::U64(
+            "bank_reversals",
+            vec![g.map(|g| u64::from(g.bank_reversals))],
+        ),
+        s(
+            "guidance_status",
+            g.map(|g| g.guidance_status.as_str().to_string()),
+        ),
         f("wall_s", Some(o.wall_s)),
     ];
     debug_assert!(cols

@@ -215,7 +215,10 @@ fn the_load_limiter_holds_the_g_limit_where_lift_up_can() {
         c,
         GuidanceSettings::default(),
     );
-    println!("γ −7.5°: {} g limited, {floor} g at full lift up", r.g_max_entry);
+    println!(
+        "γ −7.5°: {} g limited, {floor} g at full lift up",
+        r.g_max_entry
+    );
     assert!(
         (r.g_max_entry - floor).abs() < 1e-3 * floor,
         "{} g against full lift up's {floor} g",

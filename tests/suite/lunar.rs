@@ -276,6 +276,50 @@ fn the_shipped_mission_reaches_the_entry_interface_and_lands() {
 }
 
 #[test]
+fn the_guided_mission_lands_at_its_target() {
+    // The shipped guided mission: its target is 3,000 km down the entry track of the entry
+    // interface the mission reaches; then the same mission to a fixed point.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns/lunar-return-guided.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let geo = text.replace(
+        "target = { downrange_km = 3000.0 }",
+        "target = { latitude_deg = -26.0, longitude_deg = 160.0 }",
+    );
+    assert_ne!(geo, text);
+    // The haversine distance, km, written out here rather than taken from the library.
+    let km = |(la1, lo1): (f64, f64), (la2, lo2): (f64, f64)| {
+        let (p1, p2) = (la1.to_radians(), la2.to_radians());
+        let (dp, dl) = (p2 - p1, (lo2 - lo1).to_radians());
+        let a = (dp / 2.0).sin().powi(2) + p1.cos() * p2.cos() * (dl / 2.0).sin().powi(2);
+        2.0 * a.sqrt().asin() * EARTH_RADIUS_M / 1e3
+    };
+    for (spec_text, along_track) in [(text, true), (geo, false)] {
+        let spec = parse_mission_spec(&spec_text, &path).unwrap();
+        let o = run_mission(&spec, &mut |_| {}).unwrap();
+        let r = o.entry_result.as_ref().unwrap();
+        let g = o.entry_guidance.as_ref().expect("a guided entry");
+        let e = o.entry.unwrap();
+        assert_eq!(r.status, Status::Landed, "{:?}", r.message);
+        let target = (g.target_latitude_deg, g.target_longitude_deg);
+        let entry = (e.latitude_rad.to_degrees(), e.longitude_rad.to_degrees());
+        if along_track {
+            assert!((km(entry, target) - 3000.0).abs() < 1e-6, "{target:?}");
+        } else {
+            assert_eq!(target, (-26.0, 160.0));
+        }
+        let splash = (
+            r.splash_latitude_deg.unwrap(),
+            r.splash_longitude_deg.unwrap(),
+        );
+        let miss = km(splash, target);
+        // Measured: 0.73 km (3,000 km down the track) and 0.62 km (the fixed point).
+        assert!(miss < 1.0, "missed by {miss} km");
+        assert!((g.miss_km.unwrap() - miss).abs() < 1e-6);
+        assert!(r.g_max_entry < 9.0, "{} g", r.g_max_entry);
+    }
+}
+
+#[test]
 fn without_the_correction_the_return_misses_the_earth_and_says_so() {
     let text = std::fs::read_to_string(spec_path())
         .unwrap()

@@ -60,6 +60,17 @@ const BAD: &[(&str, Option<&str>, &str)] = &[
         Some("name"),
         "the name defaults to the file's name, and \"bad+name\" contains '+'; set `name`",
     ),
+    // The entry's [guidance] is the campaign spec's section, refused the same way.
+    (
+        "guidance-cycle-too-long.toml",
+        Some("guidance.cycle_s"),
+        "must be between 0.1 s and 60 s, got 120",
+    ),
+    (
+        "guidance-no-target.toml",
+        Some("guidance.target"),
+        "guided cases need a target",
+    ),
     // "# not UTF-8\n" is 12 bytes, `name = "lunar` 13 more.
     ("binary.toml", None, "not UTF-8 text: byte 25 (0xFF)"),
 ];
@@ -138,7 +149,11 @@ fn the_bad_mission_corpus_and_the_table_agree() {
 #[test]
 fn the_shipped_missions_load() {
     let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns");
-    for name in ["lunar-return.toml", "correction-sweep.toml"] {
+    for name in [
+        "lunar-return.toml",
+        "lunar-return-guided.toml",
+        "correction-sweep.toml",
+    ] {
         load_mission_spec(&campaigns.join(name)).unwrap_or_else(|e| panic!("{e}"));
     }
 }
