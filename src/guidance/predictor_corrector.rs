@@ -44,6 +44,11 @@ const ESCAPED: f64 = 1.0;
 /// Without this the law plans skips whose re-entry it cannot fly within the limit.
 const LATER_DIP_LIFT_UP: f64 = 0.8;
 
+/// A corrector step below this, rad (3°), is taken on the remembered slope without a second
+/// prediction, for at most `SLOPE_AGE` cycles after the slope was measured.
+const TRACK_STEP: f64 = 0.05;
+const SLOPE_AGE: u32 = 8;
+
 /// Predictions of a cycle whose peak loads are remembered for the limiter.
 const TRIALS: usize = 8;
 
@@ -151,8 +156,9 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
     bank_now: Actuator,
     /// The solution of the last cycle, rad, and the bank's sign.
     sigma0: f64,
-    /// d(range error)/dσ₀ of the last cycle (NaN before one is measured).
+    /// d(range error)/dσ₀ as last measured (NaN before one is), and the cycles since.
     slope: f64,
+    slope_age: u32,
     sign: f64,
     command: f64,
     density_gain: f64,
@@ -198,6 +204,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             bank_now: Actuator::new(limits, initial_bank_rad),
             sigma0: initial_bank_rad.abs().clamp(0.0, std::f64::consts::PI),
             slope: f64::NAN,
+            slope_age: 0,
             sign,
             command: initial_bank_rad,
             density_gain: 1.0,
@@ -414,9 +421,26 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             self.status = GuidanceStatus::Converged;
             return;
         }
+        let usable = |slope: f64| slope.is_finite() && slope < 0.0;
+        // Tracking: a small correction with a slope measured lately is taken without a
+        // second prediction (the next cycle's prediction checks it), as flight codes run one
+        // corrector step a cycle. Every SLOPE_AGE cycles the slope is measured afresh.
+        if usable(self.slope) && f0.abs() < ESCAPED && self.slope_age < SLOPE_AGE {
+            let dx = -f0 / self.slope;
+            if dx.abs() < TRACK_STEP {
+                self.slope_age += 1;
+                let x = (x0 + dx).clamp(0.0, PI);
+                self.status = if x == x0 {
+                    GuidanceStatus::Saturated
+                } else {
+                    GuidanceStatus::Converged
+                };
+                self.sigma0 = x;
+                return;
+            }
+        }
         // Long wants more bank, short less.
         let dir = if f0 > 0.0 { 1.0 } else { -1.0 };
-        let usable = |slope: f64| slope.is_finite() && slope < 0.0;
         let (mut a, mut fa) = (x0, f0);
         let (mut b, mut fb);
         let mut slope = self.slope;
@@ -450,6 +474,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
                 slope = (fb - fa) / (b - a);
                 if usable(slope) {
                     self.slope = slope;
+                    self.slope_age = 0;
                 }
             }
             if fb.abs() < TOL {
