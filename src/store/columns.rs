@@ -32,6 +32,15 @@ impl Table {
         Ok(out)
     }
 
+    /// A non-null UInt64 (or non-negative Int64) column.
+    pub fn u64s(&self, name: &str) -> Result<Vec<u64>> {
+        let mut out = Vec::new();
+        for b in &self.batches {
+            out.extend(u64_values(column(b, name)?, name)?);
+        }
+        Ok(out)
+    }
+
     /// A non-null string column.
     pub fn strings(&self, name: &str) -> Result<Vec<String>> {
         let mut out = Vec::new();

@@ -275,6 +275,17 @@ impl CampaignStatus {
             .collect()
     }
 
+    /// The time-history parts (`trajectories/batch-N.parquet`) of the verified batches that
+    /// keep any, in batch order: verified with their batch.
+    pub fn verified_trajectory_parts(&self) -> Vec<PathBuf> {
+        let dir = trajectories_dir(&self.dir);
+        self.verified
+            .iter()
+            .filter(|(_, v)| v.record.trajectories.is_some())
+            .map(|(&b, _)| dir.join(batch_file_name(b)))
+            .collect()
+    }
+
     /// One line: what keeps the directory from being complete.
     pub fn missing_summary(&self) -> String {
         let mut s = Vec::new();

@@ -287,10 +287,16 @@ fn the_dispersed_footprint_is_within_a_few_kilometres() {
         "{}",
         String::from_utf8_lossy(&plot.stderr)
     );
-    let png = std::fs::read(figs.join("footprint.png")).unwrap();
-    assert!(
-        png.starts_with(b"\x89PNG") && png.len() > 20_000,
-        "{} bytes",
-        png.len()
-    );
+    // The footprint, the bank commanded against flown, and the skips' ground tracks (the
+    // spec stores every 250th case's time history: half of them skip to 8,000 km).
+    for name in ["footprint.png", "bank.png", "ground-track.png"] {
+        let png = std::fs::read(figs.join(name)).unwrap();
+        assert!(
+            png.starts_with(b"\x89PNG") && png.len() > 20_000,
+            "{name}: {} bytes",
+            png.len()
+        );
+    }
+    let listed = String::from_utf8_lossy(&plot.stdout);
+    assert!(listed.contains("guided skip entries"), "{listed}");
 }

@@ -10,7 +10,6 @@ use std::path::Path;
 
 use crate::output::error::{OutputError, Result};
 use nalgebra::Vector3;
-use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -199,72 +198,6 @@ fn equal_aspect(pts: &[(f64, f64)], pad: f64, plot_px: (f64, f64)) -> ((f64, f64
     let x = padded(pts.iter().map(|p| p.0), pad);
     let y = padded(pts.iter().map(|p| p.1), pad);
     equal_scales(x, y, 1.0, plot_px)
-}
-
-type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
-
-/// Layout of one panel: its title strip, margins and label areas, in pixels.
-const PANEL_TITLE_PX: u32 = 36;
-const MARGIN_PX: u32 = 14;
-const X_LABEL_PX: u32 = 62;
-const Y_LABEL_PX: u32 = 92;
-
-/// Pixels of the plotting area of a panel drawn on an area of `dim`.
-fn plot_px(dim: (u32, u32)) -> (f64, f64) {
-    (
-        f64::from(dim.0.saturating_sub(2 * MARGIN_PX + Y_LABEL_PX).max(1)),
-        f64::from(
-            dim.1
-                .saturating_sub(PANEL_TITLE_PX + 2 * MARGIN_PX + X_LABEL_PX)
-                .max(1),
-        ),
-    )
-}
-
-/// A panel in the campaign figures' style: a bold title, light major grid only, readable
-/// ticks with true minus signs.
-fn panel<'a, DB: DrawingBackend>(
-    area: &'a DrawingArea<DB, Shift>,
-    title: &str,
-    (x, y): ((f64, f64), (f64, f64)),
-    (x_desc, y_desc): (&str, &str),
-    x_ticks: &dyn Fn(f64) -> String,
-) -> Result<Chart<'a, DB>> {
-    let (w, _) = area.dim_in_pixel();
-    area.draw(&Text::new(
-        title.to_string(),
-        (w as i32 / 2, 6),
-        bold(AXIS_DESC_PX).pos(Pos::new(HPos::Center, VPos::Top)),
-    ))
-    .plot()?;
-    let mut chart = ChartBuilder::on(area)
-        .margin(MARGIN_PX)
-        .margin_top(PANEL_TITLE_PX + MARGIN_PX)
-        .x_label_area_size(X_LABEL_PX)
-        .y_label_area_size(Y_LABEL_PX)
-        .build_cartesian_2d(x.0..x.1, y.0..y.1)
-        .plot()?;
-    let dy = tick_decimals(y.1 - y.0);
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .axis_desc_style(font(AXIS_DESC_PX))
-        .label_style(font(TICK_PX))
-        .x_labels(9)
-        .y_labels(9)
-        .x_label_formatter(&|v| x_ticks(*v))
-        .y_label_formatter(&|v| signed(*v, dy))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(LIGHT_GREY)
-        .draw()
-        .plot()?;
-    Ok(chart)
-}
-
-fn signed_ticks(span: f64) -> impl Fn(f64) -> String {
-    let d = tick_decimals(span);
-    move |v| signed(v, d)
 }
 
 /// Draws the trajectory through `idx` split by phase; returns the phases drawn, in order.

@@ -12,6 +12,9 @@
 //! | `corridor.*` | the entry corridor of each vehicle: g-limit and skip-out boundaries in (α, γ) |
 //! | `hist-heat-load.*`, `hist-g-max-entry.*`, `hist-tps.*` | histograms per vehicle (dispersed campaigns) |
 //! | `splash.*` | splashdown points with 1σ, 2σ, 3σ ellipses (dispersed campaigns) |
+//! | `footprint.*`, `hist-miss.*` | guided splashdowns about their targets, and the miss distance (guided campaigns) |
+//! | `bank.*` | the bank commanded against the bank flown, and the altitude, of a stored guided time history (a skip's when one is stored) |
+//! | `ground-track.*` | ground tracks and altitude profiles of the stored guided skip entries, with their targets |
 //!
 //! A mission directory (`reentry mission`) gets its own figures ([`plot_mission`]), in the
 //! same style: `lunar-fig6.*`, `lunar-fig7.*` (with a sweep) and `lunar-fig11.*`.
@@ -27,6 +30,7 @@ mod corridor;
 mod dispersion;
 mod ellipse;
 mod footprint;
+mod guided;
 mod maps;
 mod mission;
 mod style;
@@ -151,6 +155,8 @@ pub struct CampaignData {
     pub vehicles: Vec<VehicleData>,
     /// Guided cases' misses per vehicle and target, in the order first met.
     pub misses: Vec<MissGroup>,
+    /// Stored time histories of guided cases (at most [`guided::MAX_TRACKS`]).
+    pub tracks: Vec<guided::Track>,
     /// What is missing or damaged, when drawn with `allow_incomplete` from verified parts only.
     pub missing: Option<String>,
 }
@@ -162,6 +168,13 @@ impl CampaignData {
         let g_limit = table.g_limit();
         let mut vehicles: Vec<VehicleData> = Vec::new();
         let mut misses: Vec<MissGroup> = Vec::new();
+        // Only a guided campaign's time histories are read (they can be large).
+        let guided_spec = table.spec.as_ref().is_some_and(|s| s.guidance.guided());
+        let mut tracks = if guided_spec {
+            guided::read_tracks(&table.status.verified_trajectory_parts())?
+        } else {
+            Vec::new()
+        };
         let stats = table.scan(true, |rows, names| {
             while vehicles.len() < names.len() {
                 vehicles.push(VehicleData {
@@ -172,6 +185,9 @@ impl CampaignData {
             }
             for r in rows {
                 if let Some(g) = &r.guided {
+                    if let Some(t) = tracks.iter_mut().find(|t| t.case_id == r.case_id) {
+                        t.target = Some((g.target_latitude_deg, g.target_longitude_deg));
+                    }
                     let label = crate::output::guidance_report::target_label(g);
                     let name = &names[usize::from(r.vehicle)];
                     let at = match misses.iter().position(|(v, l, _)| v == name && *l == label) {
@@ -212,6 +228,7 @@ impl CampaignData {
             Ok(())
         })?;
         vehicles.retain(|v| !v.points.is_empty());
+        tracks.retain(|t| t.target.is_some() && !t.time_s.is_empty());
         let grid = table.is_grid();
         let levels = |name: FactorName| -> Vec<f64> {
             let mut l: Vec<f64> = match table.spec.as_ref().and_then(|s| {
@@ -269,6 +286,7 @@ impl CampaignData {
             rows: stats.rows,
             vehicles,
             misses,
+            tracks,
             missing: (table.status.verdict == crate::store::status::Verdict::Incomplete)
                 .then(|| table.status.missing_summary()),
         })
@@ -403,9 +421,11 @@ impl Stems {
     }
 }
 
-const FIXED_STEMS: [&str; 8] = [
+const FIXED_STEMS: [&str; 10] = [
     "footprint",
     "hist-miss",
+    "bank",
+    "ground-track",
     "tps-map-combined",
     "corridor",
     "hist-heat-load",
@@ -492,6 +512,12 @@ pub fn plot_campaign(
         written.push(save(&f, &out, format, &mut stems, true)?);
         let h = footprint::MissHistogram::new(&data);
         written.push(save(&h, &out, format, &mut stems, true)?);
+    }
+    if let Some(f) = guided::BankFigure::new(&data) {
+        written.push(save(&f, &out, format, &mut stems, true)?);
+    }
+    if let Some(f) = guided::GroundTrackFigure::new(&data) {
+        written.push(save(&f, &out, format, &mut stems, true)?);
     }
     Ok(Plotted {
         written,
