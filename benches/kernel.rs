@@ -90,10 +90,8 @@ fn benches(c: &mut Criterion) {
 /// truncated sphere at α −20°). Slow (one to two predictions a guidance cycle, 1,000–1,300 a
 /// case), so few samples.
 fn guided(c: &mut Criterion) {
-    use reentry::dynamics::entry::Planet;
-    use reentry::guidance::{GuidanceSettings, PredictorCorrector, Target};
+    use reentry::guidance::{fly_guided, GuidanceSettings, Guided, Target};
     use reentry::kernel::control::ActuatorLimits;
-    use reentry::kernel::simulate_controlled;
     let air = standard_table();
     let case = EntryCase {
         vehicle: EntryVehicle::at_alpha(
@@ -107,25 +105,20 @@ fn guided(c: &mut Criterion) {
     let mut g = c.benchmark_group("guided");
     g.sample_size(10);
     for km in [3000, 8000] {
-        let target = Target::along_track(0.0, 0.0, 0.0, f64::from(km) * 1e3, 0.0);
+        let guided = Guided {
+            settings: GuidanceSettings::default(),
+            limits: ActuatorLimits::default(),
+            target: Target::along_track(0.0, 0.0, 0.0, f64::from(km) * 1e3, 0.0),
+            onboard: case.vehicle,
+        };
         g.bench_function(format!("case_guided_{km}_km"), |b| {
             b.iter(|| {
-                let law = PredictorCorrector::new(
-                    GuidanceSettings::default(),
-                    target,
-                    case.vehicle,
-                    Planet::earth(true),
-                    air,
-                    ActuatorLimits::default(),
-                    0.0,
-                );
-                black_box(simulate_controlled(
+                black_box(fly_guided(
                     black_box(&case),
                     &settings,
                     air,
                     &mut (),
-                    law,
-                    ActuatorLimits::default(),
+                    &guided,
                 ))
             })
         });

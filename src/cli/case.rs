@@ -104,6 +104,9 @@ pub struct CaseArgs {
     /// Bank magnitude at the end of the guidance profile, deg (default 50).
     #[arg(long)]
     final_bank_deg: Option<f64>,
+    /// Share of --g-limit the load limiter holds the predicted peak to (default 0.95; 0: off).
+    #[arg(long)]
+    g_limiter_fraction: Option<f64>,
     /// Bank actuator's rate limit, deg/s (default 20; with --guidance).
     #[arg(long)]
     bank_rate_deg_s: Option<f64>,
@@ -504,6 +507,7 @@ fn guidance_setup(a: &CaseArgs, case: &EntryCase) -> anyhow::Result<Option<Guide
         ("--target-longitude-deg", a.target_longitude_deg.is_some()),
         ("--guidance-cycle-s", a.guidance_cycle_s.is_some()),
         ("--final-bank-deg", a.final_bank_deg.is_some()),
+        ("--g-limiter-fraction", a.g_limiter_fraction.is_some()),
         ("--bank-rate-deg-s", a.bank_rate_deg_s.is_some()),
         ("--bank-accel-deg-s2", a.bank_accel_deg_s2.is_some()),
     ];
@@ -586,6 +590,15 @@ fn guidance_setup(a: &CaseArgs, case: &EntryCase) -> anyhow::Result<Option<Guide
             )));
         }
         gs.final_bank_rad = b.to_radians();
+    }
+    if let Some(f) = a.g_limiter_fraction {
+        if !(f.is_finite() && (0.0..=1.0).contains(&f)) {
+            return Err(usage(format!(
+                "--g-limiter-fraction {}: must be in [0, 1]",
+                num(f)
+            )));
+        }
+        gs.g_limiter_fraction = f;
     }
     let mut limits = ActuatorLimits::default();
     for (flag, given, max, to) in [

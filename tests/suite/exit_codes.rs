@@ -257,6 +257,12 @@ fn case_flags() {
         err.contains("--bank-accel-deg-s2 0: must be in [0.1, 3600]"),
         "{err}"
     );
+    let (code, err) = with(&[&guided[..], &["3000", "--g-limiter-fraction", "1.5"]].concat());
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("--g-limiter-fraction 1.5: must be in [0, 1]"),
+        "{err}"
+    );
     let (code, err) = with(&[&guided[..], &["25000"]].concat());
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("must be in (0, 20000] km"), "{err}");

@@ -155,7 +155,7 @@ pub struct CampaignData {
     pub vehicles: Vec<VehicleData>,
     /// Guided cases' misses per vehicle and target, in the order first met.
     pub misses: Vec<MissGroup>,
-    /// Stored time histories of guided cases (at most [`guided::MAX_TRACKS`]).
+    /// Stored time histories of guided cases (the first twelve stored).
     pub tracks: Vec<guided::Track>,
     /// What is missing or damaged, when drawn with `allow_incomplete` from verified parts only.
     pub missing: Option<String>,
