@@ -127,6 +127,23 @@ pub fn read_tracks(parts: &[PathBuf]) -> Result<Vec<Track>> {
     Ok(tracks)
 }
 
+/// Below the title (`head` pixels): a top panel of 55 % of the rest, a bottom one, and a
+/// 60-pixel legend strip.
+fn two_panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    head: i32,
+) -> (
+    DrawingArea<DB, Shift>,
+    DrawingArea<DB, Shift>,
+    DrawingArea<DB, Shift>,
+) {
+    let (_, h) = root.dim_in_pixel();
+    let (_, body) = root.split_vertically(head);
+    let (top, rest) = body.split_vertically((h - head as u32) * 55 / 100);
+    let (bottom, legend) = rest.split_vertically(rest.dim_in_pixel().1.saturating_sub(60));
+    (top, bottom, legend)
+}
+
 fn range_of(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
     values
         .into_iter()
@@ -202,10 +219,7 @@ impl Figure for BankFigure<'_> {
                 ),
             ],
         )?;
-        let (_, h) = root.dim_in_pixel();
-        let (_, body) = root.split_vertically(head);
-        let (top, rest) = body.split_vertically((h - head as u32) * 55 / 100);
-        let (bottom, legend) = rest.split_vertically(rest.dim_in_pixel().1.saturating_sub(60));
+        let (top, bottom, legend) = two_panels(root, head);
         let x = padded(range_of(t.time_s.iter().copied()), 0.01);
         let mut c = panel(
             &top,
@@ -305,10 +319,7 @@ impl Figure for GroundTrackFigure<'_> {
                 ),
             ],
         )?;
-        let (_, h) = root.dim_in_pixel();
-        let (_, body) = root.split_vertically(head);
-        let (top, rest) = body.split_vertically((h - head as u32) * 55 / 100);
-        let (bottom, legend) = rest.split_vertically(rest.dim_in_pixel().1.saturating_sub(60));
+        let (top, bottom, legend) = two_panels(root, head);
         // Longitudes continuous about the first entry interface's.
         let lon0 = self.tracks[0].longitude_deg[0];
         let unwrap = |lo: f64| lon0 + wrap180(lo - lon0);
