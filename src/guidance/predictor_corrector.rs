@@ -164,6 +164,8 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
     density_gain: f64,
     active: bool,
     last_run: f64,
+    /// The vehicle's bank minus the law's: π for a negative-lift trim, else 0.
+    roll: f64,
     /// The load the limiter holds to, m/s² (infinite: no limiter).
     load_limit_m_s2: f64,
     /// The peak aerodynamic load of the last prediction, m/s².
@@ -184,17 +186,28 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
 impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
     /// A law for the nominal `vehicle` (the onboard model) over `planet` in the nominal
     /// atmosphere `air`, starting from the bank `initial_bank_rad`.
+    ///
+    /// A vehicle trimmed with negative lift (C_L < 0) is steered in the frame of its lift
+    /// vector: the law's bank is the vehicle's plus 180°, so that 0° is lift up for it too.
     pub fn new(
         settings: GuidanceSettings,
         target: Target,
-        vehicle: EntryVehicle,
+        mut vehicle: EntryVehicle,
         planet: Planet,
         air: &'a D,
         limits: ActuatorLimits,
         initial_bank_rad: f64,
     ) -> Self {
+        let roll = if vehicle.c_l < 0.0 {
+            std::f64::consts::PI
+        } else {
+            0.0
+        };
+        vehicle.c_l = vehicle.c_l.abs();
+        let initial_bank_rad = wrap_pi(initial_bank_rad - roll);
         let sign = if initial_bank_rad < 0.0 { -1.0 } else { 1.0 };
         Self {
+            roll,
             settings,
             target,
             vehicle,
@@ -648,6 +661,27 @@ impl<D: DensityModel> BankControl for PredictorCorrector<'_, D> {
     }
 
     fn update(&mut self, t: f64, y: &EntryState, sensed: Sensed) -> f64 {
+        if self.roll == 0.0 {
+            return self.steer(t, y, sensed);
+        }
+        // In the lift vector's frame; the vehicle's command is the one nearest its bank (a
+        // reversal then rolls through lift up, the short way).
+        let now = sensed.bank_rad;
+        let law = self.steer(
+            t,
+            y,
+            Sensed {
+                bank_rad: wrap_pi(now - self.roll),
+                ..sensed
+            },
+        );
+        now + wrap_pi(law + self.roll - now)
+    }
+}
+
+impl<D: DensityModel> PredictorCorrector<'_, D> {
+    /// One cycle of the law, in its own frame (0°: lift up): the bank command.
+    fn steer(&mut self, t: f64, y: &EntryState, sensed: Sensed) -> f64 {
         self.last_run = t;
         self.cycles += 1;
         let aero = sensed.drag_m_s2.hypot(sensed.lift_m_s2);

@@ -228,6 +228,42 @@ fn the_load_limiter_holds_the_g_limit_where_lift_up_can() {
     assert!(miss < 1.0, "missed by {miss} km");
 }
 
+#[test]
+fn a_negative_lift_trim_is_steered_in_its_lift_vectors_frame() {
+    // The truncated sphere at α +20° has L/D −0.33: the same capsule as at α −20°, its lift
+    // vector rolled 180°. Flown from a bank of 180° it is the mirror of the α −20° case from
+    // 0°, so it must land on the same point; from 0° (lift down at first) it still lands.
+    let vehicle = |alpha_deg: f64| {
+        EntryVehicle::at_alpha(
+            &builtin("truncated-sphere").unwrap(),
+            alpha_deg.to_radians(),
+        )
+    };
+    let mut up = case();
+    up.vehicle = vehicle(20.0);
+    assert!(up.vehicle.c_l < 0.0);
+    up.bank_rad = std::f64::consts::PI;
+    let t = target(3_000.0, 50.0);
+    let (r, status, miss) = fly_from(standard_table(), t, up, GuidanceSettings::default());
+    let (mirror, _, _) = fly_from(standard_table(), t, case(), GuidanceSettings::default());
+    assert_eq!(status, GuidanceStatus::Converged);
+    assert!(miss < 1.0, "missed by {miss} km");
+    // Measured: equal to 1.2e-14°.
+    for (a, b) in [
+        (r.splash_latitude_deg, mirror.splash_latitude_deg),
+        (r.splash_longitude_deg, mirror.splash_longitude_deg),
+    ] {
+        assert!(
+            (a.unwrap() - b.unwrap()).abs() < 1e-12,
+            "{a:?} against {b:?}"
+        );
+    }
+    up.bank_rad = 0.0;
+    let (_, status, miss) = fly_from(standard_table(), t, up, GuidanceSettings::default());
+    assert_eq!(status, GuidanceStatus::Converged);
+    assert!(miss < 1.0, "from 0°: missed by {miss} km");
+}
+
 /// The Monte Carlo acceptance: the shipped `campaigns/guided-footprint.toml` (1,000 dispersed
 /// cases at each of a 3,000 km and an 8,000 km target), run by the CLI, summarised by
 /// `reentry report --json`.
