@@ -312,7 +312,7 @@ fn the_guided_mission_lands_at_its_target() {
             r.splash_longitude_deg.unwrap(),
         );
         let miss = km(splash, target);
-        // Measured: 0.73 km (3,000 km down the track) and 0.62 km (the fixed point).
+        // Measured: 0.71 km (3,000 km down the track) and 0.55 km (the fixed point).
         assert!(miss < 1.0, "missed by {miss} km");
         assert!((g.miss_km.unwrap() - miss).abs() < 1e-6);
         assert!(r.g_max_entry < 9.0, "{} g", r.g_max_entry);
