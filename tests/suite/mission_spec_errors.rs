@@ -71,6 +71,11 @@ const BAD: &[(&str, Option<&str>, &str)] = &[
         Some("guidance.target"),
         "guided cases need a target",
     ),
+    (
+        "guidance-crossrange-only.toml",
+        Some("guidance.target"),
+        "an along-track target needs `downrange_km`",
+    ),
     // "# not UTF-8\n" is 12 bytes, `name = "lunar` 13 more.
     ("binary.toml", None, "not UTF-8 text: byte 25 (0xFF)"),
 ];
@@ -144,6 +149,15 @@ fn the_bad_mission_corpus_and_the_table_agree() {
     let mut listed: Vec<String> = BAD.iter().map(|(f, ..)| f.to_string()).collect();
     listed.sort();
     assert_eq!(on_disk, listed);
+}
+
+#[test]
+fn mission_guidance_errors_do_not_offer_campaign_factors() {
+    // The section is the campaign spec's, but a mission has no [factors] to put a target in.
+    for file in ["guidance-no-target.toml", "guidance-crossrange-only.toml"] {
+        let e = load_mission_spec(&dir().join(file)).unwrap_err();
+        assert!(!e.message.contains("factors"), "{file}: {}", e.message);
+    }
 }
 
 #[test]

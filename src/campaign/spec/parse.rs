@@ -100,7 +100,11 @@ pub fn load_spec(path: &Path) -> Result<CampaignSpec, SpecError> {
 /// Parses and validates the campaign spec `text`; `path` is where it came from (used in error
 /// messages and stored in the result, never read).
 pub fn parse_spec(text: &str, path: &Path) -> Result<CampaignSpec, SpecError> {
-    let cx = Cx { path, text };
+    let cx = Cx {
+        path,
+        text,
+        factors: true,
+    };
     let root = DeTable::parse(text).map_err(|e| cx.syntax_error(&e))?;
     cx.campaign(&root)
 }
@@ -108,7 +112,11 @@ pub fn parse_spec(text: &str, path: &Path) -> Result<CampaignSpec, SpecError> {
 /// Parses and validates the `[guidance]` section of any spec `text` (the mission spec's entry
 /// takes the same section as a campaign); the default (unguided) when it is absent.
 pub fn parse_guidance_section(text: &str, path: &Path) -> Result<GuidanceSpec, SpecError> {
-    let cx = Cx { path, text };
+    let cx = Cx {
+        path,
+        text,
+        factors: false,
+    };
     let root = DeTable::parse(text).map_err(|e| cx.syntax_error(&e))?;
     let top = Tbl {
         field: String::new(),
@@ -794,6 +802,9 @@ type Res<T> = std::result::Result<T, SpecError>;
 struct Cx<'a> {
     path: &'a Path,
     text: &'a str,
+    /// A campaign spec, with its design factors (a mission spec's `[guidance]` has none: its
+    /// messages do not offer them).
+    factors: bool,
 }
 
 impl<'a> Cx<'a> {
@@ -2464,22 +2475,26 @@ impl<'a> Cx<'a> {
     ) -> Res<TargetSpec> {
         let example = "a table, e.g. target = { downrange_km = 3000.0, crossrange_km = 0.0 } or \
                        target = { latitude_deg = -10.0, longitude_deg = 27.0 }";
+        let or_factor = if self.factors {
+            ", or factors.target_downrange_km"
+        } else {
+            ""
+        };
         let need_downrange = |span: Range<usize>, field: &str| {
-            self.err(
-                span,
-                field,
+            let why = if self.factors {
                 "an along-track target needs `downrange_km` (here, or as \
-                 factors.target_downrange_km)",
-            )
+                 factors.target_downrange_km)"
+            } else {
+                "an along-track target needs `downrange_km`"
+            };
+            self.err(span, field, why)
         };
         let Some(n) = t.get("target") else {
             if factor.is_none() {
                 return Err(self.missing(
                     t,
                     "target",
-                    format!(
-                        "guided cases need a target: {example}, or factors.target_downrange_km"
-                    ),
+                    format!("guided cases need a target: {example}{or_factor}"),
                 ));
             }
             if !varies_downrange {
@@ -2668,6 +2683,7 @@ gamma_deg = [-7.0, -6.0]
         let cx = Cx {
             path: Path::new("x"),
             text: "ab\nμx = 1\n",
+            factors: true,
         };
         assert_eq!(cx.line_col(0), (1, 1));
         assert_eq!(cx.line_col(3), (2, 1));
