@@ -179,8 +179,6 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
     pub bank_reversals: u32,
     pub predictions: u64,
     pub cycles: u64,
-    /// Cycles at which the load limiter cut the bank the corrector asked for.
-    pub limited_cycles: u64,
 }
 
 impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
@@ -232,7 +230,6 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             bank_reversals: 0,
             predictions: 0,
             cycles: 0,
-            limited_cycles: 0,
         }
     }
 
@@ -563,7 +560,6 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             self.limited_sigma0 = f64::NAN;
             return sigma0;
         }
-        self.limited_cycles += 1;
         // 0.5 % of the limit: the peak's own error (2 s predictor steps) is larger.
         let tol = 5e-3 * limit;
         let (mut hi, mut fh) = (sigma0, f_hi);

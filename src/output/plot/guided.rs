@@ -144,23 +144,6 @@ fn two_panels<DB: DrawingBackend>(
     (top, bottom, legend)
 }
 
-fn range_of(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
-    values
-        .into_iter()
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        })
-}
-
-fn padded((lo, hi): (f64, f64), pad: f64) -> (f64, f64) {
-    if lo > hi {
-        return (0.0, 1.0);
-    }
-    let p = ((hi - lo) * pad).max(1e-3);
-    (lo - p, hi + p)
-}
-
 /// The bank commanded against the bank flown, and the altitude, of one guided case (a skip
 /// when one is stored, else the first).
 pub struct BankFigure<'a> {
@@ -220,7 +203,7 @@ impl Figure for BankFigure<'_> {
             ],
         )?;
         let (top, bottom, legend) = two_panels(root, head);
-        let x = padded(range_of(t.time_s.iter().copied()), 0.01);
+        let x = padded(t.time_s.iter().copied(), 0.01);
         let mut c = panel(
             &top,
             "bank angle (positive: right)",
@@ -245,7 +228,7 @@ impl Figure for BankFigure<'_> {
         .plot()?;
         c.draw_series(LineSeries::new(pairs(&t.bank_deg), FLOWN.stroke_width(3)))
             .plot()?;
-        let alt = padded(range_of(t.altitude_km.iter().copied()), 0.04);
+        let alt = padded(t.altitude_km.iter().copied(), 0.04);
         let mut c = panel(
             &bottom,
             "altitude",
@@ -334,8 +317,8 @@ impl Figure for GroundTrackFigure<'_> {
             }
         }
         let (lon, lat) = equal_km_scales(
-            padded(range_of(lons), 0.08),
-            padded(range_of(lats), 0.08),
+            padded(lons, 0.08),
+            padded(lats, 0.08),
             plot_px(top.dim_in_pixel()),
         );
         let dx = tick_decimals(lon.1 - lon.0);
@@ -375,8 +358,8 @@ impl Figure for GroundTrackFigure<'_> {
                     .collect::<Vec<(f64, f64)>>(),
             );
         }
-        let x = padded(range_of(profiles.iter().flatten().map(|p| p.0)), 0.01);
-        let y = padded(range_of(profiles.iter().flatten().map(|p| p.1)), 0.04);
+        let x = padded(profiles.iter().flatten().map(|p| p.0), 0.01);
+        let y = padded(profiles.iter().flatten().map(|p| p.1), 0.04);
         let mut c = panel(
             &bottom,
             "altitude against the distance flown from the entry interface",

@@ -178,21 +178,6 @@ fn place(lat_deg: f64, lon_deg: f64) -> String {
     )
 }
 
-/// The range of the finite values, padded by `pad` of its span on both sides.
-fn padded(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) {
-    let (lo, hi) = values
-        .into_iter()
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    if lo > hi {
-        return (-1.0, 1.0);
-    }
-    let s = (hi - lo).max(1e-9 * lo.abs().max(1.0));
-    (lo - pad * s, hi + pad * s)
-}
-
 /// Ranges about `pts`, padded, on equal scales.
 fn equal_aspect(pts: &[(f64, f64)], pad: f64, plot_px: (f64, f64)) -> ((f64, f64), (f64, f64)) {
     let x = padded(pts.iter().map(|p| p.0), pad);

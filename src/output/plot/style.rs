@@ -516,6 +516,21 @@ pub fn signed_ticks(span: f64) -> impl Fn(f64) -> String {
     move |v| signed(v, d)
 }
 
+/// The range of the finite values, padded by `pad` of its span on both sides.
+pub fn padded(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo > hi {
+        return (-1.0, 1.0);
+    }
+    let s = (hi - lo).max(1e-9 * lo.abs().max(1.0));
+    (lo - pad * s, hi + pad * s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
