@@ -13,8 +13,9 @@ use super::references::References;
 use super::row::{CaseInputs, DENSITY_PROFILE_NODES, DENSITY_PROFILE_STEP_KM};
 use super::sampling::{dist, gauss_markov, lhs, rng, sobol};
 use super::spec::{CampaignSpec, Design, Distribution, Factor, FactorName, TargetSpec};
-use crate::guidance::Target;
+use crate::guidance::{GuidanceLaw, Target};
 use crate::kernel::{Chute, EntryCase, EntryInterface, EntryVehicle};
+use crate::physics::vehicle::Vehicle;
 
 const P_DENSITY_SCALE: u64 = rng::purpose("dispersion.density_scale_pct");
 const P_DENSITY_PROFILE: u64 = rng::purpose("dispersion.density_profile");
@@ -215,18 +216,19 @@ impl<'a> Expansion<'a> {
             None => 0.0,
         };
         let d_density = draw(&d.density_scale_pct, P_DENSITY_SCALE);
-        let d_mass = draw(&d.mass_pct, P_MASS);
-        let d_cd = draw(&d.cd_pct, P_CD);
-        let d_cl = draw(&d.cl_pct, P_CL);
-        let d_gamma = draw(&d.gamma_deg, P_GAMMA);
-        let d_velocity = draw(&d.velocity_m_s, P_VELOCITY);
-        let d_heading = draw(&d.heading_deg, P_HEADING);
-        let d_chute = draw(&d.parachute_cd_pct, P_CHUTE);
-        // Positive: validation keeps every draw of density_scale_pct above -100 %.
-        let density_scale = 1.0 + d_density / 100.0;
-
-        let mut stored = [0f32; DENSITY_PROFILE_NODES];
-        let density_profile = d.density_profile.as_ref().map(|p| {
+        let mut draws = Draws {
+            // Positive: validation keeps every draw of density_scale_pct above -100 %.
+            density_scale: 1.0 + d_density / 100.0,
+            d_mass_pct: draw(&d.mass_pct, P_MASS),
+            d_cd_pct: draw(&d.cd_pct, P_CD),
+            d_cl_pct: draw(&d.cl_pct, P_CL),
+            d_gamma_deg: draw(&d.gamma_deg, P_GAMMA),
+            d_velocity_m_s: draw(&d.velocity_m_s, P_VELOCITY),
+            d_heading_deg: draw(&d.heading_deg, P_HEADING),
+            d_parachute_cd_pct: draw(&d.parachute_cd_pct, P_CHUTE),
+            density_perturbation: None,
+        };
+        if let Some(p) = &d.density_profile {
             let mut buf = [0f64; DENSITY_PROFILE_NODES];
             let mut r = rng::stream(seed, draw_id, P_DENSITY_PROFILE);
             gauss_markov::fill_profile(
@@ -236,120 +238,221 @@ impl<'a> Expansion<'a> {
                 DENSITY_PROFILE_STEP_KM,
                 &mut buf,
             );
-            // Fly exactly what the row stores.
-            for (s, b) in stored.iter_mut().zip(buf.iter_mut()) {
-                *s = *b as f32;
-                *b = f64::from(*s);
-            }
-            buf
-        });
-
-        let mut onboard_vehicle = EntryVehicle::at_alpha(vehicle, alpha_deg.to_radians());
-        onboard_vehicle.mass_kg = mass;
-        let mut ev = onboard_vehicle;
-        ev.mass_kg = mass * (1.0 + d_mass / 100.0);
-        ev.c_d *= 1.0 + d_cd / 100.0;
-        ev.c_l *= 1.0 + d_cl / 100.0;
-        let chute = 1.0 + d_chute / 100.0;
-        ev.drogue = Chute::from_stage(&vehicle.parachutes.drogue, chute);
-        ev.main = Chute::from_stage(&vehicle.parachutes.main, chute);
-
-        let entry_gamma_deg = gamma_deg + d_gamma;
-        let entry_velocity = velocity + d_velocity;
-        let entry_heading_deg = heading_deg + d_heading;
-        // The row keeps the degrees as given; what is flown is reduced first, so that a huge
-        // angle keeps its precision (and the dispersion is not lost against it).
-        let flown_heading_deg = reduce_deg(reduce_deg(heading_deg) + d_heading);
-        let case = EntryCase {
-            vehicle: ev,
-            entry: EntryInterface {
-                altitude_m: altitude,
-                velocity_m_s: entry_velocity,
-                gamma_rad: entry_gamma_deg.to_radians(),
-                heading_rad: flown_heading_deg.to_radians(),
-                latitude_rad: latitude_deg.to_radians(),
-                longitude_rad: reduce_deg(longitude_deg).to_radians(),
-            },
-            bank_rad: reduce_deg(bank_deg).to_radians(),
-        };
-        // The target is laid out from the design point's entry, before its dispersions: the
-        // flight computer is told where to land, whatever the entry it then flies.
-        let target = spec.guidance.target.map(|t| match t {
-            TargetSpec::AlongTrack {
-                downrange_km,
-                crossrange_km,
-            } => {
-                let down = target_downrange_km.or(downrange_km).unwrap_or(0.0);
-                let cross = target_crossrange_km.unwrap_or(crossrange_km);
-                target_downrange_km = Some(down);
-                target_crossrange_km = Some(cross);
-                Target::along_track(
-                    latitude_deg.to_radians(),
-                    reduce_deg(longitude_deg).to_radians(),
-                    reduce_deg(heading_deg).to_radians(),
-                    down * 1e3,
-                    cross * 1e3,
-                )
-            }
-            TargetSpec::Geographic {
-                latitude_deg,
-                longitude_deg,
-            } => Target {
-                latitude_rad: latitude_deg.to_radians(),
-                longitude_rad: reduce_deg(longitude_deg).to_radians(),
-            },
-        });
-        let inputs = CaseInputs {
-            case_id,
-            vehicle_index: vehicle_index as u16,
-            design_index: k,
+            draws.density_perturbation = Some(buf.map(|b| b as f32));
+        }
+        let design = DesignPoint {
             alpha_deg,
             gamma_deg,
             bank_deg,
-            entry_altitude_m: altitude,
-            entry_velocity_m_s: entry_velocity,
-            entry_gamma_deg,
-            entry_heading_deg,
-            entry_latitude_deg: latitude_deg,
-            entry_longitude_deg: longitude_deg,
-            mass_kg: ev.mass_kg,
-            c_d: ev.c_d,
-            c_l: ev.c_l,
-            ballistic_coefficient_kg_m2: ev.ballistic_coefficient(),
-            density_scale,
-            d_mass_pct: d_mass,
-            d_cd_pct: d_cd,
-            d_cl_pct: d_cl,
-            d_gamma_deg: d_gamma,
-            d_velocity_m_s: d_velocity,
-            d_heading_deg: d_heading,
-            d_parachute_cd_pct: d_chute,
-            density_perturbation: stored,
-            guidance_law: law,
+            velocity_m_s: velocity,
+            altitude_m: altitude,
+            heading_deg,
+            latitude_deg,
+            longitude_deg,
+            mass_kg: mass,
             target_downrange_km,
             target_crossrange_km,
         };
-        let nominal_entry = EntryInterface {
-            velocity_m_s: velocity,
-            gamma_rad: gamma_deg.to_radians(),
-            heading_rad: reduce_deg(heading_deg).to_radians(),
-            ..case.entry
+        let ids = CaseIds {
+            case_id,
+            vehicle_index: vehicle_index as u16,
+            design_index: k,
         };
-        ExpandedCase {
-            inputs,
-            case,
-            density_scale,
-            density_profile,
-            target,
-            onboard_vehicle,
-            nominal_entry,
-        }
+        assemble(ids, law, vehicle, &design, &draws, spec.guidance.target)
     }
 
     /// Range (min, max) of a factor's design values, for `reentry validate`; distributions
     /// report the values they can draw ([`dist::support`]: mean ± Z_MAX·sd for a normal).
     pub fn factor_range(&self, pos: usize) -> (f64, f64) {
         self.spec.factors[pos].1.range()
+    }
+}
+
+/// Where a case sits in its campaign (or, for cases flown alone, its row number).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CaseIds {
+    pub case_id: u64,
+    pub vehicle_index: u16,
+    pub design_index: u64,
+}
+
+/// A design point: the values of the spec's factors (edge units; the altitude in m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DesignPoint {
+    pub alpha_deg: f64,
+    pub gamma_deg: f64,
+    pub bank_deg: f64,
+    pub velocity_m_s: f64,
+    pub altitude_m: f64,
+    pub heading_deg: f64,
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    pub mass_kg: f64,
+    /// Override the target spec's along-track range and offset.
+    pub target_downrange_km: Option<f64>,
+    pub target_crossrange_km: Option<f64>,
+}
+
+/// A case's drawn dispersions, as the `cases` table stores them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Draws {
+    /// Whole-profile density factor (1: none).
+    pub density_scale: f64,
+    pub d_mass_pct: f64,
+    pub d_cd_pct: f64,
+    pub d_cl_pct: f64,
+    pub d_gamma_deg: f64,
+    pub d_velocity_m_s: f64,
+    pub d_heading_deg: f64,
+    pub d_parachute_cd_pct: f64,
+    /// ln-density perturbation at the profile nodes, as stored (None: no profile).
+    pub density_perturbation: Option<[f32; DENSITY_PROFILE_NODES]>,
+}
+
+impl Default for Draws {
+    /// No dispersion.
+    fn default() -> Self {
+        Self {
+            density_scale: 1.0,
+            d_mass_pct: 0.0,
+            d_cd_pct: 0.0,
+            d_cl_pct: 0.0,
+            d_gamma_deg: 0.0,
+            d_velocity_m_s: 0.0,
+            d_heading_deg: 0.0,
+            d_parachute_cd_pct: 0.0,
+            density_perturbation: None,
+        }
+    }
+}
+
+/// The case flown from a design point and its draws: the one place where dispersions are
+/// applied, for campaign cases and for cases given row by row (`reentry case`, Python).
+pub fn assemble(
+    ids: CaseIds,
+    law: GuidanceLaw,
+    vehicle: &Vehicle,
+    design: &DesignPoint,
+    draws: &Draws,
+    target: Option<TargetSpec>,
+) -> ExpandedCase {
+    let DesignPoint {
+        alpha_deg,
+        gamma_deg,
+        bank_deg,
+        altitude_m: altitude,
+        heading_deg,
+        latitude_deg,
+        longitude_deg,
+        ..
+    } = *design;
+    let mut target_downrange_km = design.target_downrange_km;
+    let mut target_crossrange_km = design.target_crossrange_km;
+    let stored = draws
+        .density_perturbation
+        .unwrap_or([0f32; DENSITY_PROFILE_NODES]);
+    // Fly exactly what the row stores.
+    let density_profile = draws.density_perturbation.map(|p| p.map(f64::from));
+
+    let mut onboard_vehicle = EntryVehicle::at_alpha(vehicle, alpha_deg.to_radians());
+    onboard_vehicle.mass_kg = design.mass_kg;
+    let mut ev = onboard_vehicle;
+    ev.mass_kg = design.mass_kg * (1.0 + draws.d_mass_pct / 100.0);
+    ev.c_d *= 1.0 + draws.d_cd_pct / 100.0;
+    ev.c_l *= 1.0 + draws.d_cl_pct / 100.0;
+    let chute = 1.0 + draws.d_parachute_cd_pct / 100.0;
+    ev.drogue = Chute::from_stage(&vehicle.parachutes.drogue, chute);
+    ev.main = Chute::from_stage(&vehicle.parachutes.main, chute);
+
+    let entry_gamma_deg = gamma_deg + draws.d_gamma_deg;
+    let entry_velocity = design.velocity_m_s + draws.d_velocity_m_s;
+    let entry_heading_deg = heading_deg + draws.d_heading_deg;
+    // The row keeps the degrees as given; what is flown is reduced first, so that a huge
+    // angle keeps its precision (and the dispersion is not lost against it).
+    let flown_heading_deg = reduce_deg(reduce_deg(heading_deg) + draws.d_heading_deg);
+    let case = EntryCase {
+        vehicle: ev,
+        entry: EntryInterface {
+            altitude_m: altitude,
+            velocity_m_s: entry_velocity,
+            gamma_rad: entry_gamma_deg.to_radians(),
+            heading_rad: flown_heading_deg.to_radians(),
+            latitude_rad: latitude_deg.to_radians(),
+            longitude_rad: reduce_deg(longitude_deg).to_radians(),
+        },
+        bank_rad: reduce_deg(bank_deg).to_radians(),
+    };
+    // The target is laid out from the design point's entry, before its dispersions: the
+    // flight computer is told where to land, whatever the entry it then flies.
+    let target = target.map(|t| match t {
+        TargetSpec::AlongTrack {
+            downrange_km,
+            crossrange_km,
+        } => {
+            let down = target_downrange_km.or(downrange_km).unwrap_or(0.0);
+            let cross = target_crossrange_km.unwrap_or(crossrange_km);
+            target_downrange_km = Some(down);
+            target_crossrange_km = Some(cross);
+            Target::along_track(
+                latitude_deg.to_radians(),
+                reduce_deg(longitude_deg).to_radians(),
+                reduce_deg(heading_deg).to_radians(),
+                down * 1e3,
+                cross * 1e3,
+            )
+        }
+        TargetSpec::Geographic {
+            latitude_deg,
+            longitude_deg,
+        } => Target {
+            latitude_rad: latitude_deg.to_radians(),
+            longitude_rad: reduce_deg(longitude_deg).to_radians(),
+        },
+    });
+    let inputs = CaseInputs {
+        case_id: ids.case_id,
+        vehicle_index: ids.vehicle_index,
+        design_index: ids.design_index,
+        alpha_deg,
+        gamma_deg,
+        bank_deg,
+        entry_altitude_m: altitude,
+        entry_velocity_m_s: entry_velocity,
+        entry_gamma_deg,
+        entry_heading_deg,
+        entry_latitude_deg: latitude_deg,
+        entry_longitude_deg: longitude_deg,
+        mass_kg: ev.mass_kg,
+        c_d: ev.c_d,
+        c_l: ev.c_l,
+        ballistic_coefficient_kg_m2: ev.ballistic_coefficient(),
+        density_scale: draws.density_scale,
+        d_mass_pct: draws.d_mass_pct,
+        d_cd_pct: draws.d_cd_pct,
+        d_cl_pct: draws.d_cl_pct,
+        d_gamma_deg: draws.d_gamma_deg,
+        d_velocity_m_s: draws.d_velocity_m_s,
+        d_heading_deg: draws.d_heading_deg,
+        d_parachute_cd_pct: draws.d_parachute_cd_pct,
+        density_perturbation: stored,
+        guidance_law: law,
+        target_downrange_km,
+        target_crossrange_km,
+    };
+    let nominal_entry = EntryInterface {
+        velocity_m_s: design.velocity_m_s,
+        gamma_rad: gamma_deg.to_radians(),
+        heading_rad: reduce_deg(heading_deg).to_radians(),
+        ..case.entry
+    };
+    ExpandedCase {
+        inputs,
+        case,
+        density_scale: draws.density_scale,
+        density_profile,
+        target,
+        onboard_vehicle,
+        nominal_entry,
     }
 }
 

@@ -8,4 +8,5 @@ pub mod row;
 pub mod runner;
 pub mod sampling;
 pub mod shard;
+pub mod single;
 pub mod spec;

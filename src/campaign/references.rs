@@ -13,7 +13,7 @@ use super::spec::CampaignSpec;
 use crate::dynamics::entry::Planet;
 use crate::guidance::apollo::ReferenceError;
 use crate::guidance::geo::central_angle;
-use crate::guidance::{ApolloReference, GuidanceLaw, ReferenceInputs};
+use crate::guidance::{ApolloReference, GuidanceLaw, GuidanceSettings, ReferenceInputs};
 use crate::physics::atmosphere::standard_table;
 
 /// The references, and which one each design point flies.
@@ -75,40 +75,17 @@ impl References {
         let points = exp.cases_per_law();
         // Design points are the cases of the first law (the draws do not enter a reference).
         let cases: Vec<ExpandedCase> = (0..points).into_par_iter().map(|id| exp.case(id)).collect();
-        let mut index: HashMap<Key, u32> = HashMap::new();
-        let mut firsts = Vec::new();
-        let of_point = cases
-            .iter()
-            .enumerate()
-            .map(|(i, x)| {
-                *index.entry(key(x)).or_insert_with(|| {
-                    firsts.push(i);
-                    (firsts.len() - 1) as u32
-                })
-            })
-            .collect();
-        let planet = Planet::earth(spec.kernel.rotating_earth);
-        let settings = spec.guidance.settings;
-        let tables = firsts
-            .par_iter()
-            .map(|&i| {
-                let x = &cases[i];
-                let target = x.target.expect("a guided case has a target");
-                let table = ReferenceInputs::for_target(
-                    &x.onboard_vehicle,
-                    &x.nominal_entry,
-                    x.case.bank_rad,
-                    &target,
-                    &settings,
-                    planet,
-                    standard_table(),
-                )
-                .build();
-                Reference {
-                    vehicle_index: x.inputs.vehicle_index,
-                    design_index: x.inputs.design_index,
-                    table,
-                }
+        let (built, of_point) = shared_references(
+            &cases,
+            &spec.guidance.settings,
+            Planet::earth(spec.kernel.rotating_earth),
+        );
+        let tables = built
+            .into_iter()
+            .map(|(i, table)| Reference {
+                vehicle_index: cases[i].inputs.vehicle_index,
+                design_index: cases[i].inputs.design_index,
+                table,
             })
             .collect();
         Self {
@@ -124,4 +101,47 @@ impl References {
         let i = *self.of_point.get(point as usize)?;
         self.tables[i as usize].table.as_ref().ok()
     }
+}
+
+/// The Apollo references of guided `cases`, one per distinct [`Key`], computed in parallel:
+/// (index of its first case, table) per reference, and the reference of each case.
+pub fn shared_references(
+    cases: &[ExpandedCase],
+    settings: &GuidanceSettings,
+    planet: Planet,
+) -> (
+    Vec<(usize, Result<ApolloReference, ReferenceError>)>,
+    Vec<u32>,
+) {
+    let mut index: HashMap<Key, u32> = HashMap::new();
+    let mut firsts = Vec::new();
+    let of_case = cases
+        .iter()
+        .enumerate()
+        .map(|(i, x)| {
+            *index.entry(key(x)).or_insert_with(|| {
+                firsts.push(i);
+                (firsts.len() - 1) as u32
+            })
+        })
+        .collect();
+    let tables = firsts
+        .par_iter()
+        .map(|&i| {
+            let x = &cases[i];
+            let target = x.target.expect("a guided case has a target");
+            let table = ReferenceInputs::for_target(
+                &x.onboard_vehicle,
+                &x.nominal_entry,
+                x.case.bank_rad,
+                &target,
+                settings,
+                planet,
+                standard_table(),
+            )
+            .build();
+            (i, table)
+        })
+        .collect();
+    (tables, of_case)
 }

@@ -11,11 +11,14 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
-use super::expand::Expansion;
+use super::expand::{ExpandedCase, Expansion};
 use super::row::{CaseRow, DENSITY_PROFILE_STEP_KM};
 use super::spec::CampaignSpec;
-use crate::guidance::{fly_guided, GuidanceLaw, Guided, Law};
-use crate::kernel::{simulate, simulate_recorded, TrajectoryRecorder, TrajectorySample};
+use crate::guidance::{fly_guided, GuidanceLaw, GuidanceSettings, Guided, Law};
+use crate::kernel::control::ActuatorLimits;
+use crate::kernel::{
+    simulate, simulate_recorded, KernelSettings, TrajectoryRecorder, TrajectorySample,
+};
 use crate::physics::atmosphere::standard_table;
 use crate::physics::density::DispersedAtmosphere;
 
@@ -157,46 +160,65 @@ pub fn fly_case(
     interval_s: f64,
 ) -> (CaseRow, Option<Vec<TrajectorySample>>) {
     let x = exp.case(case_id);
+    let law = match x.inputs.guidance_law {
+        GuidanceLaw::Apollo => Law::Apollo(exp.references().of(&x)),
+        _ => Law::PredictorCorrector,
+    };
+    let mut rec = record.then(|| TrajectoryRecorder::new(interval_s));
+    let row = fly_expanded(
+        x,
+        &spec.kernel,
+        &spec.guidance.settings,
+        &spec.guidance.limits,
+        law,
+        rec.as_mut(),
+    );
+    (row, rec.map(|r| r.samples))
+}
+
+/// Flies one expanded case in its dispersed atmosphere, under `law` when it has a target
+/// (`law` is ignored for an unguided case), into `rec` when given: the one way a case is
+/// flown, for campaigns and for cases given row by row.
+pub fn fly_expanded(
+    x: ExpandedCase,
+    kernel: &KernelSettings,
+    settings: &GuidanceSettings,
+    limits: &ActuatorLimits,
+    law: Law<'_>,
+    rec: Option<&mut TrajectoryRecorder>,
+) -> CaseRow {
     let air = DispersedAtmosphere::new(
         standard_table(),
         x.density_scale,
         x.density_profile.as_ref().map(|p| &p[..]),
         DENSITY_PROFILE_STEP_KM * 1e3,
     );
-    let mut rec = record.then(|| TrajectoryRecorder::new(interval_s));
     let (result, guidance) = match x.target {
         None => {
-            let r = match &mut rec {
-                Some(rec) => simulate_recorded(&x.case, &spec.kernel, &air, rec),
-                None => simulate(&x.case, &spec.kernel, &air),
+            let r = match rec {
+                Some(rec) => simulate_recorded(&x.case, kernel, &air, rec),
+                None => simulate(&x.case, kernel, &air),
             };
             (r, None)
         }
         Some(target) => {
-            let law = match x.inputs.guidance_law {
-                GuidanceLaw::Apollo => Law::Apollo(exp.references().of(&x)),
-                _ => Law::PredictorCorrector,
-            };
             let g = Guided {
                 law,
-                settings: spec.guidance.settings,
-                limits: spec.guidance.limits,
+                settings: *settings,
+                limits: *limits,
                 target,
                 onboard: x.onboard_vehicle,
             };
-            let (r, outcome) = match &mut rec {
-                Some(rec) => fly_guided(&x.case, &spec.kernel, &air, rec, &g),
-                None => fly_guided(&x.case, &spec.kernel, &air, &mut (), &g),
+            let (r, outcome) = match rec {
+                Some(rec) => fly_guided(&x.case, kernel, &air, rec, &g),
+                None => fly_guided(&x.case, kernel, &air, &mut (), &g),
             };
             (r, Some(outcome))
         }
     };
-    (
-        CaseRow {
-            input: x.inputs,
-            result,
-            guidance,
-        },
-        rec.map(|r| r.samples),
-    )
+    CaseRow {
+        input: x.inputs,
+        result,
+        guidance,
+    }
 }

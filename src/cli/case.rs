@@ -3,18 +3,12 @@
 use clap::{Args, ValueEnum};
 
 use super::{usage, EXIT_OK};
-use crate::campaign::spec::MAX_RK4_DT_S;
-use crate::dynamics::entry::Planet;
-use crate::guidance::{
-    fly_guided, GuidanceLaw, GuidanceSettings, Guided, Law, Outcome, ReferenceInputs, Target,
-};
-use crate::integrate::{AdaptiveSettings, IntegratorChoice, DEFAULT_RK4_DT_S};
-use crate::kernel::control::ActuatorLimits;
-use crate::kernel::{simulate, Descent, EntryCase, EntryInterface, EntryVehicle, KernelSettings};
-use crate::physics::atmosphere::standard_table;
-use crate::physics::heating::{HeatingModels, RadiativeModel, SUTTON_GRAVES_K_EARTH};
-use crate::physics::mass::crew_module_wet_mass_kg;
-use crate::physics::vehicle::{self, Parachutes, Shape, Vehicle, BUILTIN_NAMES};
+use crate::campaign::row::CaseRow;
+use crate::campaign::single::{CaseOptions, Naming};
+use crate::guidance::GuidanceLaw;
+use crate::kernel::{EntryInterface, KernelSettings};
+use crate::physics::heating::{RadiativeModel, SUTTON_GRAVES_K_EARTH};
+use crate::physics::vehicle::Vehicle;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum IntegratorName {
@@ -140,205 +134,80 @@ pub struct CaseArgs {
     repeat: u32,
 }
 
-pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
-    use crate::campaign::spec::{MAX_HEATING_K, MAX_VELOCITY_M_S};
-    let vehicle = resolve_vehicle(&a)?;
-    // The spec's bounds, for the same reasons (see `campaign::spec::limits`).
-    check_bounded("--velocity-m-s", a.velocity_m_s, MAX_VELOCITY_M_S)?;
-    check_finite_positive("--altitude-m", a.altitude_m)?;
-    check_finite_positive("--g-limit", a.g_limit)?;
-    check_bounded("--heating-k", a.heating_k, MAX_HEATING_K)?;
-    if !(a.alpha_deg.is_finite() && a.alpha_deg.abs() < 90.0) {
-        return Err(usage(format!(
-            "--alpha-deg {}: must satisfy |alpha| < 90",
-            a.alpha_deg
-        )));
-    }
-    if !(a.gamma_deg.is_finite() && a.gamma_deg.abs() < 90.0) {
-        return Err(usage(format!(
-            "--gamma-deg {}: must satisfy |gamma| < 90",
-            a.gamma_deg
-        )));
-    }
-    if !(a.latitude_deg.is_finite() && a.latitude_deg.abs() < 90.0) {
-        return Err(usage(format!(
-            "--latitude-deg {}: must satisfy |latitude| < 90 (the equations are singular at the poles)",
-            a.latitude_deg
-        )));
-    }
-    for (flag, v) in [
-        ("--heading-deg", a.heading_deg),
-        ("--longitude-deg", a.longitude_deg),
-        ("--bank-deg", a.bank_deg),
-    ] {
-        if !v.is_finite() {
-            return Err(usage(format!("{flag} {v}: must be a finite number")));
-        }
-    }
-    let integrator = match a.integrator {
-        IntegratorName::Adaptive => {
-            if let Some(dt) = a.dt_s {
-                return Err(usage(format!(
-                    "--dt-s {dt}: applies to --integrator rk4 only (the adaptive integrator takes --rtol)"
-                )));
-            }
-            let rtol = a.rtol.unwrap_or(AdaptiveSettings::default().rtol);
-            if !(rtol.is_finite() && rtol > 0.0 && rtol < 1.0) {
-                return Err(usage(format!("--rtol {rtol}: must be in (0, 1)")));
-            }
-            IntegratorChoice::Adaptive(AdaptiveSettings {
-                rtol,
-                ..AdaptiveSettings::default()
-            })
-        }
-        IntegratorName::Rk4 => {
-            if let Some(r) = a.rtol {
-                return Err(usage(format!(
-                    "--rtol {r}: applies to the adaptive integrator only (rk4 takes --dt-s)"
-                )));
-            }
-            let dt_s = a.dt_s.unwrap_or(DEFAULT_RK4_DT_S);
-            if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= MAX_RK4_DT_S) {
-                return Err(usage(format!(
-                    "--dt-s {dt_s}: must be in (0, {MAX_RK4_DT_S}] s (larger steps do not resolve the entry)"
-                )));
-            }
-            IntegratorChoice::Rk4 { dt_s }
-        }
-    };
-    let settings = KernelSettings {
-        integrator,
-        rotating_earth: !a.no_rotation,
-        heating_k: a.heating_k,
-        g_limit: a.g_limit,
-        descent: if a.full_descent {
-            Descent::Full
-        } else {
-            Descent::QuasiSteady
-        },
-        heating: HeatingModels {
-            radiative: a
-                .radiative
-                .parse()
-                .map_err(|e| usage(format!("--radiative {}: {e}", a.radiative)))?,
-            ..HeatingModels::default()
-        },
-        ..KernelSettings::default()
-    };
-    if a.altitude_m >= settings.skip_out_altitude_m {
-        return Err(usage(format!(
-            "--altitude-m {}: must be below the skip-out altitude of {} m",
-            a.altitude_m, settings.skip_out_altitude_m
-        )));
-    }
-    let case = EntryCase {
-        vehicle: EntryVehicle::at_alpha(&vehicle, a.alpha_deg.to_radians()),
-        entry: EntryInterface {
-            altitude_m: a.altitude_m,
+impl CaseArgs {
+    fn options(&self) -> CaseOptions {
+        let a = self;
+        CaseOptions {
             velocity_m_s: a.velocity_m_s,
-            gamma_rad: a.gamma_deg.to_radians(),
-            // Reduced modulo 360° in degrees first: `% 360` is exact, so 1e17° keeps its angle.
-            heading_rad: (a.heading_deg % 360.0).to_radians(),
-            latitude_rad: a.latitude_deg.to_radians(),
-            longitude_rad: (a.longitude_deg % 360.0).to_radians(),
-        },
-        bank_rad: (a.bank_deg % 360.0).to_radians(),
-    };
+            altitude_m: a.altitude_m,
+            heading_deg: a.heading_deg,
+            latitude_deg: a.latitude_deg,
+            longitude_deg: a.longitude_deg,
+            mass_kg: a.mass_kg,
+            bank_deg: a.bank_deg,
+            integrator: match a.integrator {
+                IntegratorName::Adaptive => "adaptive",
+                IntegratorName::Rk4 => "rk4",
+            }
+            .into(),
+            dt_s: a.dt_s,
+            rtol: a.rtol,
+            full_descent: a.full_descent,
+            no_rotation: a.no_rotation,
+            heating_k: a.heating_k,
+            radiative: a.radiative.clone(),
+            guidance: a.guidance.clone(),
+            target_downrange_km: a.target_downrange_km,
+            target_crossrange_km: a.target_crossrange_km,
+            target_latitude_deg: a.target_latitude_deg,
+            target_longitude_deg: a.target_longitude_deg,
+            guidance_cycle_s: a.guidance_cycle_s,
+            final_bank_deg: a.final_bank_deg,
+            g_limiter_fraction: a.g_limiter_fraction,
+            bank_rate_deg_s: a.bank_rate_deg_s,
+            bank_accel_deg_s2: a.bank_accel_deg_s2,
+            g_limit: a.g_limit,
+            cd: a.cd,
+            cl: a.cl,
+            area_m2: a.area_m2,
+            nose_radius_m: a.nose_radius_m,
+            ..CaseOptions::new(a.vehicle.clone(), a.alpha_deg, a.gamma_deg)
+        }
+    }
+}
+
+pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
+    let case = a
+        .options()
+        .prepare(Naming::Flag)
+        .map_err(|e| usage(e.message))?;
     if a.repeat == 0 {
         return Err(usage("--repeat 0: must be at least 1"));
     }
-    let air = standard_table();
-    let setup = guidance_setup(&a, &case)?;
     // Apollo's reference, computed for this case's entry and target as a campaign would.
-    let reference = match &setup {
-        Some(g) if g.law == GuidanceLaw::Apollo => Some(
-            ReferenceInputs::for_target(
-                &case.vehicle,
-                &case.entry,
-                case.bank_rad,
-                &g.target,
-                &g.settings,
-                Planet::earth(settings.rotating_earth),
-                air,
-            )
-            .build(),
-        ),
-        _ => None,
-    };
-    let guided = setup.as_ref().map(|g| Guided {
-        law: Law::of(g.law, reference.as_ref()),
-        settings: g.settings,
-        limits: g.limits,
-        target: g.target,
-        onboard: case.vehicle,
-    });
-    let fly = || match &guided {
-        None => (simulate(std::hint::black_box(&case), &settings, air), None),
-        Some(g) => {
-            let (r, outcome) = fly_guided(&case, &settings, air, &mut (), g);
-            (r, Some(outcome))
-        }
-    };
+    let reference = case.reference();
+    let fly = || case.fly(std::hint::black_box(reference.as_ref()));
     let mut times = Vec::with_capacity(a.repeat as usize);
-    let (mut result, mut outcome) = fly();
+    let mut row = fly();
     if a.repeat > 1 {
         for _ in 0..a.repeat {
             let t0 = std::time::Instant::now();
-            (result, outcome) = fly();
+            row = fly();
             times.push(t0.elapsed().as_secs_f64());
         }
         times.sort_by(f64::total_cmp);
     }
-    let guidance = outcome
-        .zip(setup.as_ref())
-        .map(|(outcome, g)| GuidanceReport {
-            guidance_law: g.law,
-            outcome,
-        });
     let median_us = (!times.is_empty()).then(|| times[times.len() / 2] * 1e6);
     if a.json {
-        let mut obj = serde_json::to_value(&result)?;
-        let m = obj.as_object_mut().expect("result serializes to an object");
-        // Every field the table shows, named as the cases table's columns.
-        let ev = &case.vehicle;
-        for (k, v) in [
-            ("vehicle", vehicle.name.clone().into()),
-            ("alpha_deg", a.alpha_deg.into()),
-            ("gamma_deg", a.gamma_deg.into()),
-            ("bank_deg", a.bank_deg.into()),
-            ("entry_altitude_m", a.altitude_m.into()),
-            ("entry_velocity_m_s", a.velocity_m_s.into()),
-            ("entry_gamma_deg", a.gamma_deg.into()),
-            ("entry_heading_deg", a.heading_deg.into()),
-            ("entry_latitude_deg", a.latitude_deg.into()),
-            ("entry_longitude_deg", a.longitude_deg.into()),
-            ("mass_kg", ev.mass_kg.into()),
-            ("c_d", ev.c_d.into()),
-            ("c_l", ev.c_l.into()),
-            ("lift_to_drag", (ev.c_l / ev.c_d).into()),
-            (
-                "ballistic_coefficient_kg_m2",
-                ev.ballistic_coefficient().into(),
-            ),
-        ] {
-            m.insert(k.into(), v);
-        }
-        if let Some(g) = &guidance {
-            for (k, v) in serde_json::to_value(g)?
-                .as_object()
-                .expect("a report serializes to an object")
-            {
-                m.insert(k.clone(), v.clone());
-            }
-        }
+        let mut m = case.json(&row);
         if let Some(us) = median_us {
             m.insert("median_time_per_trajectory_us".into(), us.into());
             m.insert("repeat".into(), a.repeat.into());
         }
-        println!("{}", serde_json::to_string_pretty(&obj)?);
+        println!("{}", serde_json::to_string_pretty(&m)?);
     } else {
-        print_table(&vehicle, &a, &case, &result);
-        if let Some(GuidanceReport { outcome: g, .. }) = &guidance {
+        print_table(&case.vehicle, &row);
+        if let Some(g) = &row.guidance {
             println!(
                 "guidance              {}, target lat {:.4} deg, lon {:.4} deg",
                 g.guidance_status, g.target_latitude_deg, g.target_longitude_deg
@@ -362,113 +231,30 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
     Ok(EXIT_OK)
 }
 
-/// A number as a message shows it: 1e300, not 301 digits.
-fn num(x: f64) -> String {
-    if x != 0.0 && x.is_finite() && !(1e-4..1e9).contains(&x.abs()) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
-
-fn check_bounded(flag: &str, v: f64, max: f64) -> anyhow::Result<()> {
-    check_finite_positive(flag, v)?;
-    if v > max {
-        return Err(usage(format!("{flag} {}: at most {}", num(v), num(max))));
-    }
-    Ok(())
-}
-
-fn check_finite_positive(flag: &str, v: f64) -> anyhow::Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(usage(format!(
-            "{flag} {}: must be a positive number",
-            num(v)
-        )))
-    }
-}
-
-fn resolve_vehicle(a: &CaseArgs) -> anyhow::Result<Vehicle> {
-    let custom_flags = [a.cd, a.cl, a.area_m2, a.nose_radius_m];
-    let mut v = if a.vehicle == "custom" {
-        let (Some(c_d), Some(c_l), Some(area_m2), Some(nose_radius_m)) =
-            (a.cd, a.cl, a.area_m2, a.nose_radius_m)
-        else {
-            return Err(usage(
-                "--vehicle custom needs all of --cd, --cl, --area-m2 and --nose-radius-m",
-            ));
-        };
-        use crate::campaign::spec::{MAX_AREA_M2, MAX_COEFFICIENT, MAX_LENGTH_M};
-        for (flag, x, max) in [
-            ("--cd", c_d, MAX_COEFFICIENT),
-            ("--area-m2", area_m2, MAX_AREA_M2),
-            ("--nose-radius-m", nose_radius_m, MAX_LENGTH_M),
-        ] {
-            check_finite_positive(flag, x)?;
-            if x > max {
-                return Err(usage(format!("{flag} {}: at most {max}", num(x))));
-            }
-        }
-        if !(c_l.is_finite() && c_l.abs() <= MAX_COEFFICIENT) {
-            return Err(usage(format!(
-                "--cl {c_l}: must be a finite number between -{MAX_COEFFICIENT} and {MAX_COEFFICIENT}"
-            )));
-        }
-        Vehicle {
-            name: "custom".into(),
-            shape: Shape::Custom {
-                c_d,
-                c_l,
-                area_m2,
-                nose_radius_m,
-            },
-            mass_kg: crew_module_wet_mass_kg(),
-            cp_max: 2.0,
-            parachutes: Parachutes::default(),
-        }
-    } else {
-        if custom_flags.iter().any(Option::is_some) {
-            return Err(usage(format!(
-                "--cd, --cl, --area-m2 and --nose-radius-m apply to --vehicle custom only, not to '{}'",
-                a.vehicle
-            )));
-        }
-        vehicle::builtin(&a.vehicle).ok_or_else(|| {
-            usage(format!(
-                "--vehicle '{}': unknown vehicle; expected one of {}, custom",
-                a.vehicle,
-                BUILTIN_NAMES.join(", ")
-            ))
-        })?
-    };
-    if let Some(m) = a.mass_kg {
-        check_bounded("--mass-kg", m, crate::campaign::spec::MAX_MASS_KG)?;
-        v.mass_kg = m;
-    }
-    Ok(v)
-}
-
 fn opt(v: Option<f64>, prec: usize) -> String {
     v.map_or_else(|| "-".to_string(), |x| format!("{x:.prec$}"))
 }
 
-fn print_table(vehicle: &Vehicle, a: &CaseArgs, case: &EntryCase, r: &crate::kernel::CaseResult) {
-    let ev = &case.vehicle;
+fn print_table(vehicle: &Vehicle, row: &CaseRow) {
+    let (i, r) = (&row.input, &row.result);
     println!("vehicle               {}", vehicle.name);
     println!(
         "entry                 h {:.1} km, V {:.1} m/s, gamma {:.3} deg, heading {:.2} deg, lat {:.3} deg, lon {:.3} deg",
-        a.altitude_m / 1e3, a.velocity_m_s, a.gamma_deg, a.heading_deg, a.latitude_deg, a.longitude_deg
+        i.entry_altitude_m / 1e3,
+        i.entry_velocity_m_s,
+        i.entry_gamma_deg,
+        i.entry_heading_deg,
+        i.entry_latitude_deg,
+        i.entry_longitude_deg
     );
     println!(
         "aerodynamics          alpha {:.3} deg, C_D {:.4}, C_L {:.4}, L/D {:.4}, beta {:.1} kg/m2, mass {:.2} kg",
-        a.alpha_deg,
-        ev.c_d,
-        ev.c_l,
-        ev.c_l / ev.c_d,
-        ev.ballistic_coefficient(),
-        ev.mass_kg
+        i.alpha_deg,
+        i.c_d,
+        i.c_l,
+        i.c_l / i.c_d,
+        i.ballistic_coefficient_kg_m2,
+        i.mass_kg
     );
     println!("status                {}", r.status);
     if let Some(m) = &r.message {
@@ -524,153 +310,4 @@ fn print_table(vehicle: &Vehicle, a: &CaseArgs, case: &EntryCase, r: &crate::ker
         "steps                 {} ({} rhs evaluations)",
         r.steps, r.rhs_evals
     );
-}
-
-/// The law, settings and target of `--guidance`, checked.
-struct Setup {
-    law: GuidanceLaw,
-    settings: GuidanceSettings,
-    limits: ActuatorLimits,
-    target: Target,
-}
-
-/// The guidance settings and target of `--guidance predictor-corrector` or `apollo`, checked.
-fn guidance_setup(a: &CaseArgs, case: &EntryCase) -> anyhow::Result<Option<Setup>> {
-    let target_flags = [
-        ("--target-downrange-km", a.target_downrange_km.is_some()),
-        ("--target-crossrange-km", a.target_crossrange_km.is_some()),
-        ("--target-latitude-deg", a.target_latitude_deg.is_some()),
-        ("--target-longitude-deg", a.target_longitude_deg.is_some()),
-        ("--guidance-cycle-s", a.guidance_cycle_s.is_some()),
-        ("--final-bank-deg", a.final_bank_deg.is_some()),
-        ("--g-limiter-fraction", a.g_limiter_fraction.is_some()),
-        ("--bank-rate-deg-s", a.bank_rate_deg_s.is_some()),
-        ("--bank-accel-deg-s2", a.bank_accel_deg_s2.is_some()),
-    ];
-    if a.guidance == "none" {
-        if let Some((flag, _)) = target_flags.iter().find(|(_, given)| *given) {
-            return Err(usage(format!(
-                "{flag}: applies with --guidance predictor-corrector or apollo only"
-            )));
-        }
-        return Ok(None);
-    }
-    let e = &case.entry;
-    let target = match (
-        a.target_downrange_km,
-        a.target_latitude_deg,
-        a.target_longitude_deg,
-    ) {
-        (Some(r), None, None) => {
-            if !(r.is_finite() && r > 0.0 && r <= 20_000.0) {
-                return Err(usage(format!(
-                    "--target-downrange-km {}: must be in (0, 20000] km",
-                    num(r)
-                )));
-            }
-            let c = a.target_crossrange_km.unwrap_or(0.0);
-            if !(c.is_finite() && c.abs() <= 5_000.0) {
-                return Err(usage(format!(
-                    "--target-crossrange-km {}: must be within ±5000 km",
-                    num(c)
-                )));
-            }
-            Target::along_track(
-                e.latitude_rad,
-                e.longitude_rad,
-                e.heading_rad,
-                r * 1e3,
-                c * 1e3,
-            )
-        }
-        (None, Some(lat), Some(lon)) => {
-            if a.target_crossrange_km.is_some() {
-                return Err(usage(
-                    "--target-crossrange-km: applies with --target-downrange-km only",
-                ));
-            }
-            if !(lat.is_finite() && lat.abs() <= 90.0 && lon.is_finite()) {
-                return Err(usage(format!(
-                    "--target-latitude-deg {} --target-longitude-deg {}: need |lat| ≤ 90 and a finite longitude",
-                    num(lat),
-                    num(lon)
-                )));
-            }
-            Target {
-                latitude_rad: lat.to_radians(),
-                longitude_rad: (lon % 360.0).to_radians(),
-            }
-        }
-        _ => {
-            return Err(usage(format!(
-                "--guidance {} needs a target: --target-downrange-km R \
-                 [--target-crossrange-km C], or --target-latitude-deg and --target-longitude-deg",
-                a.guidance
-            )))
-        }
-    };
-    let mut gs = GuidanceSettings::default();
-    if let Some(c) = a.guidance_cycle_s {
-        if !(c.is_finite() && (0.1..=60.0).contains(&c)) {
-            return Err(usage(format!(
-                "--guidance-cycle-s {}: must be in [0.1, 60] s",
-                num(c)
-            )));
-        }
-        gs.cycle_s = c;
-    }
-    if let Some(b) = a.final_bank_deg {
-        if !(b.is_finite() && (0.0..=180.0).contains(&b)) {
-            return Err(usage(format!(
-                "--final-bank-deg {}: must be in [0, 180] deg",
-                num(b)
-            )));
-        }
-        gs.final_bank_rad = b.to_radians();
-    }
-    if let Some(f) = a.g_limiter_fraction {
-        if !(f.is_finite() && (0.0..=1.0).contains(&f)) {
-            return Err(usage(format!(
-                "--g-limiter-fraction {}: must be in [0, 1]",
-                num(f)
-            )));
-        }
-        gs.g_limiter_fraction = f;
-    }
-    let mut limits = ActuatorLimits::default();
-    for (flag, given, max, to) in [
-        (
-            "--bank-rate-deg-s",
-            a.bank_rate_deg_s,
-            360.0,
-            &mut limits.rate_rad_s,
-        ),
-        (
-            "--bank-accel-deg-s2",
-            a.bank_accel_deg_s2,
-            3600.0,
-            &mut limits.accel_rad_s2,
-        ),
-    ] {
-        if let Some(v) = given {
-            if !(v.is_finite() && (0.1..=max).contains(&v)) {
-                return Err(usage(format!("{flag} {}: must be in [0.1, {max}]", num(v))));
-            }
-            *to = v.to_radians();
-        }
-    }
-    Ok(Some(Setup {
-        law: a.guidance.parse().expect("clap checked the name"),
-        settings: gs,
-        limits,
-        target,
-    }))
-}
-
-/// What a guided case adds to its output: the cases table's guidance columns.
-#[derive(serde::Serialize)]
-struct GuidanceReport {
-    guidance_law: GuidanceLaw,
-    #[serde(flatten)]
-    outcome: Outcome,
 }

@@ -1,0 +1,785 @@
+//! One case from its options, checked and flown: `reentry case` and the Python module's
+//! `fly` and `fly_many` all come here, so the same options give the same numbers and the
+//! same messages (naming a flag or a keyword, [`Naming`]). The case is assembled by
+//! [`assemble`] and flown by [`fly_expanded`], as a campaign's cases are.
+
+use super::expand::{assemble, CaseIds, DesignPoint, Draws, ExpandedCase};
+use super::row::CaseRow;
+use super::runner::fly_expanded;
+use super::spec::{
+    TargetSpec, MAX_AREA_M2, MAX_COEFFICIENT, MAX_HEATING_K, MAX_LENGTH_M, MAX_MASS_KG,
+    MAX_RK4_DT_S, MAX_VELOCITY_M_S,
+};
+use crate::dynamics::entry::Planet;
+use crate::guidance::apollo::ReferenceError;
+use crate::guidance::{ApolloReference, GuidanceLaw, GuidanceSettings, Law, ReferenceInputs};
+use crate::integrate::{AdaptiveSettings, IntegratorChoice, DEFAULT_RK4_DT_S};
+use crate::kernel::control::ActuatorLimits;
+use crate::kernel::{Descent, EntryInterface, KernelSettings};
+use crate::physics::atmosphere::standard_table;
+use crate::physics::heating::{HeatingModels, SUTTON_GRAVES_K_EARTH};
+use crate::physics::mass::crew_module_wet_mass_kg;
+use crate::physics::vehicle::{self, Parachutes, Shape, Vehicle, BUILTIN_NAMES};
+
+/// How a message names an option: `--alpha-deg` on the command line, `alpha_deg` in Python.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Naming {
+    Flag,
+    Keyword,
+}
+
+impl Naming {
+    /// The option `key` (snake case) as its user writes it.
+    pub fn of(self, key: &str) -> String {
+        match self {
+            Naming::Flag => format!("--{}", key.replace('_', "-")),
+            Naming::Keyword => key.to_string(),
+        }
+    }
+}
+
+/// An option that is out of range or does not apply (bad input: exit code 2).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct CaseError {
+    /// The option (snake case) the message is about.
+    pub option: &'static str,
+    /// The whole message, naming the option as the user wrote it.
+    pub message: String,
+}
+
+impl CaseError {
+    pub fn exit_code(&self) -> i32 {
+        crate::exit::USAGE
+    }
+}
+
+/// Every option of one case, in edge units, as `reentry case` takes them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseOptions {
+    /// A built-in vehicle name, or `custom` (with `cd`, `cl`, `area_m2`, `nose_radius_m`).
+    pub vehicle: String,
+    pub alpha_deg: f64,
+    pub gamma_deg: f64,
+    pub velocity_m_s: f64,
+    pub altitude_m: f64,
+    pub heading_deg: f64,
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    /// Default: the vehicle's (the crew module's wet mass, Eq. 19).
+    pub mass_kg: Option<f64>,
+    pub bank_deg: f64,
+    /// `adaptive` or `rk4`.
+    pub integrator: String,
+    pub dt_s: Option<f64>,
+    pub rtol: Option<f64>,
+    pub full_descent: bool,
+    pub no_rotation: bool,
+    pub heating_k: f64,
+    pub radiative: String,
+    pub guidance: String,
+    pub target_downrange_km: Option<f64>,
+    pub target_crossrange_km: Option<f64>,
+    pub target_latitude_deg: Option<f64>,
+    pub target_longitude_deg: Option<f64>,
+    pub guidance_cycle_s: Option<f64>,
+    pub final_bank_deg: Option<f64>,
+    pub g_limiter_fraction: Option<f64>,
+    pub bank_rate_deg_s: Option<f64>,
+    pub bank_accel_deg_s2: Option<f64>,
+    pub g_limit: f64,
+    pub cd: Option<f64>,
+    pub cl: Option<f64>,
+    pub area_m2: Option<f64>,
+    pub nose_radius_m: Option<f64>,
+    /// Dispersions applied as a campaign applies its draws (none by default).
+    pub draws: Draws,
+    /// The case's ids in the rows it gives (0 by default).
+    pub ids: CaseIds,
+}
+
+impl CaseOptions {
+    /// `vehicle` at `alpha_deg` entering at `gamma_deg`, every other option at its default:
+    /// the paper's entry interface, no bank, the adaptive integrator, no guidance.
+    pub fn new(vehicle: impl Into<String>, alpha_deg: f64, gamma_deg: f64) -> Self {
+        let entry = EntryInterface::default();
+        Self {
+            vehicle: vehicle.into(),
+            alpha_deg,
+            gamma_deg,
+            velocity_m_s: entry.velocity_m_s,
+            altitude_m: entry.altitude_m,
+            heading_deg: 0.0,
+            latitude_deg: 0.0,
+            longitude_deg: 0.0,
+            mass_kg: None,
+            bank_deg: 0.0,
+            integrator: "adaptive".into(),
+            dt_s: None,
+            rtol: None,
+            full_descent: false,
+            no_rotation: false,
+            heating_k: SUTTON_GRAVES_K_EARTH,
+            radiative: "none".into(),
+            guidance: "none".into(),
+            target_downrange_km: None,
+            target_crossrange_km: None,
+            target_latitude_deg: None,
+            target_longitude_deg: None,
+            guidance_cycle_s: None,
+            final_bank_deg: None,
+            g_limiter_fraction: None,
+            bank_rate_deg_s: None,
+            bank_accel_deg_s2: None,
+            g_limit: KernelSettings::default().g_limit,
+            cd: None,
+            cl: None,
+            area_m2: None,
+            nose_radius_m: None,
+            draws: Draws::default(),
+            ids: CaseIds::default(),
+        }
+    }
+}
+
+/// A guided case's law, settings and actuator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GuidanceSetup {
+    pub law: GuidanceLaw,
+    pub settings: GuidanceSettings,
+    pub limits: ActuatorLimits,
+}
+
+/// A checked case, ready to fly.
+#[derive(Clone, Debug)]
+pub struct PreparedCase {
+    pub vehicle: Vehicle,
+    pub kernel: KernelSettings,
+    pub guidance: Option<GuidanceSetup>,
+    pub expanded: ExpandedCase,
+}
+
+impl PreparedCase {
+    /// What the case's reference depends on is its own nominal entry and target, so a case
+    /// alone builds its reference as a campaign builds a design point's.
+    pub fn needs_reference(&self) -> bool {
+        self.guidance.is_some_and(|g| g.law == GuidanceLaw::Apollo)
+    }
+
+    /// Apollo's reference for this case (None unless it flies Apollo's law).
+    pub fn reference(&self) -> Option<Result<ApolloReference, ReferenceError>> {
+        let g = self.guidance.filter(|g| g.law == GuidanceLaw::Apollo)?;
+        let x = &self.expanded;
+        let target = x.target?;
+        Some(
+            ReferenceInputs::for_target(
+                &x.onboard_vehicle,
+                &x.nominal_entry,
+                x.case.bank_rad,
+                &target,
+                &g.settings,
+                Planet::earth(self.kernel.rotating_earth),
+                standard_table(),
+            )
+            .build(),
+        )
+    }
+
+    /// Flies the case (with Apollo's `reference` when its law is Apollo's).
+    pub fn fly(&self, reference: Option<&Result<ApolloReference, ReferenceError>>) -> CaseRow {
+        let (law, settings, limits) = match &self.guidance {
+            Some(g) => (Law::of(g.law, reference), g.settings, g.limits),
+            None => (
+                Law::PredictorCorrector,
+                GuidanceSettings::default(),
+                ActuatorLimits::default(),
+            ),
+        };
+        fly_expanded(
+            self.expanded.clone(),
+            &self.kernel,
+            &settings,
+            &limits,
+            law,
+            None,
+        )
+    }
+
+    /// The fields of `reentry case --json` for `row`, a flight of this case: the kernel's
+    /// results, the inputs named as the cases table's columns, and a guided case's outcome.
+    pub fn json(&self, row: &CaseRow) -> serde_json::Map<String, serde_json::Value> {
+        let mut m = match serde_json::to_value(&row.result) {
+            Ok(serde_json::Value::Object(m)) => m,
+            _ => unreachable!("a case result serializes to an object"),
+        };
+        let i = &row.input;
+        for (k, v) in [
+            ("vehicle", self.vehicle.name.clone().into()),
+            ("alpha_deg", i.alpha_deg.into()),
+            ("gamma_deg", i.gamma_deg.into()),
+            ("bank_deg", i.bank_deg.into()),
+            ("entry_altitude_m", i.entry_altitude_m.into()),
+            ("entry_velocity_m_s", i.entry_velocity_m_s.into()),
+            ("entry_gamma_deg", i.entry_gamma_deg.into()),
+            ("entry_heading_deg", i.entry_heading_deg.into()),
+            ("entry_latitude_deg", i.entry_latitude_deg.into()),
+            ("entry_longitude_deg", i.entry_longitude_deg.into()),
+            ("mass_kg", i.mass_kg.into()),
+            ("c_d", i.c_d.into()),
+            ("c_l", i.c_l.into()),
+            ("lift_to_drag", (i.c_l / i.c_d).into()),
+            (
+                "ballistic_coefficient_kg_m2",
+                i.ballistic_coefficient_kg_m2.into(),
+            ),
+        ] {
+            m.insert(k.into(), v);
+        }
+        if let (Some(g), Some(o)) = (&self.guidance, &row.guidance) {
+            m.insert("guidance_law".into(), g.law.as_str().into());
+            if let Ok(serde_json::Value::Object(o)) = serde_json::to_value(o) {
+                m.extend(o);
+            }
+        }
+        m
+    }
+}
+
+/// A number as a message shows it: 1e300, not 301 digits.
+fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e9).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// The checks of one set of options, naming them as `naming` says.
+struct Checker {
+    naming: Naming,
+}
+
+impl Checker {
+    fn n(&self, key: &str) -> String {
+        self.naming.of(key)
+    }
+
+    fn err(&self, option: &'static str, message: String) -> CaseError {
+        CaseError { option, message }
+    }
+
+    fn positive(&self, key: &'static str, v: f64) -> Result<(), CaseError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(self.err(
+                key,
+                format!("{} {}: must be a positive number", self.n(key), num(v)),
+            ))
+        }
+    }
+
+    fn bounded(&self, key: &'static str, v: f64, max: f64) -> Result<(), CaseError> {
+        self.positive(key, v)?;
+        if v > max {
+            return Err(self.err(
+                key,
+                format!("{} {}: at most {}", self.n(key), num(v), num(max)),
+            ));
+        }
+        Ok(())
+    }
+
+    fn finite(&self, key: &'static str, v: f64) -> Result<(), CaseError> {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(self.err(key, format!("{} {v}: must be a finite number", self.n(key))))
+        }
+    }
+
+    fn vehicle(&self, o: &CaseOptions) -> Result<Vehicle, CaseError> {
+        let custom = [o.cd, o.cl, o.area_m2, o.nose_radius_m];
+        let mut v = if o.vehicle == "custom" {
+            let (Some(c_d), Some(c_l), Some(area_m2), Some(nose_radius_m)) =
+                (o.cd, o.cl, o.area_m2, o.nose_radius_m)
+            else {
+                return Err(self.err(
+                    "vehicle",
+                    format!(
+                        "{} custom needs all of {}, {}, {} and {}",
+                        self.n("vehicle"),
+                        self.n("cd"),
+                        self.n("cl"),
+                        self.n("area_m2"),
+                        self.n("nose_radius_m")
+                    ),
+                ));
+            };
+            for (key, x, max) in [
+                ("cd", c_d, MAX_COEFFICIENT),
+                ("area_m2", area_m2, MAX_AREA_M2),
+                ("nose_radius_m", nose_radius_m, MAX_LENGTH_M),
+            ] {
+                self.positive(key, x)?;
+                if x > max {
+                    return Err(self.err(key, format!("{} {}: at most {max}", self.n(key), num(x))));
+                }
+            }
+            if !(c_l.is_finite() && c_l.abs() <= MAX_COEFFICIENT) {
+                return Err(self.err(
+                    "cl",
+                    format!(
+                        "{} {c_l}: must be a finite number between -{MAX_COEFFICIENT} and {MAX_COEFFICIENT}",
+                        self.n("cl")
+                    ),
+                ));
+            }
+            Vehicle {
+                name: "custom".into(),
+                shape: Shape::Custom {
+                    c_d,
+                    c_l,
+                    area_m2,
+                    nose_radius_m,
+                },
+                mass_kg: crew_module_wet_mass_kg(),
+                cp_max: 2.0,
+                parachutes: Parachutes::default(),
+            }
+        } else {
+            if custom.iter().any(Option::is_some) {
+                return Err(self.err(
+                    "vehicle",
+                    format!(
+                        "{}, {}, {} and {} apply to {} custom only, not to '{}'",
+                        self.n("cd"),
+                        self.n("cl"),
+                        self.n("area_m2"),
+                        self.n("nose_radius_m"),
+                        self.n("vehicle"),
+                        o.vehicle
+                    ),
+                ));
+            }
+            vehicle::builtin(&o.vehicle).ok_or_else(|| {
+                self.err(
+                    "vehicle",
+                    format!(
+                        "{} '{}': unknown vehicle; expected one of {}, custom",
+                        self.n("vehicle"),
+                        o.vehicle,
+                        BUILTIN_NAMES.join(", ")
+                    ),
+                )
+            })?
+        };
+        if let Some(m) = o.mass_kg {
+            self.bounded("mass_kg", m, MAX_MASS_KG)?;
+            v.mass_kg = m;
+        }
+        Ok(v)
+    }
+
+    fn integrator(&self, o: &CaseOptions) -> Result<IntegratorChoice, CaseError> {
+        match o.integrator.as_str() {
+            "adaptive" => {
+                if let Some(dt) = o.dt_s {
+                    return Err(self.err(
+                        "dt_s",
+                        format!(
+                            "{} {dt}: applies to {} rk4 only (the adaptive integrator takes {})",
+                            self.n("dt_s"),
+                            self.n("integrator"),
+                            self.n("rtol")
+                        ),
+                    ));
+                }
+                let rtol = o.rtol.unwrap_or(AdaptiveSettings::default().rtol);
+                if !(rtol.is_finite() && rtol > 0.0 && rtol < 1.0) {
+                    return Err(self.err(
+                        "rtol",
+                        format!("{} {rtol}: must be in (0, 1)", self.n("rtol")),
+                    ));
+                }
+                Ok(IntegratorChoice::Adaptive(AdaptiveSettings {
+                    rtol,
+                    ..AdaptiveSettings::default()
+                }))
+            }
+            "rk4" => {
+                if let Some(r) = o.rtol {
+                    return Err(self.err(
+                        "rtol",
+                        format!(
+                            "{} {r}: applies to the adaptive integrator only (rk4 takes {})",
+                            self.n("rtol"),
+                            self.n("dt_s")
+                        ),
+                    ));
+                }
+                let dt_s = o.dt_s.unwrap_or(DEFAULT_RK4_DT_S);
+                if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= MAX_RK4_DT_S) {
+                    return Err(self.err(
+                        "dt_s",
+                        format!(
+                            "{} {dt_s}: must be in (0, {MAX_RK4_DT_S}] s (larger steps do not resolve the entry)",
+                            self.n("dt_s")
+                        ),
+                    ));
+                }
+                Ok(IntegratorChoice::Rk4 { dt_s })
+            }
+            other => Err(self.err(
+                "integrator",
+                format!(
+                    "{} '{other}': expected adaptive or rk4",
+                    self.n("integrator")
+                ),
+            )),
+        }
+    }
+
+    /// The drawn dispersions: each keeps the case physical (a positive density, mass and
+    /// drag; an entry below the horizon's vertical).
+    fn draws(&self, o: &CaseOptions) -> Result<(), CaseError> {
+        let d = &o.draws;
+        self.positive("density_scale", d.density_scale)?;
+        for (key, v) in [
+            ("d_mass_pct", d.d_mass_pct),
+            ("d_cd_pct", d.d_cd_pct),
+            ("d_parachute_cd_pct", d.d_parachute_cd_pct),
+        ] {
+            if !(v.is_finite() && v > -100.0 && v <= 1000.0) {
+                return Err(self.err(
+                    key,
+                    format!("{} {}: must be in (-100, 1000] %", self.n(key), num(v)),
+                ));
+            }
+        }
+        if !(d.d_cl_pct.is_finite() && d.d_cl_pct.abs() <= 1000.0) {
+            return Err(self.err(
+                "d_cl_pct",
+                format!(
+                    "{} {}: must be within ±1000 %",
+                    self.n("d_cl_pct"),
+                    num(d.d_cl_pct)
+                ),
+            ));
+        }
+        self.finite("d_heading_deg", d.d_heading_deg)?;
+        let gamma = o.gamma_deg + d.d_gamma_deg;
+        if !(gamma.is_finite() && gamma.abs() < 90.0) {
+            return Err(self.err(
+                "d_gamma_deg",
+                format!(
+                    "{} {}: the flown flight-path angle {} must satisfy |gamma| < 90",
+                    self.n("d_gamma_deg"),
+                    num(d.d_gamma_deg),
+                    num(gamma)
+                ),
+            ));
+        }
+        let v = o.velocity_m_s + d.d_velocity_m_s;
+        if !(v.is_finite() && v > 0.0 && v <= MAX_VELOCITY_M_S) {
+            return Err(self.err(
+                "d_velocity_m_s",
+                format!(
+                    "{} {}: the flown entry speed {} m/s must be in (0, {}] m/s",
+                    self.n("d_velocity_m_s"),
+                    num(d.d_velocity_m_s),
+                    num(v),
+                    num(MAX_VELOCITY_M_S)
+                ),
+            ));
+        }
+        if let Some(p) = &d.density_perturbation {
+            if let Some(x) = p.iter().find(|x| !(x.is_finite() && x.abs() <= 5.0)) {
+                return Err(self.err(
+                    "density_perturbation",
+                    format!(
+                        "{} holds {x}: each ln-density perturbation must be within ±5",
+                        self.n("density_perturbation")
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The guidance of `o` and its target, checked (None: unguided).
+    fn guidance(&self, o: &CaseOptions) -> Result<Option<(GuidanceSetup, TargetSpec)>, CaseError> {
+        let given: [(&'static str, bool); 9] = [
+            ("target_downrange_km", o.target_downrange_km.is_some()),
+            ("target_crossrange_km", o.target_crossrange_km.is_some()),
+            ("target_latitude_deg", o.target_latitude_deg.is_some()),
+            ("target_longitude_deg", o.target_longitude_deg.is_some()),
+            ("guidance_cycle_s", o.guidance_cycle_s.is_some()),
+            ("final_bank_deg", o.final_bank_deg.is_some()),
+            ("g_limiter_fraction", o.g_limiter_fraction.is_some()),
+            ("bank_rate_deg_s", o.bank_rate_deg_s.is_some()),
+            ("bank_accel_deg_s2", o.bank_accel_deg_s2.is_some()),
+        ];
+        let law: GuidanceLaw = o.guidance.parse().map_err(|e| {
+            self.err(
+                "guidance",
+                format!("{} {}: {e}", self.n("guidance"), o.guidance),
+            )
+        })?;
+        if law == GuidanceLaw::None {
+            if let Some((key, _)) = given.iter().find(|(_, g)| *g) {
+                return Err(self.err(
+                    key,
+                    format!(
+                        "{}: applies with {} predictor-corrector or apollo only",
+                        self.n(key),
+                        self.n("guidance")
+                    ),
+                ));
+            }
+            return Ok(None);
+        }
+        let target = match (
+            o.target_downrange_km,
+            o.target_latitude_deg,
+            o.target_longitude_deg,
+        ) {
+            (Some(r), None, None) => {
+                if !(r.is_finite() && r > 0.0 && r <= 20_000.0) {
+                    return Err(self.err(
+                        "target_downrange_km",
+                        format!(
+                            "{} {}: must be in (0, 20000] km",
+                            self.n("target_downrange_km"),
+                            num(r)
+                        ),
+                    ));
+                }
+                let c = o.target_crossrange_km.unwrap_or(0.0);
+                if !(c.is_finite() && c.abs() <= 5_000.0) {
+                    return Err(self.err(
+                        "target_crossrange_km",
+                        format!(
+                            "{} {}: must be within ±5000 km",
+                            self.n("target_crossrange_km"),
+                            num(c)
+                        ),
+                    ));
+                }
+                TargetSpec::AlongTrack {
+                    downrange_km: Some(r),
+                    crossrange_km: c,
+                }
+            }
+            (None, Some(lat), Some(lon)) => {
+                if o.target_crossrange_km.is_some() {
+                    return Err(self.err(
+                        "target_crossrange_km",
+                        format!(
+                            "{}: applies with {} only",
+                            self.n("target_crossrange_km"),
+                            self.n("target_downrange_km")
+                        ),
+                    ));
+                }
+                if !(lat.is_finite() && lat.abs() <= 90.0 && lon.is_finite()) {
+                    return Err(self.err(
+                        "target_latitude_deg",
+                        format!(
+                            "{} {} {} {}: need |lat| ≤ 90 and a finite longitude",
+                            self.n("target_latitude_deg"),
+                            num(lat),
+                            self.n("target_longitude_deg"),
+                            num(lon)
+                        ),
+                    ));
+                }
+                TargetSpec::Geographic {
+                    latitude_deg: lat,
+                    longitude_deg: lon,
+                }
+            }
+            _ => {
+                return Err(self.err(
+                    "guidance",
+                    format!(
+                        "{} {} needs a target: {} R [{} C], or {} and {}",
+                        self.n("guidance"),
+                        o.guidance,
+                        self.n("target_downrange_km"),
+                        self.n("target_crossrange_km"),
+                        self.n("target_latitude_deg"),
+                        self.n("target_longitude_deg")
+                    ),
+                ))
+            }
+        };
+        let mut settings = GuidanceSettings::default();
+        if let Some(c) = o.guidance_cycle_s {
+            if !(c.is_finite() && (0.1..=60.0).contains(&c)) {
+                return Err(self.err(
+                    "guidance_cycle_s",
+                    format!(
+                        "{} {}: must be in [0.1, 60] s",
+                        self.n("guidance_cycle_s"),
+                        num(c)
+                    ),
+                ));
+            }
+            settings.cycle_s = c;
+        }
+        if let Some(b) = o.final_bank_deg {
+            if !(b.is_finite() && (0.0..=180.0).contains(&b)) {
+                return Err(self.err(
+                    "final_bank_deg",
+                    format!(
+                        "{} {}: must be in [0, 180] deg",
+                        self.n("final_bank_deg"),
+                        num(b)
+                    ),
+                ));
+            }
+            settings.final_bank_rad = b.to_radians();
+        }
+        if let Some(f) = o.g_limiter_fraction {
+            if !(f.is_finite() && (0.0..=1.0).contains(&f)) {
+                return Err(self.err(
+                    "g_limiter_fraction",
+                    format!(
+                        "{} {}: must be in [0, 1]",
+                        self.n("g_limiter_fraction"),
+                        num(f)
+                    ),
+                ));
+            }
+            settings.g_limiter_fraction = f;
+        }
+        let mut limits = ActuatorLimits::default();
+        for (key, given, max, to) in [
+            (
+                "bank_rate_deg_s",
+                o.bank_rate_deg_s,
+                360.0,
+                &mut limits.rate_rad_s,
+            ),
+            (
+                "bank_accel_deg_s2",
+                o.bank_accel_deg_s2,
+                3600.0,
+                &mut limits.accel_rad_s2,
+            ),
+        ] {
+            if let Some(v) = given {
+                if !(v.is_finite() && (0.1..=max).contains(&v)) {
+                    return Err(self.err(
+                        key,
+                        format!("{} {}: must be in [0.1, {max}]", self.n(key), num(v)),
+                    ));
+                }
+                *to = v.to_radians();
+            }
+        }
+        Ok(Some((
+            GuidanceSetup {
+                law,
+                settings,
+                limits,
+            },
+            target,
+        )))
+    }
+}
+
+impl CaseOptions {
+    /// Checks every option (messages naming them as `naming` says) and assembles the case.
+    pub fn prepare(&self, naming: Naming) -> Result<PreparedCase, CaseError> {
+        let c = Checker { naming };
+        let o = self;
+        let vehicle = c.vehicle(o)?;
+        // The spec's bounds, for the same reasons (see `campaign::spec::limits`).
+        c.bounded("velocity_m_s", o.velocity_m_s, MAX_VELOCITY_M_S)?;
+        c.positive("altitude_m", o.altitude_m)?;
+        c.positive("g_limit", o.g_limit)?;
+        c.bounded("heating_k", o.heating_k, MAX_HEATING_K)?;
+        for (key, v, what) in [
+            ("alpha_deg", o.alpha_deg, "|alpha| < 90"),
+            ("gamma_deg", o.gamma_deg, "|gamma| < 90"),
+            (
+                "latitude_deg",
+                o.latitude_deg,
+                "|latitude| < 90 (the equations are singular at the poles)",
+            ),
+        ] {
+            if !(v.is_finite() && v.abs() < 90.0) {
+                return Err(c.err(key, format!("{} {v}: must satisfy {what}", c.n(key))));
+            }
+        }
+        c.finite("heading_deg", o.heading_deg)?;
+        c.finite("longitude_deg", o.longitude_deg)?;
+        c.finite("bank_deg", o.bank_deg)?;
+        let integrator = c.integrator(o)?;
+        let radiative = o.radiative.parse().map_err(|e| {
+            c.err(
+                "radiative",
+                format!("{} {}: {e}", c.n("radiative"), o.radiative),
+            )
+        })?;
+        let kernel = KernelSettings {
+            integrator,
+            rotating_earth: !o.no_rotation,
+            heating_k: o.heating_k,
+            g_limit: o.g_limit,
+            descent: if o.full_descent {
+                Descent::Full
+            } else {
+                Descent::QuasiSteady
+            },
+            heating: HeatingModels {
+                radiative,
+                ..HeatingModels::default()
+            },
+            ..KernelSettings::default()
+        };
+        if o.altitude_m >= kernel.skip_out_altitude_m {
+            return Err(c.err(
+                "altitude_m",
+                format!(
+                    "{} {}: must be below the skip-out altitude of {} m",
+                    c.n("altitude_m"),
+                    o.altitude_m,
+                    kernel.skip_out_altitude_m
+                ),
+            ));
+        }
+        c.draws(o)?;
+        let guidance = c.guidance(o)?;
+        let design = DesignPoint {
+            alpha_deg: o.alpha_deg,
+            gamma_deg: o.gamma_deg,
+            bank_deg: o.bank_deg,
+            velocity_m_s: o.velocity_m_s,
+            altitude_m: o.altitude_m,
+            heading_deg: o.heading_deg,
+            latitude_deg: o.latitude_deg,
+            longitude_deg: o.longitude_deg,
+            mass_kg: vehicle.mass_kg,
+            target_downrange_km: None,
+            target_crossrange_km: None,
+        };
+        let law = guidance.map_or(GuidanceLaw::None, |(g, _)| g.law);
+        let expanded = assemble(
+            o.ids,
+            law,
+            &vehicle,
+            &design,
+            &o.draws,
+            guidance.map(|(_, t)| t),
+        );
+        Ok(PreparedCase {
+            vehicle,
+            kernel,
+            guidance: guidance.map(|(g, _)| g),
+            expanded,
+        })
+    }
+}
