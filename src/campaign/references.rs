@@ -103,16 +103,16 @@ impl References {
     }
 }
 
+/// A reference, or why it could not be computed.
+pub type ReferenceTable = Result<ApolloReference, ReferenceError>;
+
 /// The Apollo references of guided `cases`, one per distinct [`Key`], computed in parallel:
 /// (index of its first case, table) per reference, and the reference of each case.
 pub fn shared_references(
     cases: &[ExpandedCase],
     settings: &GuidanceSettings,
     planet: Planet,
-) -> (
-    Vec<(usize, Result<ApolloReference, ReferenceError>)>,
-    Vec<u32>,
-) {
+) -> (Vec<(usize, ReferenceTable)>, Vec<u32>) {
     let mut index: HashMap<Key, u32> = HashMap::new();
     let mut firsts = Vec::new();
     let of_case = cases
