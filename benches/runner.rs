@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use criterion::{criterion_group, criterion_main, Criterion};
 use reentry::campaign::expand::Expansion;
 use reentry::campaign::runner::fly_case;
+use reentry::campaign::runner::Watch;
 use reentry::campaign::shard::Shard;
 use reentry::campaign::spec::parse_spec;
 use reentry::store::run::{run, RunOptions};
@@ -52,7 +53,10 @@ fn benches(c: &mut Criterion) {
         threads: Some(1),
         shard: Shard::WHOLE,
         fresh: true,
-        quiet: true,
+        watch: Watch {
+            quiet: true,
+            observer: None,
+        },
     };
     g.bench_function("runner_to_parquet", |b| {
         b.iter(|| black_box(run(&spec, &opts).unwrap()))

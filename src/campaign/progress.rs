@@ -11,8 +11,17 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 /// Seconds between two log lines when stderr is not a terminal.
 const LOG_INTERVAL: Duration = Duration::from_secs(10);
 
+/// Watches a run in place of the bar and log lines (e.g. a notebook's progress bar): told
+/// after each batch the cases done and failed out of `total`; answering false stops the run
+/// before its next batch (batches already flown are kept).
+pub trait Observer: Send + Sync {
+    fn update(&self, done: u64, total: u64, failed: u64) -> bool;
+}
+
 pub struct Progress {
     total: u64,
+    observer: Option<std::sync::Arc<dyn Observer>>,
+    stopped: std::sync::atomic::AtomicBool,
     done: AtomicU64,
     failed: AtomicU64,
     start: Instant,
@@ -24,7 +33,17 @@ pub struct Progress {
 impl Progress {
     /// `total` cases to do in this run (already finished ones excluded).
     pub fn new(total: u64, quiet: bool) -> Self {
-        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+        Self::observed(total, quiet, None)
+    }
+
+    /// As [`Progress::new`], reporting to `observer` (if any) instead of stderr.
+    pub fn observed(
+        total: u64,
+        quiet: bool,
+        observer: Option<std::sync::Arc<dyn Observer>>,
+    ) -> Self {
+        let draw = !quiet && observer.is_none();
+        let bar = (draw && std::io::stderr().is_terminal()).then(|| {
             let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
             b.set_style(
                 ProgressStyle::with_template(
@@ -44,12 +63,14 @@ impl Progress {
         });
         Self {
             total,
+            quiet: quiet || observer.is_some(),
+            observer,
+            stopped: std::sync::atomic::AtomicBool::new(false),
             done: AtomicU64::new(0),
             failed: AtomicU64::new(0),
             start: Instant::now(),
             bar,
             last_log: Mutex::new(Instant::now()),
-            quiet,
         }
     }
 
@@ -57,6 +78,12 @@ impl Progress {
     pub fn add(&self, n: u64, failed: u64) {
         let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
         let f = self.failed.fetch_add(failed, Ordering::Relaxed) + failed;
+        if let Some(o) = &self.observer {
+            if !o.update(done, self.total, f) {
+                self.stopped.store(true, Ordering::Relaxed);
+            }
+            return;
+        }
         if let Some(b) = &self.bar {
             b.inc(n);
             if failed > 0 {
@@ -80,6 +107,11 @@ impl Progress {
                 fmt_duration(eta)
             );
         }
+    }
+
+    /// Whether the observer asked to stop.
+    pub fn stopped(&self) -> bool {
+        self.stopped.load(Ordering::Relaxed)
     }
 
     pub fn finish(&self) {

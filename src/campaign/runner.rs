@@ -12,6 +12,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use rayon::prelude::*;
 
 use super::expand::{ExpandedCase, Expansion};
+use super::progress::{Observer, Progress};
 use super::row::{CaseRow, DENSITY_PROFILE_STEP_KM};
 use super::spec::CampaignSpec;
 use crate::guidance::{fly_guided, GuidanceLaw, GuidanceSettings, Guided, Law};
@@ -60,6 +61,9 @@ pub enum RunError<E> {
     /// The sink refused a batch.
     #[error(transparent)]
     Sink(E),
+    /// The progress observer asked to stop; `done` cases were flown and handed over.
+    #[error("interrupted after {done} of {total} cases (the flown batches are kept)")]
+    Interrupted { done: u64, total: u64 },
 }
 
 /// What flying the batches took.
@@ -70,31 +74,56 @@ pub struct Flown {
     pub wall_s: f64,
 }
 
+/// How to show a run's progress.
+#[derive(Clone, Default)]
+pub struct Watch {
+    /// No progress output.
+    pub quiet: bool,
+    /// Report to this instead of stderr (and let it stop the run).
+    pub observer: Option<std::sync::Arc<dyn Observer>>,
+}
+
+impl std::fmt::Debug for Watch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Watch")
+            .field("quiet", &self.quiet)
+            .field("observer", &self.observer.is_some())
+            .finish()
+    }
+}
+
 /// Flies `batches` (batch number, its case ids) on `threads` worker threads (None: all
-/// cores), handing each to `sink`; a progress display unless `quiet`.
+/// cores), handing each to `sink`, its progress shown as `watch` says.
 pub fn fly_batches<S: BatchSink>(
     spec: &CampaignSpec,
     exp: &Expansion<'_>,
     batches: &[(u64, Range<u64>)],
     threads: Option<usize>,
-    quiet: bool,
+    watch: &Watch,
     sink: &S,
 ) -> Result<Flown, RunError<S::Error>> {
     let todo: u64 = batches.iter().map(|(_, r)| r.end - r.start).sum();
-    let progress = super::progress::Progress::new(todo, quiet);
+    let progress = Progress::observed(todo, watch.quiet, watch.observer.clone());
     let computed = AtomicU64::new(0);
     let failed = AtomicU64::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()?;
-    let result: Result<(), S::Error> = pool.install(|| {
+    let result: Result<(), RunError<S::Error>> = pool.install(|| {
         batches.par_iter().try_for_each(|(b, range)| {
+            if progress.stopped() {
+                return Err(RunError::Interrupted {
+                    done: computed.load(Ordering::Relaxed),
+                    total: todo,
+                });
+            }
             let (rows, histories) = fly_batch(exp, spec, range.clone());
             sink.batch(FlownBatch {
                 batch: *b,
                 rows: &rows,
                 histories: &histories,
-            })?;
+            })
+            .map_err(RunError::Sink)?;
             let f = rows
                 .iter()
                 .filter(|r| r.result.status == crate::kernel::Status::Failed)
@@ -106,7 +135,7 @@ pub fn fly_batches<S: BatchSink>(
         })
     });
     progress.finish();
-    result.map_err(RunError::Sink)?;
+    result?;
     Ok(Flown {
         cases: computed.load(Ordering::Relaxed),
         failed: failed.load(Ordering::Relaxed),

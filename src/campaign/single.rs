@@ -783,3 +783,61 @@ impl CaseOptions {
         })
     }
 }
+
+/// Cases flown between two polls of `keep_going` by [`fly_prepared`]: a few hundred ms on
+/// two cores, so that an interrupt is answered quickly.
+const POLL_CASES: usize = 4096;
+
+/// Flies `cases` in parallel on the current rayon pool, in order, each Apollo reference
+/// computed once for all the cases that share it (as a campaign shares a design point's).
+/// `keep_going` is asked before each slice of cases; `None` if it said stop.
+pub fn fly_prepared(
+    cases: &[PreparedCase],
+    mut keep_going: impl FnMut() -> bool,
+) -> Option<Vec<CaseRow>> {
+    use super::references::{shared_references, ReferenceTable};
+    use rayon::prelude::*;
+
+    // References per group of cases with the same guidance settings and planet (their other
+    // inputs are in the reference's key).
+    let mut reference_of: Vec<Option<(usize, u32)>> = vec![None; cases.len()];
+    let mut tables: Vec<Vec<ReferenceTable>> = Vec::new();
+    let mut groups: Vec<((GuidanceSettings, bool), Vec<usize>)> = Vec::new();
+    for (i, c) in cases.iter().enumerate() {
+        if let (true, Some(g)) = (c.needs_reference(), c.guidance) {
+            let key = (g.settings, c.kernel.rotating_earth);
+            match groups.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, members)) => members.push(i),
+                None => groups.push((key, vec![i])),
+            }
+        }
+    }
+    for (group, ((settings, rotating), members)) in groups.iter().enumerate() {
+        if !keep_going() {
+            return None;
+        }
+        let xs: Vec<ExpandedCase> = members.iter().map(|&i| cases[i].expanded.clone()).collect();
+        let (built, of_case) = shared_references(&xs, settings, Planet::earth(*rotating));
+        for (&i, t) in members.iter().zip(of_case) {
+            reference_of[i] = Some((group, t));
+        }
+        tables.push(built.into_iter().map(|(_, t)| t).collect());
+    }
+    let mut rows = Vec::with_capacity(cases.len());
+    let mut flown = Vec::with_capacity(POLL_CASES);
+    let indices: Vec<usize> = (0..cases.len()).collect();
+    for slice in indices.chunks(POLL_CASES) {
+        if !keep_going() {
+            return None;
+        }
+        slice
+            .par_iter()
+            .map(|&i| {
+                let reference = reference_of[i].map(|(g, t)| &tables[g][t as usize]);
+                cases[i].fly(reference)
+            })
+            .collect_into_vec(&mut flown);
+        rows.append(&mut flown);
+    }
+    Some(rows)
+}

@@ -7,6 +7,7 @@ use clap::Args;
 use super::{usage, EXIT_OK};
 use crate::campaign::expand::Expansion;
 use crate::campaign::progress::fmt_duration;
+use crate::campaign::runner::Watch;
 use crate::campaign::shard::Shard;
 use crate::campaign::spec::{load_spec, CampaignSpec, Design, Factor, TargetSpec};
 use crate::integrate::IntegratorChoice;
@@ -101,7 +102,10 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         threads: a.threads,
         shard,
         fresh: a.fresh,
-        quiet: a.quiet,
+        watch: Watch {
+            quiet: a.quiet,
+            observer: None,
+        },
     };
     if !a.quiet {
         let exp = Expansion::new(&spec);

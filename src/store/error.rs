@@ -73,6 +73,10 @@ pub enum StoreError {
     Arrow(#[from] arrow_schema::ArrowError),
     #[error("starting the worker threads: {0}")]
     Threads(String),
+    /// The run was stopped by its observer (e.g. Ctrl-C in Python); what was flown is kept
+    /// and a new run resumes from it.
+    #[error("interrupted after {done} of {total} cases; the flown batches are kept, run again to resume")]
+    Interrupted { done: u64, total: u64 },
     /// What the store was doing when `inner` happened. Every variant's message is whole (no
     /// `source` chain to walk), so printing a `StoreError` never loses its cause.
     #[error("{what}: {inner}")]
@@ -92,7 +96,8 @@ impl StoreError {
             | StoreError::Table(_)
             | StoreError::Parquet(_)
             | StoreError::Arrow(_)
-            | StoreError::Threads(_) => EXIT_FAILURE,
+            | StoreError::Threads(_)
+            | StoreError::Interrupted { .. } => EXIT_FAILURE,
             _ => EXIT_USAGE,
         }
     }

@@ -123,6 +123,27 @@ pub fn cases_batch(
     cases_batch_with_schema(&schema, rows, &vehicles, density_profile)
 }
 
+/// The `cases` rows as the bytes of a Parquet file with [`cases_schema`] (the store's table
+/// and writer settings, no campaign metadata): a table handed over in memory, e.g. to Python.
+pub fn cases_parquet_bytes(
+    rows: &[CaseRow],
+    vehicle_names: &[String],
+    density_profile: bool,
+) -> Result<Vec<u8>> {
+    let vehicles = vehicle_dictionary_values(vehicle_names)?;
+    for row in rows {
+        check_vehicle_index(row.input.case_id, row.input.vehicle_index, vehicles.len())?;
+    }
+    let metadata = table_metadata(CASES_TABLE, &[])?;
+    let schema = Arc::new(cases_schema(density_profile).with_metadata(metadata.clone()));
+    let mut writer = ArrowWriter::try_new(Vec::new(), schema.clone(), Some(properties(&metadata)))?;
+    for chunk in rows.chunks(MAX_ROW_GROUP_ROWS) {
+        let batch = cases_batch_with_schema(&schema, chunk, &vehicles, density_profile)?;
+        writer.write(&batch)?;
+    }
+    Ok(writer.into_inner()?)
+}
+
 /// One row of `trajectories`: `(case_id, vehicle name, sample)`.
 pub type TrajectoryRow<'a> = (u64, &'a str, TrajectorySample);
 

@@ -25,7 +25,9 @@ use super::verify::{BestCase, Damage, Tally};
 use super::{identity_for, part_metadata};
 use crate::campaign::expand::Expansion;
 use crate::campaign::row::CaseRow;
-use crate::campaign::runner::{fly_batches, fly_case, BatchSink, FlownBatch, History, RunError};
+use crate::campaign::runner::{
+    fly_batches, fly_case, BatchSink, FlownBatch, History, RunError, Watch,
+};
 use crate::campaign::shard::Shard;
 use crate::campaign::spec::CampaignSpec;
 use crate::kernel::TrajectorySample;
@@ -39,8 +41,8 @@ pub struct RunOptions {
     pub shard: Shard,
     /// Discard what the directory holds and start over.
     pub fresh: bool,
-    /// No progress output.
-    pub quiet: bool,
+    /// How progress is shown (and whether an observer may stop the run).
+    pub watch: Watch,
 }
 
 /// What a run did and what the shard's part of the campaign now holds.
@@ -133,10 +135,11 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
         .map(|b| (b, id.batch_range(b)))
         .collect();
     let todo: u64 = pending.iter().map(|(_, r)| r.end - r.start).sum();
-    let flown = fly_batches(spec, &exp, &pending, opts.threads, opts.quiet, &writer).map_err(
+    let flown = fly_batches(spec, &exp, &pending, opts.threads, &opts.watch, &writer).map_err(
         |e| match e {
             RunError::Sink(e) => e,
             RunError::Threads(e) => StoreError::Threads(e.to_string()),
+            RunError::Interrupted { done, total } => StoreError::Interrupted { done, total },
         },
     )?;
 
