@@ -784,60 +784,90 @@ impl CaseOptions {
     }
 }
 
-/// Cases flown between two polls of `keep_going` by [`fly_prepared`]: a few hundred ms on
-/// two cores, so that an interrupt is answered quickly.
+/// Cases flown between two polls of `keep_going` by [`fly_rows`]: a few hundred ms on two
+/// cores, so that an interrupt is answered quickly.
 const POLL_CASES: usize = 4096;
 
-/// Flies `cases` in parallel on the current rayon pool, in order, each Apollo reference
-/// computed once for all the cases that share it (as a campaign shares a design point's).
-/// `keep_going` is asked before each slice of cases; `None` if it said stop.
-pub fn fly_prepared(
-    cases: &[PreparedCase],
+/// Flies rows `0..n` in parallel on `pool` (None: rayon's global pool), in order; row `i` is
+/// `case(i)`, prepared when it is flown (so a million rows never sit in memory as cases).
+/// Each Apollo reference is computed once for all the rows that share it, as a campaign
+/// shares a design point's. `keep_going` is asked on the calling thread before each slice of
+/// rows (so that it may look for an interrupt there): `Ok(None)` if it said stop. A row that
+/// `case` refuses stops the flight with its error (check the rows first to fail early).
+pub fn fly_rows<E: Send>(
+    n: usize,
+    case: impl Fn(usize) -> Result<PreparedCase, E> + Sync,
+    pool: Option<&rayon::ThreadPool>,
     mut keep_going: impl FnMut() -> bool,
-) -> Option<Vec<CaseRow>> {
+) -> Result<Option<Vec<CaseRow>>, E> {
     use super::references::{shared_references, ReferenceTable};
     use rayon::prelude::*;
 
-    // References per group of cases with the same guidance settings and planet (their other
-    // inputs are in the reference's key).
-    let mut reference_of: Vec<Option<(usize, u32)>> = vec![None; cases.len()];
-    let mut tables: Vec<Vec<ReferenceTable>> = Vec::new();
-    let mut groups: Vec<((GuidanceSettings, bool), Vec<usize>)> = Vec::new();
-    for (i, c) in cases.iter().enumerate() {
-        if let (true, Some(g)) = (c.needs_reference(), c.guidance) {
-            let key = (g.settings, c.kernel.rotating_earth);
-            match groups.iter_mut().find(|(k, _)| *k == key) {
-                Some((_, members)) => members.push(i),
-                None => groups.push((key, vec![i])),
-            }
+    // The rows that fly Apollo's law, grouped by guidance settings and planet (the other
+    // inputs of a reference are in its key).
+    type Group = ((GuidanceSettings, bool), Vec<(usize, ExpandedCase)>);
+    let apollo: Vec<(usize, PreparedCase)> = on(pool, || {
+        (0..n)
+            .into_par_iter()
+            .filter_map(|i| match case(i) {
+                Ok(c) if c.needs_reference() => Some(Ok((i, c))),
+                Ok(_) => None,
+                Err(e) => Some(Err(e)),
+            })
+            .collect::<Result<Vec<_>, E>>()
+    })?;
+    let mut groups: Vec<Group> = Vec::new();
+    for (i, c) in apollo {
+        let Some(g) = c.guidance else { continue };
+        let key = (g.settings, c.kernel.rotating_earth);
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, members)) => members.push((i, c.expanded)),
+            None => groups.push((key, vec![(i, c.expanded)])),
         }
     }
-    for (group, ((settings, rotating), members)) in groups.iter().enumerate() {
+    let mut reference_of: std::collections::HashMap<usize, (usize, u32)> =
+        std::collections::HashMap::new();
+    let mut tables: Vec<Vec<ReferenceTable>> = Vec::new();
+    for (group, ((settings, rotating), members)) in groups.into_iter().enumerate() {
         if !keep_going() {
-            return None;
+            return Ok(None);
         }
-        let xs: Vec<ExpandedCase> = members.iter().map(|&i| cases[i].expanded.clone()).collect();
-        let (built, of_case) = shared_references(&xs, settings, Planet::earth(*rotating));
-        for (&i, t) in members.iter().zip(of_case) {
-            reference_of[i] = Some((group, t));
-        }
+        let (rows, xs): (Vec<usize>, Vec<ExpandedCase>) = members.into_iter().unzip();
+        let (built, of_case) = on(pool, || {
+            shared_references(&xs, &settings, Planet::earth(rotating))
+        });
+        reference_of.extend(
+            rows.into_iter()
+                .zip(of_case.into_iter().map(|t| (group, t))),
+        );
         tables.push(built.into_iter().map(|(_, t)| t).collect());
     }
-    let mut rows = Vec::with_capacity(cases.len());
-    let mut flown = Vec::with_capacity(POLL_CASES);
-    let indices: Vec<usize> = (0..cases.len()).collect();
-    for slice in indices.chunks(POLL_CASES) {
+    let mut rows = Vec::with_capacity(n);
+    let mut start = 0;
+    while start < n {
         if !keep_going() {
-            return None;
+            return Ok(None);
         }
-        slice
-            .par_iter()
-            .map(|&i| {
-                let reference = reference_of[i].map(|(g, t)| &tables[g][t as usize]);
-                cases[i].fly(reference)
-            })
-            .collect_into_vec(&mut flown);
-        rows.append(&mut flown);
+        let end = (start + POLL_CASES).min(n);
+        let flown = on(pool, || {
+            (start..end)
+                .into_par_iter()
+                .map(|i| {
+                    let reference = reference_of.get(&i).map(|&(g, t)| &tables[g][t as usize]);
+                    case(i).map(|c| c.fly(reference))
+                })
+                .collect::<Result<Vec<CaseRow>, E>>()
+        })?;
+        rows.extend(flown);
+        start = end;
     }
-    Some(rows)
+    Ok(Some(rows))
+}
+
+/// Runs `f` on `pool`, or where it is called (rayon's global pool) without one.
+fn on<R: Send>(pool: Option<&rayon::ThreadPool>, f: impl FnOnce() -> R + Send) -> R {
+    match pool {
+        Some(p) => p.install(f),
+        None => f(),
+    }
 }
