@@ -5,6 +5,8 @@
 #     symbols, which buy run time and profiling only (Cargo.toml);
 #   - a Python venv with duckdb, pandas, pyarrow, jplephem and de421 (scripts/python-env.sh) for
 #     the interop, report and ephemeris checks;
+#   - the Python package (python/), built by maturin and tested by pytest
+#     (scripts/python-test.sh, maturin and pytest from PyPI);
 #   - a real single-node Slurm (Debian packages, needs root) for the job-array test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,6 +29,9 @@ cargo test --profile ci --locked --test suite -- --ignored --nocapture plot_repo
 
 echo "== lunar ephemeris: the analytic Moon against JPL DE421 over 2026"
 cargo test --profile ci --locked --test suite -- --ignored --nocapture ephemeris::
+
+echo "== Python package: maturin wheel, pytest against the command line"
+scripts/python-test.sh
 
 echo "== Slurm: campaigns as job arrays on a real single-node cluster (root)"
 scripts/slurm/test-local-cluster.sh

@@ -625,22 +625,6 @@ fn fly_many<'py>(
         density_profile,
     };
     let pool = thread_pool(threads)?;
-    // Every row is checked before any flies, so that a bad row 99,999 costs no flight.
-    let first_bad = py.detach(|| {
-        use rayon::prelude::*;
-        let check = || {
-            (0..rows)
-                .into_par_iter()
-                .find_map_first(|i| rows_of.prepare(i).err())
-        };
-        match &pool {
-            Some(p) => p.install(check),
-            None => check(),
-        }
-    });
-    if let Some(e) = first_bad {
-        return Err(e.into_py());
-    }
     let mut interrupt: Option<PyErr> = None;
     let flown = py.detach(|| {
         fly_rows(

@@ -791,9 +791,10 @@ const POLL_CASES: usize = 4096;
 /// Flies rows `0..n` in parallel on `pool` (None: rayon's global pool), in order; row `i` is
 /// `case(i)`, prepared when it is flown (so a million rows never sit in memory as cases).
 /// Each Apollo reference is computed once for all the rows that share it, as a campaign
-/// shares a design point's. `keep_going` is asked on the calling thread before each slice of
-/// rows (so that it may look for an interrupt there): `Ok(None)` if it said stop. A row that
-/// `case` refuses stops the flight with its error (check the rows first to fail early).
+/// shares a design point's. Every row is prepared once before any flies, so a refused row
+/// is the error (the first one by row number) before any time is spent. `keep_going` is
+/// asked on the calling thread before each slice of rows (so that it may look for an
+/// interrupt there): `Ok(None)` if it said stop.
 pub fn fly_rows<E: Send>(
     n: usize,
     case: impl Fn(usize) -> Result<PreparedCase, E> + Sync,
@@ -803,19 +804,23 @@ pub fn fly_rows<E: Send>(
     use super::references::{shared_references, ReferenceTable};
     use rayon::prelude::*;
 
-    // The rows that fly Apollo's law, grouped by guidance settings and planet (the other
-    // inputs of a reference are in its key).
+    // One pass checks every row (the first refused row, by number, is the error: nothing
+    // has flown yet) and keeps the rows that fly Apollo's law, grouped below by guidance
+    // settings and planet (the other inputs of a reference are in its key).
     type Group = ((GuidanceSettings, bool), Vec<(usize, ExpandedCase)>);
-    let apollo: Vec<(usize, PreparedCase)> = on(pool, || {
+    let scanned: Vec<(usize, Result<PreparedCase, E>)> = on(pool, || {
         (0..n)
             .into_par_iter()
             .filter_map(|i| match case(i) {
-                Ok(c) if c.needs_reference() => Some(Ok((i, c))),
-                Ok(_) => None,
-                Err(e) => Some(Err(e)),
+                Ok(c) if !c.needs_reference() => None,
+                other => Some((i, other)),
             })
-            .collect::<Result<Vec<_>, E>>()
-    })?;
+            .collect()
+    });
+    let mut apollo = Vec::with_capacity(scanned.len());
+    for (i, c) in scanned {
+        apollo.push((i, c?));
+    }
     let mut groups: Vec<Group> = Vec::new();
     for (i, c) in apollo {
         let Some(g) = c.guidance else { continue };

@@ -123,8 +123,8 @@ pub fn cases_batch(
     cases_batch_with_schema(&schema, rows, &vehicles, density_profile)
 }
 
-/// The `cases` rows as the bytes of a Parquet file with [`cases_schema`] (the store's table
-/// and writer settings, no campaign metadata): a table handed over in memory, e.g. to Python.
+/// The `cases` rows as the bytes of a Parquet file with [`cases_schema`] (no campaign
+/// metadata, not compressed: the bytes are read once, in memory, e.g. by Python).
 pub fn cases_parquet_bytes(
     rows: &[CaseRow],
     vehicle_names: &[String],
@@ -136,7 +136,11 @@ pub fn cases_parquet_bytes(
     }
     let metadata = table_metadata(CASES_TABLE, &[])?;
     let schema = Arc::new(cases_schema(density_profile).with_metadata(metadata.clone()));
-    let mut writer = ArrowWriter::try_new(Vec::new(), schema.clone(), Some(properties(&metadata)))?;
+    let props = properties(&metadata)
+        .into_builder()
+        .set_compression(Compression::UNCOMPRESSED)
+        .build();
+    let mut writer = ArrowWriter::try_new(Vec::new(), schema.clone(), Some(props))?;
     for chunk in rows.chunks(MAX_ROW_GROUP_ROWS) {
         let batch = cases_batch_with_schema(&schema, chunk, &vehicles, density_profile)?;
         writer.write(&batch)?;
