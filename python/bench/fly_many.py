@@ -55,20 +55,24 @@ batch_size = 10000
 """
     )
 
-    cli_times = []
-    for _ in range(a.repeat):
+    def cli_run() -> float:
         t0 = time.perf_counter()
         subprocess.run(
             [a.bin, "run", str(spec), "--output", str(work / "cli"), "--fresh", "--quiet"],
             check=True,
             stdout=subprocess.DEVNULL,
         )
-        cli_times.append(time.perf_counter() - t0)
+        return time.perf_counter() - t0
+
+    cli_run()  # warm the page cache and the binary
     table = reentry.read(work / "cli")
     design = {k: table.column(k).to_numpy() for k in ("alpha_deg", "gamma_deg")}
+    reentry.fly_many({k: v[:100] for k, v in design.items()}, vehicle="truncated-sphere")
 
-    py_times = []
+    # Interleaved, so that a drift of the machine's speed falls on both alike.
+    cli_times, py_times = [], []
     for _ in range(a.repeat):
+        cli_times.append(cli_run())
         t0 = time.perf_counter()
         flown = reentry.fly_many(design, vehicle="truncated-sphere")
         py_times.append(time.perf_counter() - t0)
@@ -95,6 +99,9 @@ batch_size = 10000
                 "fly_many_median_s": statistics.median(py_times),
                 "fly_many_cases_per_s": py_rate,
                 "fly_many_vs_cli": py_rate / cli_rate,
+                "fly_many_vs_cli_pairs_median": statistics.median(
+                    c / p for c, p in zip(cli_times, py_times)
+                ),
                 "fly_call_us": per_call * 1e6,
                 "fly_kernel_us": kernel,
                 "fly_overhead_us": per_call * 1e6 - kernel,

@@ -200,10 +200,12 @@ def fly_many(cases: Any, *, threads: Optional[int] = None, **options: Any):
     import pyarrow.parquet as pq
 
     table = _as_table(cases)
-    data = _reentry.fly_many(table.num_rows, _columns(table), options, threads)
+    parts = _reentry.fly_many(table.num_rows, _columns(table), options, threads)
     # One thread: pyarrow 26 sometimes aborts at interpreter exit after a threaded read of
     # an in-memory buffer ("terminate called without an active exception").
-    return pq.read_table(pa.BufferReader(data), use_threads=False)
+    return pa.concat_tables(
+        [pq.read_table(pa.BufferReader(p), use_threads=False) for p in parts]
+    )
 
 
 def validate(spec: PathLike) -> Dict[str, Any]:
@@ -333,6 +335,7 @@ def read(directory: PathLike, allow_incomplete: bool = False):
             RuntimeWarning,
             stacklevel=2,
         )
+    # One thread per file, as in fly_many (pyarrow 26's exit-time abort).
     return pa.concat_tables([pq.read_table(p, use_threads=False) for p in parts])
 
 

@@ -554,7 +554,7 @@ fn thread_pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
 }
 
 /// Many cases, one per row of `columns` (name → column), the `options` applying to every
-/// row a column does not give: the `cases` table as Parquet bytes.
+/// row a column does not give: the `cases` table as Parquet parts (bytes), in row order.
 #[pyfunction]
 #[pyo3(signature = (rows, columns, options, threads = None))]
 fn fly_many<'py>(
@@ -563,7 +563,7 @@ fn fly_many<'py>(
     columns: &Bound<'py, PyDict>,
     options: &Bound<'py, PyDict>,
     threads: Option<usize>,
-) -> PyResult<Bound<'py, PyBytes>> {
+) -> PyResult<Vec<Bound<'py, PyBytes>>> {
     let base = options_from(
         Some(options),
         CaseOptions::new(String::new(), f64::NAN, f64::NAN),
@@ -626,6 +626,11 @@ fn fly_many<'py>(
     };
     let pool = thread_pool(threads)?;
     let mut interrupt: Option<PyErr> = None;
+    let vehicles = &rows_of.vehicles;
+    // A Parquet part per slice of rows, encoded while the next slice flies.
+    let encode = |rows: &[reentry::campaign::row::CaseRow]| {
+        cases_parquet_bytes(rows, vehicles, density_profile)
+    };
     let flown = py.detach(|| {
         fly_rows(
             rows,
@@ -640,20 +645,27 @@ fn fly_many<'py>(
                     }
                 })
             },
+            encode,
         )
     });
-    let flown = match flown {
-        Ok(Some(f)) => f,
+    let mut parts = match flown {
+        Ok(Some(parts)) => parts,
         Ok(None) => {
             return Err(interrupt.unwrap_or_else(|| PyKeyboardInterrupt::new_err("interrupted")))
         }
         Err(e) => return Err(e.into_py()),
     };
-    let vehicles = &rows_of.vehicles;
-    let bytes = py
-        .detach(|| cases_parquet_bytes(&flown, vehicles, density_profile))
-        .map_err(|e| PyValueError::new_err(format!("writing the cases table: {e}")))?;
-    Ok(PyBytes::new(py, &bytes))
+    if parts.is_empty() {
+        // No rows: one empty part, for the schema.
+        parts.push(encode(&[]));
+    }
+    parts
+        .into_iter()
+        .map(|p| {
+            p.map(|b| PyBytes::new(py, &b))
+                .map_err(|e| PyValueError::new_err(format!("writing the cases table: {e}")))
+        })
+        .collect()
 }
 
 fn load(path: &Path) -> PyResult<CampaignSpec> {

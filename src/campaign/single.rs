@@ -784,23 +784,26 @@ impl CaseOptions {
     }
 }
 
-/// Cases flown between two polls of `keep_going` by [`fly_rows`]: a few hundred ms on two
-/// cores, so that an interrupt is answered quickly.
-const POLL_CASES: usize = 4096;
+/// Cases flown between two polls of `keep_going` by [`fly_rows`]: about half a second on two
+/// cores, so that an interrupt is answered quickly and the cores rarely wait at a slice's end.
+const POLL_CASES: usize = 16_384;
 
-/// Flies rows `0..n` in parallel on `pool` (None: rayon's global pool), in order; row `i` is
-/// `case(i)`, prepared when it is flown (so a million rows never sit in memory as cases).
-/// Each Apollo reference is computed once for all the rows that share it, as a campaign
-/// shares a design point's. Every row is prepared once before any flies, so a refused row
-/// is the error (the first one by row number) before any time is spent. `keep_going` is
-/// asked on the calling thread before each slice of rows (so that it may look for an
-/// interrupt there): `Ok(None)` if it said stop.
-pub fn fly_rows<E: Send>(
+/// Flies rows `0..n` in parallel on `pool` (None: rayon's global pool), slice by slice in
+/// row order, and hands each flown slice to `sink` while the next one flies (so that, as in
+/// a campaign, writing the rows overlaps flying them): what `sink` returned, slice by slice.
+/// Row `i` is `case(i)`, prepared when it is flown (a million rows never sit in memory as
+/// cases). Each Apollo reference is computed once for all the rows that share it, as a
+/// campaign shares a design point's. Every row is prepared once before any flies, so a
+/// refused row is the error (the first one by row number) before any time is spent.
+/// `keep_going` is asked on the calling thread before each slice (so that it may look for
+/// an interrupt there): `Ok(None)` if it said stop.
+pub fn fly_rows<E: Send, T: Send>(
     n: usize,
     case: impl Fn(usize) -> Result<PreparedCase, E> + Sync,
     pool: Option<&rayon::ThreadPool>,
     mut keep_going: impl FnMut() -> bool,
-) -> Result<Option<Vec<CaseRow>>, E> {
+    sink: impl Fn(&[CaseRow]) -> T + Sync,
+) -> Result<Option<Vec<T>>, E> {
     use super::references::{shared_references, ReferenceTable};
     use rayon::prelude::*;
 
@@ -847,26 +850,35 @@ pub fn fly_rows<E: Send>(
         );
         tables.push(built.into_iter().map(|(_, t)| t).collect());
     }
-    let mut rows = Vec::with_capacity(n);
+    let fly_slice = |range: std::ops::Range<usize>| {
+        range
+            .into_par_iter()
+            .map(|i| {
+                let reference = reference_of.get(&i).map(|&(g, t)| &tables[g][t as usize]);
+                case(i).map(|c| c.fly(reference))
+            })
+            .collect::<Result<Vec<CaseRow>, E>>()
+    };
+    let mut out = Vec::with_capacity(n.div_ceil(POLL_CASES));
+    let mut flown: Option<Vec<CaseRow>> = None;
     let mut start = 0;
     while start < n {
         if !keep_going() {
             return Ok(None);
         }
         let end = (start + POLL_CASES).min(n);
-        let flown = on(pool, || {
-            (start..end)
-                .into_par_iter()
-                .map(|i| {
-                    let reference = reference_of.get(&i).map(|&(g, t)| &tables[g][t as usize]);
-                    case(i).map(|c| c.fly(reference))
-                })
-                .collect::<Result<Vec<CaseRow>, E>>()
-        })?;
-        rows.extend(flown);
+        let done = flown.take();
+        let (sunk, next) = on(pool, || {
+            rayon::join(|| done.map(|rows| sink(&rows)), || fly_slice(start..end))
+        });
+        out.extend(sunk);
+        flown = Some(next?);
         start = end;
     }
-    Ok(Some(rows))
+    if let Some(rows) = flown {
+        out.push(on(pool, || sink(&rows)));
+    }
+    Ok(Some(out))
 }
 
 /// Runs `f` on `pool`, or where it is called (rayon's global pool) without one.
