@@ -13,14 +13,17 @@
 //! - [`guidance`]: closed-loop bank guidance (the predictor-corrector), with its onboard
 //!   models, flown by the kernel;
 //! - [`campaign`], [`mission`]: specs expanded into cases and flown, in memory (the mission
-//!   reads its spec with the campaign spec's file guards and name rules);
+//!   reads its spec with the campaign spec's file guards and name rules), and one case from
+//!   its options ([`campaign::single`]: `reentry case` and the Python module's `fly` and
+//!   `fly_many`, assembled and flown as campaign cases are);
 //! - [`store`]: the output directories: atomic, journalled, verified parts and their readers;
 //! - [`output`]: reports and figures from a verified store;
-//! - [`cli`]: the `reentry` command.
+//! - [`cli`]: the `reentry` command; beside it, outside this crate, `python/` (the Python
+//!   module, PyO3 bindings over the same layers).
 //!
 //! Errors: one typed error per layer, each with an `exit_code()` (`SpecError` and
-//! `MissionSpecError` for specs, `MissionError`, the runner's `RunError`, the integrators'
-//! `IntegrationError`, `StoreError`, `OutputError`). Their messages are whole (what was being
+//! `MissionSpecError` for specs, `CaseError` for one case's options, `MissionError`, the
+//! runner's `RunError`, the integrators' `IntegrationError`, `StoreError`, `OutputError`). Their messages are whole (what was being
 //! done, then why), so printing one never loses its cause. `anyhow` is used only in [`cli`],
 //! which maps an error to its code in one place (`cli::exit_code`).
 

@@ -163,8 +163,8 @@ def _columns(table) -> Dict[str, tuple]:
                 np.ascontiguousarray(values, dtype="<f8").tobytes(),
                 mask(arr),
             )
-        elif pa.types.is_null(t):
-            continue  # all null: not given in any row
+        elif pa.types.is_null(t):  # all null (e.g. an empty list): not given in any row
+            out[name] = ("f64", bytes(8 * len(arr)), bytes(len(arr)))
         else:
             raise TypeError(
                 f"fly_many(): column `{name}` has type {t}; expected numbers, strings, bools "

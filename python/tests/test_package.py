@@ -122,6 +122,25 @@ def test_fly_many_takes_pandas_and_dicts_and_keywords():
     assert t.column("alpha_deg").to_pylist() == [-5.0, -20.0]
 
 
+def test_fly_many_edge_cases():
+    empty = reentry.fly_many({"gamma_deg": []}, vehicle="truncated-sphere", alpha_deg=-20)
+    assert empty.num_rows == 0 and "g_max_entry" in empty.column_names
+    cases = {"gamma_deg": [-6.0, -6.5, -7.0], "vehicle": ["sphere-cone-45", None, "custom"]}
+    shape = {k: [None, None, v] for k, v in
+             (("cd", 1.2), ("cl", 0.3), ("area_m2", 5.0), ("nose_radius_m", 2.0))}
+    one = reentry.fly_many({**cases, **shape}, threads=1, vehicle="sphere-cone-60", alpha_deg=-10)
+    assert one.column("vehicle").to_pylist() == ["sphere-cone-45", "sphere-cone-60", "custom"]
+    assert one.column("c_d").to_pylist()[2] == 1.2
+    both = reentry.fly_many({**cases, **shape}, vehicle="sphere-cone-60", alpha_deg=-10)
+    same_rows(one, both)
+    with pytest.raises(reentry.OptionError, match="row 0: cd, cl, area_m2 and nose_radius_m "
+                       "apply to vehicle custom only"):
+        # The custom shape's keywords meet a built-in vehicle in row 0.
+        reentry.fly_many(cases, vehicle="sphere-cone-60", alpha_deg=-10, cd=1.2)
+    with pytest.raises(ValueError, match="threads 0"):
+        reentry.fly_many(cases, threads=0, alpha_deg=-10)
+
+
 def test_fly_many_refuses_bad_input_by_name():
     with pytest.raises(ValueError, match=r"unknown column `gama_deg` \(did you mean `gamma_deg`\?\)"):
         reentry.fly_many({"gama_deg": [-6.0]}, vehicle="truncated-sphere", alpha_deg=-20)
@@ -157,6 +176,10 @@ def test_fly_refuses_bad_options_by_name():
         reentry.fly("truncated-sphere", -20, -6.13, full_descent="yes")
     with pytest.raises(reentry.OptionError, match="unknown vehicle"):
         reentry.fly("nope", -20, -6.13)
+    # The command line says the same, naming its flag.
+    printed = cli("case", "--vehicle", "truncated-sphere", "--alpha-deg", "-20", "--gamma-deg",
+                  "-95", check=False)
+    assert printed.returncode == 2 and "--gamma-deg -95: must satisfy |gamma| < 90" in printed.stderr
 
 
 def test_fly_many_is_interrupted_by_ctrl_c(tmp_path):

@@ -106,7 +106,8 @@ impl References {
 /// A reference, or why it could not be computed.
 pub type ReferenceTable = Result<ApolloReference, ReferenceError>;
 
-/// The Apollo references of guided `cases`, one per distinct [`Key`], computed in parallel:
+/// The Apollo references of guided `cases`, one per distinct key (onboard vehicle, nominal
+/// entry, initial bank, target range), computed in parallel:
 /// (index of its first case, table) per reference, and the reference of each case.
 pub fn shared_references(
     cases: &[ExpandedCase],
