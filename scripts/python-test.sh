@@ -16,7 +16,10 @@ if ! "$py" -c 'import pytest' >/dev/null 2>&1 || [ ! -x "$bin_dir/maturin" ]; th
     "$py" -m pip install --quiet --disable-pip-version-check 'maturin>=1.5,<2' 'pytest>=7' >&2
 fi
 
-cargo build --profile "$profile" --locked --bin reentry
+# The binary of the test build (`cargo test` builds it with the dev-dependencies' features; a
+# plain `cargo build` would resolve other features and rebuild the crate graph): a no-op
+# after scripts/test.sh's first stage.
+cargo test --profile "$profile" --locked --no-run
 rm -rf target/wheels
 "$bin_dir/maturin" build --profile "$profile" --locked --manifest-path python/Cargo.toml \
     --out target/wheels

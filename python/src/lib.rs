@@ -404,25 +404,24 @@ impl Column {
                 Ok(Some(m.cast::<PyBytes>()?.as_bytes().to_vec()))
             }
         };
+        let bytes = |i: usize| -> PyResult<Vec<u8>> {
+            Ok(t.get_item(i)?.cast::<PyBytes>()?.as_bytes().to_vec())
+        };
         let col = match kind.as_str() {
-            "f64" => {
-                let b = t.get_item(1)?;
-                let bytes = b.cast::<PyBytes>()?.as_bytes();
-                let xs = bytes
+            "f64" => Column::F64(
+                bytes(1)?
                     .chunks_exact(8)
-                    .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-                    .collect();
-                Column::F64(xs, mask(2)?)
-            }
-            "profile" => {
-                let b = t.get_item(1)?;
-                let bytes = b.cast::<PyBytes>()?.as_bytes();
-                let xs = bytes
+                    .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+                    .collect(),
+                mask(2)?,
+            ),
+            "profile" => Column::Profile(
+                bytes(1)?
                     .chunks_exact(4)
-                    .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
-                    .collect();
-                Column::Profile(xs, mask(2)?)
-            }
+                    .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                    .collect(),
+                mask(2)?,
+            ),
             "str" => Column::Str(t.get_item(1)?.cast::<PyList>()?.extract()?),
             "bool" => Column::Bool(t.get_item(1)?.cast::<PyList>()?.extract()?),
             other => {
@@ -431,13 +430,13 @@ impl Column {
                 )))
             }
         };
-        let len = match &col {
-            Column::F64(x, _) => x.len(),
-            Column::Profile(x, _) => x.len() / DENSITY_PROFILE_NODES,
-            Column::Str(x) => x.len(),
-            Column::Bool(x) => x.len(),
+        let (len, mask_len) = match &col {
+            Column::F64(x, m) => (x.len(), m.as_ref().map(Vec::len)),
+            Column::Profile(x, m) => (x.len() / DENSITY_PROFILE_NODES, m.as_ref().map(Vec::len)),
+            Column::Str(x) => (x.len(), None),
+            Column::Bool(x) => (x.len(), None),
         };
-        if len != rows {
+        if len != rows || mask_len.is_some_and(|m| m != rows) {
             return Err(PyValueError::new_err(format!(
                 "column `{name}` has {len} rows, the others {rows}"
             )));
