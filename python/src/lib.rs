@@ -825,6 +825,11 @@ fn run(
         }
         Err(e) => return Err(store_error(&e, &output_dir)),
     };
+    if let Some(e) = interrupt {
+        // Ctrl-C came as the last batch finished: the campaign is complete, and the
+        // interrupt is still the caller's.
+        return Err(e);
+    }
     let counts: serde_json::Map<String, serde_json::Value> = reentry::kernel::Status::ALL
         .iter()
         .zip(summary.status_counts)
