@@ -7,8 +7,8 @@ use super::expand::{assemble, CaseIds, DesignPoint, Draws, ExpandedCase};
 use super::row::CaseRow;
 use super::runner::fly_expanded;
 use super::spec::{
-    TargetSpec, MAX_AREA_M2, MAX_COEFFICIENT, MAX_HEATING_K, MAX_LENGTH_M, MAX_MASS_KG,
-    MAX_RK4_DT_S, MAX_VELOCITY_M_S,
+    TargetSpec, MAX_AREA_M2, MAX_COEFFICIENT, MAX_DISPERSION_PCT, MAX_HEATING_K, MAX_LENGTH_M,
+    MAX_MASS_KG, MAX_RK4_DT_S, MAX_VELOCITY_M_S,
 };
 use crate::dynamics::entry::Planet;
 use crate::guidance::apollo::ReferenceError;
@@ -440,28 +440,42 @@ impl Checker {
         }
     }
 
-    /// The drawn dispersions: each keeps the case physical (a positive density, mass and
-    /// drag; an entry below the horizon's vertical).
+    /// The drawn dispersions, in the domains a campaign draws them from (`campaign::spec`,
+    /// "What each may draw"), so that every campaign row can be flown again from its draws.
     fn draws(&self, o: &CaseOptions) -> Result<(), CaseError> {
         let d = &o.draws;
-        self.positive("density_scale", d.density_scale)?;
+        let max_scale = 1.0 + MAX_DISPERSION_PCT / 100.0;
+        if !(d.density_scale.is_finite() && d.density_scale > 0.0 && d.density_scale <= max_scale) {
+            return Err(self.err(
+                "density_scale",
+                format!(
+                    "{} {}: must be in (0, {max_scale}]",
+                    self.n("density_scale"),
+                    num(d.density_scale)
+                ),
+            ));
+        }
         for (key, v) in [
             ("d_mass_pct", d.d_mass_pct),
             ("d_cd_pct", d.d_cd_pct),
             ("d_parachute_cd_pct", d.d_parachute_cd_pct),
         ] {
-            if !(v.is_finite() && v > -100.0 && v <= 1000.0) {
+            if !(v.is_finite() && v > -100.0 && v <= MAX_DISPERSION_PCT) {
                 return Err(self.err(
                     key,
-                    format!("{} {}: must be in (-100, 1000] %", self.n(key), num(v)),
+                    format!(
+                        "{} {}: must be in (-100, {MAX_DISPERSION_PCT}] %",
+                        self.n(key),
+                        num(v)
+                    ),
                 ));
             }
         }
-        if !(d.d_cl_pct.is_finite() && d.d_cl_pct.abs() <= 1000.0) {
+        if !(d.d_cl_pct.is_finite() && d.d_cl_pct.abs() <= MAX_DISPERSION_PCT) {
             return Err(self.err(
                 "d_cl_pct",
                 format!(
-                    "{} {}: must be within ±1000 %",
+                    "{} {}: must be within ±{MAX_DISPERSION_PCT} %",
                     self.n("d_cl_pct"),
                     num(d.d_cl_pct)
                 ),
@@ -494,11 +508,12 @@ impl Checker {
             ));
         }
         if let Some(p) = &d.density_perturbation {
-            if let Some(x) = p.iter().find(|x| !(x.is_finite() && x.abs() <= 5.0)) {
+            // A profile drawn with the largest sigma_pct stays within ±110 (e^±110).
+            if let Some(x) = p.iter().find(|x| !(x.is_finite() && x.abs() <= 110.0)) {
                 return Err(self.err(
                     "density_perturbation",
                     format!(
-                        "{} holds {x}: each ln-density perturbation must be within ±5",
+                        "{} holds {x}: each ln-density perturbation must be within ±110",
                         self.n("density_perturbation")
                     ),
                 ));
