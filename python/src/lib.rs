@@ -136,14 +136,10 @@ fn flag(key: &str, v: Value) -> Result<bool, Refused> {
     }
 }
 
-/// The closest known name to `key`, for a "did you mean" hint.
+/// A " (did you mean `x`?)" hint for an unknown `key`, as the spec front-end gives one.
 fn suggestion(key: &str, known: &[&str]) -> String {
-    known
-        .iter()
-        .map(|k| (strsim::jaro_winkler(key, k), *k))
-        .filter(|(s, _)| *s > 0.8)
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map_or_else(String::new, |(_, k)| format!(" (did you mean `{k}`?)"))
+    reentry::campaign::spec::suggestion(key, known)
+        .map_or_else(String::new, |k| format!(" (did you mean `{k}`?)"))
 }
 
 /// Sets option `key` of `o` to `v`.

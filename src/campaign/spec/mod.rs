@@ -318,5 +318,5 @@ pub use file::{line_column, read_data_file, read_spec_file};
 pub use limits::*;
 pub use model::*;
 pub use names::{check_name, check_text, printable, NAME_ALPHABET};
-pub use parse::{load_spec, parse_guidance_section, parse_spec, SpecError};
+pub use parse::{load_spec, parse_guidance_section, parse_spec, suggestion, SpecError};
 pub use vehicle::{ParachuteStageDef, ParachutesDef, VehicleDef, VehicleError};

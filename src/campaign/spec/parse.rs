@@ -312,7 +312,7 @@ fn home_of(key: &str) -> Option<&'static str> {
 }
 
 /// The closest of `allowed` to `given`, if it is close enough to be a likely typo.
-fn suggestion<'n>(given: &str, allowed: &[&'n str]) -> Option<&'n str> {
+pub fn suggestion<'n>(given: &str, allowed: &[&'n str]) -> Option<&'n str> {
     let limit = (given.chars().count() / 3).clamp(1, 3);
     allowed
         .iter()
