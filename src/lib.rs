@@ -21,8 +21,8 @@
 //! - [`cli`]: the `reentry` command; beside it, outside this crate, `python/` (the Python
 //!   module, PyO3 bindings over the same layers).
 //!
-//! Errors: one typed error per layer, each with an `exit_code()` (`SpecError` and
-//! `MissionSpecError` for specs, `CaseError` for one case's options, `MissionError`, the
+//! Errors: one typed error per layer, each with an `exit_code()` (`SpecError` for campaign and
+//! mission specs alike, `CaseError` for one case's options, `MissionError`, the
 //! runner's `RunError`, the integrators' `IntegrationError`, `StoreError`, `OutputError`). Their messages are whole (what was being
 //! done, then why), so printing one never loses its cause. `anyhow` is used only in [`cli`],
 //! which maps an error to its code in one place (`cli::exit_code`).

@@ -1,6 +1,7 @@
-//! The mission spec: a TOML file (e.g. `campaigns/lunar-return.toml`), parsed with serde
-//! (unknown keys refused, with toml's line and column) and then checked value by value, each
-//! error naming its dotted field. Every key, its default and meaning is in
+//! The mission spec: a TOML file (e.g. `campaigns/lunar-return.toml`), read through the spec
+//! front-end that campaign specs use ([`Document`]: serde structs for shape and types, unknown
+//! keys refused) and then checked value by value; every error is a [`SpecError`] naming the
+//! line, the column and the dotted field. Every key, its default and meaning is in
 //! `docs/lunar-return.md`; the defaults are the paper's mission.
 
 use std::path::{Path, PathBuf};
@@ -8,8 +9,10 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::flight::{Engine, Pointing};
+use crate::campaign::spec::raw::RawGuidance;
 use crate::campaign::spec::{
-    check_name, check_text, line_column, parse_guidance_section, read_spec_file, GuidanceSpec,
+    check_guidance, check_name, check_text, read_spec_file, table, CampaignWords, Document,
+    GuidanceSpec, SpecError, Vocabulary,
 };
 use crate::dynamics::cislunar::Body;
 use crate::physics::ephemeris::interp::Interpolation;
@@ -26,26 +29,37 @@ pub enum NumberOr {
     Word(String),
 }
 
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSpec {
     name: Option<String>,
     description: Option<String>,
     epoch: Option<String>,
+    #[serde(default, deserialize_with = "table")]
     ephemeris: Option<RawEphemeris>,
+    #[serde(default, deserialize_with = "table")]
     gravity: Option<RawGravity>,
+    #[serde(default, deserialize_with = "table")]
     lunar_orbit: Option<RawLunarOrbit>,
+    #[serde(default, deserialize_with = "table")]
     vehicle: Option<RawVehicle>,
+    #[serde(default, deserialize_with = "table")]
     engines: Option<RawEngines>,
+    #[serde(default, deserialize_with = "table")]
     escape: Option<RawEscape>,
+    #[serde(default, deserialize_with = "table")]
     correction: Option<RawCorrection>,
+    #[serde(default, deserialize_with = "table")]
     sweep: Option<RawSweep>,
+    #[serde(default, deserialize_with = "table")]
     entry: Option<RawEntry>,
+    #[serde(default, deserialize_with = "table")]
     integrator: Option<RawIntegrator>,
+    #[serde(default, deserialize_with = "table")]
     output: Option<RawOutput>,
-    /// Read by the campaign spec's `[guidance]` parser ([`parse_guidance_section`]).
-    #[serde(rename = "guidance")]
-    _guidance: Option<serde::de::IgnoredAny>,
+    /// The campaign spec's `[guidance]` section, checked by [`check_guidance`].
+    #[serde(default, deserialize_with = "table")]
+    guidance: Option<RawGuidance>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]
@@ -93,7 +107,9 @@ struct RawEngine {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawEngines {
+    #[serde(default, deserialize_with = "table")]
     oms: Option<RawEngine>,
+    #[serde(default, deserialize_with = "table")]
     auxiliary: Option<RawEngine>,
 }
 
@@ -248,48 +264,17 @@ pub struct SweepSpec {
     pub fly_entry: bool,
 }
 
-/// A rejected spec: file, position, field, message. Displayed as
-/// `path:line:column: `field`: message`, as a campaign spec's errors are, leaving out what is
-/// unknown (a value left to its default has no position).
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error(
-    "{path}{}: {}{message}",
-    position.map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default(),
-    field.as_ref().map(|f| format!("`{f}`: ")).unwrap_or_default()
-)]
-pub struct MissionSpecError {
-    pub path: String,
-    /// Line and column (1-based) of the field's key, or of the nearest table around it that
-    /// the spec writes.
-    pub position: Option<(usize, usize)>,
-    pub field: Option<String>,
-    pub message: String,
-}
+/// The words a mission spec's messages add: those of its `[guidance]` section, which is the
+/// campaign spec's.
+struct MissionWords;
 
-impl MissionSpecError {
-    /// The documented exit code: a spec that does not validate is bad input.
-    pub fn exit_code(&self) -> i32 {
-        crate::exit::USAGE
+impl Vocabulary for MissionWords {
+    fn expected(&self, field: &str) -> Option<String> {
+        field
+            .starts_with("guidance.")
+            .then(|| CampaignWords.expected(field))
+            .flatten()
     }
-}
-
-/// Where the dotted `field` (e.g. `gravity.earth_j2`) is written in `text`: its key, else the
-/// nearest enclosing table's key; `None` if nothing of it is written.
-fn field_position(text: &str, field: &str) -> Option<(usize, usize)> {
-    let root = toml::de::DeTable::parse(text).ok()?;
-    let mut table = root.get_ref();
-    let mut found = None;
-    for part in field.split('.') {
-        let Some((key, value)) = table.get_key_value(part) else {
-            break;
-        };
-        found = Some(key.span().start);
-        match value.get_ref() {
-            toml::de::DeValue::Table(t) => table = t,
-            _ => break,
-        }
-    }
-    found.map(|offset| line_column(text, offset))
 }
 
 /// OMS engine thrust, N (Section V.F).
@@ -321,34 +306,27 @@ pub const MAX_TABLE_STEP_H: f64 = 24.0;
 
 /// Reads ([`read_spec_file`]: a regular UTF-8 file of at most 1 MiB) and checks a mission
 /// spec.
-pub fn load_mission_spec(path: &Path) -> Result<MissionSpec, MissionSpecError> {
-    let text = read_spec_file(path).map_err(|e| MissionSpecError {
-        path: path.display().to_string(),
-        position: e.line.zip(e.column),
-        field: None,
-        message: e.message,
-    })?;
+pub fn load_mission_spec(path: &Path) -> Result<MissionSpec, SpecError> {
+    let text = read_spec_file(path)?;
     parse_mission_spec(&text, path)
 }
 
 /// Checks the text of a mission spec; relative file names in it are relative to `path`'s
 /// directory.
-pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, MissionSpecError> {
-    let p = path.display().to_string();
-    let err = |field: &str, message: String| MissionSpecError {
-        path: p.clone(),
-        position: field_position(text, field),
-        field: Some(field.to_string()),
-        message,
+pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, SpecError> {
+    let doc = Document::parse(text, path, &MissionWords)?;
+    // At the field's key, or the nearest table around it that the spec writes; a value whose
+    // section is not written at all (left to its default) has no position.
+    let err = |field: &str, message: String| {
+        let mut e = doc.at_key(field, message);
+        if !doc.has(field.split('.').next().unwrap_or(field)) {
+            (e.line, e.column) = (None, None);
+        }
+        e
     };
-    let raw: RawSpec = toml::from_str(text).map_err(|e| MissionSpecError {
-        path: p.clone(),
-        position: e.span().map(|s| line_column(text, s.start)),
-        field: None,
-        message: e.message().trim_end().to_string(),
-    })?;
+    let raw: RawSpec = doc.deserialize()?;
 
-    let positive = |field: &str, v: Option<f64>, default: f64| -> Result<f64, MissionSpecError> {
+    let positive = |field: &str, v: Option<f64>, default: f64| -> Result<f64, SpecError> {
         let x = v.unwrap_or(default);
         if x.is_finite() && x > 0.0 {
             Ok(x)
@@ -356,7 +334,7 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
             Err(err(field, format!("{x} must be a positive number")))
         }
     };
-    let finite = |field: &str, v: Option<f64>, default: f64| -> Result<f64, MissionSpecError> {
+    let finite = |field: &str, v: Option<f64>, default: f64| -> Result<f64, SpecError> {
         let x = v.unwrap_or(default);
         if x.is_finite() {
             Ok(x)
@@ -546,7 +524,7 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
 
     let en = raw.engines.clone().unwrap_or_default();
     let engine =
-        |key: &str, e: &Option<RawEngine>, t: f64, isp: f64| -> Result<Engine, MissionSpecError> {
+        |key: &str, e: &Option<RawEngine>, t: f64, isp: f64| -> Result<Engine, SpecError> {
             let e = e.clone().unwrap_or_default();
             Ok(Engine {
                 thrust_n: positive(&format!("engines.{key}.thrust_n"), e.thrust_n, t)?,
@@ -561,7 +539,7 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
         AUXILIARY_ISP_S,
     )?;
     let pick_engine =
-        |field: &str, w: &Option<String>, default: &str| -> Result<Engine, MissionSpecError> {
+        |field: &str, w: &Option<String>, default: &str| -> Result<Engine, SpecError> {
             Ok(
                 match word(field, w, &["oms", "auxiliary"], default)?.as_str() {
                     "oms" => oms,
@@ -574,7 +552,7 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
                     relative_to: &Option<String>,
                     vector: &Option<[f64; 3]>,
                     default_body: &str|
-     -> Result<Pointing, MissionSpecError> {
+     -> Result<Pointing, SpecError> {
         let d = word(
             &format!("{section}.direction"),
             direction,
@@ -760,12 +738,7 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
             "must be below the kernel's 200 km skip-out altitude".into(),
         ));
     }
-    let guidance = parse_guidance_section(text, path).map_err(|e| MissionSpecError {
-        path: p.clone(),
-        position: e.line.zip(e.column),
-        field: e.field,
-        message: e.message,
-    })?;
+    let guidance = check_guidance(&doc, raw.guidance.as_ref())?;
     let ig = raw.integrator.clone().unwrap_or_default();
     let rtol = positive("integrator.rtol", ig.rtol, 1e-11)?;
     if rtol >= 1e-4 {
@@ -870,7 +843,7 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, Missio
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> Result<MissionSpec, MissionSpecError> {
+    fn parse(text: &str) -> Result<MissionSpec, SpecError> {
         parse_mission_spec(text, Path::new("campaigns/x.toml"))
     }
 

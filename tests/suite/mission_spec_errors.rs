@@ -81,6 +81,17 @@ const BAD: &[(&str, Option<&str>, &str)] = &[
         Some("guidance.law"),
         "a mission flies one law: give its name",
     ),
+    // Shape and types, from the front-end campaign specs share.
+    (
+        "unknown-key-suggestion.toml",
+        Some("sweep.dv_min_ms"),
+        "unknown field `dv_min_ms` (did you mean `dv_min_m_s`?); allowed in `sweep`: `dv_min_m_s`",
+    ),
+    (
+        "wrong-type.toml",
+        Some("integrator.rtol"),
+        "wrong type: expected a number, found a string `\"1e-11\"`",
+    ),
     // "# not UTF-8\n" is 12 bytes, `name = "lunar` 13 more.
     ("binary.toml", None, "not UTF-8 text: byte 25 (0xFF)"),
 ];
@@ -130,7 +141,7 @@ fn errors_point_at_the_line_and_column_of_the_field() {
     ] {
         let path = dir().join(file);
         let e = load_mission_spec(&path).unwrap_err();
-        assert_eq!(e.position, at, "{file}: {e}");
+        assert_eq!(e.line.zip(e.column), at, "{file}: {e}");
         if let Some((l, c)) = at {
             assert!(e
                 .to_string()
@@ -140,7 +151,7 @@ fn errors_point_at_the_line_and_column_of_the_field() {
     // A key that does not belong, found by toml's own pass: its position too.
     let text = "name = \"m\"\n[sweep]\n\n[escape]\nphase = 3\n";
     let e = reentry::mission::spec::parse_mission_spec(text, Path::new("m.toml")).unwrap_err();
-    assert_eq!(e.position, Some((5, 1)), "{e}");
+    assert_eq!(e.line.zip(e.column), Some((5, 1)), "{e}");
     assert!(e.message.contains("unknown field `phase`"), "{e}");
 }
 

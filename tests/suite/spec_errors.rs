@@ -103,6 +103,25 @@ const BAD: &[(&str, usize, Option<&str>, &str)] = &[
         Some("vehicles"),
         "expected an array of vehicle names",
     ),
+    (
+        "wrong-type-target-array.toml",
+        15,
+        Some("guidance.target"),
+        "wrong type: expected a table, e.g. target = { downrange_km = 3000.0",
+    ),
+    (
+        "number-overflow.toml",
+        14,
+        Some("entry.velocity_m_s"),
+        "`1e999` is beyond the range of numbers",
+    ),
+    (
+        "unknown-key-vehicle-parachutes.toml",
+        11,
+        Some("vehicle[0].parachutes.main.deploy_mac"),
+        "unknown field `deploy_mac` (did you mean `deploy_mach`?); allowed in \
+         `vehicle[0].parachutes.main`: `count`",
+    ),
     ("syntax-error.toml", 2, None, "TOML syntax error"),
     ("syntax-duplicate-key.toml", 5, Some("seed"), "duplicate key `seed`"),
     ("empty.toml", 1, None, "the spec is empty"),

@@ -10,8 +10,8 @@ use std::fs::{File, FileType, OpenOptions};
 use std::io::Read;
 use std::path::Path;
 
+use super::document::SpecError;
 use super::limits::MAX_SPEC_BYTES;
-use super::parse::SpecError;
 
 /// Reads the spec file at `path` as text; see the module documentation for what is refused.
 /// Errors name the path (no field); a non-UTF-8 file's error also has the line and column.

@@ -5,6 +5,11 @@
 //! file, the line and column, the dotted field and what is allowed. A spec is checked
 //! completely before anything runs.
 //!
+//! Both spec kinds (this one and `mission::spec`) go through one front-end, [`Document`]: the
+//! text is parsed into toml's spanned tree, deserialized into serde structs for shape and
+//! types ([`raw`] here), and then checked by a hand-written pass of domain rules that locates
+//! its errors by field path in the kept tree. One [`SpecError`] serves both.
+//!
 //! # Example
 //!
 //! Every key, with its default or an example value. Only `name`, `seed`, `vehicles`,
@@ -307,16 +312,22 @@
 //!   the description and the name do not change it, any value that reaches the run does.
 //!   Outputs record it, so a changed spec is recognised.
 
+mod document;
 mod file;
 pub mod limits;
 pub mod model;
 mod names;
 mod parse;
+pub mod raw;
 mod vehicle;
 
+pub use document::{
+    backticked, fields_of, quoted, suggestion, table, tables, Document, OneOrMany, Plain,
+    SpecError, Vocabulary,
+};
 pub use file::{line_column, read_data_file, read_spec_file};
 pub use limits::*;
 pub use model::*;
 pub use names::{check_name, check_text, printable, NAME_ALPHABET};
-pub use parse::{load_spec, parse_guidance_section, parse_spec, suggestion, SpecError};
+pub use parse::{check_guidance, load_spec, parse_spec, CampaignWords};
 pub use vehicle::{ParachuteStageDef, ParachutesDef, VehicleDef, VehicleError};

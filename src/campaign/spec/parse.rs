@@ -1,25 +1,22 @@
-//! TOML text → validated [`CampaignSpec`].
+//! TOML text → validated [`CampaignSpec`], in two stages through the one spec front-end
+//! ([`Document`]):
 //!
-//! The text is parsed once into toml's spanned document tree ([`toml::de::DeTable`]), which keeps
-//! the byte range of every key and value, and the tree is then walked by hand: every value is
-//! type-checked, range-checked and converted where it is read, so that an error can name the
-//! file, the line and column, the dotted field path and what would have been accepted. Only the
-//! `[[vehicle]]` tables go through serde ([`VehicleDef`]), from the same spanned tree.
+//! 1. shape and types: the text is parsed into toml's spanned tree and deserialized into the
+//!    serde structs of `raw.rs` (unknown keys, wrong types);
+//! 2. the domain rules, by hand, below: ranges, what a key's presence requires or excludes,
+//!    and the rules across sections (sizes, what the dispersions do to the design values).
 //!
-//! The first problem found is reported; the walk follows the document's sections in a fixed
-//! order (top-level keys, `name`, `description`, `seed`, `[[vehicle]]`, `vehicles`, `[entry]`,
+//! Every error names the file, the line and column, the dotted field path and what would have
+//! been accepted. The first problem found is reported: stage 1 in document order, then stage
+//! 2 in a fixed order (`name`, `description`, `seed`, `[[vehicle]]`, `vehicles`, `[entry]`,
 //! `[design]`, `[factors]`, `[dispersions]`, `[integrator]`, `[limits]`, `[physics]`,
-//! `[output]`, then the sizes, which span several sections).
+//! `[guidance]`, `[output]`, then the sizes, which span several sections).
 
-use std::fmt;
-use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use serde::de::IntoDeserializer;
-use serde::Deserialize;
-use toml::de::{DeTable, DeValue};
-use toml::Spanned;
-
+use super::document::{
+    backticked, fields_of, quoted, suggestion, Document, OneOrMany, SpecError, Vocabulary,
+};
 use super::file::read_spec_file;
 use super::limits::{
     MAX_ALTITUDE_KM, MAX_APOLLO_DESIGN_POINTS, MAX_BATCHES, MAX_BATCH_SIZE, MAX_DISPERSION_PCT,
@@ -31,6 +28,11 @@ use super::model::{
     GuidanceSpec, Laws, NominalEntry, OutputSpec, TargetSpec, TrajectorySpec,
 };
 use super::names::{check_name, check_text, printable};
+use super::raw::{
+    RawCampaign, RawDesign, RawDispersions, RawDistribution, RawEntry, RawFactor, RawFactors,
+    RawGuidance, RawIntegrator, RawLimits, RawOutput, RawPhysics, RawProfile, RawTarget,
+    RawTrajectories, FACTOR_FORMS,
+};
 use super::vehicle::{VehicleDef, VehicleError};
 use crate::campaign::sampling::dist::support;
 use crate::campaign::sampling::gauss_markov::{DEFAULT_CORRELATION_KM, DEFAULT_SIGMA_PCT};
@@ -45,50 +47,6 @@ use crate::physics::vehicle::{builtin, Vehicle, BUILTIN_NAMES};
 // Public API
 // ---------------------------------------------------------------------------------------------
 
-/// Why a spec was rejected: where (file, 1-based line and column, dotted field path) and what is
-/// wrong, including what would be allowed.
-///
-/// Displayed as `path:line:column: `field`: message`, leaving out the parts that are unknown.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct SpecError {
-    /// The spec file.
-    pub path: PathBuf,
-    /// 1-based line of the offending key or value, if known.
-    pub line: Option<usize>,
-    /// 1-based column (in characters) of the offending key or value, if known.
-    pub column: Option<usize>,
-    /// Dotted path of the offending field, e.g. `factors.alpha_deg.count` or `vehicles[2]`.
-    pub field: Option<String>,
-    /// What is wrong and what is allowed.
-    pub message: String,
-}
-
-impl SpecError {
-    /// The documented exit code: a spec that does not validate is bad input.
-    pub fn exit_code(&self) -> i32 {
-        crate::exit::USAGE
-    }
-}
-
-impl fmt::Display for SpecError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.path.display())?;
-        if let Some(line) = self.line {
-            write!(f, ":{line}")?;
-            if let Some(column) = self.column {
-                write!(f, ":{column}")?;
-            }
-        }
-        f.write_str(": ")?;
-        if let Some(field) = &self.field {
-            write!(f, "`{field}`: ")?;
-        }
-        f.write_str(&self.message)
-    }
-}
-
-impl std::error::Error for SpecError {}
-
 /// Reads ([`read_spec_file`]) and validates the campaign spec at `path`. A file that cannot be
 /// read, is not a regular file, is over 1 MiB or is not UTF-8 is a [`SpecError`] too (without
 /// a field).
@@ -100,30 +58,129 @@ pub fn load_spec(path: &Path) -> Result<CampaignSpec, SpecError> {
 /// Parses and validates the campaign spec `text`; `path` is where it came from (used in error
 /// messages and stored in the result, never read).
 pub fn parse_spec(text: &str, path: &Path) -> Result<CampaignSpec, SpecError> {
-    let cx = Cx {
-        path,
-        text,
+    let doc = Document::parse(text, path, &CampaignWords)?;
+    Check {
+        doc: &doc,
         factors: true,
-    };
-    let root = DeTable::parse(text).map_err(|e| cx.syntax_error(&e))?;
-    cx.campaign(&root)
+    }
+    .campaign()
 }
 
-/// Parses and validates the `[guidance]` section of any spec `text` (the mission spec's entry
-/// takes the same section as a campaign); the default (unguided) when it is absent.
-pub fn parse_guidance_section(text: &str, path: &Path) -> Result<GuidanceSpec, SpecError> {
-    let cx = Cx {
-        path,
-        text,
+/// The words the campaign spec's messages add: where a misplaced key belongs, and what a
+/// value of the wrong type should be.
+pub struct CampaignWords;
+
+impl Vocabulary for CampaignWords {
+    fn hint(&self, table: &str, key: &str) -> Option<String> {
+        Some(match (table, key) {
+            ("", "vehicle_defs" | "vehicle_def") => "define vehicles with [[vehicle]]".into(),
+            ("", "sampling" | "doe") => "the design of experiments goes in [design]".into(),
+            ("entry", "gamma_deg" | "alpha_deg" | "mass_kg") => format!(
+                "`{key}` is not part of the nominal entry; give it in [factors] (a fixed value \
+                 is fine)"
+            ),
+            ("factors", _) if fields_of::<RawDispersions>().contains(&key) => {
+                format!("`{key}` is a dispersion, not a factor; give it in [dispersions]")
+            }
+            ("dispersions", _) if FactorName::from_key(key).is_some() => {
+                format!("`{key}` cannot be dispersed; vary it as a factor in [factors] instead")
+            }
+            ("physics", "convective" | "radiative") => {
+                format!("`{key}` goes in the heating table: heating = {{ {key} = \"...\" }}")
+            }
+            _ => return None,
+        })
+    }
+
+    fn home(&self, key: &str) -> Option<&'static str> {
+        if FactorName::from_key(key).is_some() && !fields_of::<RawEntry>().contains(&key) {
+            return Some("[factors]");
+        }
+        let sections: [(&[&str], &'static str); 8] = [
+            (
+                fields_of::<RawEntry>(),
+                "[entry] for a nominal value or [factors] to vary it",
+            ),
+            (fields_of::<RawDesign>(), "[design]"),
+            (fields_of::<RawDispersions>(), "[dispersions]"),
+            (fields_of::<RawIntegrator>(), "[integrator]"),
+            (fields_of::<RawLimits>(), "[limits]"),
+            (fields_of::<RawPhysics>(), "[physics]"),
+            (fields_of::<RawOutput>(), "[output]"),
+            (
+                fields_of::<RawCampaign>(),
+                "the top level, before any [table]",
+            ),
+        ];
+        sections
+            .iter()
+            .find(|(keys, _)| keys.contains(&key))
+            .map(|(_, home)| *home)
+    }
+
+    fn expected(&self, field: &str) -> Option<String> {
+        // Array indices do not change what is expected.
+        let mut f = String::with_capacity(field.len());
+        let mut in_index = false;
+        for c in field.chars() {
+            match c {
+                '[' => {
+                    in_index = true;
+                    f.push_str("[]");
+                }
+                ']' => in_index = false,
+                c if !in_index => f.push(c),
+                _ => {}
+            }
+        }
+        let words = match f.as_str() {
+            "seed" => "a non-negative integer",
+            "vehicles" => {
+                "an array of vehicle names, e.g. vehicles = [\"sphere-cone-45\"] (define your own \
+                 vehicles with [[vehicle]], singular)"
+            }
+            "vehicle" => "an array of tables `[[vehicle]]` (double brackets, one per vehicle)",
+            "vehicle[]" => "a vehicle table (`[[vehicle]]` or an inline table)",
+            "design.samples" | "output.batch_size" | "guidance.max_predictions" => "an integer ≥ 1",
+            "output.trajectories.every" => "a non-negative integer (0 = none)",
+            "output.trajectories" => "a table { every = ..., best = ..., interval_s = ... }",
+            "physics.heating" => {
+                "a table, e.g. heating = { convective = \"sutton-graves\", radiative = \
+                 \"tauber-sutton\" }"
+            }
+            "guidance.law" | "guidance.law[]" => "a string",
+            "guidance.target" => TARGET_EXAMPLE,
+            "dispersions.density_profile.sigma_pct" => "an array of [altitude_km, sigma_pct] pairs",
+            "dispersions.density_profile.sigma_pct[]" => "an [altitude_km, sigma_pct] pair",
+            f if f.starts_with("factors.") && f.ends_with(".count") => "an integer ≥ 1",
+            f if f.starts_with("dispersions.")
+                && f != "dispersions.density_profile"
+                && f.matches('.').count() == 1 =>
+            {
+                "a distribution table, e.g. { distribution = \"normal\", sd = 1.0 }"
+            }
+            f if fields_of::<RawCampaign>().contains(&f)
+                && !["name", "description"].contains(&f) =>
+            {
+                return Some(format!("a table `[{f}]`"));
+            }
+            _ => return None,
+        };
+        Some(words.to_string())
+    }
+}
+
+/// Validates the `[guidance]` section of any spec (a mission's entry takes the same section as
+/// a campaign, without the campaign's factors); the default (unguided) when it is absent.
+pub fn check_guidance(
+    doc: &Document<'_>,
+    raw: Option<&RawGuidance>,
+) -> Result<GuidanceSpec, SpecError> {
+    Check {
+        doc,
         factors: false,
-    };
-    let root = DeTable::parse(text).map_err(|e| cx.syntax_error(&e))?;
-    let top = Tbl {
-        field: String::new(),
-        span: root.span(),
-        map: root.get_ref(),
-    };
-    cx.guidance(&top, &[])
+    }
+    .guidance(raw, &[])
 }
 
 impl CampaignSpec {
@@ -185,6 +242,8 @@ fn fnv1a_128(bytes: &[u8]) -> u128 {
 }
 
 // ---------------------------------------------------------------------------------------------
+
+// ---------------------------------------------------------------------------------------------
 // Vocabulary
 // ---------------------------------------------------------------------------------------------
 
@@ -200,128 +259,19 @@ const MISSION_ONLY_KEYS: &[&str] = &[
     "sweep",
 ];
 
-const TOP_KEYS: &[&str] = &[
-    "name",
-    "description",
-    "seed",
-    "vehicles",
-    "vehicle",
-    "entry",
-    "design",
-    "factors",
-    "dispersions",
-    "integrator",
-    "limits",
-    "physics",
-    "guidance",
-    "output",
-];
-const ENTRY_KEYS: &[&str] = &[
-    "altitude_km",
-    "velocity_m_s",
-    "heading_deg",
-    "latitude_deg",
-    "longitude_deg",
-    "bank_deg",
-];
-const DESIGN_KEYS: &[&str] = &["kind", "samples"];
 const DESIGN_KINDS: &[&str] = &["grid", "monte-carlo", "latin-hypercube", "sobol"];
-const DISPERSION_KEYS: &[&str] = &[
-    "density_scale_pct",
-    "density_profile",
-    "mass_pct",
-    "cd_pct",
-    "cl_pct",
-    "gamma_deg",
-    "velocity_m_s",
-    "heading_deg",
-    "parachute_cd_pct",
-];
 const DISTRIBUTIONS: &[&str] = &["uniform", "normal", "truncated-normal"];
 const GRID_KEYS: &[&str] = &["start", "stop", "count"];
-const DENSITY_PROFILE_KEYS: &[&str] = &["sigma_pct", "correlation_km"];
-const INTEGRATOR_KEYS: &[&str] = &["method", "rtol", "dt_s"];
 const INTEGRATOR_METHODS: &[&str] = &["adaptive", "rk4"];
-const LIMITS_KEYS: &[&str] = &["g_limit", "max_time_s", "skip_out_altitude_km"];
-const PHYSICS_KEYS: &[&str] = &["rotating_earth", "heating_k", "descent", "heating"];
-const HEATING_KEYS: &[&str] = &["convective", "radiative"];
-const OUTPUT_KEYS: &[&str] = &["batch_size", "trajectories"];
-const GUIDANCE_KEYS: &[&str] = &[
-    "law",
-    "target",
-    "cycle_s",
-    "activation_g",
-    "final_bank_deg",
-    "end_speed_m_s",
-    "predictor_step_s",
-    "max_predictions",
-    "deadband_high_deg",
-    "deadband_low_deg",
-    "estimator_gain",
-    "g_limiter_fraction",
-    "bank_rate_deg_s",
-    "bank_accel_deg_s2",
-];
 const ALONG_TRACK_KEYS: &[&str] = &["downrange_km", "crossrange_km"];
 const GEOGRAPHIC_KEYS: &[&str] = &["latitude_deg", "longitude_deg"];
+const TARGET_EXAMPLE: &str = "a table, e.g. target = { downrange_km = 3000.0, crossrange_km = \
+                              0.0 } or target = { latitude_deg = -10.0, longitude_deg = 27.0 }";
 /// Target ranges: half the Earth's circumference (beyond it the short way round is the other
 /// way), and crossranges far beyond what a capsule's lift reaches.
 const MAX_TARGET_DOWNRANGE_KM: f64 = 20_000.0;
 const MAX_TARGET_CROSSRANGE_KM: f64 = 5_000.0;
 const WHY_DOWNRANGE: &str = "half the Earth's circumference";
-const TRAJECTORY_KEYS: &[&str] = &["every", "best", "interval_s"];
-
-fn backticked(names: &[&str]) -> String {
-    names
-        .iter()
-        .map(|n| format!("`{n}`"))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-fn quoted(names: &[&str]) -> String {
-    names
-        .iter()
-        .map(|n| format!("\"{n}\""))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// Where a key that is not allowed in one table belongs instead, if it is a key of another.
-fn home_of(key: &str) -> Option<&'static str> {
-    if FactorName::from_key(key).is_some() && !ENTRY_KEYS.contains(&key) {
-        return Some("[factors]");
-    }
-    let sections: [(&[&str], &'static str); 8] = [
-        (
-            ENTRY_KEYS,
-            "[entry] for a nominal value or [factors] to vary it",
-        ),
-        (DESIGN_KEYS, "[design]"),
-        (DISPERSION_KEYS, "[dispersions]"),
-        (INTEGRATOR_KEYS, "[integrator]"),
-        (LIMITS_KEYS, "[limits]"),
-        (PHYSICS_KEYS, "[physics]"),
-        (OUTPUT_KEYS, "[output]"),
-        (TOP_KEYS, "the top level, before any [table]"),
-    ];
-    sections
-        .iter()
-        .find(|(keys, _)| keys.contains(&key))
-        .map(|(_, home)| *home)
-}
-
-/// The closest of `allowed` to `given`, if it is close enough to be a likely typo.
-pub fn suggestion<'n>(given: &str, allowed: &[&'n str]) -> Option<&'n str> {
-    let limit = (given.chars().count() / 3).clamp(1, 3);
-    allowed
-        .iter()
-        // Optimal string alignment: a swap of two neighbours counts as one edit.
-        .map(|a| (strsim::osa_distance(given, a), *a))
-        .filter(|(d, _)| *d <= limit)
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, a)| a)
-}
 
 fn is_sampling(design: Design) -> bool {
     !matches!(design, Design::Grid)
@@ -346,10 +296,10 @@ fn levels(f: &Factor) -> u64 {
 }
 
 /// Points per vehicle of a grid design: the product of the level counts (None on overflow).
-fn grid_levels(factors: &[(FactorName, Factor, Range<usize>)]) -> Option<u64> {
+fn grid_levels(factors: &[(FactorName, Factor)]) -> Option<u64> {
     factors
         .iter()
-        .try_fold(1u64, |acc, (_, f, _)| acc.checked_mul(levels(f)))
+        .try_fold(1u64, |acc, (_, f)| acc.checked_mul(levels(f)))
 }
 
 /// The set of values a quantity may take (always finite).
@@ -556,16 +506,12 @@ struct Bases {
 }
 
 impl Bases {
-    fn new(
-        entry: &EntryRead,
-        factors: &[(FactorName, Factor, Range<usize>)],
-        vehicles: &[Vehicle],
-    ) -> Self {
-        let given = |key: &str| entry.given.iter().any(|(k, _)| k == key);
+    fn new(entry: &EntryRead, factors: &[(FactorName, Factor)], vehicles: &[Vehicle]) -> Self {
+        let given = |key: &str| entry.given.iter().any(|k| k == key);
         // A factor's range, or the nominal value of [entry] (or its default).
         let design = |name: FactorName, nominal: f64| -> (f64, f64, String) {
             match factors.iter().find(|(f, ..)| *f == name) {
-                Some((_, f, _)) => {
+                Some((_, f)) => {
                     let (lo, hi) = f.range();
                     (
                         lo,
@@ -658,387 +604,82 @@ fn factor_domain(name: FactorName) -> (Domain, &'static str) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Spanned tree access
-// ---------------------------------------------------------------------------------------------
-
-type Val<'i> = Spanned<DeValue<'i>>;
-
-/// A value in the document with its dotted path and the span of its key.
-#[derive(Clone)]
-struct Node<'a, 'i> {
-    field: String,
-    key: Range<usize>,
-    val: &'a Val<'i>,
-}
-
-impl<'a, 'i> Node<'a, 'i> {
-    fn span(&self) -> Range<usize> {
-        self.val.span()
-    }
-
-    fn value(&self) -> &'a DeValue<'i> {
-        self.val.get_ref()
-    }
-
-    /// The `index`-th element of an array value.
-    fn element(&self, index: usize, val: &'a Val<'i>) -> Node<'a, 'i> {
-        Node {
-            field: format!("{}[{index}]", self.field),
-            key: val.span(),
-            val,
-        }
-    }
-}
-
-/// A table in the document with its dotted path and the span of its header (or inline braces).
-struct Tbl<'a, 'i> {
-    field: String,
-    span: Range<usize>,
-    map: &'a DeTable<'i>,
-}
-
-impl<'a, 'i> Tbl<'a, 'i> {
-    fn path(&self, key: &str) -> String {
-        if self.field.is_empty() {
-            key.to_string()
-        } else {
-            format!("{}.{key}", self.field)
-        }
-    }
-
-    fn get(&self, key: &str) -> Option<Node<'a, 'i>> {
-        self.map.get_key_value(key).map(|(k, v)| Node {
-            field: self.path(key),
-            key: k.span(),
-            val: v,
-        })
-    }
-
-    fn has(&self, key: &str) -> bool {
-        self.map.get(key).is_some()
-    }
-
-    /// The entries in document order.
-    fn nodes(&self) -> Vec<(&'a str, Node<'a, 'i>)> {
-        let mut nodes: Vec<_> = self
-            .map
-            .iter()
-            .map(|(k, v)| {
-                (
-                    k.get_ref().as_ref(),
-                    Node {
-                        field: self.path(k.get_ref()),
-                        key: k.span(),
-                        val: v,
-                    },
-                )
-            })
-            .collect();
-        nodes.sort_by_key(|(_, n)| n.key.start);
-        nodes
-    }
-}
-
-/// The path (dotted keys and `[index]`es, each with its leading separator) of the deepest key
-/// or value inside `val` whose span contains `offset`; empty if there is none.
-fn path_at(val: &Val<'_>, offset: usize) -> String {
-    fn hit(span: Range<usize>, offset: usize) -> bool {
-        span.start <= offset && offset < span.end.max(span.start + 1)
-    }
-    // Depth first, children before their parent: the tables of `[a.b]` headers and the
-    // elements of `[[a]]` arrays span only their headers, not the keys inside them.
-    fn walk(val: &Val<'_>, offset: usize, path: &mut String) -> bool {
-        let len = path.len();
-        match val.get_ref() {
-            DeValue::Table(t) => {
-                for (k, v) in t.iter() {
-                    path.push('.');
-                    path.push_str(k.get_ref());
-                    if walk(v, offset, path) || hit(k.span(), offset) || hit(v.span(), offset) {
-                        return true;
-                    }
-                    path.truncate(len);
-                }
-            }
-            DeValue::Array(a) => {
-                for (i, v) in a.iter().enumerate() {
-                    path.push_str(&format!("[{i}]"));
-                    if walk(v, offset, path) || hit(v.span(), offset) {
-                        return true;
-                    }
-                    path.truncate(len);
-                }
-            }
-            _ => {}
-        }
-        false
-    }
-    let mut path = String::new();
-    walk(val, offset, &mut path);
-    path
-}
-
-/// The key span of the dotted `path` (keys only) inside the table value `val`.
-fn key_span_of(val: &Val<'_>, path: &str) -> Option<Range<usize>> {
-    let mut cur = val;
-    let mut span = None;
-    for seg in path.split('.') {
-        let DeValue::Table(t) = cur.get_ref() else {
-            return None;
-        };
-        let (k, v) = t.get_key_value(seg)?;
-        span = Some(k.span());
-        cur = v;
-    }
-    span
-}
-
-// ---------------------------------------------------------------------------------------------
-// Error context and value readers
+// The validation pass
 // ---------------------------------------------------------------------------------------------
 
 type Res<T> = std::result::Result<T, SpecError>;
 
-struct Cx<'a> {
-    path: &'a Path,
-    text: &'a str,
+/// Values of `[entry]` the later cross-checks need.
+struct EntryRead {
+    entry: NominalEntry,
+    altitude_km: f64,
+    /// The keys given in `[entry]`.
+    given: Vec<String>,
+}
+
+struct Check<'d> {
+    doc: &'d Document<'d>,
     /// A campaign spec, with its design factors (a mission spec's `[guidance]` has none: its
     /// messages do not offer them).
     factors: bool,
 }
 
-impl<'a> Cx<'a> {
-    /// 1-based line and column (in characters) of a byte offset.
-    fn line_col(&self, offset: usize) -> (usize, usize) {
-        super::file::line_column(self.text, offset)
-    }
-
-    fn err(&self, span: Range<usize>, field: &str, message: impl Into<String>) -> SpecError {
-        let (line, column) = self.line_col(span.start);
-        SpecError {
-            path: self.path.to_path_buf(),
-            line: Some(line),
-            column: Some(column),
-            field: (!field.is_empty()).then(|| field.to_string()),
-            message: message.into(),
-        }
-    }
-
-    fn syntax_error(&self, e: &toml::de::Error) -> SpecError {
-        let span = e.span().unwrap_or(0..0);
-        let mut err = self.err(
-            span.clone(),
-            "",
-            format!("TOML syntax error: {}", printable(e.message())),
-        );
-        if e.message() == "duplicate key" {
-            if let Some(key) = self.text.get(span.clone()) {
-                // The tables around the duplicate, from a best-effort parse.
-                let (tree, _) = DeTable::parse_recoverable(self.text);
-                let root = Spanned::new(0..self.text.len(), DeValue::Table(tree.into_inner()));
-                let outer = path_at(&root, span.start);
-                let key_name = key.trim_matches(['"', '\'']);
-                let outer = outer.strip_prefix('.').unwrap_or(&outer);
-                // The best-effort tree may hold the duplicate itself.
-                let last = outer.rsplit('.').next().unwrap_or("");
-                err.field = Some(if outer.is_empty() {
-                    key_name.to_string()
-                } else if last == key_name {
-                    outer.to_string()
-                } else {
-                    format!("{outer}.{key_name}")
-                });
-                err.message = format!(
-                    "TOML syntax error: duplicate key `{}`; each key (and each [table]) may \
-                     appear only once",
-                    printable(key)
-                );
-                err.field = err.field.as_deref().map(printable);
-            }
-        }
-        err
-    }
-
-    /// A short rendering of the source text of `span` for messages.
-    fn snippet(&self, span: Range<usize>) -> String {
-        let raw = self.text.get(span).unwrap_or("");
-        let first_line = raw.lines().next().unwrap_or("");
-        let mut s: String = first_line.chars().take(40).collect();
-        if s.len() < raw.len() {
-            s.push('…');
-        }
-        printable(&s)
-    }
-
-    fn type_err(&self, n: &Node<'_, '_>, expected: &str) -> SpecError {
-        let found = n.value().type_str();
-        let article = if found == "integer" || found == "array" {
-            "an"
-        } else {
-            "a"
-        };
-        self.err(
-            n.span(),
-            &n.field,
-            format!(
-                "wrong type: expected {expected}, found {article} {found} `{}`",
-                self.snippet(n.span())
-            ),
-        )
-    }
-
-    fn missing(&self, t: &Tbl<'_, '_>, key: &str, message: impl Into<String>) -> SpecError {
-        self.err(t.span.clone(), &t.path(key), message)
-    }
-
-    /// Rejects every key of `t` that is not in `allowed`.
-    fn check_keys(&self, t: &Tbl<'_, '_>, allowed: &[&str]) -> Res<()> {
-        self.check_keys_with(t, allowed, |_| None)
-    }
-
-    /// As [`Cx::check_keys`], with a table-specific hint for a rejected key.
-    fn check_keys_with(
-        &self,
-        t: &Tbl<'_, '_>,
-        allowed: &[&str],
-        hint: impl Fn(&str) -> Option<String>,
-    ) -> Res<()> {
-        for (key, n) in t.nodes() {
-            if allowed.contains(&key) {
-                continue;
-            }
-            let mut message = format!("unknown field `{}`", printable(key));
-            if let Some(h) = hint(key) {
-                message.push_str("; ");
-                message.push_str(&h);
-            } else if let Some(s) = suggestion(key, allowed) {
-                message.push_str(&format!(" (did you mean `{s}`?)"));
-            } else if let Some(home) = home_of(key) {
-                message.push_str(&format!(" (it belongs in {home})"));
-            }
-            let place = if t.field.is_empty() {
-                "at the top level".to_string()
-            } else {
-                format!("in `{}`", t.field)
-            };
-            message.push_str(&format!("; allowed {place}: {}", backticked(allowed)));
-            return Err(self.err(n.key.clone(), &printable(&n.field), message));
-        }
-        Ok(())
-    }
-
-    fn table<'b, 'i>(&self, n: &Node<'b, 'i>, expected: &str) -> Res<Tbl<'b, 'i>> {
-        match n.value() {
-            DeValue::Table(map) => Ok(Tbl {
-                field: n.field.clone(),
-                span: n.span(),
-                map,
-            }),
-            _ => Err(self.type_err(n, expected)),
-        }
-    }
-
-    fn optional_table<'b, 'i>(&self, parent: &Tbl<'b, 'i>, key: &str) -> Res<Option<Tbl<'b, 'i>>> {
-        parent
-            .get(key)
-            .map(|n| self.table(&n, &format!("a table `[{}]`", n.field)))
-            .transpose()
-    }
-
-    fn array<'b, 'i>(&self, n: &Node<'b, 'i>, expected: &str) -> Res<&'b [Val<'i>]> {
-        match n.value() {
-            DeValue::Array(a) => Ok(a),
-            _ => Err(self.type_err(n, expected)),
-        }
-    }
-
-    fn string<'b>(&self, n: &Node<'b, '_>) -> Res<&'b str> {
-        match n.value() {
-            DeValue::String(s) => Ok(s.as_ref()),
-            _ => Err(self.type_err(n, "a string")),
-        }
-    }
-
-    fn boolean(&self, n: &Node<'_, '_>) -> Res<bool> {
-        match n.value() {
-            DeValue::Boolean(b) => Ok(*b),
-            _ => Err(self.type_err(n, "a boolean (true or false)")),
-        }
-    }
-
-    /// An integer or float, finite; `-0.0` is read as `0.0`.
-    fn number(&self, n: &Node<'_, '_>) -> Res<f64> {
-        let v = match n.value() {
-            DeValue::Float(f) => f.as_str().parse::<f64>().unwrap_or(f64::NAN),
-            DeValue::Integer(i) => i128::from_str_radix(i.as_str(), i.radix())
-                .map(|v| v as f64)
-                .unwrap_or(f64::NAN),
-            _ => return Err(self.type_err(n, "a number")),
-        };
+/// Value rules shared by every section.
+impl Check<'_> {
+    /// A finite number; `-0.0` is read as `0.0`.
+    fn number(&self, field: &str, v: f64) -> Res<f64> {
         if !v.is_finite() {
-            return Err(self.err(
-                n.span(),
-                &n.field,
-                format!("must be a finite number, got `{}`", self.snippet(n.span())),
+            return Err(self.doc.at(
+                field,
+                format!("must be a finite number, got `{}`", self.doc.snippet(field)),
             ));
         }
         Ok(v + 0.0)
     }
 
     /// A number in `domain`.
-    fn number_in(&self, n: &Node<'_, '_>, domain: Domain, unit: &str) -> Res<f64> {
-        let v = self.number(n)?;
+    fn number_in(&self, field: &str, v: f64, domain: Domain, unit: &str) -> Res<f64> {
+        let v = self.number(field, v)?;
         if !domain.contains(v) {
-            return Err(self.err(n.span(), &n.field, domain.violation(v, unit)));
+            return Err(self.doc.at(field, domain.violation(v, unit)));
         }
         Ok(v)
     }
 
     /// An integer that fits a `u64`; `what` describes it in the message for a negative value.
-    fn unsigned(&self, n: &Node<'_, '_>, what: &str) -> Res<u64> {
-        let DeValue::Integer(i) = n.value() else {
-            return Err(self.type_err(n, what));
-        };
-        match i128::from_str_radix(i.as_str(), i.radix()) {
-            Ok(v) if v < 0 => Err(self.err(n.span(), &n.field, format!("must be {what}, got {v}"))),
-            Ok(v) if v <= i128::from(u64::MAX) => Ok(v as u64),
-            _ => Err(self.err(
-                n.span(),
-                &n.field,
+    fn unsigned(&self, field: &str, v: i128, what: &str) -> Res<u64> {
+        match u64::try_from(v) {
+            Ok(v) => Ok(v),
+            Err(_) if v < 0 => Err(self.doc.at(field, format!("must be {what}, got {v}"))),
+            Err(_) => Err(self.doc.at(
+                field,
                 format!(
                     "must be {what} no larger than {}, got {}",
                     u64::MAX,
-                    self.snippet(n.span())
+                    self.doc.snippet(field)
                 ),
             )),
         }
     }
 
-    /// An integer ≥ `min` (signed input is reported as such, not as a type error).
-    fn integer_at_least(&self, n: &Node<'_, '_>, min: u64) -> Res<u64> {
-        let DeValue::Integer(i) = n.value() else {
-            return Err(self.type_err(n, &format!("an integer ≥ {min}")));
-        };
-        match i128::from_str_radix(i.as_str(), i.radix()) {
-            Ok(v) if v < i128::from(min) => Err(self.err(
-                n.span(),
-                &n.field,
-                format!("must be at least {min}, got {v}"),
-            )),
-            _ => self.unsigned(n, "a non-negative integer"),
+    /// An integer ≥ `min`.
+    fn at_least(&self, field: &str, v: i128, min: u64) -> Res<u64> {
+        if v < i128::from(min) {
+            return Err(self
+                .doc
+                .at(field, format!("must be at least {min}, got {v}")));
         }
+        self.unsigned(field, v, "a non-negative integer")
     }
 
     /// A string from `allowed`.
-    fn choice<'n>(&self, n: &Node<'_, '_>, allowed: &[&'n str]) -> Res<&'n str> {
-        let s = self.string(n)?;
+    fn choice<'n>(&self, field: &str, s: &str, allowed: &[&'n str]) -> Res<&'n str> {
         allowed.iter().find(|a| **a == s).copied().ok_or_else(|| {
             let hint = suggestion(s, allowed)
                 .map(|a| format!(" (did you mean \"{a}\"?)"))
                 .unwrap_or_default();
-            self.err(
-                n.span(),
-                &n.field,
+            self.doc.at(
+                field,
                 format!(
                     "unknown value \"{}\"{hint}; allowed: {}",
                     printable(s),
@@ -1049,28 +690,12 @@ impl<'a> Cx<'a> {
     }
 }
 
-// ---------------------------------------------------------------------------------------------
-// The walk
-// ---------------------------------------------------------------------------------------------
-
-/// Values of `[entry]` with the spans needed by later cross-checks.
-struct EntryRead {
-    entry: NominalEntry,
-    altitude_km: f64,
-    /// Key, key span of every key given in `[entry]`.
-    given: Vec<(String, Range<usize>)>,
-    altitude_span: Option<Range<usize>>,
-}
-
-impl<'a> Cx<'a> {
-    fn campaign(&self, root: &Spanned<DeTable<'_>>) -> Res<CampaignSpec> {
-        let top = Tbl {
-            field: String::new(),
-            span: root.span(),
-            map: root.get_ref(),
-        };
-        if top.map.is_empty() {
-            return Err(self.err(
+impl Check<'_> {
+    fn campaign(&self) -> Res<CampaignSpec> {
+        let doc = self.doc;
+        let top = doc.keys("");
+        if top.is_empty() {
+            return Err(doc.err(
                 0..0,
                 "",
                 "the spec is empty; a campaign needs at least `name`, `seed`, `vehicles`, a \
@@ -1079,89 +704,75 @@ impl<'a> Cx<'a> {
         }
         // Keys only a mission spec has: say which command reads it instead of naming the
         // first unknown key.
-        if !top.map.contains_key("design") {
-            if let Some((key, _)) = top
-                .map
+        if !doc.has("design") {
+            if let Some((key, span)) = top
                 .iter()
-                .filter(|(k, _)| MISSION_ONLY_KEYS.contains(&k.get_ref().as_ref()))
-                .min_by_key(|(k, _)| k.span().start)
+                .find(|(k, _)| MISSION_ONLY_KEYS.contains(&k.as_str()))
             {
-                return Err(self.err(
-                    key.span(),
-                    key.get_ref(),
+                return Err(doc.err(
+                    span.clone(),
+                    key,
                     format!(
-                        "this is a mission spec (it has `{}` and no [design]): use `reentry \
+                        "this is a mission spec (it has `{key}` and no [design]): use `reentry \
                          mission {}`",
-                        key.get_ref(),
-                        printable(&self.path.display().to_string())
+                        printable(&doc.path().display().to_string())
                     ),
                 ));
             }
         }
-        self.check_keys_with(&top, TOP_KEYS, |key| match key {
-            "vehicle_defs" | "vehicle_def" => Some("define vehicles with [[vehicle]]".into()),
-            "sampling" | "doe" => Some("the design of experiments goes in [design]".into()),
-            _ => None,
-        })?;
+        let raw: RawCampaign = doc.deserialize()?;
 
-        let name = self.name(&top)?;
-        let description = match top.get("description") {
-            Some(n) => {
-                let text = self.string(&n)?;
-                check_text(text).map_err(|m| self.err(n.span(), &n.field, m))?;
-                text.to_string()
-            }
-            None => String::new(),
-        };
-        let seed = match top.get("seed") {
-            Some(n) => self.unsigned(&n, "a non-negative integer")?,
+        let name = self.name(raw.name.as_deref())?;
+        let description = raw.description.unwrap_or_default();
+        check_text(&description).map_err(|m| doc.at("description", m))?;
+        let seed = match raw.seed {
+            Some(v) => self.unsigned("seed", v, "a non-negative integer")?,
             None => {
-                return Err(self.missing(
-                    &top,
+                return Err(doc.missing(
+                    "",
                     "seed",
                     "missing required key `seed` (a non-negative integer, the root of every \
                      random draw of the campaign)",
                 ))
             }
         };
-        let defined = self.vehicle_defs(&top)?;
-        let vehicles = self.vehicles(&top, &defined)?;
-        let entry = self.entry(&top)?;
-        let design = self.design(&top)?;
-        let factors = self.factors(&top, design, &entry)?;
-        let dispersions = self.dispersions(&top, &Bases::new(&entry, &factors, &vehicles))?;
-        let integrator = self.integrator(&top)?;
+        let defined = self.vehicle_defs(raw.vehicle.as_deref().unwrap_or_default())?;
+        let vehicles = self.vehicles(raw.vehicles.as_deref(), &defined)?;
+        let entry = self.entry(raw.entry.as_ref())?;
+        let design = self.design(raw.design.as_ref())?;
+        let factors = self.factors(raw.factors.as_ref(), design, &entry)?;
+        let dispersions = self.dispersions(
+            raw.dispersions.as_ref(),
+            &Bases::new(&entry, &factors, &vehicles),
+        )?;
+        let integrator = self.integrator(raw.integrator.as_ref())?;
         let mut kernel = KernelSettings {
             integrator,
             ..KernelSettings::default()
         };
-        self.limits(&top, &mut kernel, &entry, &factors)?;
-        self.physics(&top, &mut kernel)?;
-        let guidance = self.guidance(&top, &factors)?;
-        let output = self.output(&top)?;
+        self.limits(raw.limits.as_ref(), &mut kernel, &entry, &factors)?;
+        self.physics(raw.physics.as_ref(), &mut kernel)?;
+        let guidance = self.guidance(raw.guidance.as_ref(), &factors)?;
+        let output = self.output(raw.output.as_ref())?;
         self.sizes(
-            &top,
             design,
             &factors,
             vehicles.len(),
             guidance.law.len(),
             &output,
         )?;
-        self.apollo_points(&top, &guidance, design, &factors, vehicles.len())?;
+        self.apollo_points(&guidance, design, &factors, vehicles.len())?;
 
         Ok(CampaignSpec {
             name,
             description,
             seed,
-            source_path: self.path.to_path_buf(),
-            source_text: self.text.to_string(),
+            source_path: doc.path().to_path_buf(),
+            source_text: doc.text().to_string(),
             vehicles,
             entry: entry.entry,
             design,
-            factors: factors
-                .into_iter()
-                .map(|(f, factor, _)| (f, factor))
-                .collect(),
+            factors,
             dispersions,
             kernel,
             guidance,
@@ -1169,17 +780,16 @@ impl<'a> Cx<'a> {
         })
     }
 
-    fn name(&self, top: &Tbl<'_, '_>) -> Res<String> {
-        let Some(n) = top.get("name") else {
-            return Err(self.missing(
-                top,
+    fn name(&self, name: Option<&str>) -> Res<String> {
+        let Some(name) = name else {
+            return Err(self.doc.missing(
+                "",
                 "name",
                 "missing required key `name` (letters, digits, `.`, `_` and `-`; it names the \
                  output directory)",
             ));
         };
-        let name = self.string(&n)?;
-        check_name("campaign", name).map_err(|m| self.err(n.span(), &n.field, m))?;
+        check_name("campaign", name).map_err(|m| self.doc.at("name", m))?;
         Ok(name.to_string())
     }
 
@@ -1187,10 +797,9 @@ impl<'a> Cx<'a> {
     /// [`MAX_APOLLO_DESIGN_POINTS`] of them.
     fn apollo_points(
         &self,
-        top: &Tbl<'_, '_>,
         guidance: &GuidanceSpec,
         design: Design,
-        factors: &[(FactorName, Factor, Range<usize>)],
+        factors: &[(FactorName, Factor)],
         n_vehicles: usize,
     ) -> Res<()> {
         if !guidance.law.as_slice().contains(&GuidanceLaw::Apollo) {
@@ -1201,9 +810,7 @@ impl<'a> Cx<'a> {
             | Design::LatinHypercube { samples }
             | Design::Sobol { samples } => {
                 // Only the factors' draws make design points differ: all fixed, one point.
-                let varies = factors
-                    .iter()
-                    .any(|(_, f, _)| !matches!(f, Factor::Fixed(_)));
+                let varies = factors.iter().any(|(_, f)| !matches!(f, Factor::Fixed(_)));
                 if varies {
                     samples
                 } else {
@@ -1216,14 +823,8 @@ impl<'a> Cx<'a> {
         if points <= MAX_APOLLO_DESIGN_POINTS {
             return Ok(());
         }
-        let n = top
-            .get("guidance")
-            .and_then(|g| self.table(&g, "").ok())
-            .and_then(|t| t.get("law"));
-        let (span, field) = n.map_or((0..0, "guidance.law".to_string()), |n| (n.span(), n.field));
-        Err(self.err(
-            span,
-            &field,
+        Err(self.doc.at(
+            "guidance.law",
             format!(
                 "apollo guidance computes a reference trajectory for each design point, and \
                  this campaign has up to {points}; at most {MAX_APOLLO_DESIGN_POINTS} are \
@@ -1237,33 +838,31 @@ impl<'a> Cx<'a> {
     /// they make, checked against [`MAX_BATCHES`]. Counts are multiplied with overflow checks.
     fn sizes(
         &self,
-        top: &Tbl<'_, '_>,
         design: Design,
-        factors: &[(FactorName, Factor, Range<usize>)],
+        factors: &[(FactorName, Factor)],
         n_vehicles: usize,
         n_laws: usize,
         output: &OutputSpec,
     ) -> Res<()> {
+        let doc = self.doc;
         // Where the size comes from: `design.samples`, or the [factors] of a grid.
         let (span, field, per_vehicle, what) = match design {
             Design::MonteCarlo { samples }
             | Design::LatinHypercube { samples }
-            | Design::Sobol { samples } => {
-                let n = self
-                    .optional_table(top, "design")?
-                    .and_then(|t| t.get("samples"));
-                let span = n.map_or(0..0, |n| n.span());
-                (
-                    span,
-                    "design.samples",
-                    samples,
-                    format!("{samples} samples"),
-                )
-            }
+            | Design::Sobol { samples } => (
+                doc.value_span("design.samples"),
+                "design.samples",
+                samples,
+                format!("{samples} samples"),
+            ),
             Design::Grid => {
-                let span = top.get("factors").map_or(0..0, |n| n.key.clone());
                 let levels = grid_levels(factors).unwrap_or(u64::MAX);
-                (span, "factors", levels, format!("{levels} grid points"))
+                (
+                    doc.key_span("factors"),
+                    "factors",
+                    levels,
+                    format!("{levels} grid points"),
+                )
             }
         };
         // Each law flies every vehicle's cases.
@@ -1281,7 +880,7 @@ impl<'a> Cx<'a> {
                     Some(t) => format!("{t} cases"),
                     None => format!("more than {} cases", u64::MAX),
                 };
-                self.err(
+                doc.err(
                     span.clone(),
                     field,
                     format!(
@@ -1293,14 +892,12 @@ impl<'a> Cx<'a> {
             })?;
         let batches = total.div_ceil(output.batch_size);
         if batches > MAX_BATCHES {
-            let given = self
-                .optional_table(top, "output")?
-                .and_then(|t| t.get("batch_size"));
-            let (span, how) = match given {
-                Some(n) => (n.span(), ""),
-                None => (span, " (the default)"),
+            let (span, how) = if doc.has("output.batch_size") {
+                (doc.value_span("output.batch_size"), "")
+            } else {
+                (span, " (the default)")
             };
-            return Err(self.err(
+            return Err(doc.err(
                 span,
                 "output.batch_size",
                 format!(
@@ -1316,56 +913,33 @@ impl<'a> Cx<'a> {
     }
 
     /// The `[[vehicle]]` definitions, validated, in document order.
-    fn vehicle_defs(&self, top: &Tbl<'_, '_>) -> Res<Vec<(Vehicle, Range<usize>)>> {
-        let Some(n) = top.get("vehicle") else {
-            return Ok(Vec::new());
-        };
-        let items = match n.value() {
-            DeValue::Array(a) => a,
-            _ => {
-                return Err(self.err(
-                    n.key.clone(),
-                    &n.field,
-                    format!(
-                        "wrong type: expected an array of tables `[[vehicle]]` (double \
-                         brackets, one per vehicle), found a {}",
-                        n.value().type_str()
-                    ),
-                ))
-            }
-        };
-        let mut out: Vec<(Vehicle, Range<usize>)> = Vec::new();
-        for (i, item) in items.iter().enumerate() {
-            let node = n.element(i, item);
-            self.table(&node, "a vehicle table (`[[vehicle]]` or an inline table)")?;
-            let def = VehicleDef::deserialize(item.clone().into_deserializer()).map_err(|e| {
-                let span = e.span().unwrap_or_else(|| item.span());
-                let field = format!("{}{}", node.field, path_at(item, span.start));
-                self.err(
-                    span,
-                    &printable(&field),
-                    format!("invalid vehicle: {}", printable(e.message())),
-                )
-            })?;
+    fn vehicle_defs(&self, defs: &[VehicleDef]) -> Res<Vec<Vehicle>> {
+        let doc = self.doc;
+        let mut out: Vec<Vehicle> = Vec::new();
+        for (i, def) in defs.iter().enumerate() {
+            let item = format!("vehicle[{i}]");
             let vehicle = def
                 .to_vehicle()
-                .map_err(|e| self.vehicle_error(&node, item, &e))?;
-            let name_span = key_span_of(item, "name")
-                .or_else(|| key_span_of(item, "base"))
-                .unwrap_or_else(|| item.span());
+                .map_err(|e| self.vehicle_error(&item, &e))?;
+            let name_field = format!("{item}.name");
+            // The vehicle's name is its `name`, or its `base`'s.
+            let name_span = if doc.has(&name_field) || !doc.has(&format!("{item}.base")) {
+                doc.key_span(&name_field)
+            } else {
+                doc.key_span(&format!("{item}.base"))
+            };
             check_name("vehicle", &vehicle.name)
-                .map_err(|m| self.err(name_span.clone(), &format!("{}.name", node.field), m))?;
+                .map_err(|m| doc.err(name_span.clone(), &name_field, m))?;
             if vehicle.mass_kg > MAX_MASS_KG {
-                return Err(self.err(
-                    key_span_of(item, "mass_kg").unwrap_or_else(|| item.span()),
-                    &format!("{}.mass_kg", node.field),
+                return Err(doc.at_key(
+                    &format!("{item}.mass_kg"),
                     Domain::PositiveUpTo(MAX_MASS_KG, WHY_MASS).violation(vehicle.mass_kg, " kg"),
                 ));
             }
             if BUILTIN_NAMES.contains(&vehicle.name.as_str()) {
-                return Err(self.err(
+                return Err(doc.err(
                     name_span,
-                    &format!("{}.name", node.field),
+                    &name_field,
                     format!(
                         "\"{}\" is the name of a built-in vehicle; a [[vehicle]] needs a name of \
                          its own (built-in names: {})",
@@ -1374,45 +948,36 @@ impl<'a> Cx<'a> {
                     ),
                 ));
             }
-            if let Some((_, first)) = out.iter().find(|(v, _)| v.name == vehicle.name) {
-                let (line, _) = self.line_col(first.start);
-                return Err(self.err(
+            if let Some(j) = out.iter().position(|v| v.name == vehicle.name) {
+                return Err(doc.err(
                     name_span,
-                    &format!("{}.name", node.field),
+                    &name_field,
                     format!(
-                        "vehicle \"{}\" is already defined by the [[vehicle]] at line {line}; \
+                        "vehicle \"{}\" is already defined by the [[vehicle]] at line {}; \
                          names must be unique",
-                        vehicle.name
+                        vehicle.name,
+                        doc.line_of(&format!("vehicle[{j}]"))
                     ),
                 ));
             }
-            out.push((vehicle, item.span()));
+            out.push(vehicle);
         }
         Ok(out)
     }
 
-    fn vehicle_error(&self, node: &Node<'_, '_>, item: &Val<'_>, e: &VehicleError) -> SpecError {
+    fn vehicle_error(&self, item: &str, e: &VehicleError) -> SpecError {
+        let message = printable(&e.to_string());
         match e.field() {
-            Some(f) => {
-                let span = key_span_of(item, f).unwrap_or_else(|| item.span());
-                self.err(
-                    span,
-                    &format!("{}.{f}", node.field),
-                    printable(&e.to_string()),
-                )
-            }
-            None => self.err(item.span(), &node.field, printable(&e.to_string())),
+            Some(f) => self.doc.at_key(&format!("{item}.{f}"), message),
+            None => self.doc.at(item, message),
         }
     }
 
-    fn vehicles(
-        &self,
-        top: &Tbl<'_, '_>,
-        defined: &[(Vehicle, Range<usize>)],
-    ) -> Res<Vec<Vehicle>> {
-        let Some(n) = top.get("vehicles") else {
-            return Err(self.missing(
-                top,
+    fn vehicles(&self, names: Option<&[String]>, defined: &[Vehicle]) -> Res<Vec<Vehicle>> {
+        let doc = self.doc;
+        let Some(names) = names else {
+            return Err(doc.missing(
+                "",
                 "vehicles",
                 format!(
                     "missing required key `vehicles` (a list of vehicle names: built-in {} or \
@@ -1421,37 +986,30 @@ impl<'a> Cx<'a> {
                 ),
             ));
         };
-        let expected = "an array of vehicle names, e.g. vehicles = [\"sphere-cone-45\"] (define \
-                        your own vehicles with [[vehicle]], singular)";
-        let items = self.array(&n, expected)?;
-        if items.is_empty() {
-            return Err(self.err(
-                n.span(),
-                &n.field,
+        if names.is_empty() {
+            return Err(doc.at(
+                "vehicles",
                 format!(
                     "must list at least one vehicle; allowed: {}",
-                    self.allowed_vehicles(defined)
+                    allowed_vehicles(defined)
                 ),
             ));
         }
-        if items.len() > MAX_VEHICLES {
-            return Err(self.err(
-                n.span(),
-                &n.field,
+        if names.len() > MAX_VEHICLES {
+            return Err(doc.at(
+                "vehicles",
                 format!(
                     "lists {} vehicles; at most {MAX_VEHICLES} are allowed",
-                    items.len()
+                    names.len()
                 ),
             ));
         }
-        let mut out: Vec<Vehicle> = Vec::with_capacity(items.len());
-        for (i, item) in items.iter().enumerate() {
-            let e = n.element(i, item);
-            let name = self.string(&e)?;
-            if let Some(j) = out.iter().position(|v| v.name == name) {
-                return Err(self.err(
-                    e.span(),
-                    &e.field,
+        let mut out: Vec<Vehicle> = Vec::with_capacity(names.len());
+        for (i, name) in names.iter().enumerate() {
+            let field = format!("vehicles[{i}]");
+            if let Some(j) = out.iter().position(|v| v.name == *name) {
+                return Err(doc.at(
+                    &field,
                     format!(
                         "duplicate vehicle \"{}\" (already vehicles[{j}]); list each vehicle once",
                         printable(name)
@@ -1460,8 +1018,8 @@ impl<'a> Cx<'a> {
             }
             let vehicle = defined
                 .iter()
-                .find(|(v, _)| v.name == name)
-                .map(|(v, _)| v.clone())
+                .find(|v| v.name == *name)
+                .cloned()
                 .or_else(|| builtin(name));
             match vehicle {
                 Some(v) => out.push(v),
@@ -1469,18 +1027,17 @@ impl<'a> Cx<'a> {
                     let names: Vec<&str> = BUILTIN_NAMES
                         .iter()
                         .copied()
-                        .chain(defined.iter().map(|(v, _)| v.name.as_str()))
+                        .chain(defined.iter().map(|v| v.name.as_str()))
                         .collect();
                     let hint = suggestion(name, &names)
                         .map(|s| format!(" (did you mean \"{s}\"?)"))
                         .unwrap_or_default();
-                    return Err(self.err(
-                        e.span(),
-                        &e.field,
+                    return Err(doc.at(
+                        &field,
                         format!(
                             "unknown vehicle \"{}\"{hint}; allowed: {}",
                             printable(name),
-                            self.allowed_vehicles(defined)
+                            allowed_vehicles(defined)
                         ),
                     ));
                 }
@@ -1489,63 +1046,46 @@ impl<'a> Cx<'a> {
         Ok(out)
     }
 
-    fn allowed_vehicles(&self, defined: &[(Vehicle, Range<usize>)]) -> String {
-        let mut s = format!("built-in {}", quoted(&BUILTIN_NAMES));
-        if defined.is_empty() {
-            s.push_str(", or a vehicle defined with [[vehicle]]");
-        } else {
-            let names: Vec<&str> = defined.iter().map(|(v, _)| v.name.as_str()).collect();
-            s.push_str(&format!(", or defined in [[vehicle]]: {}", quoted(&names)));
-        }
-        s
-    }
-
-    fn entry(&self, top: &Tbl<'_, '_>) -> Res<EntryRead> {
+    fn entry(&self, raw: Option<&RawEntry>) -> Res<EntryRead> {
         let mut read = EntryRead {
             entry: NominalEntry::default(),
             altitude_km: NominalEntry::default().altitude_m / 1000.0,
             given: Vec::new(),
-            altitude_span: None,
         };
-        let Some(t) = self.optional_table(top, "entry")? else {
+        let Some(r) = raw else {
             return Ok(read);
         };
-        self.check_keys_with(&t, ENTRY_KEYS, |key| match key {
-            "gamma_deg" | "alpha_deg" | "mass_kg" => Some(format!(
-                "`{key}` is not part of the nominal entry; give it in [factors] (a fixed value \
-                 is fine)"
-            )),
-            _ => None,
-        })?;
-        for (key, n) in t.nodes() {
-            read.given.push((key.to_string(), n.key.clone()));
-            if key == "altitude_km" {
-                let (domain, unit) = factor_domain(FactorName::AltitudeKm);
-                read.altitude_km = self.number_in(&n, domain, unit)?;
-                read.altitude_span = Some(n.span());
-                read.entry.altitude_m = read.altitude_km * 1000.0;
-                continue;
-            }
-            let e = &mut read.entry;
-            match key {
-                "velocity_m_s" => {
-                    let (domain, unit) = factor_domain(FactorName::VelocityMS);
-                    e.velocity_m_s = self.number_in(&n, domain, unit)?;
-                }
-                "heading_deg" => e.heading_deg = self.number(&n)?,
-                "latitude_deg" => e.latitude_deg = self.number_in(&n, Domain::Angle90, " deg")?,
-                "longitude_deg" => e.longitude_deg = self.number(&n)?,
-                "bank_deg" => e.bank_deg = self.number(&n)?,
-                _ => unreachable!("keys were checked"),
-            }
+        read.given = self.doc.keys("entry").into_iter().map(|(k, _)| k).collect();
+        let e = &mut read.entry;
+        if let Some(v) = r.altitude_km {
+            let (domain, unit) = factor_domain(FactorName::AltitudeKm);
+            read.altitude_km = self.number_in("entry.altitude_km", v, domain, unit)?;
+            e.altitude_m = read.altitude_km * 1000.0;
+        }
+        if let Some(v) = r.velocity_m_s {
+            let (domain, unit) = factor_domain(FactorName::VelocityMS);
+            e.velocity_m_s = self.number_in("entry.velocity_m_s", v, domain, unit)?;
+        }
+        if let Some(v) = r.heading_deg {
+            e.heading_deg = self.number("entry.heading_deg", v)?;
+        }
+        if let Some(v) = r.latitude_deg {
+            e.latitude_deg = self.number_in("entry.latitude_deg", v, Domain::Angle90, " deg")?;
+        }
+        if let Some(v) = r.longitude_deg {
+            e.longitude_deg = self.number("entry.longitude_deg", v)?;
+        }
+        if let Some(v) = r.bank_deg {
+            e.bank_deg = self.number("entry.bank_deg", v)?;
         }
         Ok(read)
     }
 
-    fn design(&self, top: &Tbl<'_, '_>) -> Res<Design> {
-        let Some(t) = self.optional_table(top, "design")? else {
-            return Err(self.missing(
-                top,
+    fn design(&self, raw: Option<&RawDesign>) -> Res<Design> {
+        let doc = self.doc;
+        let Some(d) = raw else {
+            return Err(doc.missing(
+                "",
                 "design",
                 format!(
                     "missing required table [design] (with kind = one of {})",
@@ -1553,10 +1093,9 @@ impl<'a> Cx<'a> {
                 ),
             ));
         };
-        self.check_keys(&t, DESIGN_KEYS)?;
-        let Some(kind_node) = t.get("kind") else {
-            return Err(self.missing(
-                &t,
+        let Some(kind) = &d.kind else {
+            return Err(doc.missing(
+                "design",
                 "kind",
                 format!(
                     "missing required key `kind`; allowed: {}",
@@ -1564,13 +1103,11 @@ impl<'a> Cx<'a> {
                 ),
             ));
         };
-        let kind = self.choice(&kind_node, DESIGN_KINDS)?;
-        let samples = t.get("samples");
+        let kind = self.choice("design.kind", kind, DESIGN_KINDS)?;
         if kind == "grid" {
-            if let Some(n) = samples {
-                return Err(self.err(
-                    n.key.clone(),
-                    &n.field,
+            if d.samples.is_some() {
+                return Err(doc.at_key(
+                    "design.samples",
                     "not applicable to kind = \"grid\": a grid's size is the product of its \
                      factors' level counts; remove `samples` or choose a sampling kind \
                      (\"monte-carlo\", \"latin-hypercube\", \"sobol\")",
@@ -1578,9 +1115,9 @@ impl<'a> Cx<'a> {
             }
             return Ok(Design::Grid);
         }
-        let Some(n) = samples else {
-            return Err(self.missing(
-                &t,
+        let Some(samples) = d.samples else {
+            return Err(doc.missing(
+                "design",
                 "samples",
                 format!(
                     "missing: kind = \"{kind}\" needs `samples`, the number of cases per \
@@ -1588,11 +1125,10 @@ impl<'a> Cx<'a> {
                 ),
             ));
         };
-        let samples = self.integer_at_least(&n, 1)?;
+        let samples = self.at_least("design.samples", samples, 1)?;
         if samples > MAX_TOTAL_CASES {
-            return Err(self.err(
-                n.span(),
-                &n.field,
+            return Err(doc.at(
+                "design.samples",
                 format!(
                     "must be at most {MAX_TOTAL_CASES}, the most cases a campaign may have, got \
                      {samples}"
@@ -1600,9 +1136,8 @@ impl<'a> Cx<'a> {
             ));
         }
         if kind == "sobol" && samples > MAX_SOBOL_POINTS {
-            return Err(self.err(
-                n.span(),
-                &n.field,
+            return Err(doc.at(
+                "design.samples",
                 format!(
                     "kind = \"sobol\" supports at most {MAX_SOBOL_POINTS} samples (2^32), got \
                      {samples}; use \"monte-carlo\" or \"latin-hypercube\" for more"
@@ -1612,77 +1147,79 @@ impl<'a> Cx<'a> {
         Ok(match kind {
             "monte-carlo" => Design::MonteCarlo { samples },
             "latin-hypercube" => Design::LatinHypercube { samples },
-            "sobol" => Design::Sobol { samples },
-            _ => unreachable!("kind was checked"),
+            _ => Design::Sobol { samples },
         })
     }
 
-    /// The factors in [`FactorName::ALL`] order, each with the span of its key.
+    /// The factors in [`FactorName::ALL`] order.
     fn factors(
         &self,
-        top: &Tbl<'_, '_>,
+        raw: Option<&RawFactors>,
         design: Design,
         entry: &EntryRead,
-    ) -> Res<Vec<(FactorName, Factor, Range<usize>)>> {
-        let Some(t) = self.optional_table(top, "factors")? else {
-            return Err(self.missing(
-                top,
+    ) -> Res<Vec<(FactorName, Factor)>> {
+        let doc = self.doc;
+        let Some(r) = raw else {
+            return Err(doc.missing(
+                "",
                 "factors",
                 "missing required table [factors] (alpha_deg and gamma_deg at least)",
             ));
         };
-        let keys: Vec<&str> = FactorName::ALL.iter().map(|f| f.key()).collect();
-        self.check_keys_with(&t, &keys, |key| {
-            DISPERSION_KEYS
-                .contains(&key)
-                .then(|| format!("`{key}` is a dispersion, not a factor; give it in [dispersions]"))
-        })?;
-
         let mut out = Vec::new();
         for name in FactorName::ALL {
-            let Some(n) = t.get(name.key()) else {
+            let key = name.key();
+            let field = format!("factors.{key}");
+            let given = match name {
+                FactorName::AlphaDeg => &r.alpha_deg,
+                FactorName::GammaDeg => &r.gamma_deg,
+                FactorName::BankDeg => &r.bank_deg,
+                FactorName::VelocityMS => &r.velocity_m_s,
+                FactorName::AltitudeKm => &r.altitude_km,
+                FactorName::HeadingDeg => &r.heading_deg,
+                FactorName::LatitudeDeg => &r.latitude_deg,
+                FactorName::LongitudeDeg => &r.longitude_deg,
+                FactorName::MassKg => &r.mass_kg,
+                FactorName::TargetDownrangeKm => &r.target_downrange_km,
+                FactorName::TargetCrossrangeKm => &r.target_crossrange_km,
+            };
+            let Some(f) = given else {
                 if matches!(name, FactorName::AlphaDeg | FactorName::GammaDeg) {
-                    return Err(self.missing(
-                        &t,
-                        name.key(),
+                    return Err(doc.missing(
+                        "factors",
+                        key,
                         format!(
-                            "missing required factor `{}`; every design needs alpha_deg and \
-                             gamma_deg (a fixed value such as {} = -5.0 is fine)",
-                            name.key(),
-                            name.key()
+                            "missing required factor `{key}`; every design needs alpha_deg and \
+                             gamma_deg (a fixed value such as {key} = -5.0 is fine)"
                         ),
                     ));
                 }
                 continue;
             };
-            if let Some((_, span)) = entry.given.iter().find(|(k, _)| k == name.key()) {
-                let (line, _) = self.line_col(span.start);
-                return Err(self.err(
-                    n.key.clone(),
-                    &n.field,
+            if entry.given.iter().any(|k| k == key) {
+                return Err(doc.at_key(
+                    &field,
                     format!(
-                        "`{key}` is given both in [entry] (`entry.{key}`, line {line}) and in \
+                        "`{key}` is given both in [entry] (`entry.{key}`, line {}) and in \
                          [factors] (`factors.{key}`); give it in one place: [entry] for the \
                          nominal value, [factors] to vary it",
-                        key = name.key()
+                        doc.line_of(&format!("entry.{key}"))
                     ),
                 ));
             }
-            let factor = self.factor(&n, name, design)?;
-            out.push((name, factor, n.key.clone()));
+            out.push((name, self.factor(&field, f, name, design)?));
         }
 
         if design == Design::Grid {
-            let counts: Vec<String> = out.iter().map(|(_, f, _)| levels(f).to_string()).collect();
+            let counts: Vec<String> = out.iter().map(|(_, f)| levels(f).to_string()).collect();
             let product = match grid_levels(&out) {
                 Some(n) if n <= MAX_TOTAL_CASES => None,
                 Some(n) => Some(n.to_string()),
                 None => Some(format!("more than {}", u64::MAX)),
             };
             if let Some(product) = product {
-                return Err(self.err(
-                    t.span.clone(),
-                    &t.field,
+                return Err(doc.at(
+                    "factors",
                     format!(
                         "the grid has {} = {product} points per vehicle, more than the \
                          {MAX_TOTAL_CASES} cases a campaign may have; reduce the level counts",
@@ -1694,26 +1231,21 @@ impl<'a> Cx<'a> {
         Ok(out)
     }
 
-    fn factor(&self, n: &Node<'_, '_>, name: FactorName, design: Design) -> Res<Factor> {
+    fn factor(&self, field: &str, f: &RawFactor, name: FactorName, design: Design) -> Res<Factor> {
+        let doc = self.doc;
         let (domain, unit) = factor_domain(name);
-        let forms = "a number (fixed), a list of numbers, a grid range { start, stop, count } or \
-                     a distribution { distribution = \"...\", ... }";
-        match n.value() {
-            DeValue::Integer(_) | DeValue::Float(_) => {
-                Ok(Factor::Fixed(self.number_in(n, domain, unit)?))
-            }
-            DeValue::Array(items) => {
+        match f {
+            RawFactor::Fixed(v) => Ok(Factor::Fixed(self.number_in(field, *v, domain, unit)?)),
+            RawFactor::List(items) => {
                 if items.is_empty() {
-                    return Err(self.err(
-                        n.span(),
-                        &n.field,
+                    return Err(doc.at(
+                        field,
                         "the list of values is empty; give at least one value",
                     ));
                 }
                 if items.len() > MAX_LIST_LEN {
-                    return Err(self.err(
-                        n.span(),
-                        &n.field,
+                    return Err(doc.at(
+                        field,
                         format!(
                             "lists {} values; at most {MAX_LIST_LEN} are allowed (use a grid \
                              range {{ start, stop, count }} for evenly spaced levels)",
@@ -1724,72 +1256,70 @@ impl<'a> Cx<'a> {
                 let values = items
                     .iter()
                     .enumerate()
-                    .map(|(i, v)| self.number_in(&n.element(i, v), domain, unit))
+                    .map(|(i, v)| self.number_in(&format!("{field}[{i}]"), *v, domain, unit))
                     .collect::<Res<Vec<f64>>>()?;
                 Ok(Factor::Values(values))
             }
-            DeValue::Table(_) => {
-                let t = self.table(n, forms)?;
-                if t.has("distribution") {
-                    if !is_sampling(design) {
-                        return Err(self.err(
-                            n.span(),
-                            &n.field,
-                            "a distribution needs a sampling design (kind = \"monte-carlo\", \
-                             \"latin-hypercube\" or \"sobol\"); kind = \"grid\" needs values (a \
-                             list), a grid range { start, stop, count } or a fixed value",
-                        ));
-                    }
-                    let d = self.distribution(&t, None, domain, unit)?;
-                    Ok(Factor::Distribution(d))
-                } else if GRID_KEYS.iter().any(|k| t.has(k)) {
-                    if is_sampling(design) {
-                        return Err(self.err(
-                            n.span(),
-                            &n.field,
-                            format!(
-                                "a grid range {{ start, stop, count }} needs kind = \"grid\"; in \
-                                 a sampling design (kind = \"{}\") use distribution = \
-                                 \"uniform\" with min and max (or a list of values)",
-                                design_kind(design)
-                            ),
-                        ));
-                    }
-                    self.grid(&t, domain, unit)
-                } else {
-                    Err(self.err(
-                        n.span(),
-                        &n.field,
-                        format!(
-                            "a factor table needs `distribution` or `start`/`stop`/`count`; a \
-                             factor is {forms}"
-                        ),
-                    ))
+            RawFactor::Table(t) if t.distribution.is_some() => {
+                if !is_sampling(design) {
+                    return Err(doc.at(
+                        field,
+                        "a distribution needs a sampling design (kind = \"monte-carlo\", \
+                         \"latin-hypercube\" or \"sobol\"); kind = \"grid\" needs values (a \
+                         list), a grid range { start, stop, count } or a fixed value",
+                    ));
                 }
+                let d = self.distribution(field, t, None, domain, unit)?;
+                Ok(Factor::Distribution(d))
             }
-            _ => Err(self.type_err(n, forms)),
+            RawFactor::Table(t) if t.start.is_some() || t.stop.is_some() || t.count.is_some() => {
+                if is_sampling(design) {
+                    return Err(doc.at(
+                        field,
+                        format!(
+                            "a grid range {{ start, stop, count }} needs kind = \"grid\"; in a \
+                             sampling design (kind = \"{}\") use distribution = \"uniform\" \
+                             with min and max (or a list of values)",
+                            design_kind(design)
+                        ),
+                    ));
+                }
+                self.grid(field, t, domain, unit)
+            }
+            RawFactor::Table(_) => Err(doc.at(
+                field,
+                format!(
+                    "a factor table needs `distribution` or `start`/`stop`/`count`; a factor \
+                     is {FACTOR_FORMS}"
+                ),
+            )),
         }
     }
 
-    fn grid(&self, t: &Tbl<'_, '_>, domain: Domain, unit: &str) -> Res<Factor> {
-        self.check_keys(t, GRID_KEYS)?;
-        let get = |key: &str| {
-            t.get(key).ok_or_else(|| {
-                self.missing(
-                    t,
-                    key,
-                    format!("missing `{key}`; a grid range needs start, stop and count"),
-                )
-            })
+    fn grid(&self, field: &str, t: &RawDistribution, domain: Domain, unit: &str) -> Res<Factor> {
+        let doc = self.doc;
+        doc.check_keys(field, GRID_KEYS, |_| None)?;
+        let missing = |key: &str| {
+            doc.missing(
+                field,
+                key,
+                format!("missing `{key}`; a grid range needs start, stop and count"),
+            )
         };
-        let (start_n, stop_n, count_n) = (get("start")?, get("stop")?, get("count")?);
-        let start = self.number_in(&start_n, domain, unit)?;
-        let stop = self.number_in(&stop_n, domain, unit)?;
-        let count = self.integer_at_least(&count_n, 1)?;
+        let start = t.start.ok_or_else(|| missing("start"))?;
+        let stop = t.stop.ok_or_else(|| missing("stop"))?;
+        let count = t.count.ok_or_else(|| missing("count"))?;
+        let (start_f, stop_f, count_f) = (
+            format!("{field}.start"),
+            format!("{field}.stop"),
+            format!("{field}.count"),
+        );
+        let start = self.number_in(&start_f, start, domain, unit)?;
+        let stop = self.number_in(&stop_f, stop, domain, unit)?;
+        let count = self.at_least(&count_f, count, 1)?;
         if count > MAX_TOTAL_CASES {
-            return Err(self.err(
-                count_n.span(),
-                &count_n.field,
+            return Err(doc.at(
+                &count_f,
                 format!(
                     "must be at most {MAX_TOTAL_CASES}, the most cases a campaign may have, got \
                      {count}"
@@ -1798,9 +1328,8 @@ impl<'a> Cx<'a> {
         }
         let (start_s, stop_s) = (show(start), show(stop));
         if start > stop {
-            return Err(self.err(
-                start_n.span(),
-                &start_n.field,
+            return Err(doc.at(
+                &start_f,
                 format!(
                     "the range is reversed: start = {start_s} is greater than stop = {stop_s}; a \
                      grid range runs upward (swap start and stop)"
@@ -1808,9 +1337,8 @@ impl<'a> Cx<'a> {
             ));
         }
         if start == stop && count > 1 {
-            return Err(self.err(
-                count_n.span(),
-                &count_n.field,
+            return Err(doc.at(
+                &count_f,
                 format!(
                     "start = stop = {start_s} gives a single level, but count = {count}; use \
                      count = 1 (or a fixed value), or widen the range"
@@ -1818,38 +1346,34 @@ impl<'a> Cx<'a> {
             ));
         }
         if start < stop && count == 1 {
-            return Err(self.err(
-                count_n.span(),
-                &count_n.field,
+            return Err(doc.at(
+                &count_f,
                 format!(
                     "count = 1 cannot span start = {start_s} to stop = {stop_s}; use count ≥ 2, or a \
                      fixed value for a single level"
                 ),
             ));
         }
-        let count = usize::try_from(count).map_err(|_| {
-            self.err(
-                count_n.span(),
-                &count_n.field,
-                "is too large for this platform",
-            )
-        })?;
+        let count = usize::try_from(count)
+            .map_err(|_| doc.at(&count_f, "is too large for this platform"))?;
         Ok(Factor::Grid { start, stop, count })
     }
 
-    /// A distribution table. `mean_default`: the mean when `mean` is left out (`None` = the
-    /// mean is required). Every value it can draw must lie in `domain`: the bounds (`min`,
-    /// `max`) of a uniform or truncated normal, and mean ± Z_MAX·sd of a normal.
+    /// A distribution table at `field`. `mean_default`: the mean when `mean` is left out
+    /// (`None` = the mean is required). Every value it can draw must lie in `domain`: the
+    /// bounds (`min`, `max`) of a uniform or truncated normal, and mean ± Z_MAX·sd of a normal.
     fn distribution(
         &self,
-        t: &Tbl<'_, '_>,
+        field: &str,
+        t: &RawDistribution,
         mean_default: Option<f64>,
         domain: Domain,
         unit: &'static str,
     ) -> Res<Distribution> {
-        let Some(kind_node) = t.get("distribution") else {
-            return Err(self.missing(
-                t,
+        let doc = self.doc;
+        let Some(kind) = &t.distribution else {
+            return Err(doc.missing(
+                field,
                 "distribution",
                 format!(
                     "missing `distribution`; a distribution table is e.g. {{ distribution = \
@@ -1858,13 +1382,13 @@ impl<'a> Cx<'a> {
                 ),
             ));
         };
-        let kind = self.choice(&kind_node, DISTRIBUTIONS)?;
+        let kind = self.choice(&format!("{field}.distribution"), kind, DISTRIBUTIONS)?;
         let keys: &[&str] = match kind {
             "uniform" => &["distribution", "min", "max"],
             "normal" => &["distribution", "mean", "sd"],
             _ => &["distribution", "mean", "sd", "min", "max"],
         };
-        self.check_keys_with(t, keys, |key| {
+        doc.check_keys(field, keys, |key| {
             let hint = match (kind, key) {
                 ("normal", "min" | "max") => {
                     "use distribution = \"truncated-normal\" to bound a normal"
@@ -1880,9 +1404,10 @@ impl<'a> Cx<'a> {
             ))
         })?;
 
+        let at = |key: &str| format!("{field}.{key}");
         let missing = |key: &str| {
-            self.missing(
-                t,
+            doc.missing(
+                field,
                 key,
                 format!(
                     "missing `{key}`; distribution = \"{kind}\" takes {}",
@@ -1890,32 +1415,30 @@ impl<'a> Cx<'a> {
                 ),
             )
         };
-        let required = |key: &str| t.get(key).ok_or_else(|| missing(key));
         let bounds = || -> Res<(f64, f64)> {
-            let (min_n, max_n) = (required("min")?, required("max")?);
-            let min = self.number_in(&min_n, domain, unit)?;
-            let max = self.number_in(&max_n, domain, unit)?;
+            let min = t.min.ok_or_else(|| missing("min"))?;
+            let max = t.max.ok_or_else(|| missing("max"))?;
+            let min = self.number_in(&at("min"), min, domain, unit)?;
+            let max = self.number_in(&at("max"), max, domain, unit)?;
             if min >= max {
-                return Err(self.err(
-                    min_n.span(),
-                    &min_n.field,
+                return Err(doc.at(
+                    &at("min"),
                     format!("min = {} must be less than max = {}", show(min), show(max)),
                 ));
             }
             Ok((min, max))
         };
         let mean_sd = || -> Res<(f64, f64)> {
-            let mean = match (t.get("mean"), mean_default) {
-                (Some(n), _) => self.number(&n)?,
+            let mean = match (t.mean, mean_default) {
+                (Some(m), _) => self.number(&at("mean"), m)?,
                 (None, Some(m)) => m,
                 (None, None) => return Err(missing("mean")),
             };
-            let sd_n = required("sd")?;
-            let sd = self.number(&sd_n)?;
+            let sd = t.sd.ok_or_else(|| missing("sd"))?;
+            let sd = self.number(&at("sd"), sd)?;
             if sd <= 0.0 {
-                return Err(self.err(
-                    sd_n.span(),
-                    &sd_n.field,
+                return Err(doc.at(
+                    &at("sd"),
                     format!(
                         "the standard deviation must be greater than 0, got {} (leave the \
                          quantity out, or give it a fixed value, for no spread)",
@@ -1934,7 +1457,7 @@ impl<'a> Cx<'a> {
             "normal" => {
                 let (mean, sd) = mean_sd()?;
                 let d = Distribution::Normal { mean, sd };
-                self.check_draws(t, &d, &Draws::own(domain, unit))?;
+                self.check_draws(field, &d, &Draws::own(domain, unit))?;
                 d
             }
             _ => {
@@ -1945,67 +1468,82 @@ impl<'a> Cx<'a> {
         })
     }
 
-    fn dispersions(&self, top: &Tbl<'_, '_>, bases: &Bases) -> Res<Dispersions> {
+    fn dispersions(&self, raw: Option<&RawDispersions>, bases: &Bases) -> Res<Dispersions> {
         let mut d = Dispersions::default();
-        let Some(t) = self.optional_table(top, "dispersions")? else {
+        let Some(r) = raw else {
             return Ok(d);
         };
-        self.check_keys_with(&t, DISPERSION_KEYS, |key| {
-            FactorName::from_key(key).map(|_| {
-                format!("`{key}` cannot be dispersed; vary it as a factor in [factors] instead")
-            })
-        })?;
-        for (key, n) in t.nodes() {
-            if key == "density_profile" {
-                d.density_profile = self.density_profile(&n)?;
-                continue;
-            }
-            let (domain, unit) = match key {
-                "density_scale_pct" | "mass_pct" | "cd_pct" | "parachute_cd_pct" => {
-                    (Domain::Percent, " %")
+        // In document order, so that the first problem written is the one reported.
+        for (key, _) in self.doc.keys("dispersions") {
+            let field = format!("dispersions.{key}");
+            let (slot, given, domain, unit, flown) = match key.as_str() {
+                "density_profile" => {
+                    d.density_profile = self.density_profile(&field, r.density_profile.as_ref())?;
+                    continue;
                 }
-                "cl_pct" => (Domain::SignedPercent, " %"),
-                "gamma_deg" | "heading_deg" => (Domain::Any, " deg"),
-                "velocity_m_s" => (Domain::Any, " m/s"),
-                _ => unreachable!("keys were checked"),
+                "density_scale_pct" => (
+                    &mut d.density_scale_pct,
+                    &r.density_scale_pct,
+                    Domain::Percent,
+                    " %",
+                    None,
+                ),
+                "mass_pct" => (
+                    &mut d.mass_pct,
+                    &r.mass_pct,
+                    Domain::Percent,
+                    " %",
+                    Some(&bases.mass),
+                ),
+                "cd_pct" => (&mut d.cd_pct, &r.cd_pct, Domain::Percent, " %", None),
+                "parachute_cd_pct" => (
+                    &mut d.parachute_cd_pct,
+                    &r.parachute_cd_pct,
+                    Domain::Percent,
+                    " %",
+                    None,
+                ),
+                "cl_pct" => (&mut d.cl_pct, &r.cl_pct, Domain::SignedPercent, " %", None),
+                "gamma_deg" => (
+                    &mut d.gamma_deg,
+                    &r.gamma_deg,
+                    Domain::Any,
+                    " deg",
+                    Some(&bases.gamma),
+                ),
+                "heading_deg" => (
+                    &mut d.heading_deg,
+                    &r.heading_deg,
+                    Domain::Any,
+                    " deg",
+                    Some(&bases.heading),
+                ),
+                "velocity_m_s" => (
+                    &mut d.velocity_m_s,
+                    &r.velocity_m_s,
+                    Domain::Any,
+                    " m/s",
+                    Some(&bases.velocity),
+                ),
+                // Refused when deserializing.
+                _ => continue,
             };
-            let table = self.table(
-                &n,
-                "a distribution table, e.g. { distribution = \"normal\", sd = 1.0 }",
-            )?;
-            let dist = self.distribution(&table, Some(0.0), domain, unit)?;
+            let Some(t) = given else { continue };
+            let dist = self.distribution(&field, t, Some(0.0), domain, unit)?;
             // What the dispersion is added to or scales must stay physical as flown.
-            let flown = match key {
-                "gamma_deg" => Some(&bases.gamma),
-                "velocity_m_s" => Some(&bases.velocity),
-                "heading_deg" => Some(&bases.heading),
-                "mass_pct" => Some(&bases.mass),
-                _ => None,
-            };
             if let Some(f) = flown {
-                self.check_draws(&table, &dist, f)?;
+                self.check_draws(&field, &dist, f)?;
             }
-            let dist = Some(dist);
-            match key {
-                "density_scale_pct" => d.density_scale_pct = dist,
-                "mass_pct" => d.mass_pct = dist,
-                "cd_pct" => d.cd_pct = dist,
-                "cl_pct" => d.cl_pct = dist,
-                "gamma_deg" => d.gamma_deg = dist,
-                "velocity_m_s" => d.velocity_m_s = dist,
-                "heading_deg" => d.heading_deg = dist,
-                "parachute_cd_pct" => d.parachute_cd_pct = dist,
-                _ => unreachable!("keys were checked"),
-            }
+            *slot = Some(dist);
         }
         Ok(d)
     }
 
-    /// Refuses the distribution of table `t` if a value it can draw ([`support`]: a uniform's
+    /// Refuses the distribution at `field` if a value it can draw ([`support`]: a uniform's
     /// or truncated normal's bounds, mean ± Z_MAX·sd for a normal), taken alone or combined with
     /// the design values it applies to, leaves the domain. The error points at the parameter
     /// to change and says which distributions would fit.
-    fn check_draws(&self, t: &Tbl<'_, '_>, d: &Distribution, w: &Draws) -> Res<()> {
+    fn check_draws(&self, field: &str, d: &Distribution, w: &Draws) -> Res<()> {
         let (dlo, dhi) = support(d);
         let at = |base: f64, x: f64| match &w.flown {
             None => x,
@@ -2084,14 +1622,9 @@ impl<'a> Cx<'a> {
                 format!("keep min and max inside {allowed}"),
             ),
         };
-        let (span, field) = match t.get(key) {
-            Some(n) => (n.span(), n.field),
-            None => (t.span.clone(), t.path(key)),
-        };
         let message = match &w.flown {
             None => format!(
-                "{draws}, but `{}` must be {}; {advice}",
-                t.field,
+                "{draws}, but `{field}` must be {}; {advice}",
                 w.domain.describe(w.unit)
             ),
             Some(f) => {
@@ -2110,40 +1643,35 @@ impl<'a> Cx<'a> {
                 )
             }
         };
-        Err(self.err(span, &field, message))
+        Err(self.doc.at(&format!("{field}.{key}"), message))
     }
 
-    fn density_profile(&self, n: &Node<'_, '_>) -> Res<Option<DensityProfileSpec>> {
+    fn density_profile(
+        &self,
+        field: &str,
+        raw: Option<&RawProfile>,
+    ) -> Res<Option<DensityProfileSpec>> {
+        let doc = self.doc;
         let mut profile = DensityProfileSpec {
             sigma_pct: DEFAULT_SIGMA_PCT.to_vec(),
             correlation_km: DEFAULT_CORRELATION_KM,
         };
-        let t = match n.value() {
-            DeValue::Boolean(true) => return Ok(Some(profile)),
-            DeValue::Boolean(false) => return Ok(None),
-            DeValue::Table(_) => self.table(n, "")?,
-            _ => {
-                return Err(self.type_err(
-                    n,
-                    "true (the default profile), false, or a table { sigma_pct = [[km, %], \
-                     ...], correlation_km = ... }",
-                ))
-            }
+        let t = match raw {
+            Some(RawProfile::Flag(true)) => return Ok(Some(profile)),
+            Some(RawProfile::Flag(false)) | None => return Ok(None),
+            Some(RawProfile::Table(t)) => t,
         };
-        self.check_keys(&t, DENSITY_PROFILE_KEYS)?;
-        if let Some(s) = t.get("sigma_pct") {
-            let rows = self.array(&s, "an array of [altitude_km, sigma_pct] pairs")?;
+        if let Some(rows) = &t.sigma_pct {
+            let s = format!("{field}.sigma_pct");
             if rows.is_empty() {
-                return Err(self.err(
-                    s.span(),
-                    &s.field,
+                return Err(doc.at(
+                    &s,
                     "the table is empty; give at least one [altitude_km, sigma_pct] row",
                 ));
             }
             if rows.len() > MAX_LIST_LEN {
-                return Err(self.err(
-                    s.span(),
-                    &s.field,
+                return Err(doc.at(
+                    &s,
                     format!(
                         "has {} rows; at most {MAX_LIST_LEN} are allowed",
                         rows.len()
@@ -2151,41 +1679,32 @@ impl<'a> Cx<'a> {
                 ));
             }
             let mut table: Vec<(f64, f64)> = Vec::with_capacity(rows.len());
-            for (i, row) in rows.iter().enumerate() {
-                let r = s.element(i, row);
-                let pair = self.array(&r, "an [altitude_km, sigma_pct] pair")?;
-                if pair.len() != 2 {
-                    return Err(self.err(
-                        r.span(),
-                        &r.field,
+            for (i, pair) in rows.iter().enumerate() {
+                let r = format!("{s}[{i}]");
+                let &[alt, sigma] = pair.as_slice() else {
+                    return Err(doc.at(
+                        &r,
                         format!(
                             "expected an [altitude_km, sigma_pct] pair, found {} numbers",
                             pair.len()
                         ),
                     ));
-                }
-                let alt_n = r.element(0, &pair[0]);
-                let sig_n = r.element(1, &pair[1]);
-                let alt = self.number(&alt_n)?;
+                };
+                let (alt_f, sig_f) = (format!("{r}[0]"), format!("{r}[1]"));
+                let alt = self.number(&alt_f, alt)?;
                 if alt < 0.0 {
-                    return Err(self.err(
-                        alt_n.span(),
-                        &alt_n.field,
+                    return Err(doc.at(
+                        &alt_f,
                         format!("altitudes must be ≥ 0 km, got {}", show(alt)),
                     ));
                 }
-                let sigma = self.number(&sig_n)?;
+                let sigma = self.number(&sig_f, sigma)?;
                 if sigma < 0.0 {
-                    return Err(self.err(
-                        sig_n.span(),
-                        &sig_n.field,
-                        format!("sigma must be ≥ 0 %, got {}", show(sigma)),
-                    ));
+                    return Err(doc.at(&sig_f, format!("sigma must be ≥ 0 %, got {}", show(sigma))));
                 }
                 if sigma > MAX_SIGMA_PCT {
-                    return Err(self.err(
-                        sig_n.span(),
-                        &sig_n.field,
+                    return Err(doc.at(
+                        &sig_f,
                         format!(
                             "sigma must be at most {MAX_SIGMA_PCT} % (1σ of ln ρ = 1, a factor e: \
                              beyond any atmosphere model's perturbations), got {}",
@@ -2195,9 +1714,8 @@ impl<'a> Cx<'a> {
                 }
                 if let Some(&(prev, _)) = table.last() {
                     if alt <= prev {
-                        return Err(self.err(
-                            alt_n.span(),
-                            &alt_n.field,
+                        return Err(doc.at(
+                            &alt_f,
                             format!(
                                 "rows not sorted by altitude: {} km follows {} km; list the \
                                  rows by strictly increasing altitude",
@@ -2211,174 +1729,164 @@ impl<'a> Cx<'a> {
             }
             profile.sigma_pct = table;
         }
-        if let Some(c) = t.get("correlation_km") {
-            profile.correlation_km = self.number_in(&c, Domain::Positive, " km")?;
+        if let Some(c) = t.correlation_km {
+            profile.correlation_km = self.number_in(
+                &format!("{field}.correlation_km"),
+                c,
+                Domain::Positive,
+                " km",
+            )?;
         }
         Ok(Some(profile))
     }
 
-    fn integrator(&self, top: &Tbl<'_, '_>) -> Res<IntegratorChoice> {
-        let Some(t) = self.optional_table(top, "integrator")? else {
+    fn integrator(&self, raw: Option<&RawIntegrator>) -> Res<IntegratorChoice> {
+        let doc = self.doc;
+        let Some(t) = raw else {
             return Ok(KernelSettings::default().integrator);
         };
-        self.check_keys(&t, INTEGRATOR_KEYS)?;
-        let method = match t.get("method") {
-            Some(n) => self.choice(&n, INTEGRATOR_METHODS)?,
+        let method = match &t.method {
+            Some(m) => self.choice("integrator.method", m, INTEGRATOR_METHODS)?,
             None => "adaptive",
         };
-        let how = if t.has("method") {
+        let how = if t.method.is_some() {
             ""
         } else {
             " (the default)"
         };
-        match method {
-            "adaptive" => {
-                if let Some(n) = t.get("dt_s") {
-                    return Err(self.err(
-                        n.key.clone(),
-                        &n.field,
+        if method == "adaptive" {
+            if t.dt_s.is_some() {
+                return Err(doc.at_key(
+                    "integrator.dt_s",
+                    format!(
+                        "not applicable: `dt_s` is the step of method = \"rk4\", and the method \
+                         is \"adaptive\"{how}; remove it, or set method = \"rk4\""
+                    ),
+                ));
+            }
+            let mut settings = match KernelSettings::default().integrator {
+                IntegratorChoice::Adaptive(a) => a,
+                IntegratorChoice::Rk4 { .. } => AdaptiveSettings::default(),
+            };
+            if let Some(rtol) = t.rtol {
+                let rtol = self.number("integrator.rtol", rtol)?;
+                if !(rtol > 0.0 && rtol < 1.0) {
+                    return Err(doc.at(
+                        "integrator.rtol",
                         format!(
-                            "not applicable: `dt_s` is the step of method = \"rk4\", and the \
-                             method is \"adaptive\"{how}; remove it, or set method = \"rk4\""
+                            "must be between 0 and 1, both excluded (e.g. 3e-7), got {}",
+                            show(rtol)
                         ),
                     ));
                 }
-                let mut settings = match KernelSettings::default().integrator {
-                    IntegratorChoice::Adaptive(a) => a,
-                    IntegratorChoice::Rk4 { .. } => AdaptiveSettings::default(),
-                };
-                if let Some(n) = t.get("rtol") {
-                    let rtol = self.number(&n)?;
-                    if !(rtol > 0.0 && rtol < 1.0) {
-                        return Err(self.err(
-                            n.span(),
-                            &n.field,
-                            format!(
-                                "must be between 0 and 1, both excluded (e.g. 3e-7), got {}",
-                                show(rtol)
-                            ),
-                        ));
-                    }
-                    settings.rtol = rtol;
-                }
-                Ok(IntegratorChoice::Adaptive(settings))
+                settings.rtol = rtol;
             }
-            _ => {
-                if let Some(n) = t.get("rtol") {
-                    return Err(self.err(
-                        n.key.clone(),
-                        &n.field,
-                        "not applicable: `rtol` is the tolerance of method = \"adaptive\", and \
-                         the method is \"rk4\"; give the fixed step `dt_s` instead",
+            return Ok(IntegratorChoice::Adaptive(settings));
+        }
+        if t.rtol.is_some() {
+            return Err(doc.at_key(
+                "integrator.rtol",
+                "not applicable: `rtol` is the tolerance of method = \"adaptive\", and the \
+                 method is \"rk4\"; give the fixed step `dt_s` instead",
+            ));
+        }
+        let dt_s = match t.dt_s {
+            Some(dt) => {
+                let dt = self.number("integrator.dt_s", dt)?;
+                if !(dt > 0.0 && dt <= MAX_RK4_DT_S) {
+                    return Err(doc.at(
+                        "integrator.dt_s",
+                        format!(
+                            "must be greater than 0 and at most {MAX_RK4_DT_S} s (longer steps \
+                             go unstable under the parachutes and turn landed cases into \
+                             skip-outs), got {}",
+                            show(dt)
+                        ),
                     ));
                 }
-                let dt_s = match t.get("dt_s") {
-                    Some(n) => {
-                        let dt = self.number(&n)?;
-                        if !(dt > 0.0 && dt <= MAX_RK4_DT_S) {
-                            return Err(self.err(
-                                n.span(),
-                                &n.field,
-                                format!(
-                                    "must be greater than 0 and at most {MAX_RK4_DT_S} s (longer \
-                                     steps go unstable under the parachutes and turn landed \
-                                     cases into skip-outs), got {}",
-                                    show(dt)
-                                ),
-                            ));
-                        }
-                        dt
-                    }
-                    None => crate::integrate::DEFAULT_RK4_DT_S,
-                };
-                Ok(IntegratorChoice::Rk4 { dt_s })
+                dt
             }
-        }
+            None => crate::integrate::DEFAULT_RK4_DT_S,
+        };
+        Ok(IntegratorChoice::Rk4 { dt_s })
     }
 
     fn limits(
         &self,
-        top: &Tbl<'_, '_>,
+        raw: Option<&RawLimits>,
         kernel: &mut KernelSettings,
         entry: &EntryRead,
-        factors: &[(FactorName, Factor, Range<usize>)],
+        factors: &[(FactorName, Factor)],
     ) -> Res<()> {
-        let mut skip_node = None;
-        if let Some(t) = self.optional_table(top, "limits")? {
-            self.check_keys(&t, LIMITS_KEYS)?;
-            if let Some(n) = t.get("g_limit") {
-                kernel.g_limit = self.number_in(&n, Domain::Positive, " g")?;
+        let doc = self.doc;
+        let mut skip_given = false;
+        if let Some(t) = raw {
+            if let Some(v) = t.g_limit {
+                kernel.g_limit = self.number_in("limits.g_limit", v, Domain::Positive, " g")?;
             }
-            if let Some(n) = t.get("max_time_s") {
-                kernel.max_time_s = self.number_in(&n, Domain::Positive, " s")?;
+            if let Some(v) = t.max_time_s {
+                kernel.max_time_s =
+                    self.number_in("limits.max_time_s", v, Domain::Positive, " s")?;
             }
-            if let Some(n) = t.get("skip_out_altitude_km") {
-                kernel.skip_out_altitude_m = self.number_in(&n, Domain::Positive, " km")? * 1000.0;
-                skip_node = Some(n);
+            if let Some(v) = t.skip_out_altitude_km {
+                kernel.skip_out_altitude_m =
+                    self.number_in("limits.skip_out_altitude_km", v, Domain::Positive, " km")?
+                        * 1000.0;
+                skip_given = true;
             }
         }
 
         // The highest entry altitude of any case.
-        let altitude_factor = factors.iter().find(|(f, ..)| *f == FactorName::AltitudeKm);
-        let (top_km, what, field, span) = match altitude_factor {
-            Some((_, factor, span)) => {
-                let (_, max) = factor.range();
-                (
-                    max,
-                    "the largest entry altitude of `factors.altitude_km`",
-                    "factors.altitude_km",
-                    span.clone(),
-                )
-            }
+        let altitude_factor = factors.iter().find(|(f, _)| *f == FactorName::AltitudeKm);
+        let (top_km, what, field) = match altitude_factor {
+            Some((_, factor)) => (
+                factor.range().1,
+                "the largest entry altitude of `factors.altitude_km`",
+                "factors.altitude_km",
+            ),
             None => (
                 entry.altitude_km,
-                if entry.altitude_span.is_some() {
+                if doc.has("entry.altitude_km") {
                     "the entry altitude `entry.altitude_km`"
                 } else {
                     "the default entry altitude"
                 },
                 "entry.altitude_km",
-                entry.altitude_span.clone().unwrap_or(0..0),
             ),
         };
         let skip_km = kernel.skip_out_altitude_m / 1000.0;
         if skip_km <= top_km {
             let (top_km, skip_km) = (show(top_km), show(skip_km));
-            return Err(match skip_node {
-                Some(n) => self.err(
-                    n.span(),
-                    &n.field,
+            if skip_given {
+                return Err(doc.at(
+                    "limits.skip_out_altitude_km",
                     format!("must be above {what} ({top_km} km), got {skip_km} km"),
-                ),
-                None => self.err(
-                    span,
-                    field,
-                    format!(
-                        "{top_km} km is not below the skip-out altitude, {skip_km} km (the \
-                         default of `limits.skip_out_altitude_km`); set [limits] \
-                         skip_out_altitude_km above it"
-                    ),
-                ),
+                ));
+            }
+            let message = format!(
+                "{top_km} km is not below the skip-out altitude, {skip_km} km (the default of \
+                 `limits.skip_out_altitude_km`); set [limits] skip_out_altitude_km above it"
+            );
+            return Err(if altitude_factor.is_some() {
+                doc.at_key(field, message)
+            } else {
+                doc.at(field, message)
             });
         }
         Ok(())
     }
 
-    fn physics(&self, top: &Tbl<'_, '_>, kernel: &mut KernelSettings) -> Res<()> {
-        let Some(t) = self.optional_table(top, "physics")? else {
+    fn physics(&self, raw: Option<&RawPhysics>, kernel: &mut KernelSettings) -> Res<()> {
+        let Some(t) = raw else {
             return Ok(());
         };
-        self.check_keys_with(&t, PHYSICS_KEYS, |key| {
-            HEATING_KEYS.contains(&key).then(|| {
-                format!("`{key}` goes in the heating table: heating = {{ {key} = \"...\" }}")
-            })
-        })?;
-        if let Some(n) = t.get("rotating_earth") {
-            kernel.rotating_earth = self.boolean(&n)?;
+        if let Some(v) = t.rotating_earth {
+            kernel.rotating_earth = v;
         }
-        if let Some(n) = t.get("heating_k") {
+        if let Some(v) = t.heating_k {
             kernel.heating_k = self.number_in(
-                &n,
+                "physics.heating_k",
+                v,
                 Domain::PositiveUpTo(
                     MAX_HEATING_K,
                     "the constants of planetary atmospheres are of order 1e-4",
@@ -2386,25 +1894,21 @@ impl<'a> Cx<'a> {
                 " SI",
             )?;
         }
-        if let Some(n) = t.get("descent") {
-            kernel.descent = match self.choice(&n, &["quasi-steady", "full"])? {
+        if let Some(d) = &t.descent {
+            kernel.descent = match self.choice("physics.descent", d, &["quasi-steady", "full"])? {
                 "full" => Descent::Full,
                 _ => Descent::QuasiSteady,
             };
         }
-        if let Some(n) = t.get("heating") {
-            let h = self.table(
-                &n,
-                "a table, e.g. heating = { convective = \"sutton-graves\", radiative = \
-                 \"tauber-sutton\" }",
-            )?;
-            self.check_keys(&h, HEATING_KEYS)?;
-            if let Some(n) = h.get("convective") {
-                let name = self.choice(&n, &ConvectiveModel::NAMES)?;
+        if let Some(h) = &t.heating {
+            if let Some(name) = &h.convective {
+                let name =
+                    self.choice("physics.heating.convective", name, &ConvectiveModel::NAMES)?;
                 kernel.heating.convective = name.parse().expect("a listed name parses");
             }
-            if let Some(n) = h.get("radiative") {
-                let name = self.choice(&n, &RadiativeModel::NAMES)?;
+            if let Some(name) = &h.radiative {
+                let name =
+                    self.choice("physics.heating.radiative", name, &RadiativeModel::NAMES)?;
                 kernel.heating.radiative = name.parse().expect("a listed name parses");
             }
         }
@@ -2414,51 +1918,99 @@ impl<'a> Cx<'a> {
     /// The `[guidance]` section, checked against the target factors of `[factors]`.
     fn guidance(
         &self,
-        top: &Tbl<'_, '_>,
-        factors: &[(FactorName, Factor, Range<usize>)],
+        raw: Option<&RawGuidance>,
+        factors: &[(FactorName, Factor)],
     ) -> Res<GuidanceSpec> {
+        let doc = self.doc;
         let mut g = GuidanceSpec::default();
-        let target_factor = factors.iter().find(|(f, ..)| {
-            matches!(
-                f,
-                FactorName::TargetDownrangeKm | FactorName::TargetCrossrangeKm
-            )
-        });
-        let t = self.optional_table(top, "guidance")?;
-        if let Some(t) = &t {
-            self.check_keys(t, GUIDANCE_KEYS)?;
-            if let Some(n) = t.get("law") {
-                g.law = self.laws(&n)?;
-            }
+        let target_factors: Vec<FactorName> = factors
+            .iter()
+            .map(|(f, _)| *f)
+            .filter(|f| {
+                matches!(
+                    f,
+                    FactorName::TargetDownrangeKm | FactorName::TargetCrossrangeKm
+                )
+            })
+            .collect();
+        if let Some(law) = raw.and_then(|t| t.law.as_ref()) {
+            g.law = self.laws(law)?;
         }
-        let t = match t {
+        let t = match raw {
             Some(t) if g.guided() => t,
-            t => {
+            _ => {
                 // Unguided: nothing else may be given.
-                return self.unguided(t.as_ref(), target_factor).map(|()| g);
+                return self.unguided(target_factors.first().copied()).map(|()| g);
             }
         };
-        let varies_downrange = factors
-            .iter()
-            .any(|(f, ..)| *f == FactorName::TargetDownrangeKm);
-        g.target = Some(self.target(&t, target_factor, varies_downrange)?);
+        g.target = Some(self.target(t.target.as_ref(), &target_factors)?);
         let s = &mut g.settings;
         let deg = |v: f64| v.to_radians();
-        for (key, domain, unit) in [
-            ("cycle_s", Domain::Between(0.1, 60.0), " s"),
-            ("activation_g", Domain::Between(0.001, 1.0), " g"),
-            ("final_bank_deg", Domain::Between(0.0, 180.0), " deg"),
-            ("end_speed_m_s", Domain::Between(100.0, 5000.0), " m/s"),
-            ("predictor_step_s", Domain::Between(0.05, 30.0), " s"),
-            ("deadband_high_deg", Domain::Between(0.0, 30.0), " deg"),
-            ("deadband_low_deg", Domain::Between(0.0, 30.0), " deg"),
-            ("estimator_gain", Domain::Between(0.0, 1.0), ""),
-            ("g_limiter_fraction", Domain::Between(0.0, 1.0), ""),
-            ("bank_rate_deg_s", Domain::Between(0.1, 360.0), " deg/s"),
-            ("bank_accel_deg_s2", Domain::Between(0.1, 3600.0), " deg/s²"),
+        for (key, value, domain, unit) in [
+            ("cycle_s", t.cycle_s, Domain::Between(0.1, 60.0), " s"),
+            (
+                "activation_g",
+                t.activation_g,
+                Domain::Between(0.001, 1.0),
+                " g",
+            ),
+            (
+                "final_bank_deg",
+                t.final_bank_deg,
+                Domain::Between(0.0, 180.0),
+                " deg",
+            ),
+            (
+                "end_speed_m_s",
+                t.end_speed_m_s,
+                Domain::Between(100.0, 5000.0),
+                " m/s",
+            ),
+            (
+                "predictor_step_s",
+                t.predictor_step_s,
+                Domain::Between(0.05, 30.0),
+                " s",
+            ),
+            (
+                "deadband_high_deg",
+                t.deadband_high_deg,
+                Domain::Between(0.0, 30.0),
+                " deg",
+            ),
+            (
+                "deadband_low_deg",
+                t.deadband_low_deg,
+                Domain::Between(0.0, 30.0),
+                " deg",
+            ),
+            (
+                "estimator_gain",
+                t.estimator_gain,
+                Domain::Between(0.0, 1.0),
+                "",
+            ),
+            (
+                "g_limiter_fraction",
+                t.g_limiter_fraction,
+                Domain::Between(0.0, 1.0),
+                "",
+            ),
+            (
+                "bank_rate_deg_s",
+                t.bank_rate_deg_s,
+                Domain::Between(0.1, 360.0),
+                " deg/s",
+            ),
+            (
+                "bank_accel_deg_s2",
+                t.bank_accel_deg_s2,
+                Domain::Between(0.1, 3600.0),
+                " deg/s²",
+            ),
         ] {
-            let Some(n) = t.get(key) else { continue };
-            let v = self.number_in(&n, domain, unit)?;
+            let Some(v) = value else { continue };
+            let v = self.number_in(&format!("guidance.{key}"), v, domain, unit)?;
             match key {
                 "cycle_s" => s.cycle_s = v,
                 "activation_g" => s.activation_g = v,
@@ -2473,27 +2025,27 @@ impl<'a> Cx<'a> {
                 _ => g.limits.accel_rad_s2 = deg(v),
             }
         }
-        if let Some(n) = t.get("max_predictions") {
-            let m = self.integer_at_least(&n, 1)?;
+        if let Some(m) = t.max_predictions {
+            let m = self.at_least("guidance.max_predictions", m, 1)?;
             if m > 100 {
-                return Err(self.err(
-                    n.span(),
-                    &n.field,
+                return Err(doc.at(
+                    "guidance.max_predictions",
                     format!("must be at most 100 predictions a cycle, got {m}"),
                 ));
             }
             s.max_predictions = m as u32;
         }
         if s.deadband_low_rad > s.deadband_high_rad {
-            let n = t
-                .get("deadband_low_deg")
-                .or_else(|| t.get("deadband_high_deg"))
-                .expect("a default pair is ordered");
-            return Err(self.err(
-                n.span(),
-                &n.field,
+            let field = if t.deadband_low_deg.is_some() {
+                "guidance.deadband_low_deg"
+            } else {
+                "guidance.deadband_high_deg"
+            };
+            return Err(doc.at(
+                field,
                 format!(
-                    "the deadband at the end speed ({} deg) must not be wider than the one at                      entry speed, deadband_high_deg ({} deg)",
+                    "the deadband at the end speed ({} deg) must not be wider than the one at \
+                     entry speed, deadband_high_deg ({} deg)",
                     show(s.deadband_low_rad.to_degrees()),
                     show(s.deadband_high_rad.to_degrees())
                 ),
@@ -2503,49 +2055,47 @@ impl<'a> Cx<'a> {
     }
 
     /// `law`: one law's name, or (in a campaign) a list of guiding laws to compare.
-    fn laws(&self, n: &Node<'_, '_>) -> Res<Laws> {
-        let name = |n: &Node<'_, '_>| -> Res<GuidanceLaw> {
+    fn laws(&self, law: &OneOrMany<String>) -> Res<Laws> {
+        let doc = self.doc;
+        let name = |field: &str, s: &str| -> Res<GuidanceLaw> {
             Ok(self
-                .choice(n, &GuidanceLaw::NAMES)?
+                .choice(field, s, &GuidanceLaw::NAMES)?
                 .parse()
                 .expect("a listed name parses"))
         };
-        let DeValue::Array(items) = n.value() else {
-            return Ok(Laws::one(name(n)?));
+        let items = match law {
+            OneOrMany::One(s) => return Ok(Laws::one(name("guidance.law", s)?)),
+            OneOrMany::Many(items) => items,
         };
         if !self.factors {
-            return Err(self.err(
-                n.span(),
-                &n.field,
-                "a mission flies one law: give its name, e.g. law = \"apollo\" (lists of \
-                 laws compare them in a campaign)",
+            return Err(doc.at(
+                "guidance.law",
+                "a mission flies one law: give its name, e.g. law = \"apollo\" (lists of laws \
+                 compare them in a campaign)",
             ));
         }
         let mut laws = Vec::with_capacity(items.len());
         for (i, item) in items.iter().enumerate() {
-            let e = n.element(i, item);
-            let law = name(&e)?;
+            let field = format!("guidance.law[{i}]");
+            let law = name(&field, item)?;
             if law == GuidanceLaw::None {
-                return Err(self.err(
-                    e.span(),
-                    &e.field,
+                return Err(doc.at(
+                    &field,
                     "a list of laws compares guidance laws on one target; \"none\" flies no \
                      target (run the open-loop cases in a campaign of their own)",
                 ));
             }
             if let Some(j) = laws.iter().position(|l| *l == law) {
-                return Err(self.err(
-                    e.span(),
-                    &e.field,
+                return Err(doc.at(
+                    &field,
                     format!("duplicate law \"{law}\" (already law[{j}]); list each law once"),
                 ));
             }
             laws.push(law);
         }
         Laws::from_slice(&laws).ok_or_else(|| {
-            self.err(
-                n.span(),
-                &n.field,
+            doc.at(
+                "guidance.law",
                 format!(
                     "must list at least one law; allowed: {}",
                     quoted(&GuidanceLaw::NAMES[1..])
@@ -2555,23 +2105,16 @@ impl<'a> Cx<'a> {
     }
 
     /// An unguided campaign gives no guidance parameter and no target factor.
-    fn unguided(
-        &self,
-        t: Option<&Tbl<'_, '_>>,
-        target_factor: Option<&(FactorName, Factor, Range<usize>)>,
-    ) -> Res<()> {
-        let stray = t.and_then(|t| {
-            t.nodes()
-                .into_iter()
-                .find(|(k, _)| *k != "law")
-                .map(|(_, n)| (n.key.clone(), n.field))
-        });
-        let stray = stray.or_else(|| {
-            target_factor.map(|(f, _, span)| (span.clone(), format!("factors.{}", f.key())))
-        });
+    fn unguided(&self, target_factor: Option<FactorName>) -> Res<()> {
+        let stray = self
+            .doc
+            .keys("guidance")
+            .into_iter()
+            .find(|(k, _)| k != "law")
+            .map(|(k, _)| format!("guidance.{k}"))
+            .or_else(|| target_factor.map(|f| format!("factors.{}", f.key())));
         match stray {
-            Some((span, field)) => Err(self.err(
-                span,
+            Some(field) => Err(self.doc.at_key(
                 &field,
                 "applies to guided cases only; set [guidance] law = \"predictor-corrector\"",
             )),
@@ -2580,71 +2123,63 @@ impl<'a> Cx<'a> {
     }
 
     /// The guided cases' target: `target = { downrange_km, crossrange_km }` or
-    /// `{ latitude_deg, longitude_deg }`, or the target factors.
-    fn target(
-        &self,
-        t: &Tbl<'_, '_>,
-        factor: Option<&(FactorName, Factor, Range<usize>)>,
-        varies_downrange: bool,
-    ) -> Res<TargetSpec> {
-        let example = "a table, e.g. target = { downrange_km = 3000.0, crossrange_km = 0.0 } or \
-                       target = { latitude_deg = -10.0, longitude_deg = 27.0 }";
+    /// `{ latitude_deg, longitude_deg }`, or the target factors (`factors`: those given).
+    fn target(&self, raw: Option<&RawTarget>, factors: &[FactorName]) -> Res<TargetSpec> {
+        let doc = self.doc;
+        let varies_downrange = factors.contains(&FactorName::TargetDownrangeKm);
         let or_factor = if self.factors {
             ", or factors.target_downrange_km"
         } else {
             ""
         };
-        let need_downrange = |span: Range<usize>, field: &str| {
+        let need_downrange = || {
             let why = if self.factors {
                 "an along-track target needs `downrange_km` (here, or as \
                  factors.target_downrange_km)"
             } else {
                 "an along-track target needs `downrange_km`"
             };
-            self.err(span, field, why)
+            doc.at("guidance.target", why)
         };
-        let Some(n) = t.get("target") else {
-            if factor.is_none() {
-                return Err(self.missing(
-                    t,
+        let Some(tt) = raw else {
+            if factors.is_empty() {
+                return Err(doc.missing(
+                    "guidance",
                     "target",
-                    format!("guided cases need a target: {example}{or_factor}"),
+                    format!("guided cases need a target: {TARGET_EXAMPLE}{or_factor}"),
                 ));
             }
             if !varies_downrange {
-                return Err(need_downrange(t.span.clone(), &t.path("target")));
+                return Err(need_downrange());
             }
             return Ok(TargetSpec::AlongTrack {
                 downrange_km: None,
                 crossrange_km: 0.0,
             });
         };
-        let tt = self.table(&n, example)?;
-        let geographic = GEOGRAPHIC_KEYS.iter().any(|k| tt.has(k));
-        let along = ALONG_TRACK_KEYS.iter().any(|k| tt.has(k));
+        let geographic = tt.latitude_deg.is_some() || tt.longitude_deg.is_some();
+        let along = tt.downrange_km.is_some() || tt.crossrange_km.is_some();
         if geographic && along {
-            return Err(self.err(
-                tt.span.clone(),
-                &tt.field,
+            return Err(doc.at(
+                "guidance.target",
                 "give the target either along the entry track (downrange_km, crossrange_km) or \
                  as a point (latitude_deg, longitude_deg), not both",
             ));
         }
         if geographic {
-            self.check_keys(&tt, GEOGRAPHIC_KEYS)?;
-            if let Some((f, _, span)) = factor {
-                return Err(self.err(
-                    span.clone(),
+            doc.check_keys("guidance.target", GEOGRAPHIC_KEYS, |_| None)?;
+            if let Some(f) = factors.first() {
+                return Err(doc.at_key(
                     &format!("factors.{}", f.key()),
                     "varies a target along the entry track, but `guidance.target` is a fixed \
                      point (latitude_deg, longitude_deg); give one or the other",
                 ));
             }
-            let get = |key: &str, domain: Domain| -> Res<f64> {
-                match tt.get(key) {
-                    Some(n) => self.number_in(&n, domain, " deg"),
-                    None => Err(self.missing(
-                        &tt,
+            let get = |key: &str, value: Option<f64>, domain: Domain| -> Res<f64> {
+                match value {
+                    Some(v) => self.number_in(&format!("guidance.target.{key}"), v, domain, " deg"),
+                    None => Err(doc.missing(
+                        "guidance.target",
                         key,
                         format!(
                             "missing `{key}`: a point target needs latitude_deg and \
@@ -2654,32 +2189,44 @@ impl<'a> Cx<'a> {
                 }
             };
             return Ok(TargetSpec::Geographic {
-                latitude_deg: get("latitude_deg", Domain::Between(-90.0, 90.0))?,
-                longitude_deg: get("longitude_deg", Domain::Any)?,
+                latitude_deg: get(
+                    "latitude_deg",
+                    tt.latitude_deg,
+                    Domain::Between(-90.0, 90.0),
+                )?,
+                longitude_deg: get("longitude_deg", tt.longitude_deg, Domain::Any)?,
             });
         }
-        self.check_keys(&tt, ALONG_TRACK_KEYS)?;
+        doc.check_keys("guidance.target", ALONG_TRACK_KEYS, |_| None)?;
         let mut downrange_km = None;
         let mut crossrange_km = 0.0;
-        for (key, name) in [
-            ("downrange_km", FactorName::TargetDownrangeKm),
-            ("crossrange_km", FactorName::TargetCrossrangeKm),
+        for (key, value, name) in [
+            (
+                "downrange_km",
+                tt.downrange_km,
+                FactorName::TargetDownrangeKm,
+            ),
+            (
+                "crossrange_km",
+                tt.crossrange_km,
+                FactorName::TargetCrossrangeKm,
+            ),
         ] {
-            let Some(n) = tt.get(key) else { continue };
-            if let Some((_, _, span)) = factor.filter(|(f, ..)| *f == name) {
-                let (line, _) = self.line_col(span.start);
-                return Err(self.err(
-                    n.key.clone(),
-                    &n.field,
+            let Some(v) = value else { continue };
+            let field = format!("guidance.target.{key}");
+            if factors.contains(&name) {
+                return Err(doc.at_key(
+                    &field,
                     format!(
-                        "is given both here and as `factors.{}` (line {line}); give it in one \
-                         place: here for one target, in [factors] to vary it",
-                        name.key()
+                        "is given both here and as `factors.{}` (line {}); give it in one place: \
+                         here for one target, in [factors] to vary it",
+                        name.key(),
+                        doc.line_of(&format!("factors.{}", name.key()))
                     ),
                 ));
             }
             let (domain, unit) = factor_domain(name);
-            let v = self.number_in(&n, domain, unit)?;
+            let v = self.number_in(&field, v, domain, unit)?;
             if key == "downrange_km" {
                 downrange_km = Some(v);
             } else {
@@ -2687,7 +2234,7 @@ impl<'a> Cx<'a> {
             }
         }
         if downrange_km.is_none() && !varies_downrange {
-            return Err(need_downrange(tt.span.clone(), &tt.field));
+            return Err(need_downrange());
         }
         Ok(TargetSpec::AlongTrack {
             downrange_km,
@@ -2695,44 +2242,58 @@ impl<'a> Cx<'a> {
         })
     }
 
-    fn output(&self, top: &Tbl<'_, '_>) -> Res<OutputSpec> {
+    fn output(&self, raw: Option<&RawOutput>) -> Res<OutputSpec> {
         let mut out = OutputSpec::default();
-        let Some(t) = self.optional_table(top, "output")? else {
+        let Some(t) = raw else {
             return Ok(out);
         };
-        self.check_keys(&t, OUTPUT_KEYS)?;
-        if let Some(n) = t.get("batch_size") {
-            let b = self.integer_at_least(&n, 1)?;
+        if let Some(b) = t.batch_size {
+            let b = self.at_least("output.batch_size", b, 1)?;
             if b > MAX_BATCH_SIZE {
-                return Err(self.err(
-                    n.span(),
-                    &n.field,
+                return Err(self.doc.at(
+                    "output.batch_size",
                     format!("must be at most {MAX_BATCH_SIZE}, got {b}"),
                 ));
             }
             out.batch_size = b;
         }
-        if let Some(n) = t.get("trajectories") {
-            let tt = self.table(&n, "a table { every = ..., best = ..., interval_s = ... }")?;
-            self.check_keys(&tt, TRAJECTORY_KEYS)?;
-            let mut spec = TrajectorySpec {
-                every: 0,
-                best: false,
-                interval_s: 1.0,
-            };
-            if let Some(e) = tt.get("every") {
-                spec.every = self.unsigned(&e, "a non-negative integer (0 = none)")?;
-            }
-            if let Some(b) = tt.get("best") {
-                spec.best = self.boolean(&b)?;
-            }
-            if let Some(i) = tt.get("interval_s") {
-                spec.interval_s = self.number_in(&i, Domain::Positive, " s")?;
-            }
-            out.trajectories = (spec.every > 0 || spec.best).then_some(spec);
+        if let Some(tt) = &t.trajectories {
+            out.trajectories = self.trajectories(tt)?;
         }
         Ok(out)
     }
+
+    fn trajectories(&self, t: &RawTrajectories) -> Res<Option<TrajectorySpec>> {
+        let mut spec = TrajectorySpec {
+            every: 0,
+            best: t.best.unwrap_or(false),
+            interval_s: 1.0,
+        };
+        if let Some(e) = t.every {
+            spec.every = self.unsigned(
+                "output.trajectories.every",
+                e,
+                "a non-negative integer (0 = none)",
+            )?;
+        }
+        if let Some(i) = t.interval_s {
+            spec.interval_s =
+                self.number_in("output.trajectories.interval_s", i, Domain::Positive, " s")?;
+        }
+        Ok((spec.every > 0 || spec.best).then_some(spec))
+    }
+}
+
+/// The vehicles a spec may list, for messages.
+fn allowed_vehicles(defined: &[Vehicle]) -> String {
+    let mut s = format!("built-in {}", quoted(&BUILTIN_NAMES));
+    if defined.is_empty() {
+        s.push_str(", or a vehicle defined with [[vehicle]]");
+    } else {
+        let names: Vec<&str> = defined.iter().map(|v| v.name.as_str()).collect();
+        s.push_str(&format!(", or defined in [[vehicle]]: {}", quoted(&names)));
+    }
+    s
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -2742,6 +2303,7 @@ impl<'a> Cx<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::PathBuf;
 
     const MINIMAL: &str = r#"
 name = "t"
@@ -2793,18 +2355,6 @@ gamma_deg = [-7.0, -6.0]
     }
 
     #[test]
-    fn line_and_column_are_one_based_in_characters() {
-        let cx = Cx {
-            path: Path::new("x"),
-            text: "ab\nμx = 1\n",
-            factors: true,
-        };
-        assert_eq!(cx.line_col(0), (1, 1));
-        assert_eq!(cx.line_col(3), (2, 1));
-        assert_eq!(cx.line_col(5), (2, 2)); // after the two-byte μ
-    }
-
-    #[test]
     fn display_omits_unknown_parts() {
         let mut e = SpecError {
             path: PathBuf::from("campaigns/x.toml"),
@@ -2841,10 +2391,11 @@ gamma_deg = [-7.0, -6.0]
 
     #[test]
     fn suggestions() {
-        assert_eq!(suggestion("sede", TOP_KEYS), Some("seed"));
-        assert_eq!(suggestion("zzzzzz", TOP_KEYS), None);
+        let top = fields_of::<RawCampaign>();
+        assert_eq!(suggestion("sede", top), Some("seed"));
+        assert_eq!(suggestion("zzzzzz", top), None);
         // A long key costs time linear in its length, not a table of its square.
-        assert_eq!(suggestion(&"x".repeat(100_000), TOP_KEYS), None);
+        assert_eq!(suggestion(&"x".repeat(100_000), top), None);
     }
 
     #[test]
@@ -2884,19 +2435,6 @@ gamma_deg = [-7.0, -6.0]
                 interval_s: 1.0
             })
         );
-    }
-
-    #[test]
-    fn path_at_finds_nested_keys() {
-        let root =
-            DeTable::parse("[[vehicle]]\nname = \"a\"\n[vehicle.parachutes.main]\nc_d = \"x\"\n")
-                .unwrap();
-        let v = &root.get_ref().get("vehicle").unwrap();
-        let DeValue::Array(items) = v.get_ref() else {
-            panic!()
-        };
-        let offset = "[[vehicle]]\nname = \"a\"\n[vehicle.parachutes.main]\nc_d = ".len();
-        assert_eq!(path_at(&items[0], offset), ".parachutes.main.c_d");
     }
 
     #[test]

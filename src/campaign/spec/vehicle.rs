@@ -5,6 +5,7 @@ use std::fmt;
 
 use serde::Deserialize;
 
+use super::document::table;
 use super::limits::{MAX_AREA_M2, MAX_COEFFICIENT, MAX_DEPLOY_MACH, MAX_LENGTH_M};
 use crate::physics::mass;
 use crate::physics::vehicle::{
@@ -66,6 +67,7 @@ pub struct VehicleDef {
     /// Stagnation pressure coefficient of the Newtonian shapes, 0 < C_p,max ≤ 2 (default 2).
     pub cp_max: Option<f64>,
     /// Overrides of the default parachutes.
+    #[serde(default, deserialize_with = "table")]
     pub parachutes: Option<ParachutesDef>,
 }
 
@@ -75,8 +77,10 @@ pub struct VehicleDef {
 #[serde(deny_unknown_fields)]
 pub struct ParachutesDef {
     /// `[parachutes.drogue]`
+    #[serde(default, deserialize_with = "table")]
     pub drogue: Option<ParachuteStageDef>,
     /// `[parachutes.main]`
+    #[serde(default, deserialize_with = "table")]
     pub main: Option<ParachuteStageDef>,
     /// Cut the drogues away when the mains deploy.
     pub release_drogues_at_main: Option<bool>,
