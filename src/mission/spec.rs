@@ -22,11 +22,36 @@ use crate::physics::time::{EarthOrientation, Epoch};
 use crate::physics::vehicle::BUILTIN_NAMES;
 
 /// A number, or a word naming how the number is found.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(untagged)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum NumberOr {
     Number(f64),
     Word(String),
+}
+
+impl<'de> Deserialize<'de> for NumberOr {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        // Not `#[serde(untagged)]`, whose error names no type ("did not match any variant").
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = NumberOr;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number or a word")
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<NumberOr, E> {
+                Ok(NumberOr::Number(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<NumberOr, E> {
+                Ok(NumberOr::Number(v as f64))
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<NumberOr, E> {
+                Ok(NumberOr::Number(v))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<NumberOr, E> {
+                Ok(NumberOr::Word(v.to_string()))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -270,10 +295,14 @@ struct MissionWords;
 
 impl Vocabulary for MissionWords {
     fn expected(&self, field: &str) -> Option<String> {
-        field
-            .starts_with("guidance.")
-            .then(|| CampaignWords.expected(field))
-            .flatten()
+        let words = match field {
+            "escape.dv_m_s" => "a number (m/s) or \"patched-conic\"",
+            "escape.phase_deg" => "a number (degrees) or \"search\"",
+            "correction.dv_m_s" => "a number (m/s) or \"target\"",
+            f if f.starts_with("guidance.") => return CampaignWords.expected(f),
+            _ => return None,
+        };
+        Some(words.to_string())
     }
 }
 

@@ -88,6 +88,11 @@ const BAD: &[(&str, Option<&str>, &str)] = &[
         "unknown field `dv_min_ms` (did you mean `dv_min_m_s`?); allowed in `sweep`: `dv_min_m_s`",
     ),
     (
+        "escape-dv-wrong-type.toml",
+        Some("escape.dv_m_s"),
+        "wrong type: expected a number (m/s) or \"patched-conic\", found an array `[800.0, 820.0]`",
+    ),
+    (
         "wrong-type.toml",
         Some("integrator.rtol"),
         "wrong type: expected a number, found a string `\"1e-11\"`",

@@ -337,12 +337,6 @@ impl<'t> Document<'t> {
         )
     }
 
-    /// `field` (of any type) should have been `expected`: for the validation pass's own type
-    /// rules (a value whose allowed types depend on another).
-    pub fn wrong_type(&self, field: &str, expected: &str) -> SpecError {
-        self.type_error(self.value_span(field), field, expected)
-    }
-
     fn snippet_at(&self, span: Range<usize>) -> String {
         let raw = self.text.get(span).unwrap_or("");
         let first_line = raw.lines().next().unwrap_or("");

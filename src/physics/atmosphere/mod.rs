@@ -131,11 +131,6 @@ pub fn standard_slopes(z_m: f64) -> Slopes {
     composite(z_m, z_m).slopes()
 }
 
-/// d(ln ρ)/dz of the composite model, 1/m (see [`standard_slopes`]).
-pub fn standard_log_density_slope(z_m: f64) -> f64 {
-    standard_slopes(z_m).dln_rho_dz
-}
-
 /// Geometric altitudes where a slope of the composite model jumps, from [`BOTTOM_M`] to
 /// [`TOP_M`] inclusive, ascending. The table puts a node on each.
 pub fn standard_breakpoints_m() -> Vec<f64> {

@@ -176,12 +176,6 @@ impl AtmosphereTable {
         (&self.cubics[k], z - self.starts[k])
     }
 
-    /// ln ρ (ρ in kg/m³) at geometric altitude `z_m`.
-    #[inline]
-    pub fn log_density(&self, z_m: f64) -> f64 {
-        self.density(z_m).ln()
-    }
-
     /// Density, kg/m³; no transcendental function inside the table's range.
     #[inline]
     pub fn density(&self, z_m: f64) -> f64 {

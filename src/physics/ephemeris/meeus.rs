@@ -17,7 +17,9 @@
 use nalgebra::Vector3;
 
 use super::{EphemerisState, MoonEphemeris};
-use crate::physics::time::{mean_obliquity, precession_matrix, r1, J2000_JD, SECONDS_PER_DAY};
+use crate::physics::time::{
+    mean_obliquity, precession_matrix, r1, DAYS_PER_CENTURY, SECONDS_PER_DAY,
+};
 
 /// Half-width of the central difference that gives the velocity, s.
 pub const VELOCITY_HALF_STEP_S: f64 = 60.0;
@@ -218,7 +220,7 @@ pub fn ecliptic_of_date(t: f64) -> (f64, f64, f64) {
 /// Geocentric position of the Moon, ICRF (J2000 equatorial) axes, m, at `tdb_s` TDB seconds
 /// since J2000.
 pub fn moon_position(tdb_s: f64) -> Vector3<f64> {
-    let t = tdb_s / SECONDS_PER_DAY / 36_525.0;
+    let t = tdb_s / SECONDS_PER_DAY / DAYS_PER_CENTURY;
     let (lambda, beta, dist) = ecliptic_of_date(t);
     let (sl, cl) = lambda.sin_cos();
     let (sb, cb) = beta.sin_cos();
@@ -252,14 +254,10 @@ impl MoonEphemeris for MeeusMoon {
     }
 }
 
-/// TDB seconds since J2000 of a TDB Julian day.
-pub fn tdb_seconds_of_jd(jd_tdb: f64) -> f64 {
-    (jd_tdb - J2000_JD) * SECONDS_PER_DAY
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::time::J2000_JD;
 
     #[test]
     fn meeus_example_47a() {
