@@ -371,23 +371,10 @@ pub fn parse_mission_spec(text: &str, path: &Path) -> Result<MissionSpec, SpecEr
             Err(err(field, format!("{x} must be a finite number")))
         }
     };
+    // A value left out takes its default, which is allowed.
     let word = |field: &str, v: &Option<String>, allowed: &[&str], default: &str| {
-        let w = v.clone().unwrap_or_else(|| default.to_string());
-        if allowed.contains(&w.as_str()) {
-            Ok(w)
-        } else {
-            Err(err(
-                field,
-                format!(
-                    "{w:?} is not allowed; use one of {}",
-                    allowed
-                        .iter()
-                        .map(|a| format!("\"{a}\""))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            ))
-        }
+        doc.choice(field, v.as_deref().unwrap_or(default), allowed)
+            .map(str::to_string)
     };
 
     let name = match &raw.name {

@@ -93,6 +93,11 @@ const BAD: &[(&str, Option<&str>, &str)] = &[
         "wrong type: expected a number (m/s) or \"patched-conic\", found an array `[800.0, 820.0]`",
     ),
     (
+        "word-typo.toml",
+        Some("gravity.third_body"),
+        "unknown value \"corect\" (did you mean \"correct\"?); allowed: \"correct\", \"paper\"",
+    ),
+    (
         "wrong-type.toml",
         Some("integrator.rtol"),
         "wrong type: expected a number, found a string `\"1e-11\"`",

@@ -80,10 +80,6 @@ pub trait Vocabulary {
     }
 }
 
-/// No additions.
-pub struct Plain;
-impl Vocabulary for Plain {}
-
 /// The closest of `allowed` to `given`, if it is close enough to be a likely typo.
 pub fn suggestion<'n>(given: &str, allowed: &[&'n str]) -> Option<&'n str> {
     let limit = (given.chars().count() / 3).clamp(1, 3);
@@ -222,6 +218,32 @@ impl<'t> Document<'t> {
     /// The source text of `field`'s value, shortened, for messages.
     pub fn snippet(&self, field: &str) -> String {
         self.snippet_at(self.value_span(field))
+    }
+
+    /// The value `given` of `field`, which must be one of `allowed`.
+    pub fn choice<'n>(
+        &self,
+        field: &str,
+        given: &str,
+        allowed: &[&'n str],
+    ) -> Result<&'n str, SpecError> {
+        allowed
+            .iter()
+            .find(|a| **a == given)
+            .copied()
+            .ok_or_else(|| {
+                let hint = suggestion(given, allowed)
+                    .map(|a| format!(" (did you mean \"{a}\"?)"))
+                    .unwrap_or_default();
+                self.at(
+                    field,
+                    format!(
+                        "unknown value \"{}\"{hint}; allowed: {}",
+                        printable(given),
+                        quoted(allowed)
+                    ),
+                )
+            })
     }
 
     /// Refuses every key of the table `table` that is not in `allowed`: the check for the
@@ -639,6 +661,10 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// No additions.
+    struct Plain;
+    impl Vocabulary for Plain {}
 
     #[test]
     fn serde_messages_are_read() {

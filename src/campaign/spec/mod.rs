@@ -322,8 +322,8 @@ pub mod raw;
 mod vehicle;
 
 pub use document::{
-    backticked, fields_of, quoted, suggestion, table, tables, Document, OneOrMany, Plain,
-    SpecError, Vocabulary,
+    backticked, fields_of, quoted, suggestion, table, tables, Document, OneOrMany, SpecError,
+    Vocabulary,
 };
 pub use file::{line_column, read_data_file, read_spec_file};
 pub use limits::*;

@@ -671,23 +671,6 @@ impl Check<'_> {
         }
         self.unsigned(field, v, "a non-negative integer")
     }
-
-    /// A string from `allowed`.
-    fn choice<'n>(&self, field: &str, s: &str, allowed: &[&'n str]) -> Res<&'n str> {
-        allowed.iter().find(|a| **a == s).copied().ok_or_else(|| {
-            let hint = suggestion(s, allowed)
-                .map(|a| format!(" (did you mean \"{a}\"?)"))
-                .unwrap_or_default();
-            self.doc.at(
-                field,
-                format!(
-                    "unknown value \"{}\"{hint}; allowed: {}",
-                    printable(s),
-                    quoted(allowed)
-                ),
-            )
-        })
-    }
 }
 
 impl Check<'_> {
@@ -1103,7 +1086,7 @@ impl Check<'_> {
                 ),
             ));
         };
-        let kind = self.choice("design.kind", kind, DESIGN_KINDS)?;
+        let kind = self.doc.choice("design.kind", kind, DESIGN_KINDS)?;
         if kind == "grid" {
             if d.samples.is_some() {
                 return Err(doc.at_key(
@@ -1382,7 +1365,9 @@ impl Check<'_> {
                 ),
             ));
         };
-        let kind = self.choice(&format!("{field}.distribution"), kind, DISTRIBUTIONS)?;
+        let kind = self
+            .doc
+            .choice(&format!("{field}.distribution"), kind, DISTRIBUTIONS)?;
         let keys: &[&str] = match kind {
             "uniform" => &["distribution", "min", "max"],
             "normal" => &["distribution", "mean", "sd"],
@@ -1746,7 +1731,9 @@ impl Check<'_> {
             return Ok(KernelSettings::default().integrator);
         };
         let method = match &t.method {
-            Some(m) => self.choice("integrator.method", m, INTEGRATOR_METHODS)?,
+            Some(m) => self
+                .doc
+                .choice("integrator.method", m, INTEGRATOR_METHODS)?,
             None => "adaptive",
         };
         let how = if t.method.is_some() {
@@ -1895,20 +1882,26 @@ impl Check<'_> {
             )?;
         }
         if let Some(d) = &t.descent {
-            kernel.descent = match self.choice("physics.descent", d, &["quasi-steady", "full"])? {
-                "full" => Descent::Full,
-                _ => Descent::QuasiSteady,
-            };
+            kernel.descent =
+                match self
+                    .doc
+                    .choice("physics.descent", d, &["quasi-steady", "full"])?
+                {
+                    "full" => Descent::Full,
+                    _ => Descent::QuasiSteady,
+                };
         }
         if let Some(h) = &t.heating {
             if let Some(name) = &h.convective {
                 let name =
-                    self.choice("physics.heating.convective", name, &ConvectiveModel::NAMES)?;
+                    self.doc
+                        .choice("physics.heating.convective", name, &ConvectiveModel::NAMES)?;
                 kernel.heating.convective = name.parse().expect("a listed name parses");
             }
             if let Some(name) = &h.radiative {
                 let name =
-                    self.choice("physics.heating.radiative", name, &RadiativeModel::NAMES)?;
+                    self.doc
+                        .choice("physics.heating.radiative", name, &RadiativeModel::NAMES)?;
                 kernel.heating.radiative = name.parse().expect("a listed name parses");
             }
         }
@@ -2058,7 +2051,7 @@ impl Check<'_> {
     fn laws(&self, law: &OneOrMany<String>) -> Res<Laws> {
         let doc = self.doc;
         let name = |field: &str, s: &str| -> Res<GuidanceLaw> {
-            Ok(self
+            Ok(doc
                 .choice(field, s, &GuidanceLaw::NAMES)?
                 .parse()
                 .expect("a listed name parses"))
