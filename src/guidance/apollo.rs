@@ -38,6 +38,7 @@ use crate::kernel::{EntryInterface, EntryVehicle};
 use crate::physics::constants::G0_M_S2;
 use crate::physics::density::DensityModel;
 
+use super::canopy::{predicted_miss_m, verdict, Correction};
 use super::geo::central_angle;
 use super::lateral::{
     lift_frame, load_limit_m_s2, next_cycle, steer_in_lift_frame, Corridor, Lateral,
@@ -63,8 +64,9 @@ const MAX_EXIT_GAMMA: f64 = 0.26;
 /// reference starts to skip out, rad (0.5°): at the edge itself its range is unbounded.
 const SKIP_MARGIN: f64 = 0.5 * std::f64::consts::PI / 180.0;
 
-/// A case is `converged` when the final phase's predicted range error, R_togo − R_p, was
-/// within this at its last cycle, m (else `saturated`: the lift could not close it).
+/// The final phase's correction meets its target when the predicted range error,
+/// R_togo − R_p, is within this, m (the case's status is judged at drogue deploy:
+/// [`super::canopy::verdict`]).
 const CONVERGED_M: f64 = 2_000.0;
 
 /// Rows of the velocity table.
@@ -611,7 +613,9 @@ pub struct Apollo<'a, D: DensityModel> {
     last_run: f64,
     load_limit_m_s2: f64,
     pub phase: Phase,
-    pub status: GuidanceStatus,
+    /// What the last cycle's correction found, and the miss predicted at drogue deploy (m).
+    correction: Correction,
+    check_m: Option<f64>,
 }
 
 impl<'a, D: DensityModel> Apollo<'a, D> {
@@ -644,7 +648,8 @@ impl<'a, D: DensityModel> Apollo<'a, D> {
             last_run: f64::NEG_INFINITY,
             load_limit_m_s2: f64::INFINITY,
             phase: Phase::Hold,
-            status: GuidanceStatus::Inactive,
+            correction: Correction::None,
+            check_m: None,
         }
     }
 
@@ -656,6 +661,11 @@ impl<'a, D: DensityModel> Apollo<'a, D> {
 
     pub fn bank_reversals(&self) -> u32 {
         self.lateral.reversals
+    }
+
+    /// How the law ended (see [`GuidanceStatus`]).
+    pub fn status(&self) -> GuidanceStatus {
+        verdict(self.correction, self.check_m)
     }
 
     fn lift_drag(&self) -> f64 {
@@ -789,7 +799,7 @@ impl<'a, D: DensityModel> Apollo<'a, D> {
         if ld.is_nan() || ld <= 1e-6 {
             // No lift to steer with (α 0° on an axisymmetric capsule): the bank is held.
             if load >= self.settings.activation_g * G0_M_S2 {
-                self.status = GuidanceStatus::Saturated;
+                self.correction = Correction::AtBound;
             }
             return self.command;
         }
@@ -845,10 +855,12 @@ impl<'a, D: DensityModel> Apollo<'a, D> {
             _ => lod,
         };
         let c = lod / ld;
-        self.status = if self.range_error_m.abs() < CONVERGED_M {
-            GuidanceStatus::Converged
+        self.correction = if !(-1.0..=1.0).contains(&c) {
+            Correction::AtBound
+        } else if self.range_error_m.abs() < CONVERGED_M {
+            Correction::Met
         } else {
-            GuidanceStatus::Saturated
+            Correction::Unmet
         };
         self.lateral.update(&self.settings, &self.target, y);
         // A non-finite command (a sensed drag of 0 in upcontrol, say) keeps the last one.
@@ -867,6 +879,13 @@ impl<D: DensityModel> BankControl for Apollo<'_, D> {
     fn update(&mut self, t: f64, y: &EntryState, sensed: Sensed) -> f64 {
         self.last_run = t;
         steer_in_lift_frame(self.roll, sensed, |s| self.steer(y, s))
+    }
+
+    fn finish(&mut self, t: f64, y: &EntryState) {
+        if self.correction != Correction::None {
+            let (v, p) = (&self.vehicle, self.planet);
+            self.check_m = predicted_miss_m(v, p, self.air, &self.target, t, y);
+        }
     }
 }
 

@@ -74,7 +74,7 @@ pub fn fly_guided<D: DensityModel, S: Sink<TrajectorySample>>(
             )
             .with_load_limit(kernel.g_limit);
             let r = simulate_controlled(case, kernel, air, sink, &mut law, g.limits);
-            let o = outcome(&r, law.bank_reversals(), law.status, law.predictions);
+            let o = outcome(&r, law.bank_reversals(), law.status(), law.predictions);
             (r, o)
         }
         Law::Apollo(Some(reference)) => {
@@ -89,7 +89,7 @@ pub fn fly_guided<D: DensityModel, S: Sink<TrajectorySample>>(
             )
             .with_load_limit(kernel.g_limit);
             let r = simulate_controlled(case, kernel, air, sink, &mut law, g.limits);
-            let o = outcome(&r, law.bank_reversals(), law.status, 0);
+            let o = outcome(&r, law.bank_reversals(), law.status(), 0);
             (r, o)
         }
         Law::Apollo(None) => {

@@ -18,6 +18,7 @@
 
 pub use crate::physics::geo;
 pub mod apollo;
+pub mod canopy;
 mod fly;
 mod lateral;
 pub mod predictor_corrector;

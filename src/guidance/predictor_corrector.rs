@@ -24,7 +24,7 @@
 //! State knowledge is perfect (no navigation error); the vehicle model is the nominal one.
 
 use crate::dynamics::entry::{
-    AeroConfig, Canopy, EntryDynamics, EntryState, Planet, GAMMA, H, LAT, LON, V,
+    AeroConfig, EntryDynamics, EntryState, Planet, GAMMA, H, LAT, LON, V,
 };
 use crate::integrate::advance;
 use crate::kernel::control::{Actuator, ActuatorLimits, BankControl, Sensed};
@@ -33,6 +33,7 @@ use crate::physics::constants::G0_M_S2;
 use crate::physics::density::DensityModel;
 use crate::physics::heating::Radiative;
 
+use super::canopy::{canopy_splash, predicted_miss_m, verdict, Correction};
 use super::geo::{central_angle, wrap_pi};
 use super::lateral::{
     lift_frame, load_limit_m_s2, next_cycle, steer_in_lift_frame, Corridor, Lateral,
@@ -107,17 +108,26 @@ impl Default for GuidanceSettings {
 }
 
 named_enum! {
-    /// How the law ended.
+    /// How the law ended, judged at the end of guidance (drogue deploy) by
+    /// [`super::canopy::verdict`].
     #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
     pub enum GuidanceStatus {
-        /// Never activated (the air never got thick enough), or not guided.
+        /// Never activated (the air never got thick enough, or the case began below the
+        /// drogue deploy speed), or not guided.
         Inactive = "inactive",
-        /// The last corrections met the target's range.
+        /// The splashdown predicted on board at drogue deploy is within
+        /// [`super::canopy::CONVERGED_M`] of the target.
         Converged = "converged",
-        /// σ₀ held at 0° (full lift up, still short) or 180° (full lift down, still long).
+        /// Not converged, with the command held at a bound of its authority at the last
+        /// correction: full lift up still short, full lift down still long, no lift.
         Saturated = "saturated",
-        /// The predictions gave no usable range error.
+        /// Not converged, the last correction having no usable prediction (or, for Apollo's
+        /// law, no reference).
         NoSolution = "no_solution",
+        /// Not converged otherwise: the corrections did not keep up (too long a cycle, too
+        /// few predictions, the load limiter overriding them), or the flight ended before
+        /// drogue deploy so that no end-of-guidance check was made.
+        NotConverged = "not_converged",
     }
 }
 
@@ -178,7 +188,9 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
     trial: usize,
     /// The limiter's σ₀ of the last cycle (NaN: it did not act).
     limited_sigma0: f64,
-    pub status: GuidanceStatus,
+    /// What the last correction found, and the miss predicted at drogue deploy (m).
+    correction: Correction,
+    check_m: Option<f64>,
     pub predictions: u64,
     pub cycles: u64,
 }
@@ -222,7 +234,8 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             trials: [(f64::NAN, 0.0); TRIALS],
             trial: 0,
             limited_sigma0: f64::NAN,
-            status: GuidanceStatus::Inactive,
+            correction: Correction::None,
+            check_m: None,
             predictions: 0,
             cycles: 0,
         }
@@ -341,47 +354,9 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
                 break;
             }
         }
-        // Drogues: no lift, their drag added over their fill, to Mach 0.5.
-        let mut sys = self.dynamics(&air, cd, 0.0, 0.0);
-        sys.aero.canopy = Some(Canopy {
-            deploy_time_s: t,
-            cd_area_m2: v.drogue.cd_area_m2,
-            fill_time_s: v.drogue.fill_time_s,
-        });
-        let dt = 0.5 * s.predictor_step_s;
-        while y[H] > 0.0 && t < t_end {
-            let (_, a) = self.air.density_and_sound_speed(y[H]);
-            if y[V] <= v.main.deploy_mach * a {
-                break;
-            }
-            y = advance(&sys, t, &y, dt);
-            t += dt;
-        }
-        // Mains: their drag area grows over the fill, and the capsule is carried on during it
-        // (about half a kilometre at 11 km/s entries); after it the fall is near vertical.
-        let cd_mains = if v.release_drogues_at_main {
-            cd
-        } else {
-            cd + v.drogue.cd_area_m2
-        };
-        let mut sys = self.dynamics(&air, cd_mains, 0.0, 0.0);
-        sys.aero.canopy = Some(Canopy {
-            deploy_time_s: t,
-            cd_area_m2: v.main.cd_area_m2,
-            fill_time_s: v.main.fill_time_s,
-        });
-        let t_open = t + v.main.fill_time_s;
-        while y[H] > 0.0 && t < t_open {
-            let dt = (t_open - t).min(0.2);
-            y = advance(&sys, t, &y, dt);
-            t += dt;
-        }
-        y.iter()
-            .all(|x| x.is_finite())
-            .then_some(Predicted::Splash {
-                lat: y[LAT],
-                lon: y[LON],
-            })
+        // Under the canopies: the flight computer's one prediction of them.
+        canopy_splash(v, self.planet, &air, t, &y, 0.5 * s.predictor_step_s)
+            .map(|(lat, lon)| Predicted::Splash { lat, lon })
     }
 
     /// Range error of a prediction, as a central angle (positive: long; leaving for good
@@ -416,11 +391,11 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         };
         let x0 = self.sigma0;
         let Some(f0) = eval(self, x0) else {
-            self.status = GuidanceStatus::NoSolution;
+            self.correction = Correction::NoAnswer;
             return;
         };
         if f0.abs() < TOL {
-            self.status = GuidanceStatus::Converged;
+            self.correction = Correction::Met;
             return;
         }
         let usable = |slope: f64| slope.is_finite() && slope < 0.0;
@@ -432,10 +407,10 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             if dx.abs() < TRACK_STEP {
                 self.slope_age += 1;
                 let x = (x0 + dx).clamp(0.0, PI);
-                self.status = if x == x0 {
-                    GuidanceStatus::Saturated
+                self.correction = if x == x0 {
+                    Correction::AtBound
                 } else {
-                    GuidanceStatus::Converged
+                    Correction::Met
                 };
                 self.sigma0 = x;
                 return;
@@ -458,17 +433,17 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             if b == a {
                 // At a bound with the error still of one sign.
                 self.sigma0 = a;
-                self.status = GuidanceStatus::Saturated;
+                self.correction = Correction::AtBound;
                 return;
             }
             if left.get() == 0 {
                 self.sigma0 = a;
-                self.status = GuidanceStatus::Converged;
+                self.correction = Correction::Unmet;
                 return;
             }
             let Some(f) = eval(self, b) else {
                 self.sigma0 = a;
-                self.status = GuidanceStatus::NoSolution;
+                self.correction = Correction::NoAnswer;
                 return;
             };
             fb = f;
@@ -481,7 +456,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             }
             if fb.abs() < TOL {
                 self.sigma0 = b;
-                self.status = GuidanceStatus::Converged;
+                self.correction = Correction::Met;
                 return;
             }
             if fb.signum() != fa.signum() {
@@ -517,7 +492,11 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             }
         }
         self.sigma0 = if fa.abs() < fb.abs() { a } else { b };
-        self.status = GuidanceStatus::Converged;
+        self.correction = if fa.abs().min(fb.abs()) < TOL {
+            Correction::Met
+        } else {
+            Correction::Unmet
+        };
     }
 
     /// Keeps the peak load of the prediction just made at σ₀ = `x`.
@@ -614,6 +593,11 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
     pub fn bank_reversals(&self) -> u32 {
         self.lateral.reversals
     }
+
+    /// How the law ended (see [`GuidanceStatus`]).
+    pub fn status(&self) -> GuidanceStatus {
+        verdict(self.correction, self.check_m)
+    }
 }
 
 impl<D: DensityModel> BankControl for PredictorCorrector<'_, D> {
@@ -623,6 +607,17 @@ impl<D: DensityModel> BankControl for PredictorCorrector<'_, D> {
 
     fn update(&mut self, t: f64, y: &EntryState, sensed: Sensed) -> f64 {
         steer_in_lift_frame(self.roll, sensed, |s| self.steer(t, y, s))
+    }
+
+    fn finish(&mut self, t: f64, y: &EntryState) {
+        if self.correction == Correction::None {
+            return;
+        }
+        let air = Scaled {
+            air: self.air,
+            gain: self.density_gain,
+        };
+        self.check_m = predicted_miss_m(&self.vehicle, self.planet, &air, &self.target, t, y);
     }
 }
 
@@ -677,6 +672,15 @@ impl<D: DensityModel> PredictorCorrector<'_, D> {
         self.trials = [(f64::NAN, 0.0); TRIALS];
         self.correct(t, y, budget);
         let mag = self.limit_load(t, y, self.sigma0, self.settings.max_predictions);
+        if mag < self.sigma0 {
+            // The limiter overrides the corrector: full lift up is the bound of what the load
+            // allows; anything between leaves the range error unmet.
+            self.correction = if mag == 0.0 {
+                Correction::AtBound
+            } else {
+                Correction::Unmet
+            };
+        }
         self.command = self.lateral.sign * mag;
         self.command
     }

@@ -25,6 +25,10 @@ pub trait BankControl {
     /// Runs the law at `t` on the state `y` (as [`crate::dynamics::entry::EntryState`]) and
     /// what is sensed; returns the bank command, rad (σ > 0 banks right).
     fn update(&mut self, t: f64, y: &crate::dynamics::entry::EntryState, sensed: Sensed) -> f64;
+
+    /// Told once when guidance ends at drogue deploy, at `(t, y)`: lift is gone, nothing the
+    /// law does from here steers (a law checks there where it is taking the capsule).
+    fn finish(&mut self, _t: f64, _y: &crate::dynamics::entry::EntryState) {}
 }
 
 impl<T: BankControl + ?Sized> BankControl for &mut T {
@@ -35,6 +39,10 @@ impl<T: BankControl + ?Sized> BankControl for &mut T {
 
     fn update(&mut self, t: f64, y: &crate::dynamics::entry::EntryState, sensed: Sensed) -> f64 {
         (**self).update(t, y, sensed)
+    }
+
+    fn finish(&mut self, t: f64, y: &crate::dynamics::entry::EntryState) {
+        (**self).finish(t, y)
     }
 }
 
@@ -111,11 +119,17 @@ impl Actuator {
             self.rate_rad_s = 0.0;
             return;
         }
-        // The fastest rate from which the bank can still stop on the command, for a rate
-        // that changes once a tick (the discrete form of √(2 a |Δσ|)).
-        let half = 0.5 * l.accel_rad_s2 * dt;
-        let stoppable = (half * half + 2.0 * l.accel_rad_s2 * err.abs()).sqrt() - half;
-        let want = err.signum() * stoppable.min(l.rate_rad_s);
+        // The fastest rate r' for this tick from which the bank can still stop on the
+        // command: this tick covers (r + r')·dt/2 (the trapezoid of a rate changed once a
+        // tick), and stopping from r' at the acceleration limit covers r'²/(2a) more, so
+        // r'²/(2a) + r'·dt/2 + r·dt/2 ≤ |Δσ| (the discrete form of √(2 a |Δσ|); leaving out
+        // the r·dt/2 of the present rate overshoots every command by about 1°).
+        let a = l.accel_rad_s2;
+        let half = 0.5 * a * dt;
+        let toward = self.rate_rad_s * err.signum();
+        let room = (half * half + 2.0 * a * err.abs() - a * toward * dt).max(0.0);
+        let stoppable = room.sqrt() - half;
+        let want = err.signum() * stoppable.max(0.0).min(l.rate_rad_s);
         let dv = (want - self.rate_rad_s).clamp(-l.accel_rad_s2 * dt, l.accel_rad_s2 * dt);
         let new_rate = self.rate_rad_s + dv;
         self.bank_rad += 0.5 * (self.rate_rad_s + new_rate) * dt;
@@ -152,7 +166,43 @@ mod tests {
         }
         assert_eq!(a.bank_rad, a.command_rad);
         // Time-optimal 120° at 20°/s and 10°/s²: 2 s up to speed (20° covered), 4 s at speed
-        // (80°), 2 s down (20°): 8 s. Rates changed once per 0.1 s tick give 9.0 s.
-        assert!((8.0..9.2).contains(&t), "{t}");
+        // (80°), 2 s down (20°): 8 s; rates changed once per 0.1 s tick land within a tick.
+        assert!((7.9 - 1e-9..8.1 + 1e-9).contains(&t), "{t}");
+    }
+
+    /// The bank never passes its command (a stop within the acceleration limit is always
+    /// possible from rest or from a rate toward the command that the law itself reached),
+    /// whatever the angle, the direction and the rate it starts with.
+    #[test]
+    fn no_slew_overshoots_its_command() {
+        let limits = ActuatorLimits::default();
+        for (from, to, rate) in [
+            (0.0, 180.0, 0.0),
+            (0.0, -180.0, 0.0),
+            (60.0, -60.0, 0.0),
+            (-170.0, 180.0, 0.0),
+            (10.0, 11.0, 0.0),
+            (0.0, 0.5, 0.0),
+            (0.0, 90.0, 0.0),
+            (30.0, 120.0, 15.0),
+            (30.0, 120.0, -20.0),
+            (-45.0, 45.0, 5.0),
+        ] {
+            let mut a = Actuator::new(limits, f64::to_radians(from));
+            a.rate_rad_s = f64::to_radians(rate);
+            a.command_rad = f64::to_radians(to);
+            let sign = (a.command_rad - a.bank_rad).signum();
+            let mut ticks = 0;
+            while a.slewing() {
+                a.tick(limits.tick_s);
+                let past = (a.bank_rad - a.command_rad) * sign;
+                assert!(
+                    past <= 1e-12,
+                    "{from}° -> {to}° from {rate}°/s: {past} rad past"
+                );
+                ticks += 1;
+                assert!(ticks < 1000, "never settles");
+            }
+        }
     }
 }

@@ -17,6 +17,7 @@
 //! `tests/suite/descent.rs` and `docs/performance.md`.
 
 use crate::dynamics::entry::{EntryDynamics, EntryState, GAMMA, H, HEAT, LAT, LON, V};
+use crate::integrate::events::locate_zero;
 use crate::integrate::{
     AdaptiveSettings, DormandPrince54, IntegrationError, OdeSystem, Propagator, State, Stats,
 };
@@ -96,20 +97,25 @@ pub fn ready<D: DensityModel>(dyn_: &EntryDynamics<'_, D>, t: f64, y: &EntryStat
         && y[V] * y[GAMMA].cos().abs() < HORIZONTAL_SPEED_M_S + (ve * ve + vn * vn).sqrt()
 }
 
-/// The end of a descent: splash time and state, and the work it took.
+/// The end of a descent: its time and state, how it ended, and the work it took.
 pub struct Splash {
     pub time_s: f64,
     pub state: EntryState,
+    /// True when the water was reached; false when the flight-time limit came first (the
+    /// state is then the one at the limit, still in the air).
+    pub landed: bool,
     pub stats: Stats,
 }
 
-/// Flies the quasi-steady descent from `(t, y)` to h = 0. `on_step` receives (t, state) after
-/// each accepted step, for time histories.
+/// Flies the quasi-steady descent from `(t, y)` to h = 0, or to the time `t_limit_s` if that
+/// comes first (the flight-time limit holds under the mains as in the full integration).
+/// `on_step` receives (t, state) after each accepted step, for time histories.
 pub fn descend<D: DensityModel>(
     dyn_: &EntryDynamics<'_, D>,
     t: f64,
     y: &EntryState,
     rtol: f64,
+    t_limit_s: f64,
     mut on_step: impl FnMut(f64, &EntryState),
 ) -> Result<Splash, IntegrationError> {
     let h0 = y[H];
@@ -126,6 +132,14 @@ pub fn descend<D: DensityModel>(
     );
     let mut z = State::<N>::from([t, y[LON], y[LAT], y[HEAT]]);
     let mut s = 0.0;
+    if t >= t_limit_s {
+        return Ok(Splash {
+            time_s: t,
+            state: *y,
+            landed: false,
+            stats: prop.stats(),
+        });
+    }
     let state_at = |s: f64, z: &State<N>| {
         let h = h0 - s;
         let (v, ve, vn) = quasi_steady_velocity(dyn_, t, h, z[2]);
@@ -142,6 +156,23 @@ pub fn descend<D: DensityModel>(
     };
     while s < h0 {
         let step = prop.step(&sys, s, &z, h0)?;
+        if step.y1[0] >= t_limit_s {
+            // Time grows with the altitude fallen (dt/dh = 1/V > 0): the one crossing of the
+            // limit, on the step's dense output.
+            let g = |x: f64| step.eval_component(x, 0) - t_limit_s;
+            let (g0, g1) = (step.y0[0] - t_limit_s, step.y1[0] - t_limit_s);
+            let at = locate_zero(g, step.t0, step.t1(), g0, g1, 1e-6);
+            let mut zl = step.eval(at);
+            zl[0] = t_limit_s;
+            let state = state_at(at, &zl);
+            on_step(t_limit_s, &state);
+            return Ok(Splash {
+                time_s: t_limit_s,
+                state,
+                landed: false,
+                stats: prop.stats(),
+            });
+        }
         s = step.t1();
         z = step.y1;
         on_step(z[0], &state_at(s, &z));
@@ -149,6 +180,7 @@ pub fn descend<D: DensityModel>(
     Ok(Splash {
         time_s: z[0],
         state: state_at(h0, &z),
+        landed: true,
         stats: prop.stats(),
     })
 }

@@ -213,8 +213,15 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> EntryFlight
         });
     }
 
-    /// Opens the next canopy at `(t, y)` and starts the new phase.
+    /// Opens the next canopy at `(t, y)` and starts the new phase. Lift is gone: guidance
+    /// has nothing left to steer, whether the canopy opens on a Mach crossing or at once (a
+    /// case that starts below the deploy Mach number).
     fn deploy(&mut self, t: f64, y: &EntryState) {
+        if self.phase == Phase::Entry && self.guided {
+            self.control.finish(t, y);
+        }
+        self.next_guidance = f64::INFINITY;
+        self.next_tick = f64::INFINITY;
         self.phase = deploy(
             self.phase,
             t,
@@ -248,6 +255,18 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> EntryFlight
         let ya = step.eval(ta);
         if self.dyn_.load_factor(ta, &ya) < SKIP_LOAD_G {
             self.skip_apogee_m = Some(self.skip_apogee_m.map_or(ya[H], |h| h.max(ya[H])));
+        }
+    }
+
+    /// The flight-time limit reached at `y`: one rule for the full equations and the
+    /// quasi-steady descent alike.
+    fn time_limit(&mut self, y: &EntryState) {
+        if y[H] > self.case.entry.altitude_m {
+            self.r.status = Status::SkipOut;
+            self.r.message = Some("still above the entry interface at the time limit".into());
+        } else {
+            self.r.status = Status::TimeLimit;
+            self.r.message = Some("flight-time limit reached inside the atmosphere".into());
         }
     }
 
@@ -297,13 +316,7 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
             }
         }
         if t >= self.settings.max_time_s {
-            if y[H] > self.case.entry.altitude_m {
-                self.r.status = Status::SkipOut;
-                self.r.message = Some("still above the entry interface at the time limit".into());
-            } else {
-                self.r.status = Status::TimeLimit;
-                self.r.message = Some("flight-time limit reached inside the atmosphere".into());
-            }
+            self.time_limit(y);
             return Next::Stop;
         }
         Next::Continue
@@ -424,7 +437,8 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
                     let rtol = rtol_of(self.settings);
                     let (dyn_, phase, bank) = (&self.dyn_, self.phase, &self.actuator);
                     let (sink, sink_stop) = (&mut self.sink, &mut self.sink_stop);
-                    let done = descent::descend(dyn_, *t, y, rtol, |ts, ys| {
+                    let limit = self.settings.max_time_s;
+                    let done = descent::descend(dyn_, *t, y, rtol, limit, |ts, ys| {
                         offer(sink, sink_stop, SINK, || sample(dyn_, phase, bank, ts, ys))
                     });
                     match done {
@@ -432,7 +446,11 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
                             self.extra = s.stats;
                             *t = s.time_s;
                             *y = s.state;
-                            land(&mut self.r, *t, y, e, self.dyn_.planet.radius_m);
+                            if s.landed {
+                                land(&mut self.r, *t, y, e, self.dyn_.planet.radius_m);
+                            } else {
+                                self.time_limit(y);
+                            }
                         }
                         Err(err) => {
                             self.r.status = Status::Failed;
@@ -471,9 +489,6 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
                 Next::Stop
             }
             Some(Event::Deploy) => {
-                // Lift is gone: guidance has nothing left to steer.
-                self.next_guidance = f64::INFINITY;
-                self.next_tick = f64::INFINITY;
                 self.deploy(*t, y);
                 self.record(*t, y);
                 Next::Restart
@@ -707,8 +722,10 @@ fn sample<D: DensityModel>(
             (c + r) / J_M2_PER_J_CM2
         },
         heat_load_j_cm2: (y[HEAT] + y[HEAT_RAD]) / J_M2_PER_J_CM2,
-        bank_deg: bank.bank_rad.to_degrees(),
-        bank_command_deg: bank.command_rad.to_degrees(),
+        // A bank steered the short way round may pass ±180° (a negative-lift trim's lift
+        // down): the same attitude, reported in (−180°, 180°].
+        bank_deg: wrap_deg(bank.bank_rad.to_degrees()),
+        bank_command_deg: wrap_deg(bank.command_rad.to_degrees()),
     }
 }
 

@@ -110,3 +110,57 @@ fn quasi_steady_descent_matches_the_full_integration() {
          {worst_d:.2} m, speed {worst_v:.1e} m/s"
     );
 }
+
+/// The flight-time limit ends a case under the mains as it does anywhere else: at the limit,
+/// `time_limit`, not survivable, in the quasi-steady descent as in the full integration, and
+/// both at the same place in the air (the two descent models agree to metres there).
+#[test]
+fn the_time_limit_holds_under_the_mains_in_both_descent_models() {
+    use reentry::kernel::{simulate_recorded, TrajectorySample};
+    let air = standard_table();
+    let case = EntryCase {
+        vehicle: EntryVehicle::at_alpha(&builtin("truncated-sphere").unwrap(), -0.0614),
+        entry: EntryInterface {
+            gamma_rad: f64::to_radians(-6.13),
+            heading_rad: f64::to_radians(35.0),
+            latitude_rad: f64::to_radians(-20.0),
+            ..EntryInterface::default()
+        },
+        bank_rad: 0.0,
+    };
+    // Without a limit this case splashes at about 1,780 s; the mains are full and the
+    // quasi-steady descent has taken over well before 600 s.
+    let free = simulate(&case, &KernelSettings::default(), air);
+    assert_eq!(free.status, Status::Landed);
+    let limit = 600.0;
+    assert!(free.main_time_s.unwrap() + 15.0 < limit && limit < free.splash_time_s.unwrap());
+    let mut ends = Vec::new();
+    for descent in [Descent::QuasiSteady, Descent::Full] {
+        let k = KernelSettings {
+            max_time_s: limit,
+            descent,
+            ..KernelSettings::default()
+        };
+        let mut samples: Vec<TrajectorySample> = Vec::new();
+        let r = simulate_recorded(&case, &k, air, &mut samples);
+        assert_eq!(r.status, Status::TimeLimit, "{descent:?}: {:?}", r.message);
+        assert!(!r.survivable);
+        assert!(r.splash_time_s.is_none() && r.downrange_km.is_none());
+        assert!((r.final_time_s - limit).abs() < 1e-9, "{}", r.final_time_s);
+        let last = samples.last().unwrap();
+        assert!(
+            (last.time_s - limit).abs() < 1e-9,
+            "{descent:?}: {}",
+            last.time_s
+        );
+        assert!(
+            last.altitude_m > 1_000.0,
+            "{descent:?}: {}",
+            last.altitude_m
+        );
+        ends.push((last.altitude_m, last.latitude_deg, last.longitude_deg));
+    }
+    let dh = (ends[0].0 - ends[1].0).abs();
+    let dd = distance_m((ends[0].1, ends[0].2), (ends[1].1, ends[1].2));
+    assert!(dh < 5.0 && dd < 5.0, "altitude {dh} m, place {dd} m apart");
+}

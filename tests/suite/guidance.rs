@@ -468,3 +468,121 @@ fn the_comparison_campaign_flies_both_laws_on_the_same_cases() {
     let (figs, _) = plot(&out);
     assert!(figs.join("laws.png").is_file());
 }
+
+/// Great-circle distance in km between a splashdown (degrees) and a target (radians): the
+/// miss recomputed here, independently of the law and of the outcome's own geometry.
+fn haversine_km(lat_deg: f64, lon_deg: f64, t: &Target) -> f64 {
+    let (p1, l1) = (lat_deg.to_radians(), lon_deg.to_radians());
+    let (p2, l2) = (t.latitude_rad, t.longitude_rad);
+    let s = ((p2 - p1) / 2.0).sin().powi(2) + p1.cos() * p2.cos() * ((l2 - l1) / 2.0).sin().powi(2);
+    2.0 * EARTH_RADIUS_M / 1e3 * s.sqrt().asin()
+}
+
+/// `guidance_status` describes the outcome: on a table of entries at other headings and
+/// latitudes, ranges from direct to long skips and guidance cycles from 1 s to 50 s (where
+/// the law's last correction comes long before the end), a case is `converged` exactly when
+/// it lands on target. The truth flies the onboard models here, so what the end-of-guidance
+/// prediction leaves out (the descent under the open mains, a few hundred metres) is all that
+/// separates the prediction from the splashdown: within the 2 km tolerance, ±1 km.
+#[test]
+fn converged_means_on_target_whatever_the_cycle_heading_or_range() {
+    use reentry::guidance::canopy::CONVERGED_M;
+    let tol_km = CONVERGED_M / 1e3;
+    let (mut converged, mut not) = (0, 0);
+    for (gamma, heading, lat, down, cycle) in [
+        (-6.13, 37.0, 20.0, 3_000.0, 1.0),
+        (-6.5, 200.0, -35.0, 2_000.0, 1.0),
+        (-6.13, 120.0, 50.0, 5_000.0, 1.0),
+        (-5.5, 90.0, 10.0, 8_000.0, 1.0),
+        (-6.13, 37.0, 20.0, 3_000.0, 10.0),
+        (-6.5, 37.0, 20.0, 2_000.0, 30.0),
+        (-5.5, 37.0, 20.0, 2_000.0, 40.0),
+        (-6.5, 300.0, -10.0, 5_000.0, 50.0),
+        (-5.5, 37.0, 20.0, 5_000.0, 30.0),
+        (-6.5, 37.0, 20.0, 8_000.0, 50.0),
+    ] {
+        let mut c = case();
+        c.entry.gamma_rad = f64::to_radians(gamma);
+        c.entry.heading_rad = f64::to_radians(heading);
+        c.entry.latitude_rad = f64::to_radians(lat);
+        let t = Target::along_track(
+            c.entry.latitude_rad,
+            c.entry.longitude_rad,
+            c.entry.heading_rad,
+            down * 1e3,
+            0.0,
+        );
+        let gs = GuidanceSettings {
+            cycle_s: cycle,
+            ..GuidanceSettings::default()
+        };
+        let (r, status, _) = fly_from(standard_table(), t, c, gs);
+        let row = format!("γ {gamma}°, ψ {heading}°, φ {lat}°, {down} km, cycle {cycle} s");
+        if r.status != Status::Landed {
+            assert_ne!(status, GuidanceStatus::Converged, "{row}: {:?}", r.status);
+            continue;
+        }
+        let miss = haversine_km(
+            r.splash_latitude_deg.unwrap(),
+            r.splash_longitude_deg.unwrap(),
+            &t,
+        );
+        println!("{row}: {status}, {miss:.3} km");
+        if status == GuidanceStatus::Converged {
+            converged += 1;
+            assert!(miss < tol_km + 1.0, "{row}: converged {miss} km off");
+        } else {
+            not += 1;
+            assert!(miss > tol_km - 1.0, "{row}: {status} but {miss} km off");
+        }
+    }
+    // The table holds both kinds (else it would test nothing).
+    assert!(
+        converged >= 3 && not >= 3,
+        "{converged} converged, {not} not"
+    );
+}
+
+/// A case that starts below the drogue deploy speed opens its drogues at once: guidance has
+/// nothing to steer and stays inactive, and the case flies to the water as an unguided one
+/// does (it used to stall at t = 1 s, where guidance was due to run in the drogue phase).
+#[test]
+fn a_guided_case_starting_subsonic_lands_with_guidance_inactive() {
+    let mut c = case();
+    c.entry.altitude_m = 15_000.0;
+    c.entry.velocity_m_s = 250.0;
+    c.entry.gamma_rad = f64::to_radians(-6.0);
+    c.entry.heading_rad = f64::to_radians(60.0);
+    let t = Target::along_track(0.0, 0.0, c.entry.heading_rad, 10e3, 0.0);
+    for law in ["predictor-corrector", "apollo"] {
+        let g = Guided {
+            law: if law == "apollo" {
+                Law::Apollo(None)
+            } else {
+                Law::PredictorCorrector
+            },
+            settings: GuidanceSettings::default(),
+            limits: ActuatorLimits::default(),
+            target: t,
+            onboard: c.vehicle,
+        };
+        let (r, o) = fly_guided(
+            &c,
+            &KernelSettings::default(),
+            standard_table(),
+            &mut (),
+            &g,
+        );
+        let open = simulate(&c, &KernelSettings::default(), standard_table());
+        assert_eq!(r.status, Status::Landed, "{law}: {:?}", r.message);
+        assert_eq!(r.drogue_time_s, Some(0.0), "{law}");
+        assert!(r.steps < 1_000, "{law}: {} steps", r.steps);
+        if law == "predictor-corrector" {
+            assert_eq!(o.guidance_status, GuidanceStatus::Inactive);
+            assert_eq!(o.guidance_predictions, 0);
+        }
+        // Nothing steered: the splashdown is the unguided one.
+        let d = (r.splash_longitude_deg.unwrap() - open.splash_longitude_deg.unwrap()).abs();
+        assert!(d < 1e-9, "{law}: {d}°");
+    }
+}
