@@ -104,6 +104,13 @@ impl<'a> Expansion<'a> {
             .get_or_init(|| References::build(self.spec, self))
     }
 
+    /// Gives the expansion its references, computed before (read back from a store), so
+    /// that [`Expansion::references`] does not compute them again. False when it already
+    /// has them.
+    pub fn provide_references(&self, refs: References) -> bool {
+        self.references.set(refs).is_ok()
+    }
+
     pub fn cases_per_vehicle(&self) -> u64 {
         self.per_vehicle
     }

@@ -68,31 +68,62 @@ fn key(x: &ExpandedCase) -> Key {
 impl References {
     /// The references of `spec`'s design points when one of its laws is Apollo's.
     pub fn build(spec: &CampaignSpec, exp: &Expansion<'_>) -> Self {
+        let settings = spec.guidance.settings;
+        let planet = Planet::earth(spec.kernel.rotating_earth);
+        Self::assemble(spec, exp, |cases, firsts| {
+            Some(compute_references(cases, firsts, &settings, planet))
+        })
+        .unwrap_or_default()
+    }
+
+    /// The references of `spec`'s design points from `stored`, tables computed before (by
+    /// [`References::build`], then written and read back), one per distinct reference in
+    /// order with the (vehicle index, design index) of its first design point. None when they
+    /// are not this campaign's: another count, or other design points.
+    pub fn from_stored(
+        spec: &CampaignSpec,
+        exp: &Expansion<'_>,
+        stored: Vec<(u16, u64, ReferenceTable)>,
+    ) -> Option<Self> {
+        Self::assemble(spec, exp, |cases, firsts| {
+            let same = stored.len() == firsts.len()
+                && stored.iter().zip(firsts).all(|((v, d, _), &i)| {
+                    (*v, *d) == (cases[i].inputs.vehicle_index, cases[i].inputs.design_index)
+                });
+            same.then(|| stored.into_iter().map(|(_, _, t)| t).collect())
+        })
+    }
+
+    /// The design points of `spec`, their distinct references, and `tables` (given the
+    /// design points and the first of each reference) for the tables.
+    fn assemble(
+        spec: &CampaignSpec,
+        exp: &Expansion<'_>,
+        tables: impl FnOnce(&[ExpandedCase], &[usize]) -> Option<Vec<ReferenceTable>>,
+    ) -> Option<Self> {
         if !spec.guidance.law.as_slice().contains(&GuidanceLaw::Apollo) {
-            return Self::default();
+            return Some(Self::default());
         }
         let per_vehicle = exp.cases_per_vehicle();
         let points = exp.cases_per_law();
         // Design points are the cases of the first law (the draws do not enter a reference).
         let cases: Vec<ExpandedCase> = (0..points).into_par_iter().map(|id| exp.case(id)).collect();
-        let (built, of_point) = shared_references(
-            &cases,
-            &spec.guidance.settings,
-            Planet::earth(spec.kernel.rotating_earth),
-        );
-        let tables = built
-            .into_iter()
-            .map(|(i, table)| Reference {
+        let (firsts, of_point) = distinct_references(&cases);
+        let built = tables(&cases, &firsts)?;
+        let tables = firsts
+            .iter()
+            .zip(built)
+            .map(|(&i, table)| Reference {
                 vehicle_index: cases[i].inputs.vehicle_index,
                 design_index: cases[i].inputs.design_index,
                 table,
             })
             .collect();
-        Self {
+        Some(Self {
             tables,
             of_point,
             per_vehicle,
-        }
+        })
     }
 
     /// The reference of `x`'s design point (None: it could not be computed).
@@ -114,6 +145,13 @@ pub fn shared_references(
     settings: &GuidanceSettings,
     planet: Planet,
 ) -> (Vec<(usize, ReferenceTable)>, Vec<u32>) {
+    let (firsts, of_case) = distinct_references(cases);
+    let tables = compute_references(cases, &firsts, settings, planet);
+    (firsts.into_iter().zip(tables).collect(), of_case)
+}
+
+/// The first case of each distinct reference among `cases`, and the reference of each case.
+fn distinct_references(cases: &[ExpandedCase]) -> (Vec<usize>, Vec<u32>) {
     let mut index: HashMap<Key, u32> = HashMap::new();
     let mut firsts = Vec::new();
     let of_case = cases
@@ -126,12 +164,22 @@ pub fn shared_references(
             })
         })
         .collect();
-    let tables = firsts
+    (firsts, of_case)
+}
+
+/// The reference of each case `firsts` points to, in parallel.
+fn compute_references(
+    cases: &[ExpandedCase],
+    firsts: &[usize],
+    settings: &GuidanceSettings,
+    planet: Planet,
+) -> Vec<ReferenceTable> {
+    firsts
         .par_iter()
         .map(|&i| {
             let x = &cases[i];
             let target = x.target.expect("a guided case has a target");
-            let table = ReferenceInputs::for_target(
+            ReferenceInputs::for_target(
                 &x.onboard_vehicle,
                 &x.nominal_entry,
                 x.case.bank_rad,
@@ -140,9 +188,7 @@ pub fn shared_references(
                 planet,
                 standard_table(),
             )
-            .build();
-            (i, table)
+            .build()
         })
-        .collect();
-    (tables, of_case)
+        .collect()
 }

@@ -52,6 +52,35 @@ impl Table {
         Ok(out)
     }
 
+    /// A Boolean column, nulls as `None`.
+    pub fn opt_bools(&self, name: &str) -> Result<Vec<Option<bool>>> {
+        let mut out = Vec::new();
+        for b in &self.batches {
+            let a = column(b, name)?;
+            let a = a.as_boolean_opt().ok_or_else(|| {
+                table_err!(
+                    "column `{name}` has type {}, expected Boolean",
+                    a.data_type()
+                )
+            })?;
+            out.extend((0..a.len()).map(|i| a.is_valid(i).then(|| a.value(i))));
+        }
+        Ok(out)
+    }
+
+    /// A plain Utf8 column, nulls as `None`.
+    pub fn opt_strings(&self, name: &str) -> Result<Vec<Option<String>>> {
+        let mut out = Vec::new();
+        for b in &self.batches {
+            let a = column(b, name)?;
+            let a = a.as_string_opt::<i32>().ok_or_else(|| {
+                table_err!("column `{name}` has type {}, expected Utf8", a.data_type())
+            })?;
+            out.extend((0..a.len()).map(|i| a.is_valid(i).then(|| a.value(i).to_string())));
+        }
+        Ok(out)
+    }
+
     /// The first value of a Float64 column (a summary table's one row), if any and not null.
     pub fn first_f64(&self, name: &str) -> Result<Option<f64>> {
         Ok(self.f64s(name)?.first().copied().flatten())
@@ -245,6 +274,9 @@ pub(crate) fn u64_values(a: &ArrayRef, name: &str) -> Result<Vec<u64>> {
     ensure!(a.null_count() == 0, "column `{name}` has nulls");
     if let Some(a) = a.as_primitive_opt::<UInt64Type>() {
         return Ok(a.values().to_vec());
+    }
+    if let Some(a) = a.as_primitive_opt::<UInt32Type>() {
+        return Ok(a.values().iter().map(|&v| u64::from(v)).collect());
     }
     if let Some(a) = a.as_primitive_opt::<Int64Type>() {
         return a

@@ -129,7 +129,7 @@ pub fn write_atomically(
     let digest = w.digest();
     drop(file);
     fs::rename(&tmp_path, &final_path)
-        .map_err(|e| StoreError::io("renaming to its final name", &tmp_path, e))
+        .map_err(|e| StoreError::io("renaming its temporary file onto", &final_path, e))
         .with_context(context)?;
     guard.disarm();
     sync_dir(dir)

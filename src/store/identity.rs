@@ -29,6 +29,11 @@ pub struct CampaignIdentity {
     pub trajectories_every: u64,
     /// The best survivable case of each vehicle is re-flown into `trajectories/best.parquet`.
     pub trajectories_best: bool,
+    /// A law is Apollo's: the campaign keeps its references in `guidance-reference.parquet`.
+    /// Left out of the file when false, so that the identity (and its checksum) of every other
+    /// campaign is what it was before the field existed.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub guidance_reference: bool,
 }
 
 /// Why `campaign.json` cannot be trusted.
@@ -62,6 +67,7 @@ impl CampaignIdentity {
             vehicles,
             trajectories_every,
             trajectories_best,
+            guidance_reference: false,
         }
     }
 
@@ -187,7 +193,16 @@ mod tests {
     use super::*;
 
     fn id() -> CampaignIdentity {
-        CampaignIdentity::new("t", "abc", 1000, 300, vec!["a".into(), "b".into()], 7, true)
+        CampaignIdentity::new(
+            "t",
+            "abc",
+            1000,
+            300,
+            vec!["a".into(), "b".into()],
+            7,
+            true,
+            false,
+        )
     }
 
     #[test]

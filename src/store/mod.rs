@@ -8,8 +8,9 @@
 //! DIR/trajectories/best.parquet          the best survivable case of each vehicle, re-flown
 //! DIR/manifests/shard-0000-of-0004.jsonl journal of one shard: the digest of every file it wrote
 //! DIR/manifests/best-trajectories.json   what best.parquet holds, and its digest
-//! DIR/guidance-reference.parquet         Apollo's references, when a law is `apollo`; rewritten
-//!                                        whole by every run (a pure function of the spec)
+//! DIR/guidance-reference.parquet         Apollo's references, when a law is `apollo` (a pure
+//!                                        function of the spec), recorded, verified and reused
+//! DIR/manifests/guidance-reference.json  what guidance-reference.parquet holds, and its digest
 //! DIR/locks/                             advisory locks (flock), released on any exit
 //! DIR/quarantine/                        files moved out of the tables: damaged, foreign, stray
 //! ```
@@ -19,6 +20,7 @@
 //! - [`identity`], [`journal`], [`lock`]: `campaign.json`, the journals, the locks.
 //! - [`parquet`], [`schema`]: the tables' encodings; [`columns`]: the one typed column
 //!   reader, used by [`cases`] (the campaign table) and by the mission figures.
+//! - [`references`]: Apollo's references of a campaign, written once, verified and read back.
 //! - [`verify`]: what makes a batch done, the same for every command; [`status`]: a whole
 //!   directory against it; [`run`]: a campaign run or resumed on it.
 //! - [`mission`]: the outputs of `reentry mission`, with the same identity and verification.
@@ -35,6 +37,7 @@ pub mod journal;
 pub mod lock;
 pub mod mission;
 pub mod parquet;
+pub mod references;
 pub mod run;
 pub mod schema;
 pub mod status;
@@ -51,7 +54,7 @@ use crate::campaign::spec::CampaignSpec;
 pub fn identity_for(spec: &CampaignSpec) -> CampaignIdentity {
     let exp = Expansion::new(spec);
     let t = spec.output.trajectories.as_ref();
-    CampaignIdentity::new(
+    let mut id = CampaignIdentity::new(
         &spec.name,
         &spec.spec_hash(),
         exp.total_cases(),
@@ -59,7 +62,13 @@ pub fn identity_for(spec: &CampaignSpec) -> CampaignIdentity {
         exp.vehicle_names().to_vec(),
         t.map_or(0, |t| t.every),
         t.is_some_and(|t| t.best),
-    )
+    );
+    id.guidance_reference = spec
+        .guidance
+        .law
+        .as_slice()
+        .contains(&crate::guidance::GuidanceLaw::Apollo);
+    id
 }
 
 /// Key-value metadata of every part file: enough to know what produced it.

@@ -560,7 +560,10 @@ fn check_vehicle_index(case_id: u64, vehicle_index: u16, vehicle_count: usize) -
 }
 
 /// The metadata of a part: the table name and schema version, then the caller's pairs.
-fn table_metadata(table: &str, user: &[(String, String)]) -> Result<HashMap<String, String>> {
+pub(super) fn table_metadata(
+    table: &str,
+    user: &[(String, String)],
+) -> Result<HashMap<String, String>> {
     let mut metadata = HashMap::with_capacity(user.len() + 2);
     metadata.insert(TABLE_KEY.to_owned(), table.to_owned());
     metadata.insert(SCHEMA_VERSION_KEY.to_owned(), SCHEMA_VERSION.to_owned());
@@ -578,7 +581,7 @@ fn table_metadata(table: &str, user: &[(String, String)]) -> Result<HashMap<Stri
     Ok(metadata)
 }
 
-fn properties(metadata: &HashMap<String, String>) -> WriterProperties {
+pub(super) fn properties(metadata: &HashMap<String, String>) -> WriterProperties {
     let mut kv: Vec<KeyValue> = metadata
         .iter()
         .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
@@ -597,126 +600,6 @@ fn properties(metadata: &HashMap<String, String>) -> WriterProperties {
     }
     builder.build()
 }
-
-// ---------------------------------------------------------------------------------------
-// The guidance reference table
-
-/// File name of the Apollo references of a campaign, in its output directory.
-pub const REFERENCE_FILE: &str = "guidance-reference.parquet";
-/// Table name of [`REFERENCE_FILE`].
-pub const REFERENCE_TABLE: &str = "guidance_reference";
-
-/// Writes the campaign's Apollo references (one row per table row and reference, long
-/// format; a reference that could not be computed is one row with its message and null
-/// table columns) to `dir/guidance-reference.parquet`, atomically.
-pub fn write_reference_table(
-    dir: &Path,
-    refs: &crate::campaign::references::References,
-    vehicle_names: &[String],
-    metadata: &[(String, String)],
-) -> Result<(PathBuf, Digest)> {
-    let metadata = table_metadata(REFERENCE_TABLE, metadata)?;
-    let f = |name: &str, nullable| Field::new(name, DataType::Float64, nullable);
-    let mut fields = vec![
-        Field::new("reference_id", DataType::UInt32, false),
-        Field::new("vehicle", DataType::Utf8, false),
-        Field::new("design_index", DataType::UInt64, false),
-        f("bank_ref_deg", true),
-        f("lift_drag_ref", true),
-        f("target_range_km", true),
-        f("reference_range_km", true),
-        Field::new("skip_planned", DataType::Boolean, true),
-        Field::new("message", DataType::Utf8, true),
-    ];
-    for name in REFERENCE_ROW_COLUMNS {
-        fields.push(f(name, true));
-    }
-    let schema = Arc::new(arrow_schema::Schema::new(fields).with_metadata(metadata.clone()));
-    let mut id = UInt32Builder::new();
-    let mut vehicle = StringBuilder::new();
-    let mut design = UInt64Builder::new();
-    let mut head: Vec<Float64Builder> = (0..4).map(|_| Float64Builder::new()).collect();
-    let mut skip = BooleanBuilder::new();
-    let mut message = StringBuilder::new();
-    let mut cols: Vec<Float64Builder> = REFERENCE_ROW_COLUMNS
-        .iter()
-        .map(|_| Float64Builder::new())
-        .collect();
-    for (i, r) in refs.tables.iter().enumerate() {
-        let name = vehicle_names
-            .get(usize::from(r.vehicle_index))
-            .map_or("", String::as_str);
-        let n = r.table.as_ref().map_or(1, |t| t.rows.len());
-        for k in 0..n {
-            id.append_value(i as u32);
-            vehicle.append_value(name);
-            design.append_value(r.design_index);
-            match &r.table {
-                Ok(t) => {
-                    let row = &t.rows[k];
-                    for (b, v) in head.iter_mut().zip([
-                        t.bank_rad.to_degrees(),
-                        t.lift_drag_ref,
-                        t.target_range_m / 1e3,
-                        t.reference_range_m / 1e3,
-                    ]) {
-                        b.append_value(v);
-                    }
-                    skip.append_value(t.skip);
-                    message.append_null();
-                    for (b, v) in cols.iter_mut().zip([
-                        row.velocity_m_s,
-                        row.time_s,
-                        row.altitude_m,
-                        row.range_to_go_m / 1e3,
-                        row.drag_m_s2,
-                        row.altitude_rate_m_s,
-                        row.f1_m_per_m_s2 / 1e3,
-                        row.f2_m_per_m_s / 1e3,
-                        row.f3_m / 1e3,
-                    ]) {
-                        b.append_value(v);
-                    }
-                }
-                Err(e) => {
-                    head.iter_mut().for_each(|b| b.append_null());
-                    skip.append_null();
-                    message.append_value(e.to_string());
-                    cols.iter_mut().for_each(|b| b.append_null());
-                }
-            }
-        }
-    }
-    let mut columns: Vec<ArrayRef> = vec![
-        Arc::new(id.finish()),
-        Arc::new(vehicle.finish()),
-        Arc::new(design.finish()),
-    ];
-    columns.extend(head.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
-    columns.push(Arc::new(skip.finish()));
-    columns.push(Arc::new(message.finish()));
-    columns.extend(cols.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
-    let batch = RecordBatch::try_new(schema.clone(), columns)?;
-    fsio::write_atomically(dir, REFERENCE_FILE, |file| {
-        let mut writer = ArrowWriter::try_new(file, schema.clone(), Some(properties(&metadata)))?;
-        writer.write(&batch)?;
-        writer.close()?;
-        Ok(())
-    })
-}
-
-/// The per-velocity columns of [`REFERENCE_FILE`], units in their names.
-pub const REFERENCE_ROW_COLUMNS: [&str; 9] = [
-    "velocity_m_s",
-    "time_s",
-    "altitude_m",
-    "range_to_go_km",
-    "drag_m_s2",
-    "altitude_rate_m_s",
-    "f1_km_per_m_s2",
-    "f2_km_per_m_s",
-    "f3_km",
-];
 
 #[cfg(test)]
 mod tests {

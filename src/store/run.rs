@@ -67,6 +67,17 @@ pub struct RunSummary {
     pub batches_missing: u64,
     /// Files repaired or moved to quarantine before the run, one line each.
     pub repairs: Vec<String>,
+    /// Apollo's references, when a law is Apollo's.
+    pub references: Option<ReferencesUsed>,
+}
+
+/// Apollo's references of a run: how many, and whether they were read back from the
+/// verified `guidance-reference.parquet` or computed (in `seconds`, included in `wall_s`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferencesUsed {
+    pub count: u64,
+    pub reused: bool,
+    pub seconds: f64,
 }
 
 impl RunSummary {
@@ -119,16 +130,21 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
         eprintln!("warning: {r}");
     }
 
-    // Apollo's references, computed before any case flies them, and kept for the analyst.
-    let refs = exp.references();
-    if !refs.tables.is_empty() {
-        super::parquet::write_reference_table(
-            dir,
-            refs,
-            exp.vehicle_names(),
-            &super::part_metadata(spec, &id.spec_hash),
-        )?;
+    // Apollo's references, before any case flies them: read back when the stored file
+    // verifies, else computed and stored for the analyst and the next run.
+    let metadata = super::part_metadata(spec, &id.spec_hash);
+    let mut moved = Vec::new();
+    let started = std::time::Instant::now();
+    let reused = super::references::prepare(dir, spec, &id, &exp, &metadata, &mut moved)?;
+    let references = id.guidance_reference.then(|| ReferencesUsed {
+        count: exp.references().tables.len() as u64,
+        reused,
+        seconds: started.elapsed().as_secs_f64(),
+    });
+    for r in &moved {
+        eprintln!("warning: {r}");
     }
+    repairs.extend(moved);
 
     let pending: Vec<(u64, std::ops::Range<u64>)> = (0..id.batch_count)
         .filter(|&b| owned(b) && !verified.contains_key(&b))
@@ -182,8 +198,11 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
         already_done: shard_cases - todo,
         status_counts: tally.status_counts,
         survivable: tally.survivable,
-        wall_s: flown.wall_s,
-        cases_per_s: flown.cases as f64 / flown.wall_s.max(1e-9),
+        // The references are part of the run's work (tens of seconds per 1,000 targets).
+        wall_s: flown.wall_s + references.as_ref().map_or(0.0, |r| r.seconds),
+        cases_per_s: flown.cases as f64
+            / (flown.wall_s + references.as_ref().map_or(0.0, |r| r.seconds)).max(1e-9),
+        references,
         best: tally
             .best
             .iter()
@@ -414,7 +433,9 @@ fn wipe(dir: &Path) -> Result<()> {
             _ => fs::remove_file(&p).map_err(|e| StoreError::io("removing", &p, e))?,
         }
     }
-    let p = dir.join(super::parquet::REFERENCE_FILE);
+    // A file of ours; anything else in its place (a directory, a FIFO) is left for the run's
+    // preparation of the references to move to quarantine/ (never deleted).
+    let p = super::references::reference_path(dir);
     if Kind::at(&p)? == Kind::File {
         fs::remove_file(&p).map_err(|e| StoreError::io("removing", &p, e))?;
     }

@@ -72,7 +72,7 @@
 //! | 59 | `miss_downrange_km` | Float64, nullable | km | miss along the entry-point-to-target great circle, positive long |
 //! | 60 | `miss_crossrange_km` | Float64, nullable | km | miss across it, positive to the right |
 //! | 61 | `bank_reversals` | UInt32, nullable | – | bank reversals commanded by the lateral logic |
-//! | 62 | `guidance_status` | Dictionary<Int32, Utf8>, nullable | – | how the law ended: `inactive`, `converged`, `saturated`, `no_solution` |
+//! | 62 | `guidance_status` | Dictionary<Int32, Utf8>, nullable | – | how the law ended, judged at drogue deploy: `inactive`, `converged`, `saturated`, `no_solution`, `not_converged` (docs/guidance.md) |
 //! | 63 | `guidance_predictions` | UInt64, nullable | – | predictor runs the law made (its cost) |
 //!
 //! Times are from the entry interface. Numbers are those of the case with the density

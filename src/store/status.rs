@@ -118,6 +118,9 @@ pub enum ProblemKind {
     StrayFile,
     /// `trajectories/best.parquet` is missing, damaged or not of the best cases.
     BestTrajectories,
+    /// `guidance-reference.parquet` (Apollo's references) is missing, not a regular file, or
+    /// not the file its record names.
+    GuidanceReference,
     /// `campaign.json` is damaged; the identity was rebuilt from the spec stored in the parts.
     DamagedIdentity,
     /// A journal of another spec, or one that is not a regular file; its records are ignored.
@@ -437,6 +440,16 @@ pub fn inspect(dir: &Path, shards: Option<u64>) -> Result<CampaignStatus> {
                 batch: None,
                 kind: ProblemKind::BestTrajectories,
                 detail: why,
+            });
+        }
+    }
+    if id.guidance_reference {
+        if let Err(why) = super::references::check(dir, &id) {
+            problems.push(Problem {
+                file: super::references::REFERENCE_FILE.into(),
+                batch: None,
+                kind: ProblemKind::GuidanceReference,
+                detail: format!("{why}; the next `reentry run` computes it again"),
             });
         }
     }

@@ -417,3 +417,195 @@ fn a_part_past_the_last_batch_never_wraps_the_count() {
     assert!(!out.contains("18446744"), "{out}");
     assert_eq!(status_json(&d).0, Some(0));
 }
+
+/// An Apollo campaign: two targets (two references), a few dispersed cases each, batches of 4.
+const APOLLO_SPEC: &str = r#"
+name = "corruption-apollo"
+seed = 3
+vehicles = ["truncated-sphere"]
+[design]
+kind = "latin-hypercube"
+samples = 8
+[factors]
+alpha_deg = -20.0
+gamma_deg = -6.13
+target_downrange_km = [2000.0, 3000.0]
+[guidance]
+law = "apollo"
+[dispersions]
+density_scale_pct = { distribution = "normal", sd = 3.0 }
+[output]
+batch_size = 4
+"#;
+
+fn apollo_fixture() -> (PathBuf, PathBuf, PathBuf) {
+    static FIXTURE: std::sync::OnceLock<(PathBuf, PathBuf, PathBuf)> = std::sync::OnceLock::new();
+    FIXTURE
+        .get_or_init(|| {
+            let r = root().join("apollo-fixture");
+            let _ = fs::remove_dir_all(&r);
+            fs::create_dir_all(&r).unwrap();
+            let spec = r.join("apollo.toml");
+            fs::write(&spec, APOLLO_SPEC).unwrap();
+            // Another campaign's references: other targets.
+            let other_spec = r.join("other.toml");
+            fs::write(
+                &other_spec,
+                APOLLO_SPEC.replace("[2000.0, 3000.0]", "[2500.0, 3500.0]"),
+            )
+            .unwrap();
+            let (clean, other) = (r.join("clean"), r.join("other"));
+            for (sp, out) in [(&spec, &clean), (&other_spec, &other)] {
+                let o = reentry(&["run", s(sp), "--output", s(out), "--quiet"]);
+                assert_eq!(
+                    o.status.code(),
+                    Some(0),
+                    "{}",
+                    String::from_utf8_lossy(&o.stderr)
+                );
+            }
+            (spec, clean, other)
+        })
+        .clone()
+}
+
+const REFERENCE: &str = "guidance-reference.parquet";
+
+/// The Apollo references are verified like every part: each damage is named by `status`
+/// (exit 4), refused by `report` and `plot` (exit 2), and repaired by `run`, whose tables and
+/// references then equal a clean run's.
+#[test]
+fn a_damaged_guidance_reference_is_named_refused_and_recomputed() {
+    let (spec, clean, other) = apollo_fixture();
+    assert_eq!(status_json(&clean).0, Some(0));
+    let clean_refs = read_parquet(&clean.join(REFERENCE)).unwrap();
+    let damages: Vec<(&str, Damage)> = vec![
+        ("bit flips", |d, _| {
+            let p = d.join(REFERENCE);
+            let n = fs::metadata(&p).unwrap().len() as usize;
+            flip_bytes(&p, n / 2, 16);
+        }),
+        ("deleted", |d, _| {
+            fs::remove_file(d.join(REFERENCE)).unwrap()
+        }),
+        ("garbage", |d, _| {
+            fs::write(d.join(REFERENCE), b"not parquet").unwrap()
+        }),
+        ("truncated", |d, _| {
+            let p = d.join(REFERENCE);
+            let b = fs::read(&p).unwrap();
+            fs::write(&p, &b[..b.len() / 2]).unwrap();
+        }),
+        ("another campaign's file", |d, other| {
+            fs::copy(other.join(REFERENCE), d.join(REFERENCE)).unwrap();
+        }),
+        ("a directory in its place", |d, _| {
+            fs::remove_file(d.join(REFERENCE)).unwrap();
+            fs::create_dir(d.join(REFERENCE)).unwrap();
+        }),
+        ("its record deleted", |d, _| {
+            fs::remove_file(d.join("manifests/guidance-reference.json")).unwrap();
+        }),
+        ("its record edited", |d, _| {
+            let p = d.join("manifests/guidance-reference.json");
+            let t = fs::read_to_string(&p).unwrap();
+            fs::write(&p, t.replace("\"references\": 2", "\"references\": 3")).unwrap();
+        }),
+    ];
+    for (i, (what, damage)) in damages.into_iter().enumerate() {
+        let d = root().join(format!("apollo-{i:02}"));
+        copy_dir(&clean, &d);
+        damage(&d, &other);
+        let (code, v) = status_json(&d);
+        assert_eq!(code, Some(4), "{what}: status\n{v:#}");
+        let named = v["problems"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|p| p["kind"] == "guidance_reference" && p["file"] == REFERENCE);
+        assert!(named, "{what}: {v:#}");
+        assert_eq!(
+            reentry(&["report", s(&d)]).status.code(),
+            Some(2),
+            "{what}: report"
+        );
+        let figs = d.join("figs");
+        let p = reentry(&["plot", s(&d), "--out", s(&figs)]);
+        assert_eq!(p.status.code(), Some(2), "{what}: plot");
+
+        let o = reentry(&["run", s(&spec), "--output", s(&d), "--quiet"]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{what}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(status_json(&d).0, Some(0), "{what}: repaired");
+        assert_same_tables(&clean, &d);
+        let refs = read_parquet(&d.join(REFERENCE)).unwrap();
+        assert_eq!(refs, clean_refs, "{what}: the references recomputed");
+        // Nothing deleted: what stood in the file's place is in quarantine/.
+        if what != "deleted" {
+            let q = fs::read_dir(d.join("quarantine")).unwrap().count();
+            assert!(q >= 1, "{what}: nothing in quarantine/");
+        }
+    }
+}
+
+/// `run --fresh` over a directory in the reference's place starts over instead of failing
+/// (it used to wipe the campaign, then fail on the rename for ever), and a killed writer's
+/// temporary reference file is cleaned.
+#[test]
+fn fresh_runs_and_stale_temporary_references_are_handled() {
+    let (spec, clean, _) = apollo_fixture();
+    let d = root().join("apollo-fresh");
+    copy_dir(&clean, &d);
+    fs::remove_file(d.join(REFERENCE)).unwrap();
+    fs::create_dir(d.join(REFERENCE)).unwrap();
+    fs::write(d.join(format!(".{REFERENCE}.tmp-1-2")), b"half").unwrap();
+    let o = reentry(&["run", s(&spec), "--output", s(&d), "--fresh", "--quiet"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(status_json(&d).0, Some(0));
+    assert_same_tables(&clean, &d);
+    for e in fs::read_dir(&d).unwrap() {
+        let n = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!n.contains(".tmp-"), "{n} survived the run");
+    }
+}
+
+/// A verified reference file is read back, not computed again, and a run resumed on it flies
+/// exactly the cases of a clean run (the stored flight columns are exact).
+#[test]
+fn stored_references_are_reused_bit_for_bit() {
+    use reentry::campaign::shard::Shard;
+    use reentry::campaign::spec::load_spec;
+    use reentry::store::run::{run, RunOptions};
+    let (spec_path, clean, _) = apollo_fixture();
+    let d = root().join("apollo-resume");
+    copy_dir(&clean, &d);
+    // One batch of two gone: the resumed run flies it on the stored references.
+    fs::remove_file(d.join("cases/batch-00000001.parquet")).unwrap();
+    let spec = load_spec(&spec_path).unwrap();
+    let opts = RunOptions {
+        output_dir: d.clone(),
+        threads: Some(2),
+        shard: Shard::WHOLE,
+        fresh: false,
+        watch: reentry::campaign::runner::Watch {
+            quiet: true,
+            observer: None,
+        },
+    };
+    let summary = run(&spec, &opts).unwrap();
+    let used = summary.references.expect("an Apollo campaign");
+    assert!(used.reused, "{used:?}");
+    assert_eq!(used.count, 2);
+    assert_eq!(summary.computed_now, 4);
+    assert_same_tables(&clean, &d);
+    assert_eq!(status_json(&d).0, Some(0));
+}
