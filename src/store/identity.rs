@@ -193,16 +193,7 @@ mod tests {
     use super::*;
 
     fn id() -> CampaignIdentity {
-        CampaignIdentity::new(
-            "t",
-            "abc",
-            1000,
-            300,
-            vec!["a".into(), "b".into()],
-            7,
-            true,
-            false,
-        )
+        CampaignIdentity::new("t", "abc", 1000, 300, vec!["a".into(), "b".into()], 7, true)
     }
 
     #[test]
