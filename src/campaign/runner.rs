@@ -202,7 +202,7 @@ pub fn fly_case(
         law,
         rec.as_mut(),
     );
-    (row, rec.map(|r| r.samples))
+    (row, rec.map(TrajectoryRecorder::into_samples))
 }
 
 /// Flies one expanded case in its dispersed atmosphere, under `law` when it has a target

@@ -165,6 +165,13 @@ pub trait Sink<T> {
     /// Takes one sample: `Ok(true)` to go on, `Ok(false)` to end the flight here, `Err` to
     /// fail it.
     fn record(&mut self, sample: T) -> Result<bool, Self::Error>;
+
+    /// The next time at which the sink wants a sample between the flight's own (a flight
+    /// that can builds it from its steps' dense output); infinite: the flight's own samples
+    /// only (step ends and events).
+    fn next_time(&self) -> f64 {
+        f64::INFINITY
+    }
 }
 
 impl<T, S: Sink<T> + ?Sized> Sink<T> for &mut S {
@@ -178,6 +185,11 @@ impl<T, S: Sink<T> + ?Sized> Sink<T> for &mut S {
     #[inline]
     fn record(&mut self, sample: T) -> Result<bool, S::Error> {
         (**self).record(sample)
+    }
+
+    #[inline]
+    fn next_time(&self) -> f64 {
+        (**self).next_time()
     }
 }
 

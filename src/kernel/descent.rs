@@ -109,14 +109,16 @@ pub struct Splash {
 
 /// Flies the quasi-steady descent from `(t, y)` to h = 0, or to the time `t_limit_s` if that
 /// comes first (the flight-time limit holds under the mains as in the full integration).
-/// `on_step` receives (t, state) after each accepted step, for time histories.
+/// `on_sample` receives (t, state) after each accepted step and at the times a time history
+/// wants in between (the first is `wanted_s`; each call returns the next, infinite for none).
 pub fn descend<D: DensityModel>(
     dyn_: &EntryDynamics<'_, D>,
     t: f64,
     y: &EntryState,
     rtol: f64,
     t_limit_s: f64,
-    mut on_step: impl FnMut(f64, &EntryState),
+    wanted_s: f64,
+    mut on_sample: impl FnMut(f64, &EntryState) -> f64,
 ) -> Result<Splash, IntegrationError> {
     let h0 = y[H];
     let sys = QuasiSteady { dyn_, h0, t_ref: t };
@@ -154,8 +156,27 @@ pub fn descend<D: DensityModel>(
         e[HEAT] = z[3];
         e
     };
+    let mut wanted = wanted_s;
     while s < h0 {
         let step = prop.step(&sys, s, &z, h0)?;
+        // The samples wanted inside the step: the altitude where time reaches each.
+        while wanted < step.y1[0].min(t_limit_s) {
+            if wanted > step.y0[0] {
+                let g = |x: f64| step.eval_component(x, 0) - wanted;
+                let (g0, g1) = (step.y0[0] - wanted, step.y1[0] - wanted);
+                let at = locate_zero(g, step.t0, step.t1(), g0, g1, 1e-6);
+                let mut zw = step.eval(at);
+                zw[0] = wanted;
+                let next = on_sample(wanted, &state_at(at, &zw));
+                if next <= wanted {
+                    break;
+                }
+                wanted = next;
+            } else {
+                // A time before the step (none is asked for): nothing to interpolate.
+                break;
+            }
+        }
         if step.y1[0] >= t_limit_s {
             // Time grows with the altitude fallen (dt/dh = 1/V > 0): the one crossing of the
             // limit, on the step's dense output.
@@ -165,7 +186,7 @@ pub fn descend<D: DensityModel>(
             let mut zl = step.eval(at);
             zl[0] = t_limit_s;
             let state = state_at(at, &zl);
-            on_step(t_limit_s, &state);
+            on_sample(t_limit_s, &state);
             return Ok(Splash {
                 time_s: t_limit_s,
                 state,
@@ -175,7 +196,7 @@ pub fn descend<D: DensityModel>(
         }
         s = step.t1();
         z = step.y1;
-        on_step(z[0], &state_at(s, &z));
+        wanted = wanted.max(on_sample(z[0], &state_at(s, &z)));
     }
     Ok(Splash {
         time_s: z[0],

@@ -205,6 +205,24 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> EntryFlight
         true
     }
 
+    /// The samples the sink wants inside the part of `step` flown (up to `t_end`), from its
+    /// dense output. Nothing for a sink that wants none between step ends (the unit sink).
+    #[inline(always)]
+    fn record_between(&mut self, step: &Step<N>, t_end: f64) {
+        let mut tw = self.sink.next_time();
+        while tw < t_end && self.sink_stop.is_none() {
+            if tw >= step.t0 {
+                let y = step.eval(tw);
+                self.record(tw, &y);
+            }
+            let next = self.sink.next_time();
+            if next <= tw {
+                break;
+            }
+            tw = next;
+        }
+    }
+
     #[inline]
     fn record(&mut self, t: f64, y: &EntryState) {
         let (dyn_, phase, bank) = (&self.dyn_, self.phase, &self.actuator);
@@ -412,6 +430,7 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
             self.apogee(step, t_end, y_end);
         }
         self.here = at_end;
+        self.record_between(step, t_end);
         self.record(t_end, y_end);
     }
 
@@ -438,8 +457,10 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
                     let (dyn_, phase, bank) = (&self.dyn_, self.phase, &self.actuator);
                     let (sink, sink_stop) = (&mut self.sink, &mut self.sink_stop);
                     let limit = self.settings.max_time_s;
-                    let done = descent::descend(dyn_, *t, y, rtol, limit, |ts, ys| {
-                        offer(sink, sink_stop, SINK, || sample(dyn_, phase, bank, ts, ys))
+                    let first = sink.next_time();
+                    let done = descent::descend(dyn_, *t, y, rtol, limit, first, |ts, ys| {
+                        offer(sink, sink_stop, SINK, || sample(dyn_, phase, bank, ts, ys));
+                        sink.next_time()
                     });
                     match done {
                         Ok(s) => {
@@ -726,6 +747,7 @@ fn sample<D: DensityModel>(
         // down): the same attitude, reported in (−180°, 180°].
         bank_deg: wrap_deg(bank.bank_rad.to_degrees()),
         bank_command_deg: wrap_deg(bank.command_rad.to_degrees()),
+        dynamic_pressure_pa: 0.5 * dyn_.density.density(y[H]) * y[V] * y[V],
     }
 }
 

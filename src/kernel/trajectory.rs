@@ -1,5 +1,6 @@
 //! Time histories, on request. The kernel offers a sample at every accepted step end and at
-//! every event; a sink decides what to keep. The unit sink `()` keeps nothing and costs nothing.
+//! every event, and at the times a sink asks for in between (from the steps' dense output); a
+//! sink decides what to keep. The unit sink `()` keeps nothing and costs nothing.
 
 use serde::Serialize;
 
@@ -33,21 +34,47 @@ pub struct TrajectorySample {
     /// The bank flown and the one commanded (equal without guidance, or when settled).
     pub bank_deg: f64,
     pub bank_command_deg: f64,
+    /// Dynamic pressure ½ρV², Pa (Earth-relative speed).
+    pub dynamic_pressure_pa: f64,
 }
 
-/// Keeps every sample offered, thinned to at most one per `min_interval_s` (events always kept).
+/// A time history sampled every `interval_s` of flight time (0, Δ, 2Δ, …, taken from the
+/// integrator's dense output, whatever its steps), plus the first sample of each phase (the
+/// canopy deploys, at their event times) and the last one (splashdown, or where the flight
+/// ended). An infinite interval keeps those alone; 0 keeps every sample the kernel offers.
 #[derive(Clone, Debug, Default)]
 pub struct TrajectoryRecorder {
-    pub min_interval_s: f64,
-    pub samples: Vec<TrajectorySample>,
+    interval_s: f64,
+    next_s: f64,
+    samples: Vec<TrajectorySample>,
+    /// The latest sample offered and not kept: the flight's last one when it ends.
+    pending: Option<TrajectorySample>,
 }
 
 impl TrajectoryRecorder {
-    pub fn new(min_interval_s: f64) -> Self {
+    pub fn new(interval_s: f64) -> Self {
         Self {
-            min_interval_s,
+            interval_s,
+            next_s: 0.0,
             samples: Vec::new(),
+            pending: None,
         }
+    }
+
+    /// The samples kept so far, and the flight's last one.
+    pub fn into_samples(mut self) -> Vec<TrajectorySample> {
+        if let Some(p) = self.pending.take() {
+            if self.samples.last().is_none_or(|l| p.time_s > l.time_s) {
+                self.samples.push(p);
+            }
+        }
+        self.samples
+    }
+
+    /// The first grid time after `t`.
+    fn grid_after(&self, t: f64) -> f64 {
+        let k = (t / self.interval_s + 1e-9).floor() + 1.0;
+        k * self.interval_s
     }
 }
 
@@ -55,13 +82,34 @@ impl Sink<TrajectorySample> for TrajectoryRecorder {
     type Error = std::convert::Infallible;
 
     fn record(&mut self, sample: TrajectorySample) -> Result<bool, Self::Error> {
-        if let Some(last) = self.samples.last() {
-            let phase_change = last.phase != sample.phase;
-            if !phase_change && sample.time_s - last.time_s < self.min_interval_s {
-                return Ok(true);
+        let keep = match self.samples.last() {
+            None => true,
+            Some(last) if last.phase != sample.phase => true,
+            Some(last) if sample.time_s <= last.time_s => false,
+            Some(_) => {
+                self.interval_s <= 0.0
+                    || sample.time_s >= self.next_s - 1e-9 * self.next_s.abs().max(1.0)
             }
+        };
+        if keep {
+            if self.interval_s > 0.0 && self.interval_s.is_finite() {
+                self.next_s = self.next_s.max(self.grid_after(sample.time_s));
+            } else if self.interval_s.is_infinite() {
+                self.next_s = f64::INFINITY;
+            }
+            self.samples.push(sample);
+            self.pending = None;
+        } else {
+            self.pending = Some(sample);
         }
-        self.samples.push(sample);
         Ok(true)
+    }
+
+    fn next_time(&self) -> f64 {
+        if self.interval_s > 0.0 && !self.samples.is_empty() {
+            self.next_s
+        } else {
+            f64::INFINITY
+        }
     }
 }

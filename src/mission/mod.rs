@@ -565,7 +565,7 @@ pub fn run_mission(
         outcome.entry = Some(ei);
         outcome.entry_inertial_speed_m_s = Some(velocity(&flight.y).norm());
         outcome.entry_result = Some(r);
-        outcome.entry_samples = rec.samples;
+        outcome.entry_samples = rec.into_samples();
     }
     outcome.wall_s = started.elapsed().as_secs_f64();
     Ok(outcome)

@@ -98,8 +98,11 @@
 //! | 14 | `heat_load_j_cm2` | Float64 | J/cm² | heat load accumulated so far |
 //! | 15 | `bank_deg` | Float64 | deg | bank angle flown (the actuator's) |
 //! | 16 | `bank_command_deg` | Float64 | deg | bank angle commanded (= `bank_deg` without guidance) |
+//! | 17 | `dynamic_pressure_pa` | Float64 | Pa | dynamic pressure ½ρV² |
 //!
-//! All `trajectories` columns are non-null.
+//! All `trajectories` columns are non-null. Samples are every `interval_s` of flight time
+//! (0, Δ, 2Δ, …, from the integrator's dense output), plus the first of each phase (at the
+//! canopy deploy events) and the last (splashdown, or where the flight ended).
 //!
 //! # Metadata
 //!
@@ -250,7 +253,7 @@ pub const CASES_MISS_F64: [(&str, RowOptF64); 3] = [
 ];
 
 /// `trajectories` Float64 columns after `phase`, in table order.
-pub const TRAJECTORY_F64: [(&str, SampleF64); 12] = [
+pub const TRAJECTORY_F64: [(&str, SampleF64); 13] = [
     ("altitude_m", |s| s.altitude_m),
     ("velocity_m_s", |s| s.velocity_m_s),
     ("gamma_deg", |s| s.gamma_deg),
@@ -263,6 +266,7 @@ pub const TRAJECTORY_F64: [(&str, SampleF64); 12] = [
     ("heat_load_j_cm2", |s| s.heat_load_j_cm2),
     ("bank_deg", |s| s.bank_deg),
     ("bank_command_deg", |s| s.bank_command_deg),
+    ("dynamic_pressure_pa", |s| s.dynamic_pressure_pa),
 ];
 
 /// Columns written with Parquet dictionary encoding: the strings, plus the design factors,
@@ -343,7 +347,7 @@ pub fn cases_schema(density_profile: bool) -> Schema {
 
 /// Schema of the `trajectories` table (no metadata).
 pub fn trajectories_schema() -> Schema {
-    let mut fields = Vec::with_capacity(14);
+    let mut fields = Vec::with_capacity(4 + TRAJECTORY_F64.len());
     fields.push(Field::new("case_id", DataType::UInt64, false));
     fields.push(Field::new("vehicle", dictionary_utf8(), false));
     fields.push(Field::new("time_s", DataType::Float64, false));

@@ -133,7 +133,11 @@ fn heat_load_state_is_the_integral_of_the_sampled_rate() {
         let mut rec = TrajectoryRecorder::new(0.0);
         let r = simulate_recorded(&case, &s, standard_table(), &mut rec);
         let drogue = r.drogue_time_s.unwrap();
-        let entry: Vec<_> = rec.samples.iter().filter(|x| x.time_s <= drogue).collect();
+        let entry: Vec<_> = rec
+            .into_samples()
+            .into_iter()
+            .filter(|x| x.time_s <= drogue)
+            .collect();
         let trapezoid: f64 = entry
             .windows(2)
             .map(|w| {

@@ -90,7 +90,7 @@ fn amat_reference_time_to_10_km() {
     let (case, settings) = amat_case();
     let mut rec = TrajectoryRecorder::new(0.0);
     simulate_recorded(&case, &settings, &Fluids1976, &mut rec);
-    let s = &rec.samples;
+    let s = &rec.into_samples();
     let i = s.iter().position(|p| p.altitude_m <= 10_000.0).unwrap();
     let (a, b) = (&s[i - 1], &s[i]);
     let t10 = a.time_s
@@ -170,11 +170,12 @@ fn deploy_events_sit_on_their_mach_numbers() {
         &mut rec,
     );
     assert_eq!(r.status, Status::Landed);
-    let first = |p: Phase| rec.samples.iter().find(|s| s.phase == p).unwrap();
+    let samples = rec.into_samples();
+    let first = |p: Phase| samples.iter().find(|s| s.phase == p).unwrap();
     // Mach changes by ~1e-2 per second here, so 1e-5 in Mach is ~1 ms in time.
     assert!((first(Phase::Drogue).mach - 1.0).abs() < 1e-5);
     assert!((first(Phase::Main).mach - 0.5).abs() < 1e-5);
-    let last = rec.samples.last().unwrap();
+    let last = samples.last().unwrap();
     assert!(
         last.altitude_m.abs() < 1e-3,
         "splash at h = {}",
@@ -544,6 +545,77 @@ fn a_sink_can_end_or_fail_a_case_and_the_row_says_why() {
             r.final_time_s < 60.0 && r.splash_time_s.is_none(),
             "{}",
             r.final_time_s
+        );
+    }
+}
+
+/// A time history sampled every Δ of flight time has a sample at every multiple of Δ up to
+/// the splashdown, whatever the integrator's steps (about 6 s long in the entry, 160 s in the
+/// quasi-steady descent), plus the deploy events and the splashdown; and the interpolated
+/// states are the flight's: against a run at rtol 1e-10 sampled the same way, and ½ρV² is the
+/// dynamic pressure of the standard atmosphere at the sample's altitude.
+#[test]
+fn a_time_history_is_sampled_at_its_interval() {
+    let case = EntryCase {
+        vehicle: EntryVehicle::at_alpha(&builtin("truncated-sphere").unwrap(), -0.0614),
+        entry: EntryInterface {
+            gamma_rad: f64::to_radians(-6.3),
+            heading_rad: f64::to_radians(50.0),
+            latitude_rad: f64::to_radians(-25.0),
+            longitude_rad: f64::to_radians(150.0),
+            ..EntryInterface::default()
+        },
+        bank_rad: 0.3,
+    };
+    let fly = |rtol: f64, dt: f64| {
+        let k = with_integrator(&KernelSettings::default(), adaptive(rtol));
+        let mut rec = TrajectoryRecorder::new(dt);
+        let r = simulate_recorded(&case, &k, standard_table(), &mut rec);
+        assert_eq!(r.status, Status::Landed);
+        (r, rec.into_samples())
+    };
+    let (r, s) = fly(3e-7, 2.0);
+    let splash = r.splash_time_s.unwrap();
+    let on_grid: Vec<f64> = s
+        .iter()
+        .map(|x| x.time_s)
+        .filter(|t| (t / 2.0 - (t / 2.0).round()).abs() < 1e-9)
+        .collect();
+    let expected = (splash / 2.0).floor() as usize + 1;
+    assert_eq!(on_grid.len(), expected, "grid samples up to {splash} s");
+    for (k, t) in on_grid.iter().enumerate() {
+        assert!((t - 2.0 * k as f64).abs() < 1e-9, "sample {k} at {t} s");
+    }
+    // Off the grid: only the two deploy events and the splashdown.
+    let off: Vec<f64> = s
+        .iter()
+        .map(|x| x.time_s)
+        .filter(|t| (t / 2.0 - (t / 2.0).round()).abs() >= 1e-9)
+        .collect();
+    let events = [r.drogue_time_s.unwrap(), r.main_time_s.unwrap(), splash];
+    assert_eq!(off.len(), 3, "{off:?}");
+    for (a, b) in off.iter().zip(events) {
+        assert!((a - b).abs() < 1e-9, "{off:?} {events:?}");
+    }
+    assert!(s
+        .windows(2)
+        .all(|w| w[1].time_s > w[0].time_s || w[1].phase != w[0].phase));
+    // The same times at rtol 1e-10: the interpolated states agree to the flight's accuracy.
+    let (_, tight) = fly(1e-10, 2.0);
+    let mut worst = 0.0f64;
+    for a in s.iter().filter(|x| x.phase == Phase::Entry) {
+        let Some(b) = tight.iter().find(|b| (b.time_s - a.time_s).abs() < 1e-9) else {
+            continue;
+        };
+        worst = worst.max((a.altitude_m - b.altitude_m).abs());
+    }
+    assert!(worst < 20.0, "altitude {worst} m from the converged run");
+    for x in &s {
+        let rho = standard_table().density(x.altitude_m);
+        let q = 0.5 * rho * x.velocity_m_s * x.velocity_m_s;
+        assert!(
+            (x.dynamic_pressure_pa - q).abs() <= 1e-9 * q.max(1.0),
+            "{x:?}"
         );
     }
 }

@@ -787,6 +787,7 @@ fn samples(n: usize, k: f64) -> Vec<TrajectorySample> {
                 heat_load_j_cm2: 30.0 * t,
                 bank_deg: 30.0,
                 bank_command_deg: 30.0 + t / 1e3,
+                dynamic_pressure_pa: 1.0e4 * (-t / 50.0).exp(),
             }
         })
         .collect()

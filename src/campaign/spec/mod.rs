@@ -259,8 +259,9 @@
 //! 1 000 000 batches (raise `batch_size` for more than 4.1e9 cases). `trajectories` keeps
 //! time histories:
 //! `every` (keep every k-th case by case id; 0 = none, the default), `best` (re-fly and keep
-//! the best survivable case of each vehicle; default false) and `interval_s` (minimum
-//! spacing of the kept samples, > 0, default 1 s). A `trajectories` table that keeps nothing
+//! the best survivable case of each vehicle; default false) and `interval_s` (the spacing
+//! of the samples in flight time, > 0, default 1 s: samples at 0, Δ, 2Δ, … from the
+//! integrator's dense output, plus each canopy deploy and the last point). A `trajectories` table that keeps nothing
 //! is the same as none.
 //!
 //! # Domains and bounds
