@@ -150,6 +150,19 @@ pub fn shared_references(
     (firsts.into_iter().zip(tables).collect(), of_case)
 }
 
+/// The reference of the one case `x` of `spec` (it depends on `x`'s design point alone: the
+/// table a campaign shares among that point's cases).
+pub fn reference_of_case(spec: &CampaignSpec, x: &ExpandedCase) -> ReferenceTable {
+    let planet = Planet::earth(spec.kernel.rotating_earth);
+    let mut t = compute_references(
+        std::slice::from_ref(x),
+        &[0],
+        &spec.guidance.settings,
+        planet,
+    );
+    t.pop().expect("one reference asked for")
+}
+
 /// The first case of each distinct reference among `cases`, and the reference of each case.
 fn distinct_references(cases: &[ExpandedCase]) -> (Vec<usize>, Vec<u32>) {
     let mut index: HashMap<Key, u32> = HashMap::new();

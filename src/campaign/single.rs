@@ -15,7 +15,9 @@ use crate::guidance::apollo::ReferenceError;
 use crate::guidance::{ApolloReference, GuidanceLaw, GuidanceSettings, Law, ReferenceInputs};
 use crate::integrate::{AdaptiveSettings, IntegratorChoice, DEFAULT_RK4_DT_S};
 use crate::kernel::control::ActuatorLimits;
-use crate::kernel::{Descent, EntryInterface, KernelSettings};
+use crate::kernel::{
+    Descent, EntryInterface, KernelSettings, TrajectoryRecorder, TrajectorySample,
+};
 use crate::physics::atmosphere::standard_table;
 use crate::physics::heating::{HeatingModels, SUTTON_GRAVES_K_EARTH};
 use crate::physics::mass::crew_module_wet_mass_kg;
@@ -187,6 +189,26 @@ impl PreparedCase {
 
     /// Flies the case (with Apollo's `reference` when its law is Apollo's).
     pub fn fly(&self, reference: Option<&Result<ApolloReference, ReferenceError>>) -> CaseRow {
+        self.fly_into(reference, None)
+    }
+
+    /// Flies the case as [`PreparedCase::fly`] does, keeping its time history every
+    /// `interval_s` of flight time.
+    pub fn fly_recorded(
+        &self,
+        reference: Option<&Result<ApolloReference, ReferenceError>>,
+        interval_s: f64,
+    ) -> (CaseRow, Vec<TrajectorySample>) {
+        let mut rec = TrajectoryRecorder::new(interval_s);
+        let row = self.fly_into(reference, Some(&mut rec));
+        (row, rec.into_samples())
+    }
+
+    fn fly_into(
+        &self,
+        reference: Option<&Result<ApolloReference, ReferenceError>>,
+        rec: Option<&mut TrajectoryRecorder>,
+    ) -> CaseRow {
         let (law, settings, limits) = match &self.guidance {
             Some(g) => (Law::of(g.law, reference), g.settings, g.limits),
             None => (
@@ -201,20 +223,28 @@ impl PreparedCase {
             &settings,
             &limits,
             law,
-            None,
+            rec,
         )
     }
 
-    /// The fields of `reentry case --json` for `row`, a flight of this case: the kernel's
-    /// results, the inputs named as the cases table's columns, and a guided case's outcome.
+    /// The fields of `reentry case --json` for `row`, a flight of this case (see
+    /// [`row_json`]).
     pub fn json(&self, row: &CaseRow) -> serde_json::Map<String, serde_json::Value> {
+        row_json(&self.vehicle.name, row)
+    }
+}
+
+/// The fields of `reentry case --json` for `row`, a flight of vehicle `vehicle`: the kernel's
+/// results, the inputs named as the cases table's columns, and a guided case's outcome.
+pub fn row_json(vehicle: &str, row: &CaseRow) -> serde_json::Map<String, serde_json::Value> {
+    {
         let mut m = match serde_json::to_value(&row.result) {
             Ok(serde_json::Value::Object(m)) => m,
             _ => unreachable!("a case result serializes to an object"),
         };
         let i = &row.input;
         for (k, v) in [
-            ("vehicle", self.vehicle.name.clone().into()),
+            ("vehicle", vehicle.into()),
             ("alpha_deg", i.alpha_deg.into()),
             ("gamma_deg", i.gamma_deg.into()),
             ("bank_deg", i.bank_deg.into()),
@@ -235,8 +265,8 @@ impl PreparedCase {
         ] {
             m.insert(k.into(), v);
         }
-        if let (Some(g), Some(o)) = (&self.guidance, &row.guidance) {
-            m.insert("guidance_law".into(), g.law.as_str().into());
+        if let Some(o) = &row.guidance {
+            m.insert("guidance_law".into(), i.guidance_law.as_str().into());
             if let Ok(serde_json::Value::Object(o)) = serde_json::to_value(o) {
                 m.extend(o);
             }
@@ -613,6 +643,40 @@ impl Checker {
                     latitude_deg: lat,
                     longitude_deg: lon,
                 }
+            }
+            (Some(_), lat, lon) if lat.is_some() || lon.is_some() => {
+                let other = if lat.is_some() {
+                    "target_latitude_deg"
+                } else {
+                    "target_longitude_deg"
+                };
+                return Err(self.err(
+                    other,
+                    format!(
+                        "{} and {} are two targets: give {} R [{} C], or {} and {}, not both",
+                        self.n("target_downrange_km"),
+                        self.n(other),
+                        self.n("target_downrange_km"),
+                        self.n("target_crossrange_km"),
+                        self.n("target_latitude_deg"),
+                        self.n("target_longitude_deg")
+                    ),
+                ));
+            }
+            (None, Some(_), None) | (None, None, Some(_)) => {
+                let (given, missing) = if o.target_latitude_deg.is_some() {
+                    ("target_latitude_deg", "target_longitude_deg")
+                } else {
+                    ("target_longitude_deg", "target_latitude_deg")
+                };
+                return Err(self.err(
+                    missing,
+                    format!(
+                        "{} needs {} too (a target point is a latitude and a longitude)",
+                        self.n(given),
+                        self.n(missing)
+                    ),
+                ));
             }
             _ => {
                 return Err(self.err(

@@ -4,11 +4,10 @@ use clap::{Args, ValueEnum};
 
 use super::{usage, EXIT_OK};
 use crate::campaign::row::CaseRow;
-use crate::campaign::single::{CaseOptions, Naming};
+use crate::campaign::single::{row_json, CaseOptions, Naming};
 use crate::guidance::GuidanceLaw;
-use crate::kernel::{EntryInterface, KernelSettings};
+use crate::kernel::{EntryInterface, KernelSettings, TrajectorySample};
 use crate::physics::heating::{RadiativeModel, SUTTON_GRAVES_K_EARTH};
-use crate::physics::vehicle::Vehicle;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum IntegratorName {
@@ -25,14 +24,29 @@ pub enum IntegratorName {
 pub struct CaseArgs {
     /// Vehicle: sphere-cone-45, sphere-cone-60, truncated-sphere, or custom (with --cd, --cl,
     /// --area-m2, --nose-radius-m).
-    #[arg(long)]
-    vehicle: String,
+    #[arg(long, required_unless_present = "from")]
+    vehicle: Option<String>,
     /// Angle of attack, degrees (negative gives lift up for these blunt bodies).
-    #[arg(long, allow_hyphen_values = true)]
-    alpha_deg: f64,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "from")]
+    alpha_deg: Option<f64>,
     /// Flight-path angle at the entry interface, degrees (negative below the horizon).
-    #[arg(long, allow_hyphen_values = true)]
-    gamma_deg: f64,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "from")]
+    gamma_deg: Option<f64>,
+    /// Fly case --case-id of the campaign in this directory again, exactly as the campaign
+    /// flew it (its spec, design point and dispersion draws, Apollo's reference), instead of
+    /// a case given by flags; says whether the result is the row the campaign stored.
+    #[arg(long, value_name = "DIR", requires = "case_id", conflicts_with_all = CASE_FLAGS)]
+    from: Option<std::path::PathBuf>,
+    /// The case id to fly again, with --from.
+    #[arg(long, requires = "from")]
+    case_id: Option<u64>,
+    /// Write the case's time history to this Parquet file (the columns of a campaign's
+    /// trajectories table).
+    #[arg(long, value_name = "FILE.parquet")]
+    trajectory: Option<std::path::PathBuf>,
+    /// Spacing of the time-history samples in flight time, s (default 1; with --trajectory).
+    #[arg(long, requires = "trajectory")]
+    trajectory_interval_s: Option<f64>,
     /// Earth-relative speed at the entry interface, m/s.
     #[arg(long, default_value_t = EntryInterface::default().velocity_m_s)]
     velocity_m_s: f64,
@@ -134,6 +148,43 @@ pub struct CaseArgs {
     repeat: u32,
 }
 
+/// The flags that describe a case; --from takes the case from a campaign instead.
+const CASE_FLAGS: [&str; 33] = [
+    "vehicle",
+    "alpha_deg",
+    "gamma_deg",
+    "velocity_m_s",
+    "altitude_m",
+    "heading_deg",
+    "latitude_deg",
+    "longitude_deg",
+    "mass_kg",
+    "bank_deg",
+    "integrator",
+    "dt_s",
+    "rtol",
+    "full_descent",
+    "no_rotation",
+    "heating_k",
+    "radiative",
+    "guidance",
+    "target_downrange_km",
+    "target_crossrange_km",
+    "target_latitude_deg",
+    "target_longitude_deg",
+    "guidance_cycle_s",
+    "final_bank_deg",
+    "g_limiter_fraction",
+    "bank_rate_deg_s",
+    "bank_accel_deg_s2",
+    "g_limit",
+    "cd",
+    "cl",
+    "area_m2",
+    "nose_radius_m",
+    "repeat",
+];
+
 impl CaseArgs {
     fn options(&self) -> CaseOptions {
         let a = self;
@@ -171,12 +222,89 @@ impl CaseArgs {
             cl: a.cl,
             area_m2: a.area_m2,
             nose_radius_m: a.nose_radius_m,
-            ..CaseOptions::new(a.vehicle.clone(), a.alpha_deg, a.gamma_deg)
+            ..CaseOptions::new(
+                a.vehicle.clone().unwrap_or_default(),
+                a.alpha_deg.unwrap_or(f64::NAN),
+                a.gamma_deg.unwrap_or(f64::NAN),
+            )
         }
     }
 }
 
+/// The time-history file asked for, checked before anything flies: its directory must exist
+/// and its name be a plain file name (it is written atomically beside it).
+fn trajectory_target(a: &CaseArgs) -> anyhow::Result<Option<(std::path::PathBuf, f64)>> {
+    let Some(path) = &a.trajectory else {
+        return Ok(None);
+    };
+    let interval = a.trajectory_interval_s.unwrap_or(1.0);
+    if !(interval.is_finite() && interval > 0.0 && interval <= 1e6) {
+        return Err(usage(format!(
+            "--trajectory-interval-s {interval}: must be in (0, 1e6] s"
+        )));
+    }
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    if name.is_empty() || name.starts_with('.') {
+        return Err(usage(format!(
+            "--trajectory {}: needs a plain, non-hidden file name",
+            path.display()
+        )));
+    }
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    if !parent.is_dir() {
+        return Err(usage(format!(
+            "--trajectory {}: the directory {} does not exist",
+            path.display(),
+            parent.display()
+        )));
+    }
+    if path.is_dir() {
+        return Err(usage(format!(
+            "--trajectory {}: is a directory",
+            path.display()
+        )));
+    }
+    Ok(Some((path.clone(), interval)))
+}
+
+/// Writes `samples` of case `case_id` (vehicle `vehicle`) to `path`, atomically.
+fn write_trajectory(
+    path: &std::path::Path,
+    case_id: u64,
+    vehicle: &str,
+    samples: &[TrajectorySample],
+) -> anyhow::Result<()> {
+    let rows: Vec<(u64, &str, TrajectorySample)> =
+        samples.iter().map(|s| (case_id, vehicle, *s)).collect();
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => std::path::Path::new("."),
+    };
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .expect("checked by trajectory_target");
+    let metadata = vec![(
+        "reentry.tool_version".to_string(),
+        crate::store::TOOL_VERSION.to_string(),
+    )];
+    crate::store::parquet::write_trajectories_part(dir, name, &rows, &metadata)?;
+    Ok(())
+}
+
 pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
+    let history = trajectory_target(&a)?;
+    if a.case_id.is_some() && a.from.is_none() {
+        return Err(usage(
+            "--case-id applies with --from DIR only (the campaign whose case to fly again)",
+        ));
+    }
+    if let (Some(dir), Some(id)) = (&a.from, a.case_id) {
+        return refly(dir, id, history.as_ref(), a.json);
+    }
     let case = a
         .options()
         .prepare(Naming::Flag)
@@ -188,7 +316,19 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
     let reference = case.reference();
     let fly = || case.fly(std::hint::black_box(reference.as_ref()));
     let mut times = Vec::with_capacity(a.repeat as usize);
-    let mut row = fly();
+    let mut row = match &history {
+        Some((path, interval)) => {
+            let (row, samples) = case.fly_recorded(reference.as_ref(), *interval);
+            write_trajectory(path, row.input.case_id, &case.vehicle.name, &samples)?;
+            eprintln!(
+                "trajectory: {} samples written to {}",
+                samples.len(),
+                path.display()
+            );
+            row
+        }
+        None => fly(),
+    };
     if a.repeat > 1 {
         for _ in 0..a.repeat {
             let t0 = std::time::Instant::now();
@@ -206,21 +346,7 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
         }
         println!("{}", serde_json::to_string_pretty(&m)?);
     } else {
-        print_table(&case.vehicle, &row);
-        if let Some(g) = &row.guidance {
-            println!(
-                "guidance              {}, target lat {:.4} deg, lon {:.4} deg",
-                g.guidance_status, g.target_latitude_deg, g.target_longitude_deg
-            );
-            println!(
-                "miss_km               {} (downrange {}, crossrange {}); {} bank reversals, {} predictions",
-                opt(g.miss_km, 3),
-                opt(g.miss_downrange_km, 3),
-                opt(g.miss_crossrange_km, 3),
-                g.bank_reversals,
-                g.guidance_predictions
-            );
-        }
+        print_table(&case.vehicle.name, &row);
         if let Some(us) = median_us {
             println!(
                 "time                  {us:.1} us per trajectory (median of {})",
@@ -231,13 +357,84 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
     Ok(EXIT_OK)
 }
 
+/// `--from DIR --case-id N`: the campaign's case flown again, with its history if asked.
+fn refly(
+    dir: &std::path::Path,
+    case_id: u64,
+    history: Option<&(std::path::PathBuf, f64)>,
+    json: bool,
+) -> anyhow::Result<i32> {
+    let interval = history.map_or(f64::INFINITY, |h| h.1);
+    let r = crate::store::refly::refly(dir, case_id, interval)?;
+    if let Some((path, _)) = history {
+        write_trajectory(path, case_id, &r.vehicle, &r.samples)?;
+        eprintln!(
+            "trajectory: {} samples written to {}",
+            r.samples.len(),
+            path.display()
+        );
+    }
+    let matches = r.matches_stored();
+    match matches {
+        Some(true) => {}
+        Some(false) => eprintln!(
+            "warning: case {case_id} flew differently from the row {} stores (was the campaign run by another version of reentry? its parts' metadata name the version that wrote them)",
+            dir.display()
+        ),
+        None => eprintln!(
+            "note: batch {} of {} is not on disk or not verified: nothing to compare with",
+            case_id / r.spec.output.batch_size,
+            dir.display()
+        ),
+    }
+    let mut m = row_json(&r.vehicle, &r.row);
+    m.insert("case_id".into(), case_id.into());
+    m.insert("campaign".into(), r.spec.name.clone().into());
+    m.insert(
+        "matches_stored_row".into(),
+        matches.map_or(serde_json::Value::Null, Into::into),
+    );
+    if json {
+        println!("{}", serde_json::to_string_pretty(&m)?);
+    } else {
+        println!("campaign              {} case {case_id}", r.spec.name);
+        print_table(&r.vehicle, &r.row);
+        println!(
+            "stored row            {}",
+            match matches {
+                Some(true) => "identical",
+                Some(false) => "differs (see the warning)",
+                None => "not available",
+            }
+        );
+    }
+    Ok(EXIT_OK)
+}
+
+fn print_guidance(row: &CaseRow) {
+    if let Some(g) = &row.guidance {
+        println!(
+            "guidance              {}, target lat {:.4} deg, lon {:.4} deg",
+            g.guidance_status, g.target_latitude_deg, g.target_longitude_deg
+        );
+        println!(
+                "miss_km               {} (downrange {}, crossrange {}); {} bank reversals, {} predictions",
+                opt(g.miss_km, 3),
+                opt(g.miss_downrange_km, 3),
+                opt(g.miss_crossrange_km, 3),
+                g.bank_reversals,
+                g.guidance_predictions
+            );
+    }
+}
+
 fn opt(v: Option<f64>, prec: usize) -> String {
     v.map_or_else(|| "-".to_string(), |x| format!("{x:.prec$}"))
 }
 
-fn print_table(vehicle: &Vehicle, row: &CaseRow) {
+fn print_table(vehicle: &str, row: &CaseRow) {
     let (i, r) = (&row.input, &row.result);
-    println!("vehicle               {}", vehicle.name);
+    println!("vehicle               {vehicle}");
     println!(
         "entry                 h {:.1} km, V {:.1} m/s, gamma {:.3} deg, heading {:.2} deg, lat {:.3} deg, lon {:.3} deg",
         i.entry_altitude_m / 1e3,
@@ -310,4 +507,5 @@ fn print_table(vehicle: &Vehicle, row: &CaseRow) {
         "steps                 {} ({} rhs evaluations)",
         r.steps, r.rhs_evals
     );
+    print_guidance(row);
 }

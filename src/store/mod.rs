@@ -20,6 +20,7 @@
 //! - [`identity`], [`journal`], [`lock`]: `campaign.json`, the journals, the locks.
 //! - [`parquet`], [`schema`]: the tables' encodings; [`columns`]: the one typed column
 //!   reader, used by [`cases`] (the campaign table) and by the mission figures.
+//! - [`refly`]: one case of a campaign flown again as the campaign flew it, with its history.
 //! - [`references`]: Apollo's references of a campaign, written once, verified and read back.
 //! - [`verify`]: what makes a batch done, the same for every command; [`status`]: a whole
 //!   directory against it; [`run`]: a campaign run or resumed on it.
@@ -38,6 +39,7 @@ pub mod lock;
 pub mod mission;
 pub mod parquet;
 pub mod references;
+pub mod refly;
 pub mod run;
 pub mod schema;
 pub mod status;

@@ -216,6 +216,21 @@ fn reference_error(message: &str) -> Option<ReferenceError> {
         .find(|e| e.to_string() == message)
 }
 
+/// Gives `exp` the references stored in `dir` when the file verifies and is this campaign's
+/// (true); reads only, whatever the file's state.
+pub fn load(dir: &Path, spec: &CampaignSpec, id: &CampaignIdentity, exp: &Expansion<'_>) -> bool {
+    if !id.guidance_reference {
+        return false;
+    }
+    match read_verified(dir, id)
+        .ok()
+        .and_then(|stored| References::from_stored(spec, exp, stored))
+    {
+        Some(refs) => exp.provide_references(refs),
+        None => false,
+    }
+}
+
 /// Makes `dir`'s references those of `spec` and gives them to `exp`: the stored file when it
 /// verifies (returns true), else computed, with whatever stood in the file's place moved to
 /// `quarantine/` and the file and its record written anew (returns false; `repairs` hears what

@@ -527,3 +527,88 @@ fn best_trajectories_are_the_best_survivable_cases() {
     let want: std::collections::BTreeSet<u64> = best.values().map(|&(_, id)| id).collect();
     assert_eq!(seen, want);
 }
+
+/// A guided campaign under both laws with every kind of draw (a density profile included),
+/// time histories of every 5th case at 2 s.
+const REFLY_SPEC: &str = r#"
+name = "refly"
+seed = 41
+vehicles = ["truncated-sphere"]
+[design]
+kind = "latin-hypercube"
+samples = 6
+[factors]
+alpha_deg = -20.0
+gamma_deg = { distribution = "uniform", min = -6.4, max = -5.9 }
+heading_deg = { distribution = "uniform", min = 20.0, max = 160.0 }
+latitude_deg = 30.0
+target_downrange_km = [2500.0, 3500.0]
+[guidance]
+law = ["predictor-corrector", "apollo"]
+[dispersions]
+density_scale_pct = { distribution = "normal", sd = 4.0 }
+density_profile = true
+cl_pct = { distribution = "normal", sd = 5.0 }
+gamma_deg = { distribution = "normal", sd = 0.05 }
+[output]
+batch_size = 4
+trajectories = { every = 5, best = false, interval_s = 2.0 }
+"#;
+
+/// `reentry case --from DIR --case-id N` flies case N exactly as the campaign flew it: its row
+/// is the stored one (the runner's path and the re-fly's are different code), and its time
+/// history the stored one where the campaign kept it.
+#[test]
+fn a_campaign_case_flown_again_is_the_stored_case() {
+    let dir = scratch("refly");
+    let spec = write_spec(&dir, REFLY_SPEC);
+    let out = dir.join("out");
+    run_ok(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let stored = rows(&out.join("trajectories"));
+    for id in [0u64, 3, 5, 8, 10] {
+        let own = dir.join(format!("case-{id}"));
+        std::fs::create_dir_all(&own).unwrap();
+        let traj = own.join("history.parquet");
+        let o = run_ok(&[
+            "case",
+            "--from",
+            out.to_str().unwrap(),
+            "--case-id",
+            &id.to_string(),
+            "--json",
+            "--trajectory",
+            traj.to_str().unwrap(),
+            "--trajectory-interval-s",
+            "2",
+        ]);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["matches_stored_row"], true, "case {id}: {v:#}");
+        assert_eq!(v["case_id"], id);
+        let expected_law = if id < 6 {
+            "predictor-corrector"
+        } else {
+            "apollo"
+        };
+        assert_eq!(v["guidance_law"], expected_law, "case {id}");
+        if id % 5 == 0 {
+            // The campaign kept this history: the same samples, column for column.
+            let mine = rows(&own);
+            let theirs: BTreeMap<_, _> = stored
+                .iter()
+                .filter(|((c, _), _)| *c == id)
+                .map(|(k, b)| (*k, b.clone()))
+                .collect();
+            assert!(mine.len() > 100, "case {id}: {} samples", mine.len());
+            assert_eq!(mine.len(), theirs.len(), "case {id}: samples");
+            for (k, b) in &mine {
+                assert_eq!(b.columns(), theirs[k].columns(), "case {id}, sample {k:?}");
+            }
+        }
+    }
+}

@@ -269,6 +269,30 @@ fn case_flags() {
     let (code, err) = with(&["--guidance", "predictor-corrector"]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("needs a target"), "{err}");
+    // Both target forms at once: two targets, not none.
+    let two = [
+        &guided[..],
+        &[
+            "3000",
+            "--target-latitude-deg",
+            "10",
+            "--target-longitude-deg",
+            "20",
+        ],
+    ]
+    .concat();
+    let (code, err) = with(&two);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("are two targets") && err.contains("not both"),
+        "{err}"
+    );
+    let (code, err) = with(&["--guidance", "apollo", "--target-latitude-deg", "10"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("--target-latitude-deg needs --target-longitude-deg too"),
+        "{err}"
+    );
 
     // Angles are reduced modulo 360° before conversion: 1e17 = 277777777777777 · 360 + 280
     // exactly, so 1e17° flies as 280° does (and 1e17 has no fraction to lose).
@@ -439,4 +463,67 @@ fn a_mission_spec_given_to_validate_names_the_mission_command() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("this is a mission spec"), "{err}");
     assert!(err.contains("use `reentry mission"), "{err}");
+}
+
+/// `reentry case --trajectory FILE` writes the case's time history as a trajectories table:
+/// every `--trajectory-interval-s` of flight time from 0, the deploys, and the splashdown the
+/// row reports; bad paths and flags given alone are bad input (exit 2), before any flight.
+#[test]
+fn a_case_writes_its_time_history() {
+    let dir = scratch("case-trajectory");
+    let file = dir.join("history.parquet");
+    let v = case_json(&[
+        "--heading-deg",
+        "70",
+        "--latitude-deg",
+        "-40",
+        "--trajectory",
+        s(&file),
+        "--trajectory-interval-s",
+        "5",
+    ]);
+    let t = reentry::store::columns::Table::read(&file).unwrap();
+    let times = t.f64s("time_s").unwrap();
+    let lats = t.f64s("latitude_deg").unwrap();
+    let q = t.f64s("dynamic_pressure_pa").unwrap();
+    let splash = v["splash_time_s"].as_f64().unwrap();
+    let last = times.last().unwrap().unwrap();
+    assert!((last - splash).abs() < 1e-9, "{last} {splash}");
+    assert!(
+        (lats.last().unwrap().unwrap() - v["splash_latitude_deg"].as_f64().unwrap()).abs() < 1e-12
+    );
+    let grid = times
+        .iter()
+        .flatten()
+        .filter(|t| (*t / 5.0).fract().abs() < 1e-12)
+        .count();
+    assert_eq!(grid, (splash / 5.0).floor() as usize + 1);
+    assert_eq!(
+        times.len(),
+        grid + 3,
+        "the grid, two deploys and the splashdown"
+    );
+    assert!(q.iter().flatten().all(|x| *x >= 0.0));
+    for bad in [
+        vec!["--trajectory", "/nonexistent-dir/h.parquet"],
+        vec!["--trajectory", s(&dir)],
+        vec!["--trajectory-interval-s", "2"],
+        vec!["--trajectory", s(&file), "--trajectory-interval-s", "0"],
+        vec!["--case-id", "3"],
+    ] {
+        let mut args = vec![
+            "case",
+            "--vehicle",
+            "truncated-sphere",
+            "--alpha-deg",
+            "-3.52",
+            "--gamma-deg",
+            "-6.13",
+        ];
+        args.extend_from_slice(&bad);
+        let (code, err) = code_and_err(&args);
+        assert_eq!(code, Some(2), "{bad:?}: {err}");
+    }
+    let (code, err) = code_and_err(&["case", "--from", s(&dir), "--case-id", "0"]);
+    assert_eq!(code, Some(2), "{err}");
 }
