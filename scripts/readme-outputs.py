@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Regenerates every pasted command output of README.md from the current binary.
+"""Regenerates, or checks, every pasted command output of README.md and docs/*.md.
 
-    cargo build --release && python3 scripts/readme-outputs.py [--check]
+    cargo build --release && python3 scripts/readme-outputs.py [--check] [--binary PATH] [FILE...]
 
-A block to regenerate is marked in the README by an HTML comment naming the command, followed by
-a ```text fence:
+A block to regenerate is marked in a page by an HTML comment naming the command, followed by a
+```text fence:
 
     <!-- output: reentry case --vehicle truncated-sphere --alpha-deg -3.52 --gamma-deg -6.13 -->
     ```text
@@ -12,13 +12,18 @@ a ```text fence:
     (output)
     ```
 
-The commands run in a fresh scratch directory that sees the repository's `campaigns/` and
-`tests/` (so `outputs/` starts empty and the user's own outputs are never touched), with
-`reentry` being `target/release/reentry`. A block shows `$ COMMAND`, then what the command
-printed, stderr and stdout in the order written. `--check` changes nothing and exits 1 if a
-block's first line or its shape (line count) is stale; wall times and rates always differ.
+The blocks of one page run in order in one fresh scratch directory that sees the repository's
+`campaigns/`, `tests/` and `docs/` (so `outputs/` starts empty, a later block may read what an
+earlier one wrote, and the user's own outputs are never touched), with `reentry` being the
+binary (`target/release/reentry` unless --binary). A block shows `$ COMMAND`, then what the
+command printed, stderr and stdout in the order written.
+
+--check changes nothing and exits 1 naming every stale block: a block is current when it equals
+the command's output line for line, except what differs from run to run and machine to machine
+(wall times, rates, ETAs, thread counts), which is masked on both sides.
 """
 
+import glob
 import os
 import re
 import shutil
@@ -27,15 +32,30 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "target", "release", "reentry")
 MARK = re.compile(r"^<!-- output: (?P<cmd>.+?) -->\n```text\n(?P<body>.*?)```\n", re.S | re.M)
 
+# What changes between two runs of the same binary on the same inputs.
+VOLATILE = [
+    (re.compile(r"\b\d+(\.\d+)?\s?(ms|µs|us|ns|s)\b"), "<time>"),
+    (re.compile(r"\b\d+m\d+(\.\d+)?s\b"), "<time>"),
+    (re.compile(r"\b\d+(\.\d+)?h\d*m?\b"), "<time>"),
+    (re.compile(r"\b\d+ cases/s\b"), "<rate>"),
+    (re.compile(r"\bon \d+ threads?\b"), "on <n> threads"),
+    (re.compile(r"ETA [^,\s]+"), "ETA <eta>"),
+]
 
-def run(cmd, cwd):
+
+def mask(text):
+    for pattern, repl in VOLATILE:
+        text = pattern.sub(repl, text)
+    return text
+
+
+def run(binary, cmd, cwd):
     argv = cmd.split()
     assert argv[0] == "reentry", cmd
     p = subprocess.run(
-        [BIN] + argv[1:],
+        [binary] + argv[1:],
         cwd=cwd,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
@@ -45,35 +65,68 @@ def run(cmd, cwd):
     return f"$ {cmd}\n{p.stdout}"
 
 
+def pages(args):
+    if args:
+        return [os.path.abspath(a) for a in args]
+    return [os.path.join(ROOT, "README.md")] + sorted(glob.glob(os.path.join(ROOT, "docs", "*.md")))
+
+
 def main():
-    check = "--check" in sys.argv
-    if not os.path.exists(BIN):
-        sys.exit(f"{BIN} is missing: cargo build --release first")
-    readme = os.path.join(ROOT, "README.md")
-    text = open(readme, encoding="utf-8").read()
-    scratch = tempfile.mkdtemp(prefix="reentry-readme-")
-    for d in ["campaigns", "tests"]:
-        os.symlink(os.path.join(ROOT, d), os.path.join(scratch, d))
-    stale = []
+    argv = sys.argv[1:]
+    check = "--check" in argv
+    binary = os.path.join(ROOT, "target", "release", "reentry")
+    files = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a == "--check":
+            pass
+        elif a == "--binary":
+            i += 1
+            if i == len(argv):
+                sys.exit("--binary needs a path")
+            binary = os.path.abspath(argv[i])
+        elif a.startswith("-"):
+            sys.exit(f"unknown option {a}")
+        else:
+            files.append(a)
+        i += 1
+    if not os.path.exists(binary):
+        sys.exit(f"{binary} is missing: cargo build --release first (or pass --binary)")
+    stale, blocks = [], 0
+    for page in pages(files):
+        text = open(page, encoding="utf-8").read()
+        if not MARK.search(text):
+            continue
+        scratch = tempfile.mkdtemp(prefix="reentry-docs-")
+        for d in ["campaigns", "tests", "docs"]:
+            os.symlink(os.path.join(ROOT, d), os.path.join(scratch, d))
+        name = os.path.relpath(page, ROOT)
 
-    def replace(m):
-        new = run(m.group("cmd"), scratch)
-        old = m.group("body")
-        if old.splitlines()[:1] != new.splitlines()[:1] or len(old.splitlines()) != len(
-            new.splitlines()
-        ):
-            stale.append(m.group("cmd"))
-        return f"<!-- output: {m.group('cmd')} -->\n```text\n{new}```\n"
+        def replace(m):
+            nonlocal blocks
+            blocks += 1
+            new = run(binary, m.group("cmd"), scratch)
+            if mask(m.group("body")) != mask(new):
+                stale.append((name, m.group("cmd"), m.group("body"), new))
+            return f"<!-- output: {m.group('cmd')} -->\n```text\n{new}```\n"
 
-    out = MARK.sub(replace, text)
-    shutil.rmtree(scratch)
+        out = MARK.sub(replace, text)
+        shutil.rmtree(scratch)
+        if not check and out != text:
+            open(page, "w", encoding="utf-8").write(out)
     if check:
-        for c in stale:
-            print(f"stale: {c}")
+        for name, cmd, old, new in stale:
+            print(f"stale: {name}: {cmd}")
+            for a, b in zip(mask(old).splitlines(), mask(new).splitlines()):
+                if a != b:
+                    print(f"    pasted: {a}\n    now:    {b}")
+                    break
+            else:
+                print(f"    {len(old.splitlines())} lines pasted, {len(new.splitlines())} now")
+        print(f"{blocks} blocks checked, {len(stale)} stale")
         sys.exit(1 if stale else 0)
-    if out != text:
-        open(readme, "w", encoding="utf-8").write(out)
-    print(f"{len(MARK.findall(text))} blocks regenerated")
+    print(f"{blocks} blocks regenerated")
 
 
 if __name__ == "__main__":

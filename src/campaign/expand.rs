@@ -111,6 +111,11 @@ impl<'a> Expansion<'a> {
         self.references.set(refs).is_ok()
     }
 
+    /// How many distinct Apollo references the design points need (counted, not computed).
+    pub fn references_needed(&self) -> u64 {
+        super::references::count_references(self)
+    }
+
     pub fn cases_per_vehicle(&self) -> u64 {
         self.per_vehicle
     }

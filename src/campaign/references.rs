@@ -150,6 +150,16 @@ pub fn shared_references(
     (firsts.into_iter().zip(tables).collect(), of_case)
 }
 
+/// How many distinct references `exp`'s design points need (nothing is computed).
+pub fn count_references(exp: &Expansion<'_>) -> u64 {
+    let cases: Vec<ExpandedCase> = (0..exp.cases_per_law())
+        .into_par_iter()
+        .map(|id| exp.case(id))
+        .filter(|x| x.target.is_some())
+        .collect();
+    distinct_references(&cases).0.len() as u64
+}
+
 /// The reference of the one case `x` of `spec` (it depends on `x`'s design point alone: the
 /// table a campaign shares among that point's cases).
 pub fn reference_of_case(spec: &CampaignSpec, x: &ExpandedCase) -> ReferenceTable {
