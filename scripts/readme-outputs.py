@@ -16,7 +16,12 @@ The blocks of one page run in order in one fresh scratch directory that sees the
 `campaigns/`, `tests/` and `docs/` (so `outputs/` starts empty, a later block may read what an
 earlier one wrote, and the user's own outputs are never touched), with `reentry` being the
 binary (`target/release/reentry` unless --binary). A block shows `$ COMMAND`, then what the
-command printed, stderr and stdout in the order written.
+command printed, stderr and stdout in the order written. A line `...` in a block stands for
+the lines it leaves out: the lines before it are the output's first ones, those after it its
+last ones, and a regenerated block keeps that shape.
+
+`<!-- run: COMMAND -->` runs a shell command in the page's scratch directory (with `reentry`
+on the PATH) and shows nothing: the setup a later block needs (a damaged file, a bad spec).
 
 --check changes nothing and exits 1 naming every stale block: a block is current when it equals
 the command's output line for line, except what differs from run to run and machine to machine
@@ -32,7 +37,10 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-MARK = re.compile(r"^<!-- output: (?P<cmd>.+?) -->\n```text\n(?P<body>.*?)```\n", re.S | re.M)
+MARK = re.compile(
+    r"^<!-- (?:output: (?P<cmd>.+?) -->\n```text\n(?P<body>.*?)```\n|run: (?P<setup>.+?) -->\n)",
+    re.S | re.M,
+)
 
 # What changes between two runs of the same binary on the same inputs.
 VOLATILE = [
@@ -54,15 +62,43 @@ def mask(text):
 def run(binary, cmd, cwd):
     argv = cmd.split()
     assert argv[0] == "reentry", cmd
+    # A trailing `2>/dev/null` shows stdout alone (the summary without the progress log).
+    quiet = argv[-1] == "2>/dev/null"
+    if quiet:
+        argv = argv[:-1]
     p = subprocess.run(
         [binary] + argv[1:],
         cwd=cwd,
         stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
+        stderr=subprocess.DEVNULL if quiet else subprocess.STDOUT,
         text=True,
         env={**os.environ, "NO_COLOR": "1"},
     )
     return f"$ {cmd}\n{p.stdout}"
+
+
+def setup(binary, cmd, cwd):
+    bindir = os.path.join(cwd, ".bin")
+    if not os.path.exists(bindir):
+        os.mkdir(bindir)
+        os.symlink(binary, os.path.join(bindir, "reentry"))
+    env = {**os.environ, "NO_COLOR": "1", "PATH": bindir + os.pathsep + os.environ["PATH"]}
+    p = subprocess.run(cmd, shell=True, cwd=cwd, env=env, capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"setup command failed ({p.returncode}): {cmd}\n{p.stdout}{p.stderr}")
+
+
+def shaped(old, new):
+    """`new` in the shape of `old`: cut where `old` has a `...` line."""
+    o = old.splitlines()
+    if "..." not in o:
+        return new
+    k = o.index("...")
+    m = len(o) - k - 1
+    n = new.splitlines()
+    if len(n) <= k + m:
+        return new
+    return "\n".join(n[:k] + ["..."] + (n[len(n) - m :] if m else [])) + "\n"
 
 
 def pages(args):
@@ -105,8 +141,11 @@ def main():
 
         def replace(m):
             nonlocal blocks
+            if m.group("setup"):
+                setup(binary, m.group("setup"), scratch)
+                return m.group(0)
             blocks += 1
-            new = run(binary, m.group("cmd"), scratch)
+            new = shaped(m.group("body"), run(binary, m.group("cmd"), scratch))
             if mask(m.group("body")) != mask(new):
                 stale.append((name, m.group("cmd"), m.group("body"), new))
             return f"<!-- output: {m.group('cmd')} -->\n```text\n{new}```\n"
