@@ -12,7 +12,14 @@ use super::EXIT_OK;
 #[command(
     after_help = "A directory that `reentry status` would not call complete (batches missing or \
     damaged, files out of place) is refused with exit code 2 unless --allow-incomplete, which \
-    summarises the verified parts only and says what is missing."
+    summarises the verified parts only and says what is missing.\n\n\
+    The paper's headline is set beside ours only for the paper's study or a variation of it: \
+    unguided, its three vehicles, an alpha-gamma design containing its flown entry (alpha \
+    -3.52, gamma -6.13 deg), entry at 120 km and 11 km/s +- 200 m/s without bank, the 9 g \
+    limit, and dispersions only about the flown entry. Otherwise the report says why not, and \
+    the JSON's `paper`, `ours` and each vehicle's `nearest_to_paper_flown_case` are null \
+    (`paper_study` says what the campaign is). The case nearest the flown entry is offered only \
+    within half a step of the paper's 40 x 40 grid (0.128 deg of alpha, 0.026 deg of gamma)."
 )]
 pub struct ReportArgs {
     /// Campaign output directory (holding campaign.json and cases/).

@@ -12,6 +12,8 @@ use crate::campaign::shard::Shard;
 use crate::campaign::spec::{load_spec, CampaignSpec, Design, Factor, TargetSpec};
 use crate::integrate::IntegratorChoice;
 use crate::kernel::Status;
+use crate::output::guidance_report::{miss_table, TargetSummary};
+use crate::output::report::build_report;
 use crate::store::run::{self as runner, RunOptions, RunSummary};
 use crate::store::status::Verdict;
 
@@ -119,9 +121,20 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         );
     }
     let summary = runner::run(&spec, &opts)?;
+    // A guided campaign's summary adds its miss statistics, as `reentry report` computes them
+    // (from the verified tables, so only once every shard is done).
+    let misses = match (spec.guidance.guided(), summary.verdict) {
+        (false, _) => Misses::Unguided,
+        (true, Verdict::Incomplete) => Misses::Pending,
+        (true, _) => match build_report(&opts.output_dir, false) {
+            Ok(r) => Misses::Ready(r.guidance),
+            Err(e) => Misses::Unreadable(e.to_string()),
+        },
+    };
     print_summary(
         &summary,
         opts.threads.unwrap_or_else(rayon::current_num_threads),
+        &misses,
     );
     Ok(if summary.failed() > 0 {
         EXIT_CASES_FAILED
@@ -134,7 +147,17 @@ fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-fn print_summary(s: &RunSummary, threads: usize) {
+/// The miss statistics a run's summary shows.
+enum Misses {
+    Unguided,
+    /// Guided, but other shards' batches are not on disk yet.
+    Pending,
+    Ready(Vec<TargetSummary>),
+    /// The finished tables could not be summarised (the run itself succeeded).
+    Unreadable(String),
+}
+
+fn print_summary(s: &RunSummary, threads: usize, misses: &Misses) {
     println!("output      {}", s.output_dir.display());
     println!(
         "shard       {}: {} cases ({} computed now, {} already done)",
@@ -182,6 +205,15 @@ fn print_summary(s: &RunSummary, threads: usize) {
                 b.g_max_entry
             );
         }
+    }
+    match misses {
+        Misses::Unguided => {}
+        Misses::Ready(groups) => print!("{}", miss_table(groups)),
+        Misses::Pending => println!(
+            "miss        once every shard is done: `reentry report {}`",
+            s.output_dir.display()
+        ),
+        Misses::Unreadable(e) => println!("miss        not summarised: {e}"),
     }
     if !s.repairs.is_empty() {
         println!(

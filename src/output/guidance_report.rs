@@ -15,6 +15,8 @@ use crate::store::cases::{CaseRecord, GuidedRecord};
 
 /// Miss radii whose shares are reported, km.
 pub const WITHIN_KM: [f64; 4] = [1.0, 2.0, 5.0, 10.0];
+/// The radius whose share `reentry run` shows (one of [`WITHIN_KM`]), km.
+pub const RUN_WITHIN_KM: f64 = WITHIN_KM[2];
 
 /// One vehicle's cases flown to one target under one law.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -162,6 +164,53 @@ impl GuidanceAcc {
             })
             .collect()
     }
+}
+
+/// The miss statistics of `groups` as a table (the `reentry run` summary of a guided
+/// campaign): per vehicle, target and law, the cases, those landed, the median, 95th
+/// percentile and largest miss, and the share within [`RUN_WITHIN_KM`].
+pub fn miss_table(groups: &[TargetSummary]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let km = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3}"));
+    let _ = writeln!(
+        s,
+        "miss per vehicle, target and law (km; within {RUN_WITHIN_KM} km: share of all the \
+         group's cases):"
+    );
+    let _ = writeln!(
+        s,
+        "  {:<18} {:<36} {:<20} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7}",
+        "vehicle",
+        "target",
+        "law",
+        "cases",
+        "landed",
+        "median",
+        "p95",
+        "max",
+        format!("<={RUN_WITHIN_KM} km")
+    );
+    for g in groups {
+        let within = g
+            .within_pct
+            .get(&format!("{RUN_WITHIN_KM} km"))
+            .map_or("-".into(), |p| format!("{p:.1}%"));
+        let _ = writeln!(
+            s,
+            "  {:<18} {:<36} {:<20} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7}",
+            g.vehicle,
+            g.target,
+            g.guidance_law.as_str(),
+            g.cases,
+            g.landed,
+            km(g.miss_median_km),
+            km(g.miss_p95_km),
+            km(g.miss_max_km),
+            within
+        );
+    }
+    s
 }
 
 /// The nearest-rank `p`-quantile of sorted `xs`: the smallest value with at least a share `p`

@@ -11,5 +11,6 @@ pub mod fonts;
 pub mod guidance_report;
 pub mod plot;
 pub mod report;
+pub mod study;
 
 pub use error::OutputError;

@@ -9,6 +9,14 @@
 //! at 14.65 % TPS mass fraction, the ranking is truncated sphere < 60° cone < 45° cone, and
 //! the entry flown was α = −3.52°, γ = −6.13°, ending at 15.19 % (splashdown 5.74° N,
 //! 148.44° E). The ranking we print is computed from the table, never assumed.
+//!
+//! It does so only for a campaign that is the paper's study or a variation of it, by the rule
+//! of [`crate::output::study`] (unguided, the three vehicles, an α–γ design containing the
+//! flown entry, the paper's entry and 9 g criterion, no dispersions but about the flown entry).
+//! For any other campaign `paper_study` says why not, and the JSON's `paper`, `ours` and every
+//! vehicle's `nearest_to_paper_flown_case` are null. The case nearest the flown entry is
+//! offered only when it is within half a step of the paper's grid of it in α and in γ
+//! ([`study::near_flown_entry`]); else `ours.nearest_offset` says how far the nearest is.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -18,27 +26,12 @@ use crate::output::error::Result;
 use serde::Serialize;
 
 use super::guidance_report::{GuidanceAcc, TargetSummary, WITHIN_KM};
+use super::study::{self, PaperStudy};
 use crate::campaign::spec::Design;
 use crate::store::cases::{CaseRecord, CasesTable};
 use crate::store::status::{StatusCounts, Verdict};
 
-/// The paper's headline results (Section VI.B), printed beside ours.
-pub mod paper {
-    /// Best survivable TPS mass fraction of the truncated sphere (Fig. 10), %.
-    pub const BEST_TRUNCATED_SPHERE_TPS_PCT: f64 = 14.65;
-    /// The vehicles from best (lowest best TPS) to worst.
-    pub const RANKING: [&str; 3] = ["truncated-sphere", "sphere-cone-60", "sphere-cone-45"];
-    /// The entry flown after the selection ("moved 0.1 degree into the safe region").
-    pub const FLOWN_ALPHA_DEG: f64 = -3.52;
-    pub const FLOWN_GAMMA_DEG: f64 = -6.13;
-    /// TPS mass fraction of the flown entry, %.
-    pub const FLOWN_TPS_PCT: f64 = 15.19;
-    /// Splashdown of the flown entry.
-    pub const FLOWN_SPLASH_LATITUDE_DEG: f64 = 5.74;
-    pub const FLOWN_SPLASH_LONGITUDE_DEG: f64 = 148.44;
-    /// The vehicle the paper flew.
-    pub const FLOWN_VEHICLE: &str = "truncated-sphere";
-}
+pub use super::study::paper;
 
 /// One case as the report shows it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -86,7 +79,8 @@ pub struct VehicleSummary {
     pub survivable_tps_mean_pct: Option<f64>,
     pub survivable_tps_max_pct: Option<f64>,
     /// The case whose design (α, γ) is nearest (in degrees) to the paper's flown entry
-    /// α = −3.52°, γ = −6.13° (ties: lower case_id). On a grid it is the nearest level of each.
+    /// α = −3.52°, γ = −6.13° (ties: lower case_id; on a grid the nearest level of each), for
+    /// the paper's α–γ study only and only when near it ([`study::near_flown_entry`]).
     pub nearest_to_paper_flown_case: Option<CaseSummary>,
 }
 
@@ -126,17 +120,41 @@ impl Default for PaperHeadline {
     }
 }
 
-/// Our numbers for the paper's headline.
+/// Our numbers for the paper's headline (a campaign that is the paper's study only).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Comparison {
-    /// Our best survivable truncated-sphere TPS, if the campaign flew it.
+    /// Our best survivable truncated-sphere TPS (None without a survivable case, and for
+    /// dispersions about the flown entry, which fly no α–γ map to find a best on).
     pub best_truncated_sphere_tps_pct: Option<f64>,
-    /// Our ranking of the paper's vehicles (those with a survivable case, best first).
+    /// Our ranking of the paper's vehicles (those with a survivable case, best first; empty
+    /// for dispersions about the flown entry).
     pub ranking_of_paper_vehicles: Vec<String>,
     /// Whether that ranking is the paper's (None unless all three have a survivable case).
     pub ranking_matches_paper: Option<bool>,
-    /// Our case nearest to the paper's flown entry, for the paper's vehicle.
+    /// Our case nearest to the paper's flown entry, for the paper's vehicle, when near it.
     pub nearest_to_paper_flown_case: Option<CaseSummary>,
+    /// How far the nearest design point is from the flown entry (the α–γ map).
+    pub nearest_offset: Option<Offset>,
+    /// The paper's vehicle's cases dispersed about the flown entry (that form only).
+    pub dispersed_at_flown_entry: Option<DispersedSummary>,
+}
+
+/// A design point's distance from the paper's flown entry, in each angle, deg.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Offset {
+    pub alpha_deg: f64,
+    pub gamma_deg: f64,
+}
+
+/// The flown vehicle's cases of a campaign dispersed about the flown entry.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DispersedSummary {
+    pub cases: u64,
+    pub landed: u64,
+    pub survivable: u64,
+    pub over_g_limit: u64,
+    pub survivable_tps_mean_pct: Option<f64>,
+    pub survivable_tps_max_pct: Option<f64>,
 }
 
 /// The whole report.
@@ -163,8 +181,12 @@ pub struct Report {
     pub no_survivable_case: Vec<String>,
     /// The guided cases per vehicle and target (empty when no case was guided).
     pub guidance: Vec<TargetSummary>,
-    pub paper: PaperHeadline,
-    pub ours: Comparison,
+    /// Whether the campaign is the paper's study, in which form and with which variations,
+    /// or why not ([`study::paper_study`]).
+    pub paper_study: PaperStudy,
+    /// The paper's headline and ours beside it: null unless the campaign is the paper's study.
+    pub paper: Option<PaperHeadline>,
+    pub ours: Option<Comparison>,
     /// Wall time of the scan, s (not part of the JSON).
     #[serde(skip)]
     pub scan_seconds: f64,
@@ -244,6 +266,9 @@ pub fn build_report(dir: &Path, allow_incomplete: bool) -> Result<Report> {
     accs.resize_with(table.vehicles.len(), Acc::default);
     let scan_seconds = start.elapsed().as_secs_f64();
 
+    let paper_study = study::paper_study(table.spec.as_ref());
+    let map = matches!(paper_study, PaperStudy::Map { .. });
+    let near = |r: &CaseRecord| map && study::near_flown_entry(r.alpha_deg, r.gamma_deg);
     let vehicles: Vec<VehicleSummary> = table
         .vehicles
         .iter()
@@ -258,7 +283,11 @@ pub fn build_report(dir: &Path, allow_incomplete: bool) -> Result<Report> {
             best: a.best.as_ref().map(CaseSummary::of),
             survivable_tps_mean_pct: (a.survivable > 0).then(|| a.tps_sum / a.survivable as f64),
             survivable_tps_max_pct: (a.survivable > 0).then_some(a.tps_max),
-            nearest_to_paper_flown_case: a.nearest.as_ref().map(|(_, r)| CaseSummary::of(r)),
+            nearest_to_paper_flown_case: a
+                .nearest
+                .as_ref()
+                .filter(|(_, r)| near(r))
+                .map(|(_, r)| CaseSummary::of(r)),
         })
         .collect();
 
@@ -290,13 +319,41 @@ pub fn build_report(dir: &Path, allow_incomplete: bool) -> Result<Report> {
     let ranking_matches_paper = (ranking_of_paper_vehicles.len() == paper::RANKING.len())
         .then(|| ranking_of_paper_vehicles.iter().eq(paper::RANKING.iter()));
     let flown = vehicles.iter().find(|v| v.vehicle == paper::FLOWN_VEHICLE);
-    let ours = Comparison {
-        best_truncated_sphere_tps_pct: flown
-            .and_then(|v| v.best.as_ref())
-            .map(|b| b.tps_fraction_pct),
-        ranking_of_paper_vehicles,
-        ranking_matches_paper,
-        nearest_to_paper_flown_case: flown.and_then(|v| v.nearest_to_paper_flown_case.clone()),
+    let flown_acc = table
+        .vehicles
+        .iter()
+        .position(|v| v == paper::FLOWN_VEHICLE)
+        .and_then(|i| accs.get(i));
+    let ours = match paper_study {
+        PaperStudy::Map { .. } => Some(Comparison {
+            best_truncated_sphere_tps_pct: flown
+                .and_then(|v| v.best.as_ref())
+                .map(|b| b.tps_fraction_pct),
+            ranking_of_paper_vehicles,
+            ranking_matches_paper,
+            nearest_to_paper_flown_case: flown.and_then(|v| v.nearest_to_paper_flown_case.clone()),
+            nearest_offset: flown_acc.and_then(|a| a.nearest).map(|(_, r)| Offset {
+                alpha_deg: (r.alpha_deg - paper::FLOWN_ALPHA_DEG).abs(),
+                gamma_deg: (r.gamma_deg - paper::FLOWN_GAMMA_DEG).abs(),
+            }),
+            dispersed_at_flown_entry: None,
+        }),
+        PaperStudy::FlownEntry { .. } => Some(Comparison {
+            best_truncated_sphere_tps_pct: None,
+            ranking_of_paper_vehicles: Vec::new(),
+            ranking_matches_paper: None,
+            nearest_to_paper_flown_case: None,
+            nearest_offset: None,
+            dispersed_at_flown_entry: flown.map(|v| DispersedSummary {
+                cases: v.cases,
+                landed: v.status_counts.landed,
+                survivable: v.survivable,
+                over_g_limit: v.over_g_limit,
+                survivable_tps_mean_pct: v.survivable_tps_mean_pct,
+                survivable_tps_max_pct: v.survivable_tps_max_pct,
+            }),
+        }),
+        PaperStudy::Other { .. } => None,
     };
 
     let expected_rows = Some(table.identity.total_cases);
@@ -319,7 +376,8 @@ pub fn build_report(dir: &Path, allow_incomplete: bool) -> Result<Report> {
         ranking,
         no_survivable_case,
         guidance: guided.finish(&table.vehicles),
-        paper: PaperHeadline::default(),
+        paper: ours.is_some().then(PaperHeadline::default),
+        paper_study,
         ours,
         scan_seconds,
     })
@@ -531,14 +589,69 @@ impl Report {
             )?;
         }
         writeln!(s)?;
-        writeln!(s, "the paper beside ours:")?;
-        let p = &self.paper;
-        let o = &self.ours;
+        self.write_paper(s)
+    }
+
+    /// "The paper beside ours", for the paper's study only; otherwise why not.
+    fn write_paper(&self, s: &mut String) -> std::fmt::Result {
+        let (Some(p), Some(o)) = (&self.paper, &self.ours) else {
+            if let PaperStudy::Other { reason } = &self.paper_study {
+                writeln!(
+                    s,
+                    "the paper   not compared: not the paper's study ({reason})"
+                )?;
+            }
+            return Ok(());
+        };
+        let variations = self.paper_study.variations();
+        let form = match self.paper_study {
+            PaperStudy::FlownEntry { .. } => "dispersions about the paper's flown entry",
+            _ if variations.is_empty() => "the paper's study",
+            _ => "a variation of the paper's study",
+        };
+        let varied = if variations.is_empty() {
+            String::new()
+        } else {
+            format!(": {}", variations.join(", "))
+        };
+        writeln!(s, "the paper beside ours ({form}{varied}):")?;
+        let flown_paper = format!(
+            "  flown entry                 paper {}: alpha {:.2}, gamma {:.2} deg: TPS {:.2} %, splashdown {:.2} N {:.2} E",
+            p.flown_vehicle,
+            p.flown_alpha_deg,
+            p.flown_gamma_deg,
+            p.flown_tps_pct,
+            p.flown_splash_latitude_deg,
+            p.flown_splash_longitude_deg
+        );
+        if let PaperStudy::FlownEntry { .. } = self.paper_study {
+            writeln!(s, "{flown_paper}")?;
+            let ours = o
+                .dispersed_at_flown_entry
+                .as_ref()
+                .map_or("-".to_string(), |d| {
+                    format!(
+                        "{} dispersed cases at it: {} landed, {} survivable, {} over {} g; \
+                         survivable TPS mean {}, max {}",
+                        d.cases,
+                        d.landed,
+                        d.survivable,
+                        d.over_g_limit,
+                        self.g_limit,
+                        pct(d.survivable_tps_mean_pct),
+                        pct(d.survivable_tps_max_pct)
+                    )
+                });
+            writeln!(s, "                              ours  {ours}")?;
+            return writeln!(
+                s,
+                "  (the best case and the ranking are not compared: they are the paper's over \
+                 its α–γ map, which this campaign does not fly)"
+            );
+        }
         let ours_best = o
             .best_truncated_sphere_tps_pct
-            .map_or("- (not flown, or no survivable case)".into(), |t| {
-                format!("{t:.2} %")
-            });
+            .map_or("- (no survivable case)".into(), |t| format!("{t:.2} %"));
         writeln!(
             s,
             "  best truncated-sphere TPS   paper {:.2} %",
@@ -561,18 +674,9 @@ impl Report {
             p.ranking.join(" < ")
         )?;
         writeln!(s, "                              ours  {our_rank}{verdict}")?;
-        writeln!(
-            s,
-            "  flown entry                 paper {}: alpha {:.2}, gamma {:.2} deg: TPS {:.2} %, splashdown {:.2} N {:.2} E",
-            p.flown_vehicle,
-            p.flown_alpha_deg,
-            p.flown_gamma_deg,
-            p.flown_tps_pct,
-            p.flown_splash_latitude_deg,
-            p.flown_splash_longitude_deg
-        )?;
-        let ours_flown = o.nearest_to_paper_flown_case.as_ref().map_or("-".into(), |c| {
-            format!(
+        writeln!(s, "{flown_paper}")?;
+        let ours_flown = match (&o.nearest_to_paper_flown_case, o.nearest_offset) {
+            (Some(c), _) => format!(
                 "nearest case {}: alpha {:.3}, gamma {:.3} deg: TPS {:.2} %, g_max_entry {:.2} g, {}",
                 c.case_id,
                 c.alpha_deg,
@@ -586,9 +690,21 @@ impl Report {
                 } else {
                     c.status
                 }
-            )
-        });
-        writeln!(s, "                              ours  {ours_flown}")?;
-        Ok(())
+            ),
+            (None, Some(d)) => format!(
+                "no case near it (within {:.3} deg of alpha and {:.3} deg of gamma, half a \
+                 step of the paper's grid): the nearest design point is {:.3} and {:.3} deg away",
+                study::NEAR_ALPHA_DEG,
+                study::NEAR_GAMMA_DEG,
+                d.alpha_deg,
+                d.gamma_deg
+            ),
+            (None, None) => "-".into(),
+        };
+        writeln!(s, "                              ours  {ours_flown}")
     }
+}
+
+fn pct(x: Option<f64>) -> String {
+    x.map_or("-".into(), |x| format!("{x:.2} %"))
 }

@@ -130,11 +130,13 @@ def check_report(c, d, report):
             keys = ["case_id", "alpha_deg", "gamma_deg", "tps_fraction_pct", "heat_load_j_cm2",
                     "g_max_entry", "peak_heat_rate_w_cm2"]
             c.equal(f"{name}: best case", [got.get(k) for k in keys], list(b))
-        c.equal(
-            f"{name}: nearest case to the paper's flown entry",
-            (v["nearest_to_paper_flown_case"] or {}).get("case_id"),
-            nearest.get(name),
-        )
+        # Offered for the paper's study only, and only when near the flown entry.
+        if v["nearest_to_paper_flown_case"] is not None:
+            c.equal(
+                f"{name}: nearest case to the paper's flown entry",
+                v["nearest_to_paper_flown_case"]["case_id"],
+                nearest.get(name),
+            )
 
     ranking = [
         r[0]
@@ -146,7 +148,7 @@ def check_report(c, d, report):
     c.equal("ranking", [e["vehicle"] for e in report["ranking"]], ranking)
     c.equal("ranks", [e["rank"] for e in report["ranking"]], list(range(1, len(ranking) + 1)))
     paper_order = ["truncated-sphere", "sphere-cone-60", "sphere-cone-45"]
-    if all(v in ranking for v in paper_order):
+    if report["ours"] is not None and all(v in ranking for v in paper_order):
         c.equal(
             "ranking matches the paper's",
             report["ours"]["ranking_matches_paper"],

@@ -44,15 +44,17 @@ fn scratch(name: &str) -> PathBuf {
     crate::common::scratch("plot_report", name)
 }
 
-fn run_campaign(spec: &str, out: &Path) {
+/// Runs a shipped spec into `out`; returns the summary printed.
+fn run_campaign(spec: &str, out: &Path) -> String {
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join(spec);
-    reentry(&[
+    let o = reentry(&[
         "run",
         spec.to_str().unwrap(),
         "--output",
         out.to_str().unwrap(),
         "--quiet",
     ]);
+    String::from_utf8(o.stdout).unwrap()
 }
 
 fn report_json(dir: &Path) -> Value {
@@ -230,9 +232,9 @@ fn report_of_a_hand_built_table() {
     assert_eq!(ts["best"]["alpha_deg"], -4.0);
     assert_eq!(ts["best"]["gamma_deg"], -6.0);
     assert_eq!(ts["survivable_tps_mean_pct"], 12.0);
-    // Nearest design point to (−3.52, −6.13): α −4 (0.48 away) is nearer than −3 (0.52),
-    // γ −6.0 (0.13) nearer than −6.5 (0.37): case 1.
-    assert_eq!(ts["nearest_to_paper_flown_case"]["case_id"], 1);
+    // Not the paper's study (its criterion is 9 g, this spec's 8 g): no case is offered as
+    // the flown entry's.
+    assert_eq!(ts["nearest_to_paper_flown_case"], Value::Null);
 
     let c60 = &v[1];
     assert_eq!(c60["cases"], 4);
@@ -257,11 +259,17 @@ fn report_of_a_hand_built_table() {
         .collect();
     assert_eq!(ranking, ["truncated-sphere", "sphere-cone-60"]);
     assert_eq!(r["no_survivable_case"][0], "sphere-cone-45");
-    assert_eq!(r["ours"]["ranking_matches_paper"], Value::Null);
-    assert_eq!(r["paper"]["best_truncated_sphere_tps_pct"], 14.65);
-    assert_eq!(r["paper"]["flown_alpha_deg"], -3.52);
-    assert_eq!(r["paper"]["flown_gamma_deg"], -6.13);
-    assert_eq!(r["paper"]["flown_tps_pct"], 15.19);
+    assert_eq!(r["paper_study"]["kind"], "other");
+    assert!(
+        r["paper_study"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("its g limit is 8 g; the paper's criterion is 9 g"),
+        "{}",
+        r["paper_study"]
+    );
+    assert_eq!(r["paper"], Value::Null);
+    assert_eq!(r["ours"], Value::Null);
 
     // Text output says the same.
     let text = String::from_utf8(reentry(&["report", dir.to_str().unwrap()]).stdout).unwrap();
@@ -350,7 +358,9 @@ fn report_and_plot_refuse_what_is_not_a_campaign() {
 #[test]
 fn paper_campaign_ranks_the_vehicles_as_the_paper_does() {
     let dir = scratch("paper");
-    run_campaign("campaigns/paper-figs-8-10.toml", &dir);
+    let summary = run_campaign("campaigns/paper-figs-8-10.toml", &dir);
+    // An unguided campaign's summary has no miss statistics.
+    assert!(!summary.contains("miss"), "{summary}");
     let r = report_json(&dir);
     assert_eq!(r["complete"], true);
     for v in r["vehicles"].as_array().unwrap() {
@@ -381,6 +391,20 @@ fn paper_campaign_ranks_the_vehicles_as_the_paper_does() {
         ["truncated-sphere", "sphere-cone-60", "sphere-cone-45"]
     );
     assert_eq!(r["ours"]["ranking_matches_paper"], true);
+    // The paper's own study, no variation; the case nearest its flown entry is the grid's
+    // node α −10 + 25 · 10/39 = −3.5897°, γ −7.5 + 27 · 2/39 = −6.1154°, 0.070° and 0.015°
+    // away, within half a step (0.128°, 0.026°): it is offered.
+    assert_eq!(r["paper_study"]["kind"], "map");
+    assert_eq!(r["paper_study"]["variations"], serde_json::json!([]));
+    let near = &r["ours"]["nearest_to_paper_flown_case"];
+    assert!(
+        (near["alpha_deg"].as_f64().unwrap() - (-10.0 + 250.0 / 39.0)).abs() < 1e-9,
+        "{near}"
+    );
+    assert!(
+        (near["gamma_deg"].as_f64().unwrap() - (-7.5 + 54.0 / 39.0)).abs() < 1e-9,
+        "{near}"
+    );
 
     // Figures: Figs. 8-10, the combined panel and the corridor (a grid without
     // dispersions has no histograms or splashdown ellipses).
@@ -409,13 +433,25 @@ fn paper_campaign_ranks_the_vehicles_as_the_paper_does() {
         };
         check_png(&figs.join(f), w, h);
     }
-    assert!(String::from_utf8_lossy(&out.stdout).contains("figures     5"));
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert!(printed.contains("figures     5"));
+    for n in [8, 9, 10] {
+        assert!(
+            printed.contains(&format!("Fig. {n}, reproduced")),
+            "{printed}"
+        );
+    }
 }
 
 #[test]
 fn dispersed_campaign_figures_png_and_svg() {
     let dir = scratch("smoke");
     run_campaign("campaigns/smoke.toml", &dir);
+    // Smoke samples α and γ and disperses every case: not the paper's study, so neither its
+    // report nor its maps are set beside the paper.
+    let r = report_json(&dir);
+    assert_eq!(r["paper_study"]["kind"], "other");
+    assert_eq!((&r["paper"], &r["ours"]), (&Value::Null, &Value::Null));
     let expected = [
         ("tps-map-sphere-cone-45", 1200, 900),
         ("tps-map-sphere-cone-60", 1200, 900),
@@ -423,17 +459,22 @@ fn dispersed_campaign_figures_png_and_svg() {
         ("tps-map-combined", 190 + 3 * 640, 860),
         ("corridor", 1200, 900),
         ("hist-heat-load", 1200, 920),
-        ("hist-g-max-entry", 1200, 920),
+        // Its legend (three vehicles, the over-limit bars, the limit line) takes two rows.
+        ("hist-g-max-entry", 1200, 920 + 12),
         ("hist-tps", 1200, 920),
-        ("splash", 1200, 900),
+        // 800 pixels and a legend of one row (32) with its padding (4).
+        ("splash", 1200, 836),
     ];
     let png = dir.join("png");
-    reentry(&[
+    let printed = reentry(&[
         "plot",
         dir.to_str().unwrap(),
         "--out",
         png.to_str().unwrap(),
-    ]);
+    ])
+    .stdout;
+    let printed = String::from_utf8(printed).unwrap();
+    assert!(!printed.contains("Fig."), "{printed}");
     let svg = dir.join("svg");
     reentry(&[
         "plot",
@@ -448,7 +489,16 @@ fn dispersed_campaign_figures_png_and_svg() {
     for (stem, w, h) in expected {
         check_png(&png.join(format!("{stem}.png")), w, h);
         check_svg(&svg.join(format!("{stem}.svg")), w, h);
+        let texts = svg_texts(&svg.join(format!("{stem}.svg")));
+        assert!(!texts.iter().any(|t| t.text.contains("Fig.")), "{stem}");
     }
+    // Every design point flown once: no dispersion ellipse, and the figure says why.
+    let splash = svg_texts(&svg.join("splash.svg"));
+    assert!(
+        splash.iter().any(|t| t.text.contains("so none is drawn")),
+        "{splash:?}"
+    );
+    assert!(!splash.iter().any(|t| t.text.contains("semi-axes")));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -650,4 +700,446 @@ gamma_deg = [-6.5, -6.0]
         u32::from_be_bytes([b[16], b[17], b[18], b[19]])
     };
     assert!(width(&figs.join("tps-map-combined.png")) > 1200);
+}
+
+// ---------------------------------------------------------------------------------------
+// The paper's study, and what is not
+
+/// The hand-built grid again, at the paper's 9 g: the paper's α–γ study by its rule, on a
+/// grid too coarse to hold a case near the flown entry.
+const COARSE_PAPER_SPEC: &str = r#"
+name = "coarse-paper"
+seed = 1
+vehicles = ["truncated-sphere", "sphere-cone-60", "sphere-cone-45"]
+[design]
+kind = "grid"
+[factors]
+alpha_deg = [-4.0, -3.0]
+gamma_deg = [-6.5, -6.0]
+[output]
+batch_size = 12
+"#;
+
+#[test]
+fn a_grid_far_from_the_flown_entry_offers_no_nearest_case() {
+    let dir = scratch("coarse-paper");
+    let spec = parse_spec(COARSE_PAPER_SPEC, Path::new("coarse-paper.toml")).unwrap();
+    use Status::*;
+    let rows: Vec<CaseRow> = (0..12u64)
+        .map(|id| {
+            let (a, g) = (
+                [-4.0, -4.0, -3.0, -3.0][id as usize % 4],
+                [-6.5, -6.0][id as usize % 2],
+            );
+            row(id, (id / 4) as u16, a, g, Landed, 7.0, 12.0 + id as f64)
+        })
+        .collect();
+    let writer = CampaignWriter::open(&dir, &spec, Shard::WHOLE, &mut Vec::new()).unwrap();
+    writer.write_batch(0, &rows, &[]).unwrap();
+    drop(writer);
+    let r = report_json(&dir);
+    assert_eq!(r["paper_study"]["kind"], "map", "{}", r["paper_study"]);
+    assert_eq!(r["paper_study"]["variations"], serde_json::json!([]));
+    // The grid's nearest node to (−3.52, −6.13) is (−4, −6.0): 0.48° and 0.13° away, more
+    // than half a step of the paper's grid (10/78 = 0.128° in α, 2/78 = 0.0256° in γ).
+    assert_eq!(r["ours"]["nearest_to_paper_flown_case"], Value::Null);
+    let off = &r["ours"]["nearest_offset"];
+    assert!(
+        (off["alpha_deg"].as_f64().unwrap() - 0.48).abs() < 1e-12,
+        "{off}"
+    );
+    assert!(
+        (off["gamma_deg"].as_f64().unwrap() - 0.13).abs() < 1e-12,
+        "{off}"
+    );
+    for v in r["vehicles"].as_array().unwrap() {
+        assert_eq!(
+            v["nearest_to_paper_flown_case"],
+            Value::Null,
+            "{}",
+            v["vehicle"]
+        );
+    }
+    let text = String::from_utf8(reentry(&["report", dir.to_str().unwrap()]).stdout).unwrap();
+    assert!(
+        text.contains("the paper beside ours (the paper's study)"),
+        "{text}"
+    );
+    assert!(text.contains("no case near it"), "{text}");
+    assert!(!text.contains("nearest case"), "{text}");
+}
+
+/// One row of a guided case to `target_km` along the track: splashdown at (lat, lon), miss
+/// (across, along) km.
+fn guided_row(case_id: u64, target_km: f64, splash: (f64, f64), miss: (f64, f64)) -> CaseRow {
+    use reentry::guidance::{GuidanceLaw, GuidanceStatus, Outcome};
+    let mut r = row(case_id, 0, -20.0, -6.13, Status::Landed, 6.5, 13.0);
+    r.input.guidance_law = GuidanceLaw::PredictorCorrector;
+    r.input.target_downrange_km = Some(target_km);
+    r.input.target_crossrange_km = Some(0.0);
+    r.result.survivable = true;
+    r.result.splash_latitude_deg = Some(splash.0);
+    r.result.splash_longitude_deg = Some(splash.1);
+    r.guidance = Some(Outcome {
+        target_latitude_deg: 0.0,
+        target_longitude_deg: target_km / 111.319_490_8,
+        miss_km: Some(miss.0.hypot(miss.1)),
+        miss_downrange_km: Some(miss.1),
+        miss_crossrange_km: Some(miss.0),
+        bank_reversals: 3,
+        guidance_status: GuidanceStatus::Converged,
+        guidance_predictions: 100,
+    });
+    r
+}
+
+const GUIDED_SPEC: &str = r#"
+name = "hand-guided"
+seed = 1
+vehicles = ["truncated-sphere"]
+[design]
+kind = "latin-hypercube"
+samples = 24
+[factors]
+alpha_deg = -20.0
+gamma_deg = -6.13
+target_downrange_km = [3000.0, 8000.0]
+[guidance]
+law = "predictor-corrector"
+[dispersions]
+cd_pct = { distribution = "normal", sd = 3.0 }
+[output]
+batch_size = 24
+"#;
+
+/// Offsets (Δlon, Δlat) deg of the splashdowns about their group's centre, three times each:
+/// mean 0, no correlation; binary fractions, exact in the f32 the figures keep.
+const PATTERN: [(f64, f64); 4] = [(0.125, 0.0), (-0.125, 0.0), (0.0, 0.0625), (0.0, -0.0625)];
+
+/// Two groups of 12 guided cases, to 3000 km (splashing about 27° E) and to 8000 km (about
+/// 72° E), on the equator; the last case of the second misses by 300 km along the track.
+fn hand_guided(dir: &Path) {
+    let spec = parse_spec(GUIDED_SPEC, Path::new("hand-guided.toml")).unwrap();
+    let rows: Vec<CaseRow> = (0..24u64)
+        .map(|id| {
+            let (target, lon) = if id < 12 {
+                (3000.0, 27.0)
+            } else {
+                (8000.0, 72.0)
+            };
+            let (d, e) = PATTERN[id as usize % 4];
+            let miss = if id == 23 {
+                (0.0, 300.0)
+            } else {
+                (5.0 * d, 5.0 * e)
+            };
+            guided_row(id, target, (e, lon + d), miss)
+        })
+        .collect();
+    let writer = CampaignWriter::open(dir, &spec, Shard::WHOLE, &mut Vec::new()).unwrap();
+    writer.write_batch(0, &rows, &[]).unwrap();
+}
+
+#[test]
+fn a_guided_campaign_is_not_compared_with_the_paper() {
+    let dir = scratch("hand-guided-report");
+    hand_guided(&dir);
+    let r = report_json(&dir);
+    assert_eq!(r["paper_study"]["kind"], "other");
+    assert!(
+        r["paper_study"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("guided"),
+        "{}",
+        r["paper_study"]
+    );
+    assert_eq!(r["paper"], Value::Null);
+    assert_eq!(r["ours"], Value::Null);
+    assert_eq!(r["vehicles"][0]["nearest_to_paper_flown_case"], Value::Null);
+    let text = String::from_utf8(reentry(&["report", dir.to_str().unwrap()]).stdout).unwrap();
+    assert!(!text.contains("the paper beside ours"), "{text}");
+    assert!(!text.contains("nearest case"), "{text}");
+    assert!(
+        text.contains("not compared: not the paper's study (its cases are guided"),
+        "{text}"
+    );
+}
+
+#[test]
+fn splash_ellipses_are_per_group_and_the_footprint_is_scaled_to_the_bulk() {
+    use reentry::output::plot::{footprint_axis, miss_axes, splash_groups, CampaignData};
+    let dir = scratch("hand-guided-figures");
+    hand_guided(&dir);
+    let data = CampaignData::load(&dir, false).unwrap();
+    let splash = splash_groups(&data);
+    assert_eq!(splash.note, None);
+    assert_eq!(splash.groups.len(), 2, "one per target, not one pooled");
+    // By hand, at the equator (cos 0 = 1), k = π/180 · 6378.137 km per degree: each group's
+    // mean is its centre, its east variance 6 · (0.125 k)² / 11, north 6 · (0.0625 k)² / 11,
+    // no covariance. A pooled fit would centre at 49.5° E, where nothing lands.
+    let k = std::f64::consts::PI / 180.0 * 6378.137;
+    for (g, lon) in splash.groups.iter().zip([27.0, 72.0]) {
+        let e = g.ellipse.expect("12 cases at one design point");
+        assert_eq!(e.n, 12);
+        assert!(e.mean_latitude_deg.abs() < 1e-12, "{e:?}");
+        assert!((e.mean_longitude_deg - lon).abs() < 1e-12, "{e:?}");
+        let rel = |a: f64, b: f64| ((a - b) / b).abs();
+        assert!(
+            rel(e.cov_ee, 6.0 * (0.125 * k).powi(2) / 11.0) < 1e-12,
+            "{e:?}"
+        );
+        assert!(
+            rel(e.cov_nn, 6.0 * (0.0625 * k).powi(2) / 11.0) < 1e-12,
+            "{e:?}"
+        );
+        assert!(e.cov_en.abs() < 1e-9, "{e:?}");
+    }
+
+    // The footprint: larger of |across| and |along| of the 24 misses (5 km per degree of
+    // the pattern): eleven of 0.3125 km, twelve of 0.625, one of 300. Nearest-rank quartiles
+    // (ranks 6 and 18): 0.3125 and 0.625 km; the fence 0.625 + 3 · 0.3125 = 1.5625 km is
+    // below the 5 km circle's 5.5 km floor: the axes reach 5.5 km, past the 95th percentile
+    // (rank 23: 0.625 km), and one case lies beyond.
+    let a = footprint_axis(&data);
+    assert_eq!(a.max, 5.5);
+    assert_eq!((a.beyond, a.largest), (1, 300.0));
+    // The miss histograms: the 3000 km group's misses are 0.625 (six) and 0.3125 km (six):
+    // the fence (1.5625 km) is past 1.05 × the largest, 0.65625 km, which rounds up to 33
+    // bins of 0.02 km (the 1-2-5 step above 0.65625 / 40): 0.66 km. The 8000 km group's
+    // fence, 1.5625 km, rounds up to 32 bins of 0.05 km: 1.6 km, short of its 300 km case.
+    let h = miss_axes(&data);
+    assert!((h[0].0.max - 0.66).abs() < 1e-12, "{:?}", h[0]);
+    assert_eq!(h[0].0.beyond, 0);
+    assert!((h[1].0.max - 1.6).abs() < 1e-12, "{:?}", h[1]);
+    assert_eq!(h[1].0.beyond, 1);
+
+    // The figures say so.
+    let svg = dir.join("svg");
+    reentry(&[
+        "plot",
+        dir.to_str().unwrap(),
+        "--out",
+        svg.to_str().unwrap(),
+        "--format",
+        "svg",
+    ]);
+    let footprint = svg_texts(&svg.join("footprint.svg"));
+    assert!(
+        footprint.iter().any(|t| t
+            .text
+            .contains("1 case beyond the axes, clipped at its edge (largest miss 300.00 km)")),
+        "{footprint:?}"
+    );
+    let splash = svg_texts(&svg.join("splash.svg"));
+    assert_eq!(
+        splash
+            .iter()
+            .filter(|t| t.text.contains("n = 12, 1σ semi-axes"))
+            .count(),
+        2,
+        "{splash:?}"
+    );
+}
+
+/// Eight targets: the footprint's legend names each in a colour of its own, and every line
+/// of it lies inside the image.
+#[test]
+fn eight_groups_get_eight_colours_and_a_legend_that_fits() {
+    let dir = scratch("eight-targets");
+    let spec = parse_spec(
+        &GUIDED_SPEC
+            .replace(
+                "[3000.0, 8000.0]",
+                "[2000.0, 3000.0, 4000.0, 5000.0, 6000.0, 7000.0, 8000.0, 9000.0]",
+            )
+            .replace("hand-guided", "eight-targets"),
+        Path::new("eight-targets.toml"),
+    )
+    .unwrap();
+    let rows: Vec<CaseRow> = (0..24u64)
+        .map(|id| {
+            let target = 2000.0 + 1000.0 * (id % 8) as f64;
+            let (d, e) = PATTERN[id as usize % 4];
+            guided_row(id, target, (e, target / 111.3 + d), (5.0 * d, 5.0 * e))
+        })
+        .collect();
+    let writer = CampaignWriter::open(&dir, &spec, Shard::WHOLE, &mut Vec::new()).unwrap();
+    writer.write_batch(0, &rows, &[]).unwrap();
+    drop(writer);
+    let svg = dir.join("svg");
+    reentry(&[
+        "plot",
+        dir.to_str().unwrap(),
+        "--out",
+        svg.to_str().unwrap(),
+        "--format",
+        "svg",
+    ]);
+    let path = svg.join("footprint.svg");
+    let text = fs::read_to_string(&path).unwrap();
+    let (w, h) = svg_size(&text);
+    let legend: Vec<SvgText> = svg_texts(&path)
+        .into_iter()
+        .filter(|t| t.text.contains("landed; within"))
+        .collect();
+    assert_eq!(legend.len(), 8, "{legend:?}");
+    for t in &legend {
+        assert!(
+            t.x >= 0.0 && t.x < w && t.y - t.size >= 0.0 && t.y + t.size <= h,
+            "legend line outside the {w}×{h} image: {t:?}"
+        );
+    }
+    // The legend's markers (radius 7; the cases are drawn at 3): eight distinct colours.
+    let mut fills: Vec<String> = text
+        .split("<circle")
+        .skip(1)
+        .filter(|c| attr(c, "r") == Some(7.0))
+        .filter_map(|c| c.split("fill=\"").nth(1).map(|f| f[..7].to_string()))
+        .collect();
+    let n = fills.len();
+    fills.sort();
+    fills.dedup();
+    assert_eq!((n, fills.len()), (8, 8), "{fills:?}");
+}
+
+#[derive(Debug)]
+struct SvgText {
+    x: f64,
+    y: f64,
+    size: f64,
+    text: String,
+}
+
+fn attr(element: &str, name: &str) -> Option<f64> {
+    let at = element.find(&format!(" {name}=\""))? + name.len() + 3;
+    element[at..].split('"').next()?.parse().ok()
+}
+
+fn svg_size(text: &str) -> (f64, f64) {
+    let head = &text[..text.find('>').unwrap()];
+    (attr(head, "width").unwrap(), attr(head, "height").unwrap())
+}
+
+/// The text elements of an SVG as plotters writes them (attributes, then the text on lines of
+/// its own, then `</text>`).
+fn svg_texts(path: &Path) -> Vec<SvgText> {
+    let text = fs::read_to_string(path).unwrap();
+    text.split("<text")
+        .skip(1)
+        .map(|t| {
+            let (head, rest) = t.split_once('>').unwrap();
+            let body = rest.split("</text>").next().unwrap().trim();
+            SvgText {
+                x: attr(head, "x").unwrap(),
+                y: attr(head, "y").unwrap(),
+                size: attr(head, "font-size").unwrap(),
+                text: body.replace("&amp;", "&"),
+            }
+        })
+        .collect()
+}
+
+// ---------------------------------------------------------------------------------------
+// The run summary of a guided campaign
+
+/// The miss statistics `reentry run` prints for a guided campaign are those of the cases
+/// table, recomputed here from the part files with the parquet crate: per target, the cases,
+/// those landed, the nearest-rank median and 95th percentile, the largest miss and the share
+/// within 5 km.
+#[test]
+fn the_run_summary_of_a_guided_campaign_gives_the_miss_statistics() {
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::Float64Type;
+    use arrow_array::Array;
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    let dir = scratch("guided-run");
+    let spec = dir.join("spec.toml");
+    fs::write(
+        &spec,
+        r#"
+name = "guided-run"
+seed = 3
+vehicles = ["truncated-sphere"]
+[design]
+kind = "latin-hypercube"
+samples = 6
+[factors]
+alpha_deg = -20.0
+gamma_deg = -6.13
+target_downrange_km = [2500.0, 3500.0]
+[guidance]
+law = "predictor-corrector"
+[dispersions]
+density_scale_pct = { distribution = "normal", sd = 5.0 }
+[output]
+batch_size = 3
+"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = reentry(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    // The table, from the part files.
+    let mut by_target: std::collections::BTreeMap<u64, (u64, Vec<f64>)> = Default::default();
+    for e in fs::read_dir(out.join("cases")).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().and_then(|x| x.to_str()) != Some("parquet") {
+            continue;
+        }
+        let reader = ParquetRecordBatchReaderBuilder::try_new(fs::File::open(&path).unwrap())
+            .unwrap()
+            .build()
+            .unwrap();
+        for b in reader {
+            let b = b.unwrap();
+            let target = b
+                .column_by_name("target_downrange_km")
+                .unwrap()
+                .as_primitive::<Float64Type>()
+                .clone();
+            let miss = b
+                .column_by_name("miss_km")
+                .unwrap()
+                .as_primitive::<Float64Type>()
+                .clone();
+            for i in 0..b.num_rows() {
+                let g = by_target.entry(target.value(i) as u64).or_default();
+                g.0 += 1;
+                if miss.is_valid(i) {
+                    g.1.push(miss.value(i));
+                }
+            }
+        }
+    }
+    assert_eq!(by_target.len(), 2);
+    for (target, (cases, mut miss)) in by_target {
+        miss.sort_by(f64::total_cmp);
+        let rank = |p: f64| miss[((p * miss.len() as f64).ceil() as usize).max(1) - 1];
+        let within = 100.0 * miss.iter().filter(|&&m| m <= 5.0).count() as f64 / cases as f64;
+        let line = stdout
+            .lines()
+            .find(|l| l.contains(&format!("downrange {target} km, crossrange 0 km")))
+            .unwrap_or_else(|| panic!("no line for {target} km:\n{stdout}"));
+        let cols: Vec<&str> = line.split_whitespace().rev().take(6).collect();
+        let want = [
+            format!("{within:.1}%"),
+            format!("{:.3}", miss.last().unwrap()),
+            format!("{:.3}", rank(0.95)),
+            format!("{:.3}", rank(0.5)),
+            format!("{}", miss.len()),
+            format!("{cases}"),
+        ];
+        assert_eq!(cols, want, "{line}");
+    }
+    assert!(
+        stdout.contains("miss per vehicle, target and law"),
+        "{stdout}"
+    );
 }

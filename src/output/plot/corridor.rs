@@ -172,7 +172,7 @@ impl Figure for CorridorFigure<'_> {
     }
 
     fn size(&self) -> (u32, u32) {
-        (1200, 900)
+        (1200, 800 + self.legend_h())
     }
 
     fn what(&self) -> String {
@@ -192,9 +192,8 @@ impl Figure for CorridorFigure<'_> {
             "Entry corridor per vehicle: below the g limit, without skipping out",
             &[d.describe(), how.to_string()],
         )?;
-        let (w, h) = root.dim_in_pixel();
-        let _ = w;
-        let legend_h = 100;
+        let (_, h) = root.dim_in_pixel();
+        let legend_h = self.legend_h();
         let (_, body) = root.split_vertically(head);
         let (main, legend) = body.split_vertically(h - head as u32 - legend_h);
         let (xr, yr) = d.axis_ranges();
@@ -220,9 +219,9 @@ impl Figure for CorridorFigure<'_> {
             .draw()
             .plot()?;
 
-        let mut entries = Vec::new();
         for (i, v) in d.vehicles.iter().enumerate() {
-            let colour = vehicle_colour(i);
+            let st = group_style(i);
+            let colour = st.colour;
             let b = corridor_boundaries(&v.points, d.grid, d.g_limit);
             let g: Vec<(f64, f64)> = b
                 .iter()
@@ -256,9 +255,7 @@ impl Figure for CorridorFigure<'_> {
             chart
                 .draw_series(LineSeries::new(g.clone(), colour.stroke_width(3)))
                 .plot()?;
-            chart
-                .draw_series(g.iter().map(|&c| Circle::new(c, 3, colour.filled())))
-                .plot()?;
+            draw_points(&mut chart, g.iter().copied(), st.shape, 3, colour.filled())?;
             chart
                 .draw_series(DashedLineSeries::new(
                     s.clone(),
@@ -267,29 +264,44 @@ impl Figure for CorridorFigure<'_> {
                     colour.stroke_width(3),
                 ))
                 .plot()?;
-            chart
-                .draw_series(s.iter().map(|&c| Circle::new(c, 3, colour.filled())))
-                .plot()?;
+            draw_points(&mut chart, s.iter().copied(), st.shape, 3, colour.filled())?;
             if let Some(best) = &v.best {
                 let c = (best.alpha_deg, best.gamma_deg);
-                chart
-                    .draw_series([
-                        Circle::new(c, 10, BLACK.filled()),
-                        Circle::new(c, 8, colour.filled()),
-                    ])
-                    .plot()?;
+                draw_points(&mut chart, [c], st.shape, 10, BLACK.filled())?;
+                draw_points(&mut chart, [c], st.shape, 8, colour.filled())?;
             }
-            let name = display_name(&v.name);
-            let best = v.best.as_ref().map_or(String::new(), |b| {
-                format!(
-                    " (best {:.2} % at α {}°, γ {}°)",
-                    b.tps_fraction_pct,
-                    signed(b.alpha_deg, 2),
-                    signed(b.gamma_deg, 2)
-                )
-            });
-            entries.push((Marker::Swatch(colour), format!("{name}{best}")));
         }
+        draw_legend_strip(&legend, &self.entries())?;
+        Ok(())
+    }
+}
+
+impl CorridorFigure<'_> {
+    fn legend_h(&self) -> u32 {
+        legend_height(1200, &self.entries()).max(100)
+    }
+
+    fn entries(&self) -> Vec<(Marker, String)> {
+        let d = self.data;
+        let mut entries: Vec<(Marker, String)> = d
+            .vehicles
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let best = v.best.as_ref().map_or(String::new(), |b| {
+                    format!(
+                        " (best {:.2} % at α {}°, γ {}°)",
+                        b.tps_fraction_pct,
+                        signed(b.alpha_deg, 2),
+                        signed(b.gamma_deg, 2)
+                    )
+                });
+                (
+                    Marker::Point(group_style(i)),
+                    format!("{}{best}", display_name(&v.name)),
+                )
+            })
+            .collect();
         entries.push((
             Marker::Line(GREY, false),
             format!(
@@ -301,9 +313,11 @@ impl Figure for CorridorFigure<'_> {
             Marker::Line(GREY, true),
             "skip-out boundary (shallower skips out)".into(),
         ));
-        entries.push((Marker::Filled(GREY), "best survivable case".into()));
-        draw_legend_strip(&legend, &entries)?;
-        Ok(())
+        entries.push((
+            Marker::Filled(GREY),
+            "best survivable case (large marker)".into(),
+        ));
+        entries
     }
 }
 
@@ -322,6 +336,7 @@ mod tests {
             landed: class != Class::SkipOut,
             lat: f32::NAN,
             lon: f32::NAN,
+            group: 0,
         }
     }
 

@@ -7,7 +7,6 @@ use super::{CampaignData, Class, Figure, PlotResult, Pt};
 use crate::output::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// A histogrammed quantity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -74,8 +73,8 @@ impl<'a> HistogramFigure<'a> {
 }
 
 const BINS: usize = 60;
-/// Room above the tallest bar for the panel's statistics.
-const HEADROOM: f64 = 1.28;
+/// Room above the tallest bar.
+const HEADROOM: f64 = 1.08;
 
 impl Figure for HistogramFigure<'_> {
     fn stem(&self) -> String {
@@ -84,7 +83,8 @@ impl Figure for HistogramFigure<'_> {
 
     fn size(&self) -> (u32, u32) {
         let n = self.data.vehicles.len().max(1) as u32;
-        (1200, (200 + 240 * n).max(900))
+        let extra = self.legend_h().saturating_sub(HIST_LEGEND_PX);
+        (1200, (200 + 240 * n).max(900) + extra)
     }
 
     fn what(&self) -> String {
@@ -111,7 +111,7 @@ impl Figure for HistogramFigure<'_> {
             &[d.describe(), population.into()],
         )?;
         let (_, h) = root.dim_in_pixel();
-        let legend_h = 56;
+        let legend_h = self.legend_h();
         let (_, body) = root.split_vertically(head);
         let (main, legend) = body.split_vertically(h - head as u32 - legend_h);
 
@@ -160,11 +160,30 @@ impl Figure for HistogramFigure<'_> {
                 .max()
                 .unwrap_or(1)
                 .max(1);
-            let colour = vehicle_colour(i);
+            // Statistics of the panel, above its plotting area (inside, they would cover bars or
+            // the g limit).
+            let m = values.len();
+            let (mean, sd) = if m > 1 {
+                let mean = values.iter().map(|x| x.0).sum::<f64>() / m as f64;
+                let var = values.iter().map(|x| (x.0 - mean).powi(2)).sum::<f64>() / (m - 1) as f64;
+                (mean, var.sqrt())
+            } else {
+                (values.first().map_or(f64::NAN, |x| x.0), f64::NAN)
+            };
+            let surv = values.iter().filter(|x| x.1).count();
+            let dp = q.decimals();
+            let text = format!(
+                "{}: {m} landed ({surv} survivable); mean {mean:.dp$}{u}, σ {sd:.dp$}{u}",
+                display_name(&v.name),
+                u = q.unit()
+            );
+            let colour = group_style(i).colour;
             let last = i + 1 == n;
+            let room = panel.dim_in_pixel().0 as i32 - 60;
             let mut chart = ChartBuilder::on(panel)
                 .margin(10)
                 .margin_right(40)
+                .caption(&text, fitting(&text, LEGEND_PX, room))
                 .x_label_area_size(if last { 60 } else { 30 })
                 .y_label_area_size(90)
                 .build_cartesian_2d(lo..hi, 0.0..f64::from(top) * HEADROOM)
@@ -212,68 +231,272 @@ impl Figure for HistogramFigure<'_> {
                     ))
                     .plot()?;
             }
-            // Statistics of the panel.
-            let m = values.len();
-            let (mean, sd) = if m > 1 {
-                let mean = values.iter().map(|x| x.0).sum::<f64>() / m as f64;
-                let var = values.iter().map(|x| (x.0 - mean).powi(2)).sum::<f64>() / (m - 1) as f64;
-                (mean, var.sqrt())
-            } else {
-                (values.first().map_or(f64::NAN, |x| x.0), f64::NAN)
-            };
-            let surv = values.iter().filter(|x| x.1).count();
-            let dp = q.decimals();
-            let text = format!(
-                "{}: {m} landed ({surv} survivable); mean {mean:.dp$}{u}, σ {sd:.dp$}{u}",
-                display_name(&v.name),
-                u = q.unit()
-            );
-            let (px, py) = chart.plotting_area().get_pixel_range();
-            let (ox, oy) = panel.get_base_pixel();
-            panel
-                .draw(&Text::new(
-                    text,
-                    (px.end - ox - 10, py.start - oy + 8),
-                    bold(LEGEND_PX).pos(Pos::new(HPos::Right, VPos::Top)),
-                ))
-                .plot()?;
         }
+        draw_legend_strip(&legend, &self.entries())?;
+        Ok(())
+    }
+}
+
+/// The legend strip's height of a histogram figure with a one-row legend.
+const HIST_LEGEND_PX: u32 = 56;
+
+impl HistogramFigure<'_> {
+    fn any_over(&self) -> bool {
+        self.data
+            .vehicles
+            .iter()
+            .flat_map(|v| &v.points)
+            .any(|p| p.landed && p.class != Class::Survivable)
+    }
+
+    fn legend_h(&self) -> u32 {
+        legend_height(1200, &self.entries()).max(HIST_LEGEND_PX)
+    }
+
+    fn entries(&self) -> Vec<(Marker, String)> {
+        let d = self.data;
         let mut entries: Vec<(Marker, String)> = d
             .vehicles
             .iter()
             .enumerate()
             .map(|(i, v)| {
                 (
-                    Marker::Swatch(vehicle_colour(i)),
+                    Marker::Swatch(group_style(i).colour),
                     format!("{}: survivable", display_name(&v.name)),
                 )
             })
             .collect();
-        if any_over {
+        if self.any_over() {
             entries.push((
                 Marker::Swatch(RGBColor(70, 70, 70)),
                 format!("landed over the {} g limit", d.g_limit),
             ));
         }
-        if q == Quantity::GMaxEntry {
+        if self.q == Quantity::GMaxEntry {
             entries.push((Marker::Line(BEST, true), format!("g limit {} g", d.g_limit)));
         }
-        draw_legend_strip(&legend, &entries)?;
-        Ok(())
+        entries
     }
 }
 
-/// A vehicle's splashdown points (latitude, longitude) and their fit.
-type Footprint = (Vec<(f64, f64)>, Option<DispersionEllipse>);
+/// Fewest landed cases of one design point a dispersion ellipse is fitted to.
+pub const MIN_ELLIPSE_CASES: usize = 10;
+/// Most ellipses one splashdown map draws (one per design point and group).
+pub const MAX_ELLIPSES: usize = 12;
 
-/// Splashdown points and their 1σ, 2σ, 3σ ellipses, every vehicle on one map.
+/// Splashdown points drawn in one style, with their dispersion ellipse when they are the
+/// cases of one design point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SplashGroup {
+    /// Index of the group's style ([`group_style`]).
+    pub style: usize,
+    pub label: String,
+    /// (latitude, longitude) of the landed cases, deg (longitudes continuous about the
+    /// group's mean).
+    pub points: Vec<(f64, f64)>,
+    pub ellipse: Option<DispersionEllipse>,
+}
+
+/// What the splashdown map draws.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Splash {
+    pub groups: Vec<SplashGroup>,
+    /// Why no ellipse is drawn, when none is.
+    pub note: Option<String>,
+}
+
+/// The splashdown map's groups. An ellipse is a dispersion ellipse: fitted to the cases of
+/// one group (vehicle × law × target) at one design point, never to cases that differ by
+/// design, whose spread would be the design's as much as the dispersions'. So: when a design
+/// factor other than α, γ and the target varies, no ellipse; else one per group and design
+/// point (α, γ) with at least [`MIN_ELLIPSE_CASES`] landed cases, when there are at most
+/// [`MAX_ELLIPSES`] design points in all; otherwise the groups' points without ellipses, and
+/// a note saying why.
+pub fn splash_groups(data: &CampaignData) -> Splash {
+    // Landed points by (group, α, γ).
+    type Design = (u16, u64, u64);
+    let mut designs: Vec<(Design, Vec<(f64, f64)>)> = Vec::new();
+    let mut index: std::collections::HashMap<Design, usize> = Default::default();
+    for p in data.vehicles.iter().flat_map(|v| &v.points) {
+        if !(p.landed && p.lat.is_finite() && p.lon.is_finite()) {
+            continue;
+        }
+        let key = (p.group, p.alpha.to_bits(), p.gamma.to_bits());
+        let at = *index.entry(key).or_insert_with(|| {
+            designs.push((key, Vec::new()));
+            designs.len() - 1
+        });
+        designs[at].1.push((f64::from(p.lat), f64::from(p.lon)));
+    }
+    designs.sort_by(|a, b| {
+        (a.0 .0, f64::from_bits(a.0 .1), f64::from_bits(a.0 .2))
+            .partial_cmp(&(b.0 .0, f64::from_bits(b.0 .1), f64::from_bits(b.0 .2)))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let most = designs.iter().map(|d| d.1.len()).max().unwrap_or(0);
+    let label = |g: u16| {
+        data.groups
+            .get(usize::from(g))
+            .map_or_else(|| format!("group {g}"), |g| g.label.clone())
+    };
+    let why_not = if !data.design_varies.is_empty() {
+        Some(format!(
+            "the design varies {} from case to case: the spread mixes the design with the \
+             dispersions, so no dispersion ellipse is drawn",
+            data.design_varies.join(", ")
+        ))
+    } else if designs.len() > MAX_ELLIPSES || most < MIN_ELLIPSE_CASES {
+        let per = if most < MIN_ELLIPSE_CASES {
+            format!(
+                "at most {most} landed case{} each",
+                if most == 1 { "" } else { "s" }
+            )
+        } else {
+            format!("more than the {MAX_ELLIPSES} a map can show an ellipse each")
+        };
+        Some(format!(
+            "{} design points (α, γ), {per}: an ellipse over several would pool the design \
+             with the dispersions, so none is drawn",
+            designs.len()
+        ))
+    } else {
+        None
+    };
+    let fit = |mut pts: Vec<(f64, f64)>, with_ellipse: bool| {
+        let e = if with_ellipse && pts.len() >= MIN_ELLIPSE_CASES {
+            DispersionEllipse::fit(&pts)
+        } else {
+            None
+        };
+        let lon0 = e.map_or_else(
+            || pts.first().map_or(0.0, |p| p.1),
+            |e| e.mean_longitude_deg,
+        );
+        for p in &mut pts {
+            p.1 = lon0 + wrap180(p.1 - lon0);
+        }
+        (pts, e)
+    };
+    if why_not.is_some() {
+        // The points by group, without ellipses.
+        let mut by_group: Vec<(u16, Vec<(f64, f64)>)> = Vec::new();
+        for ((g, _, _), pts) in designs {
+            match by_group.last_mut() {
+                Some((h, v)) if *h == g => v.extend(pts),
+                _ => by_group.push((g, pts)),
+            }
+        }
+        return Splash {
+            groups: by_group
+                .into_iter()
+                .map(|(g, pts)| SplashGroup {
+                    style: usize::from(g),
+                    label: label(g),
+                    points: fit(pts, false).0,
+                    ellipse: None,
+                })
+                .collect(),
+            note: why_not,
+        };
+    }
+    // Name the design point only where the groups fly more than one.
+    let several = |g: u16| designs.iter().filter(|d| d.0 .0 == g).count() > 1;
+    let named: Vec<bool> = designs.iter().map(|d| several(d.0 .0)).collect();
+    Splash {
+        groups: designs
+            .into_iter()
+            .zip(named)
+            .enumerate()
+            .map(|(i, (((g, a, b), pts), named))| {
+                let mut name = label(g);
+                if named {
+                    name.push_str(&format!(
+                        ", α {}°, γ {}°",
+                        signed(f64::from_bits(a), 2),
+                        signed(f64::from_bits(b), 2)
+                    ));
+                }
+                let (points, ellipse) = fit(pts, true);
+                SplashGroup {
+                    style: i,
+                    label: name,
+                    points,
+                    ellipse,
+                }
+            })
+            .collect(),
+        note: None,
+    }
+}
+
+/// A length in km to three significant figures.
+fn km(x: f64) -> String {
+    if x >= 100.0 {
+        format!("{x:.0}")
+    } else if x >= 10.0 {
+        format!("{x:.1}")
+    } else {
+        format!("{x:.2}")
+    }
+}
+
+/// Splashdown points and their 1σ, 2σ, 3σ ellipses, every group on one map.
 pub struct SplashFigure<'a> {
     data: &'a CampaignData,
+    splash: Splash,
 }
 
 impl<'a> SplashFigure<'a> {
     pub fn new(data: &'a CampaignData) -> Self {
-        Self { data }
+        Self {
+            data,
+            splash: splash_groups(data),
+        }
+    }
+
+    const WIDTH: u32 = 1200;
+
+    fn entries(&self) -> Vec<(Marker, String)> {
+        let mut entries: Vec<(Marker, String)> = self
+            .splash
+            .groups
+            .iter()
+            .map(|g| {
+                let text = match &g.ellipse {
+                    Some(e) => {
+                        let (a, b, _) = e.axes();
+                        let inside = e.fractions_inside(&g.points).map_or(String::new(), |f| {
+                            format!(
+                                "; inside 1σ/2σ/3σ: {:.0}/{:.0}/{:.0} %",
+                                100.0 * f[0],
+                                100.0 * f[1],
+                                100.0 * f[2]
+                            )
+                        });
+                        format!(
+                            "{}: n = {}, 1σ semi-axes {} km × {} km{inside}",
+                            g.label,
+                            e.n,
+                            km(a),
+                            km(b)
+                        )
+                    }
+                    None if self.splash.note.is_none() => format!(
+                        "{}: {} landed, too few for an ellipse",
+                        g.label,
+                        g.points.len()
+                    ),
+                    None => format!("{}: {} landed", g.label, g.points.len()),
+                };
+                (Marker::Point(group_style(g.style)), text)
+            })
+            .collect();
+        if self.splash.groups.iter().any(|g| g.ellipse.is_some()) {
+            entries.push((Marker::Line(GREY, false), "1σ".into()));
+            entries.push((Marker::Line(GREY, true), "2σ, 3σ".into()));
+            entries.push((Marker::Cross(BLACK), "mean".into()));
+        }
+        entries
     }
 }
 
@@ -283,78 +506,69 @@ impl Figure for SplashFigure<'_> {
     }
 
     fn size(&self) -> (u32, u32) {
-        (1200, 900)
+        (
+            Self::WIDTH,
+            800 + legend_height(Self::WIDTH, &self.entries()),
+        )
     }
 
     fn what(&self) -> String {
-        "splashdown points with 1σ, 2σ, 3σ dispersion ellipses".into()
+        if self.splash.note.is_some() {
+            "splashdown points (no dispersion ellipse: the design varies)".into()
+        } else {
+            "splashdown points with 1σ, 2σ, 3σ dispersion ellipses per group and design point"
+                .into()
+        }
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         root.fill(&WHITE).plot()?;
         let d = self.data;
-        let head = draw_title(
-            root,
-            "Splashdown points and dispersion ellipses",
-            &[
-                d.describe(),
-                format!(
-                    "ellipses: Mahalanobis distance 1, 2, 3 from the sample covariance in local km; a 2-D normal puts {:.0} %, {:.0} %, {:.0} % inside",
-                    100.0 * ellipse_coverage(1.0),
-                    100.0 * ellipse_coverage(2.0),
-                    100.0 * ellipse_coverage(3.0)
-                ),
-            ],
-        )?;
-        let (_, h) = root.dim_in_pixel();
-        let legend_h = 100;
+        let second = match &self.splash.note {
+            Some(n) => n.clone(),
+            None => format!(
+                "ellipses per group and design point: Mahalanobis distance 1, 2, 3 from the sample covariance in local km; a 2-D normal puts {:.0} %, {:.0} %, {:.0} % inside",
+                100.0 * ellipse_coverage(1.0),
+                100.0 * ellipse_coverage(2.0),
+                100.0 * ellipse_coverage(3.0)
+            ),
+        };
+        let title = if self.splash.note.is_some() {
+            "Splashdown points"
+        } else {
+            "Splashdown points and dispersion ellipses"
+        };
+        let head = draw_title(root, title, &[d.describe(), second])?;
+        let (w, h) = root.dim_in_pixel();
+        let entries = self.entries();
+        let legend_h = legend_height(w, &entries);
         let (_, body) = root.split_vertically(head);
         let (main, legend) = body.split_vertically(h - head as u32 - legend_h);
 
-        // Points per vehicle, longitudes continuous about each footprint's mean.
-        let fits: Vec<Footprint> = d
-            .vehicles
+        let groups = &self.splash.groups;
+        let outlines: Vec<Vec<Vec<(f64, f64)>>> = groups
             .iter()
-            .map(|v| {
-                let pts: Vec<(f64, f64)> = v
-                    .points
-                    .iter()
-                    .filter(|p| p.landed && p.lat.is_finite() && p.lon.is_finite())
-                    .map(|p| (f64::from(p.lat), f64::from(p.lon)))
-                    .collect();
-                let fit = DispersionEllipse::fit(&pts);
-                let pts = match &fit {
-                    Some(e) => pts
-                        .into_iter()
-                        .map(|(la, lo)| {
-                            (
-                                la,
-                                e.mean_longitude_deg + wrap180(lo - e.mean_longitude_deg),
-                            )
-                        })
-                        .collect(),
-                    None => pts,
-                };
-                (pts, fit)
-            })
-            .collect();
-        let outlines: Vec<Vec<Vec<(f64, f64)>>> = fits
-            .iter()
-            .map(|(_, f)| {
-                f.as_ref().map_or_else(Vec::new, |e| {
+            .map(|g| {
+                g.ellipse.as_ref().map_or_else(Vec::new, |e| {
                     [1.0, 2.0, 3.0].iter().map(|&k| e.outline(k, 180)).collect()
                 })
             })
             .collect();
         let mut lat = (f64::INFINITY, f64::NEG_INFINITY);
         let mut lon = (f64::INFINITY, f64::NEG_INFINITY);
-        for (la, lo) in fits
+        // Longitudes continuous about the first group's.
+        let lon0 = groups
+            .first()
+            .and_then(|g| g.points.first())
+            .map_or(0.0, |p| p.1);
+        let un = |x: f64| lon0 + wrap180(x - lon0);
+        for (la, lo) in groups
             .iter()
-            .flat_map(|(p, _)| p.iter())
+            .flat_map(|g| g.points.iter())
             .chain(outlines.iter().flatten().flatten())
         {
             lat = (lat.0.min(*la), lat.1.max(*la));
-            lon = (lon.0.min(*lo), lon.1.max(*lo));
+            lon = (lon.0.min(un(*lo)), lon.1.max(un(*lo)));
         }
         if lat.0 > lat.1 {
             (lat, lon) = ((-1.0, 1.0), (-1.0, 1.0));
@@ -392,7 +606,7 @@ impl Figure for SplashFigure<'_> {
             .bold_line_style(LIGHT_GREY)
             .draw()
             .plot()?;
-        let n_all: usize = fits.iter().map(|f| f.0.len()).sum();
+        let n_all: usize = groups.iter().map(|g| g.points.len()).sum();
         let r = if n_all > 20_000 {
             1
         } else if n_all > 3_000 {
@@ -400,21 +614,20 @@ impl Figure for SplashFigure<'_> {
         } else {
             3
         };
-        for (i, (pts, _)) in fits.iter().enumerate() {
-            let c = vehicle_colour(i);
-            chart
-                .draw_series(
-                    pts.iter()
-                        .map(|&(la, lo)| Circle::new((lo, la), r, c.mix(0.45).filled())),
-                )
-                .plot()?;
+        for g in groups {
+            let st = group_style(g.style);
+            draw_points(
+                &mut chart,
+                g.points.iter().map(|&(la, lo)| (un(lo), la)),
+                st.shape,
+                r,
+                st.colour.mix(0.45).filled(),
+            )?;
         }
-        let mut entries = Vec::new();
-        for (i, ((pts, fit), rings)) in fits.iter().zip(&outlines).enumerate() {
-            let c = vehicle_colour(i);
-            let name = display_name(&d.vehicles[i].name);
+        for (g, rings) in groups.iter().zip(&outlines) {
+            let c = group_style(g.style).colour;
             for (k, ring) in rings.iter().enumerate() {
-                let pts: Vec<(f64, f64)> = ring.iter().map(|&(la, lo)| (lo, la)).collect();
+                let pts: Vec<(f64, f64)> = ring.iter().map(|&(la, lo)| (un(lo), la)).collect();
                 let style = c.stroke_width(3 - k as u32 / 2);
                 if k == 0 {
                     chart.draw_series(LineSeries::new(pts, style)).plot()?;
@@ -424,41 +637,16 @@ impl Figure for SplashFigure<'_> {
                         .plot()?;
                 }
             }
-            match fit {
-                Some(e) => {
-                    let m = (e.mean_longitude_deg, e.mean_latitude_deg);
-                    chart
-                        .draw_series([
-                            Cross::new(m, 9, BLACK.stroke_width(4)),
-                            Cross::new(m, 8, c.stroke_width(2)),
-                        ])
-                        .plot()?;
-                    let (a, b, _) = e.axes();
-                    let inside = e.fractions_inside(pts).map_or(String::new(), |f| {
-                        format!(
-                            "; inside 1σ/2σ/3σ: {:.0}/{:.0}/{:.0} %",
-                            100.0 * f[0],
-                            100.0 * f[1],
-                            100.0 * f[2]
-                        )
-                    });
-                    entries.push((
-                        Marker::Swatch(c),
-                        format!(
-                            "{name}: n = {}, 1σ semi-axes {:.0} km × {:.1} km{inside}",
-                            e.n, a, b
-                        ),
-                    ));
-                }
-                None => entries.push((
-                    Marker::Swatch(c),
-                    format!("{name}: too few landings for an ellipse"),
-                )),
+            if let Some(e) = &g.ellipse {
+                let m = (un(e.mean_longitude_deg), e.mean_latitude_deg);
+                chart
+                    .draw_series([
+                        Cross::new(m, 9, BLACK.stroke_width(4)),
+                        Cross::new(m, 8, c.stroke_width(2)),
+                    ])
+                    .plot()?;
             }
         }
-        entries.push((Marker::Line(GREY, false), "1σ".into()));
-        entries.push((Marker::Line(GREY, true), "2σ, 3σ".into()));
-        entries.push((Marker::Cross(BLACK), "mean".into()));
         draw_legend_strip(&legend, &entries)?;
         Ok(())
     }

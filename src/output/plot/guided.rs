@@ -1,6 +1,8 @@
 //! Guided flights from the campaign's stored time histories: the bank the law commanded
-//! against the bank the actuator flew (`bank`), and the ground track and altitude of skip
-//! entries (`ground-track`).
+//! against the bank the actuator flew (`bank`), and the ground track, crossrange and altitude
+//! of skip entries (`ground-track`). A ground track on equal-scale latitude and longitude
+//! hides the lateral motion (100 km across 8,000 km is a pixel), so the crossrange is drawn
+//! on its own axis against the distance along the entry-to-target great circle.
 
 use std::path::PathBuf;
 
@@ -12,7 +14,7 @@ use super::style::*;
 use super::{CampaignData, Figure, PlotResult};
 use crate::output::error::Result;
 use crate::physics::constants::EARTH_RADIUS_M;
-use crate::physics::geo::central_angle;
+use crate::physics::geo::along_cross;
 use crate::store::columns::Table;
 
 /// Guided time histories read for the figures at most (the lowest case ids stored).
@@ -60,19 +62,38 @@ impl Track {
             .then_some(h)
     }
 
-    /// Great-circle distance from the first sample, km.
-    fn downrange_km(&self) -> Vec<f64> {
-        let (la0, lo0) = (
-            self.latitude_deg[0].to_radians(),
-            self.longitude_deg[0].to_radians(),
+    /// Each sample in the approach frame of the case's target: (along, across) km, along
+    /// the great circle from the first sample (the entry interface) toward the target, and
+    /// across it (positive right). None without a target.
+    pub fn along_cross_km(&self) -> Option<Vec<(f64, f64)>> {
+        let (tla, tlo) = self.target?;
+        let a = (
+            self.latitude_deg.first()?.to_radians(),
+            self.longitude_deg.first()?.to_radians(),
         );
-        self.latitude_deg
-            .iter()
-            .zip(&self.longitude_deg)
-            .map(|(la, lo)| {
-                central_angle(la0, lo0, la.to_radians(), lo.to_radians()) * EARTH_RADIUS_M / 1e3
-            })
-            .collect()
+        let b = (tla.to_radians(), tlo.to_radians());
+        let km = EARTH_RADIUS_M / 1e3;
+        Some(
+            self.latitude_deg
+                .iter()
+                .zip(&self.longitude_deg)
+                .map(|(la, lo)| {
+                    let (at, xt) = along_cross(a, b, (la.to_radians(), lo.to_radians()));
+                    (at * km, xt * km)
+                })
+                .collect(),
+        )
+    }
+
+    /// The target in the approach frame: (along, 0) km.
+    pub fn target_along_km(&self) -> Option<f64> {
+        let (tla, tlo) = self.target?;
+        let a = (
+            self.latitude_deg.first()?.to_radians(),
+            self.longitude_deg.first()?.to_radians(),
+        );
+        let b = (tla.to_radians(), tlo.to_radians());
+        Some(along_cross(a, b, b).0 * EARTH_RADIUS_M / 1e3)
     }
 }
 
@@ -273,18 +294,46 @@ impl<'a> GroundTrackFigure<'a> {
     }
 }
 
+impl GroundTrackFigure<'_> {
+    const WIDTH: u32 = 1500;
+
+    fn entries(&self) -> Vec<(Marker, String)> {
+        let mut entries: Vec<(Marker, String)> = self
+            .tracks
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let g = group_style(i);
+                (
+                    Marker::Stroke(g.colour, g.dash),
+                    format!(
+                        "case {} (apogee {:.0} km)",
+                        t.case_id,
+                        t.skip_apogee_km().unwrap_or(f64::NAN)
+                    ),
+                )
+            })
+            .collect();
+        entries.push((Marker::Cross(BLACK), "target".into()));
+        entries
+    }
+}
+
 impl Figure for GroundTrackFigure<'_> {
     fn stem(&self) -> String {
         "ground-track".into()
     }
 
     fn size(&self) -> (u32, u32) {
-        (1500, 1200)
+        (
+            Self::WIDTH,
+            1560 + legend_height(Self::WIDTH, &self.entries()),
+        )
     }
 
     fn what(&self) -> String {
         format!(
-            "ground track and altitude of {} guided skip entries",
+            "ground track, crossrange and altitude of {} guided skip entries",
             self.tracks.len()
         )
     }
@@ -297,12 +346,22 @@ impl Figure for GroundTrackFigure<'_> {
             &[
                 self.campaign.clone(),
                 format!(
-                    "{} stored time histories that skip: entry interface to touchdown",
+                    "{} stored time histories that skip: entry interface to touchdown; \
+                     crossrange and altitude against the distance along the entry-to-target \
+                     great circle",
                     self.tracks.len()
                 ),
             ],
         )?;
-        let (top, bottom, legend) = two_panels(root, head);
+        let (w, h) = root.dim_in_pixel();
+        let entries = self.entries();
+        let legend_h = legend_height(w, &entries);
+        let (_, body) = root.split_vertically(head);
+        let rest = h - head as u32 - legend_h;
+        let (top, body) = body.split_vertically(rest * 30 / 100);
+        let (middle, body) = body.split_vertically(rest * 35 / 100);
+        let (bottom, legend) = body.split_vertically(body.dim_in_pixel().1 - legend_h);
+
         // Longitudes continuous about the first entry interface's.
         let lon0 = self.tracks[0].longitude_deg[0];
         let unwrap = |lo: f64| lon0 + wrap180(lo - lon0);
@@ -317,20 +376,20 @@ impl Figure for GroundTrackFigure<'_> {
             }
         }
         let (lon, lat) = equal_km_scales(
-            padded(lons, 0.08),
+            padded(lons, 0.04),
             padded(lats, 0.08),
             plot_px(top.dim_in_pixel()),
         );
         let dx = tick_decimals(lon.1 - lon.0);
         let mut c = panel(
             &top,
-            "ground track",
+            "ground track (equal scales)",
             (lon, lat),
             ("longitude (deg E)", "latitude (deg N)"),
             &move |v| signed(wrap180(v), dx),
         )?;
         for (i, t) in self.tracks.iter().enumerate() {
-            let colour = vehicle_colour(i);
+            let g = group_style(i);
             let pts: Vec<(f64, f64)> = t
                 .longitude_deg
                 .iter()
@@ -338,65 +397,92 @@ impl Figure for GroundTrackFigure<'_> {
                 .filter(|(a, b)| a.is_finite() && b.is_finite())
                 .map(|(&lo, &la)| (unwrap(lo), la))
                 .collect();
-            c.draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
-                .plot()?;
             if let Some(&first) = pts.first() {
-                c.draw_series(std::iter::once(Circle::new(first, 6, colour.filled())))
+                c.draw_series(std::iter::once(Circle::new(first, 6, g.colour.filled())))
                     .plot()?;
             }
+            draw_line(&mut c, pts, g.dash, g.colour.stroke_width(2))?;
             if let Some((la, lo)) = t.target {
                 draw_cross(root, c.backend_coord(&(unwrap(lo), la)), 10, BLACK)?;
             }
         }
-        let mut profiles = Vec::new();
-        for t in &self.tracks {
-            let d = t.downrange_km();
-            profiles.push(
-                d.into_iter()
-                    .zip(t.altitude_km.iter().copied())
+
+        // The approach frame: along and across the entry-to-target great circle.
+        let frames: Vec<Vec<(f64, f64)>> = self
+            .tracks
+            .iter()
+            .map(|t| {
+                t.along_cross_km()
+                    .unwrap_or_default()
+                    .into_iter()
                     .filter(|(a, b)| a.is_finite() && b.is_finite())
-                    .collect::<Vec<(f64, f64)>>(),
-            );
+                    .collect()
+            })
+            .collect();
+        let targets: Vec<f64> = self
+            .tracks
+            .iter()
+            .filter_map(|t| t.target_along_km())
+            .collect();
+        let x = padded(
+            frames
+                .iter()
+                .flatten()
+                .map(|p| p.0)
+                .chain(targets.iter().copied()),
+            0.01,
+        );
+        let y = padded(frames.iter().flatten().map(|p| p.1).chain([0.0]), 0.08);
+        let mut c = panel(
+            &middle,
+            "crossrange: across the entry-to-target great circle (positive right)",
+            (x, y),
+            (
+                "distance along the entry-to-target great circle (km)",
+                "crossrange (km)",
+            ),
+            &signed_ticks(x.1 - x.0),
+        )?;
+        c.draw_series(std::iter::once(PathElement::new(
+            vec![(x.0, 0.0), (x.1, 0.0)],
+            GREY.stroke_width(1),
+        )))
+        .plot()?;
+        for (i, f) in frames.iter().enumerate() {
+            let g = group_style(i);
+            draw_line(&mut c, f.clone(), g.dash, g.colour.stroke_width(2))?;
         }
-        let x = padded(profiles.iter().flatten().map(|p| p.0), 0.01);
+        for &a in &targets {
+            draw_cross(root, c.backend_coord(&(a, 0.0)), 10, BLACK)?;
+        }
+
+        let profiles: Vec<Vec<(f64, f64)>> = self
+            .tracks
+            .iter()
+            .zip(&frames)
+            .map(|(t, f)| {
+                f.iter()
+                    .zip(&t.altitude_km)
+                    .map(|(p, &h)| (p.0, h))
+                    .filter(|(a, b)| a.is_finite() && b.is_finite())
+                    .collect()
+            })
+            .collect();
         let y = padded(profiles.iter().flatten().map(|p| p.1), 0.04);
         let mut c = panel(
             &bottom,
-            "altitude against the distance flown from the entry interface",
+            "altitude",
             (x, (0.0_f64.min(y.0), y.1)),
             (
-                "great-circle distance from the entry interface (km)",
+                "distance along the entry-to-target great circle (km)",
                 "altitude (km)",
             ),
             &signed_ticks(x.1 - x.0),
         )?;
         for (i, p) in profiles.into_iter().enumerate() {
-            c.draw_series(LineSeries::new(p, vehicle_colour(i).stroke_width(2)))
-                .plot()?;
+            let g = group_style(i);
+            draw_line(&mut c, p, g.dash, g.colour.stroke_width(2))?;
         }
-        let mut entries: Vec<(Marker, String)> = self
-            .tracks
-            .iter()
-            .take(6)
-            .enumerate()
-            .map(|(i, t)| {
-                (
-                    Marker::Line(vehicle_colour(i), false),
-                    format!(
-                        "case {} (apogee {:.0} km)",
-                        t.case_id,
-                        t.skip_apogee_km().unwrap_or(f64::NAN)
-                    ),
-                )
-            })
-            .collect();
-        if self.tracks.len() > 6 {
-            entries.push((
-                Marker::Line(GREY, false),
-                format!("{} more", self.tracks.len() - 6),
-            ));
-        }
-        entries.push((Marker::Cross(BLACK), "target".into()));
         draw_legend_strip(&legend, &entries)
     }
 }
@@ -422,6 +508,29 @@ mod tests {
             command_deg: vec![0.0; n],
             ..Track::default()
         }
+    }
+
+    #[test]
+    fn crossrange_is_the_distance_from_the_entry_to_target_great_circle() {
+        // Entry at (0, 0), target due east at (0°, 10°E): the track is the equator. A sample
+        // at 0.5° N, 5° E lies 0.5° of arc to the left (north of an eastbound track) and,
+        // along the track, at 5°: cos(along) = cos(distance) / cos(cross) =
+        // cos 0.5° cos 5° / cos 0.5°.
+        let t = Track {
+            target: Some((0.0, 10.0)),
+            latitude_deg: vec![0.0, 0.5, -0.25],
+            longitude_deg: vec![0.0, 5.0, 9.0],
+            ..Track::default()
+        };
+        let km = EARTH_RADIUS_M / 1e3 * std::f64::consts::PI / 180.0;
+        let f = t.along_cross_km().unwrap();
+        assert!(f[0].0.abs() < 1e-9 && f[0].1.abs() < 1e-9, "{f:?}");
+        assert!((f[1].0 - 5.0 * km).abs() < 1e-6, "{f:?}");
+        assert!((f[1].1 + 0.5 * km).abs() < 1e-6, "{f:?}");
+        // South of the track is to its right.
+        assert!((f[2].1 - 0.25 * km).abs() < 1e-6, "{f:?}");
+        assert!((t.target_along_km().unwrap() - 10.0 * km).abs() < 1e-6);
+        assert_eq!(Track::default().along_cross_km(), None);
     }
 
     #[test]

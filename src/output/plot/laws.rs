@@ -50,7 +50,7 @@ impl Figure for LawsFigure<'_> {
     }
 
     fn size(&self) -> (u32, u32) {
-        (1600, 1250)
+        (1600, 1100 + legend_height(1600, &self.entries()))
     }
 
     fn what(&self) -> String {
@@ -72,25 +72,12 @@ impl Figure for LawsFigure<'_> {
             ],
         )?;
         let (_, h) = root.dim_in_pixel();
-        let legend_h = 30 + 26 * d.law_groups.len().min(8) as u32;
+        let entries = self.entries();
+        let legend_h = legend_height(root.dim_in_pixel().0, &entries);
         let (_, body) = root.split_vertically(head);
         let (main, legend) = body.split_vertically(h - head as u32 - legend_h);
         let panels = main.split_evenly((2, 2));
-        let laws: Vec<GuidanceLaw> = {
-            let mut l: Vec<GuidanceLaw> = d.law_groups.iter().map(|g| g.law).collect();
-            l.sort();
-            l.dedup();
-            l
-        };
-        let targets: Vec<&str> = {
-            let mut t: Vec<&str> = Vec::new();
-            for g in &d.law_groups {
-                if !t.contains(&g.target.as_str()) {
-                    t.push(&g.target);
-                }
-            }
-            t
-        };
+        let (laws, targets) = self.laws_and_targets();
         let values = |g: &LawGroup, k: usize| -> Vec<f64> {
             let xs = match k {
                 0 => &g.miss_km,
@@ -119,7 +106,8 @@ impl Figure for LawsFigure<'_> {
                     continue;
                 }
                 let t = targets.iter().position(|t| *t == g.target).unwrap_or(0);
-                let c = vehicle_colour(t);
+                let st = group_style(t);
+                let c = st.colour;
                 let n = v.len() as f64;
                 let pts: Vec<(f64, f64)> = v
                     .iter()
@@ -129,6 +117,17 @@ impl Figure for LawsFigure<'_> {
                     })
                     .collect();
                 let style = c.stroke_width(3);
+                // Past the palette's colours, targets are told apart by their marker too.
+                if targets.len() > PALETTE.len() {
+                    let every = (pts.len() / 6).max(1);
+                    draw_points(
+                        &mut chart,
+                        pts.iter().copied().step_by(every),
+                        st.shape,
+                        6,
+                        c.filled(),
+                    )?;
+                }
                 if laws.iter().position(|l| *l == g.law) == Some(0) {
                     chart.draw_series(LineSeries::new(pts, style)).plot()?;
                 } else {
@@ -138,8 +137,31 @@ impl Figure for LawsFigure<'_> {
                 }
             }
         }
-        let entries: Vec<(Marker, String)> = d
-            .law_groups
+        draw_legend_strip(&legend, &entries)?;
+        Ok(())
+    }
+}
+
+impl LawsFigure<'_> {
+    /// The laws (sorted) and the targets (in the order first met).
+    fn laws_and_targets(&self) -> (Vec<GuidanceLaw>, Vec<&str>) {
+        let d = self.data;
+        let mut laws: Vec<GuidanceLaw> = d.law_groups.iter().map(|g| g.law).collect();
+        laws.sort();
+        laws.dedup();
+        let mut targets: Vec<&str> = Vec::new();
+        for g in &d.law_groups {
+            if !targets.contains(&g.target.as_str()) {
+                targets.push(&g.target);
+            }
+        }
+        (laws, targets)
+    }
+
+    fn entries(&self) -> Vec<(Marker, String)> {
+        let d = self.data;
+        let (laws, targets) = self.laws_and_targets();
+        d.law_groups
             .iter()
             .map(|g| {
                 let t = targets.iter().position(|t| *t == g.target).unwrap_or(0);
@@ -147,8 +169,18 @@ impl Figure for LawsFigure<'_> {
                 let mut miss: Vec<f32> = g.miss_km.clone();
                 miss.sort_by(f32::total_cmp);
                 let median = miss.get(miss.len() / 2).copied().unwrap_or(f32::NAN);
+                let st = group_style(t);
+                let dash = if first {
+                    Dash(None)
+                } else {
+                    Dash(Some((12, 6)))
+                };
                 (
-                    Marker::Line(vehicle_colour(t), !first),
+                    if targets.len() > PALETTE.len() {
+                        Marker::Point(st)
+                    } else {
+                        Marker::Stroke(st.colour, dash)
+                    },
                     format!(
                         "{}, {}: {}, {} landed, median miss {:.2} km",
                         display_name(&g.vehicle),
@@ -159,8 +191,6 @@ impl Figure for LawsFigure<'_> {
                     ),
                 )
             })
-            .collect();
-        draw_legend_strip(&legend, &entries)?;
-        Ok(())
+            .collect()
     }
 }

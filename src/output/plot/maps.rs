@@ -1,13 +1,19 @@
 //! The paper's Figs. 8–10: every case of a vehicle at its (α, γ), coloured by TPS mass
 //! fraction when survivable, black over the g limit, hollow grey when it skips out; the
-//! best survivable case ringed and labelled. One figure per vehicle, and all vehicles side
-//! by side on a common colour scale.
+//! best survivable case ringed, and described in a box above the plotting area (where it
+//! covers no case: a grid fills the whole area, so no place inside is free). One figure per
+//! vehicle, and all vehicles side by side on a common colour scale.
+//!
+//! Titles call a map "Fig. N, reproduced" (or "varied", naming the variations) only when the
+//! campaign is the paper's α–γ study ([`crate::output::study::paper_study`], the rule of
+//! `reentry report`), and only then is the paper's flown entry marked.
 
 use std::ops::Range;
 
 use crate::output::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::style::*;
 use super::{CampaignData, Class, Figure, PlotResult, VehicleData};
@@ -49,37 +55,44 @@ fn marker_radius(data: &CampaignData, n_points: usize, plot_px: (u32, u32)) -> f
     }
 }
 
-fn best_lines(v: &VehicleData, compact: bool) -> Vec<String> {
+/// The best case's callout: one line.
+fn best_line(v: &VehicleData, compact: bool) -> String {
     match &v.best {
-        Some(b) if compact => vec![
-            format!("best: TPS {:.2} %", b.tps_fraction_pct),
-            format!(
-                "α = {}°, γ = {}°",
-                signed(b.alpha_deg, 2),
-                signed(b.gamma_deg, 2)
-            ),
-        ],
-        Some(b) => vec![
-            format!("best survivable: TPS {:.2} %", b.tps_fraction_pct),
-            format!(
-                "α = {}°, γ = {}°",
-                signed(b.alpha_deg, 2),
-                signed(b.gamma_deg, 2)
-            ),
-            format!("g_max_entry {:.3} g, case {}", b.g_max_entry, b.case_id),
-        ],
-        None => vec!["no survivable case".into()],
+        Some(b) if compact => format!(
+            "best (ringed): TPS {:.2} % at α {}°, γ {}°",
+            b.tps_fraction_pct,
+            signed(b.alpha_deg, 2),
+            signed(b.gamma_deg, 2)
+        ),
+        Some(b) => format!(
+            "best survivable (ringed): TPS {:.2} % at α = {}°, γ = {}°; g_max_entry {:.3} g, case {}",
+            b.tps_fraction_pct,
+            signed(b.alpha_deg, 2),
+            signed(b.gamma_deg, 2),
+            b.g_max_entry,
+            b.case_id
+        ),
+        None => "no survivable case".into(),
     }
 }
 
-fn shows_paper_flown(v: &VehicleData, x: &Range<f64>, y: &Range<f64>) -> bool {
-    v.name == paper::FLOWN_VEHICLE
+/// Where a panel drew its plotting area and its callout, in pixels of the panel's area
+/// (x0, y0, x1, y1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PanelRects {
+    pub plot: (i32, i32, i32, i32),
+    pub callout: (i32, i32, i32, i32),
+}
+
+fn shows_paper_flown(data: &CampaignData, v: &VehicleData, x: &Range<f64>, y: &Range<f64>) -> bool {
+    data.is_paper_map()
+        && v.name == paper::FLOWN_VEHICLE
         && x.contains(&paper::FLOWN_ALPHA_DEG)
         && y.contains(&paper::FLOWN_GAMMA_DEG)
 }
 
-/// Draws one vehicle's map into `area`; returns the pixel rows (relative to `area`) of the
-/// top and bottom of its plotting area, for lining up a colour bar.
+/// Draws one vehicle's map into `area`; returns where its plotting area and its callout are
+/// (the plotting area's top and bottom line up a colour bar).
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     data: &CampaignData,
@@ -87,18 +100,35 @@ fn draw_panel<DB: DrawingBackend>(
     scale: ColourScale,
     caption: Option<&str>,
     compact: bool,
-) -> Result<(u32, u32)> {
+) -> Result<PanelRects> {
     let (xr, yr) = data.axis_ranges();
-    let mut builder = ChartBuilder::on(area);
-    builder
+    let line = best_line(v, compact);
+    let style = if compact {
+        font(NOTE_PX)
+    } else {
+        font(LEGEND_PX)
+    };
+    let (bw, bh) = text_box_size(area, std::slice::from_ref(&line), &style)?;
+    // From the top: the caption, the callout, the plotting area.
+    let caption_h = if let Some(c) = caption {
+        area.draw(&Text::new(
+            c.to_string(),
+            (area.dim_in_pixel().0 as i32 / 2, 4),
+            bold(AXIS_DESC_PX).pos(Pos::new(HPos::Center, VPos::Top)),
+        ))
+        .plot()?;
+        AXIS_DESC_PX as i32 + 8
+    } else {
+        0
+    };
+    let mut chart = ChartBuilder::on(area)
         .margin(MARGIN)
+        .margin_top(MARGIN as i32 + caption_h + bh + 8)
         .margin_right(MARGIN + 10)
         .x_label_area_size(X_LABEL_H)
-        .y_label_area_size(Y_LABEL_W);
-    if let Some(c) = caption {
-        builder.caption(c, bold(AXIS_DESC_PX));
-    }
-    let mut chart = builder.build_cartesian_2d(xr.clone(), yr.clone()).plot()?;
+        .y_label_area_size(Y_LABEL_W)
+        .build_cartesian_2d(xr.clone(), yr.clone())
+        .plot()?;
     chart
         .configure_mesh()
         .x_desc("angle of attack α (deg)")
@@ -144,72 +174,37 @@ fn draw_panel<DB: DrawingBackend>(
         draw_cross(area, rel(area, c), ri.max(3), OTHER)?;
     }
 
-    let mut avoid = Vec::new();
-    if shows_paper_flown(v, &xr, &yr) {
-        let c = rel(
-            area,
-            chart.backend_coord(&(paper::FLOWN_ALPHA_DEG, paper::FLOWN_GAMMA_DEG)),
-        );
-        avoid.push(c);
-    }
-
     let (px, py) = chart.plotting_area().get_pixel_range();
     let (ox, oy) = area.get_base_pixel();
     let (px, py) = (
         (px.start - ox)..(px.end - ox),
         (py.start - oy)..(py.end - oy),
     );
-    let lines = best_lines(v, compact);
-    let style = if compact {
-        font(NOTE_PX)
-    } else {
-        font(LEGEND_PX)
-    };
-    let (bw, bh) = text_box_size(area, &lines, &style)?;
-    match &v.best {
-        Some(b) => {
-            let c = rel(area, chart.backend_coord(&(b.alpha_deg, b.gamma_deg)));
-            let ring = (r + 6.0).round() as i32;
-            area.draw(&Circle::new(c, ring + 2, WHITE.stroke_width(2)))
-                .plot()?;
-            area.draw(&Circle::new(c, ring, BEST.stroke_width(3)))
-                .plot()?;
-            let fits = |(x, y): (i32, i32)| {
-                let inside = x >= px.start + 4
-                    && x + bw <= px.end - 4
-                    && y >= py.start + 4
-                    && y + bh <= py.end - 4;
-                let clear = avoid.iter().all(|a| {
-                    a.0 < x - 16 || a.0 > x + bw + 16 || a.1 < y - 16 || a.1 > y + bh + 16
-                });
-                inside && clear
-            };
-            // Up-right, up-left, down-right, down-left of the ring, ever further out.
-            let at = (0..6)
-                .flat_map(|k| {
-                    let d = ring + 10 + 30 * k;
-                    [
-                        (c.0 + d, c.1 - d - bh),
-                        (c.0 - d - bw, c.1 - d - bh),
-                        (c.0 + d, c.1 + d),
-                        (c.0 - d - bw, c.1 + d),
-                    ]
-                })
-                .find(|&p| fits(p))
-                .unwrap_or((px.start + 8, py.start + 8));
-            // A leader line from the ring to the box.
-            let anchor = (c.0.clamp(at.0, at.0 + bw), c.1.clamp(at.1, at.1 + bh));
-            area.draw(&PathElement::new(vec![c, anchor], BEST.stroke_width(2)))
-                .plot()?;
-            draw_text_box(area, at, &lines, &style, BEST)?;
-        }
-        None => draw_text_box(area, (px.start + 8, py.start + 8), &lines, &style, BLACK)?,
+    if let Some(b) = &v.best {
+        let c = rel(area, chart.backend_coord(&(b.alpha_deg, b.gamma_deg)));
+        let ring = (r + 6.0).round() as i32;
+        area.draw(&Circle::new(c, ring + 2, WHITE.stroke_width(2)))
+            .plot()?;
+        area.draw(&Circle::new(c, ring, BEST.stroke_width(3)))
+            .plot()?;
     }
-    for &c in &avoid {
+    if shows_paper_flown(data, v, &xr, &yr) {
+        let c = rel(
+            area,
+            chart.backend_coord(&(paper::FLOWN_ALPHA_DEG, paper::FLOWN_GAMMA_DEG)),
+        );
         draw_cross(area, c, 11, WHITE)?;
         draw_cross(area, c, 9, PAPER)?;
     }
-    Ok((py.start.max(0) as u32, py.end.max(0) as u32))
+    // The callout above the plotting area, at its right end.
+    let x0 = (px.end - bw).max(0);
+    let y0 = py.start - bh - 6;
+    let border = if v.best.is_some() { BEST } else { BLACK };
+    draw_text_box(area, (x0, y0), std::slice::from_ref(&line), &style, border)?;
+    Ok(PanelRects {
+        plot: (px.start, py.start, px.end, py.end),
+        callout: (x0, y0, x0 + bw, y0 + bh),
+    })
 }
 
 /// `c` (absolute backend pixels) relative to `area`.
@@ -241,8 +236,14 @@ fn legend_entries(
     if vehicles.iter().any(|v| v.count(Class::Other) > 0) {
         e.push((Marker::Cross(OTHER), "time limit or failed".into()));
     }
-    e.push((Marker::Ring(BEST), "best survivable case".into()));
-    if vehicles.iter().any(|v| shows_paper_flown(v, &xr, &yr)) {
+    e.push((
+        Marker::Ring(BEST),
+        "best survivable case (described above the map)".into(),
+    ));
+    if vehicles
+        .iter()
+        .any(|v| shows_paper_flown(data, v, &xr, &yr))
+    {
         e.push((
             Marker::Cross(PAPER),
             format!(
@@ -280,6 +281,52 @@ impl<'a> VehicleMap<'a> {
     pub fn new(data: &'a CampaignData, index: usize) -> Self {
         Self { data, index }
     }
+
+    /// "Fig. 10, reproduced" (or varied) for the paper's study and vehicles, else None.
+    fn figure(&self) -> Option<String> {
+        let v = &self.data.vehicles[self.index];
+        paper_figure(&v.name).and_then(|n| self.data.study.figure_prefix(&format!("Fig. {n}")))
+    }
+
+    /// Draws the map and says where its plotting area and callout are (for tests).
+    pub(crate) fn draw_rects<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<PanelRects> {
+        root.fill(&WHITE).plot()?;
+        let v = &self.data.vehicles[self.index];
+        let name = display_name(&v.name);
+        let title = match self.figure() {
+            Some(fig) => format!("{fig}: {name}, TPS mass fraction over α and γ"),
+            None => format!("{name}: TPS mass fraction over α and γ"),
+        };
+        let head = draw_title(
+            root,
+            &title,
+            &[self.data.describe(), counts_line(v, self.data.g_limit)],
+        )?;
+        let (w, h) = root.dim_in_pixel();
+        let (_, body) = root.split_vertically(head);
+        let (main, legend) = body.split_vertically(h - head as u32 - LEGEND_H);
+        let (plot, bar) = main.split_horizontally(w - BAR_W);
+        let scale = tps_scale([v]);
+        let rects = draw_panel(&plot, self.data, v, scale, None, false)?;
+        draw_colour_bar(
+            &bar,
+            scale,
+            "TPS mass fraction (%)",
+            rects.plot.1.max(0) as u32,
+            rects.plot.3.max(0) as u32,
+        )?;
+        draw_legend_strip(&legend, &legend_entries(self.data, &[v], scale))?;
+        // In the root's pixels.
+        let (ox, oy) = plot.get_base_pixel();
+        let shift = |(a, b, c, d): (i32, i32, i32, i32)| (a + ox, b + oy, c + ox, d + oy);
+        Ok(PanelRects {
+            plot: shift(rects.plot),
+            callout: shift(rects.callout),
+        })
+    }
 }
 
 impl Figure for VehicleMap<'_> {
@@ -293,35 +340,14 @@ impl Figure for VehicleMap<'_> {
 
     fn what(&self) -> String {
         let v = &self.data.vehicles[self.index];
-        match paper_figure(&v.name) {
-            Some(n) => format!("Fig. {n}: TPS map of {}", display_name(&v.name)),
+        match self.figure() {
+            Some(fig) => format!("{fig}: TPS map of {}", display_name(&v.name)),
             None => format!("TPS map of {}", v.name),
         }
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
-        root.fill(&WHITE).plot()?;
-        let v = &self.data.vehicles[self.index];
-        let name = display_name(&v.name);
-        let title = match paper_figure(&v.name) {
-            Some(n) => format!("Fig. {n}, reproduced: {name}, TPS mass fraction over α and γ"),
-            None => format!("{name}: TPS mass fraction over α and γ"),
-        };
-        let head = draw_title(
-            root,
-            &title,
-            &[self.data.describe(), counts_line(v, self.data.g_limit)],
-        )?;
-        let (_, h) = root.dim_in_pixel();
-        let (w, _) = root.dim_in_pixel();
-        let (_, body) = root.split_vertically(head);
-        let (main, legend) = body.split_vertically(h - head as u32 - LEGEND_H);
-        let (plot, bar) = main.split_horizontally(w - BAR_W);
-        let scale = tps_scale([v]);
-        let (top, bottom) = draw_panel(&plot, self.data, v, scale, None, false)?;
-        draw_colour_bar(&bar, scale, "TPS mass fraction (%)", top, bottom)?;
-        draw_legend_strip(&legend, &legend_entries(self.data, &[v], scale))?;
-        Ok(())
+        self.draw_rects(root).map(|_| ())
     }
 }
 
@@ -364,11 +390,11 @@ impl Figure for CombinedMap<'_> {
             .iter()
             .filter_map(|v| paper_figure(&v.name))
             .collect();
-        let title = if figs == [8, 9, 10] {
-            "Figs. 8–10, reproduced: TPS mass fraction of the three vehicles on one colour scale"
-                .to_string()
-        } else {
-            format!("TPS mass fraction over α and γ: {}", names.join(", "))
+        let title = match self.data.study.figure_prefix("Figs. 8–10") {
+            Some(fig) if figs == [8, 9, 10] => {
+                format!("{fig}: TPS mass fraction of the three vehicles on one colour scale")
+            }
+            _ => format!("TPS mass fraction over α and γ: {}", names.join(", ")),
         };
         let head = draw_title(
             root,
@@ -389,17 +415,137 @@ impl Figure for CombinedMap<'_> {
         let mut span = (0, 0);
         for (i, (panel, v)) in panels.iter().zip(&self.data.vehicles).enumerate() {
             let caption = match paper_figure(&v.name) {
-                Some(f) => format!("Fig. {f}: {}", display_name(&v.name)),
-                None => display_name(&v.name),
+                Some(f) if self.data.is_paper_map() => {
+                    format!("Fig. {f}: {}", display_name(&v.name))
+                }
+                _ => display_name(&v.name),
             };
             let s = draw_panel(panel, self.data, v, scale, Some(&caption), true)?;
             if i == 0 {
-                span = s;
+                span = (s.plot.1.max(0) as u32, s.plot.3.max(0) as u32);
             }
         }
         draw_colour_bar(&bar, scale, "TPS mass fraction (%)", span.0, span.1)?;
         let refs: Vec<&VehicleData> = self.data.vehicles.iter().collect();
         draw_legend_strip(&legend, &legend_entries(self.data, &refs, scale))?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::plot::{Group, Pt};
+    use crate::output::study::PaperStudy;
+
+    /// A 40 × 40 grid filling the plotting area: steep cases over the limit, shallow ones
+    /// skipping out, a band of survivable ones between (the paper's maps' layout).
+    fn grid() -> CampaignData {
+        let levels = |lo: f64, hi: f64| -> Vec<f64> {
+            (0..40)
+                .map(|i| lo + (hi - lo) * f64::from(i) / 39.0)
+                .collect()
+        };
+        let (alpha, gamma) = (levels(-10.0, 0.0), levels(-7.5, -5.5));
+        let mut points = Vec::new();
+        for &a in &alpha {
+            for &g in &gamma {
+                let over = g < -6.6 + 0.03 * a;
+                let skip = g > -6.0 + 0.03 * a;
+                let class = if over {
+                    Class::OverLimit
+                } else if skip {
+                    Class::SkipOut
+                } else {
+                    Class::Survivable
+                };
+                points.push(Pt {
+                    alpha: a,
+                    gamma: g,
+                    tps: (12.0 - 0.1 * a) as f32,
+                    g: if over { 10.0 } else { 8.0 },
+                    heat: 1.0,
+                    class,
+                    landed: !skip,
+                    lat: f32::NAN,
+                    lon: f32::NAN,
+                    group: 0,
+                });
+            }
+        }
+        let best = crate::store::cases::CaseRecord {
+            case_id: 7,
+            vehicle: 0,
+            alpha_deg: 0.0,
+            gamma_deg: -6.59,
+            entry_gamma_deg: -6.59,
+            status: crate::kernel::Status::Landed,
+            survivable: true,
+            g_max_entry: 8.9,
+            peak_heat_rate_w_cm2: 100.0,
+            heat_load_j_cm2: 1e4,
+            tps_fraction_pct: 12.0,
+            splash_latitude_deg: None,
+            splash_longitude_deg: None,
+            guided: None,
+        };
+        CampaignData {
+            name: "grid".into(),
+            g_limit: 9.0,
+            grid: true,
+            dispersed: false,
+            alpha_levels: alpha,
+            gamma_levels: gamma,
+            entry_velocity_m_s: Some(11_000.0),
+            rows: 1600,
+            vehicles: vec![VehicleData {
+                name: "truncated-sphere".into(),
+                points,
+                best: Some(best),
+            }],
+            groups: vec![Group {
+                vehicle: "truncated-sphere".into(),
+                law: Default::default(),
+                target: None,
+                label: "truncated sphere".into(),
+            }],
+            misses: Vec::new(),
+            design_varies: Vec::new(),
+            study: PaperStudy::Map { variations: vec![] },
+            tracks: Vec::new(),
+            law_groups: Vec::new(),
+            missing: None,
+        }
+    }
+
+    #[test]
+    fn the_best_case_callout_covers_no_case() {
+        crate::output::fonts::ensure_fonts();
+        let data = grid();
+        let map = VehicleMap::new(&data, 0);
+        let (w, h) = map.size();
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        let rects = {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            map.draw_rects(&root).unwrap()
+        };
+        let (p, c) = (rects.plot, rects.callout);
+        // Inside the image, and beside the plotting area, not over it.
+        assert!(
+            c.0 >= 0 && c.1 >= 0 && c.2 <= w as i32 && c.3 <= h as i32,
+            "{rects:?}"
+        );
+        let overlap = c.0 < p.2 && p.0 < c.2 && c.1 < p.3 && p.1 < c.3;
+        assert!(!overlap, "{rects:?}");
+        // And the plotting area is full of cases up to its edges, so no place inside it
+        // would have been free: its top row of pixels, in the skip-out band, has grey.
+        let px = |x: i32, y: i32| {
+            let i = 3 * (y as usize * w as usize + x as usize);
+            (buf[i], buf[i + 1], buf[i + 2])
+        };
+        let y = p.1 + 6;
+        assert!((p.0..p.2).any(|x| px(x, y) == (GREY.0, GREY.1, GREY.2)));
+        // The box's text is black on white inside the box's frame.
+        assert!((c.0..c.2).any(|x| px(x, (c.1 + c.3) / 2) == (0, 0, 0)));
     }
 }

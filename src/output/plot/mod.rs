@@ -7,15 +7,18 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | `tps-map-<vehicle>.{png,svg}` | the paper's Figs. 8–10: α against γ, one point per case, coloured by TPS mass fraction (survivable cases), black over the g limit, hollow grey for skip-outs, the best survivable case marked |
+//! | `tps-map-<vehicle>.{png,svg}` | the paper's Figs. 8–10: α against γ, one point per case, coloured by TPS mass fraction (survivable cases), black over the g limit, hollow grey for skip-outs, the best survivable case ringed and described above the map; titled "Fig. N, reproduced" only for the paper's study ([`crate::output::study`]) |
 //! | `tps-map-combined.*` | the vehicles side by side on one colour scale |
 //! | `corridor.*` | the entry corridor of each vehicle: g-limit and skip-out boundaries in (α, γ) |
 //! | `hist-heat-load.*`, `hist-g-max-entry.*`, `hist-tps.*` | histograms per vehicle (dispersed campaigns) |
-//! | `splash.*` | splashdown points with 1σ, 2σ, 3σ ellipses (dispersed campaigns) |
-//! | `footprint.*`, `hist-miss.*` | guided splashdowns about their targets, and the miss distance (guided campaigns) |
+//! | `splash.*` | splashdown points per vehicle, law and target, with 1σ, 2σ, 3σ dispersion ellipses per design point ([`splash_groups`]: none when the design varies from case to case) (dispersed campaigns) |
+//! | `footprint.*`, `hist-miss.*` | guided splashdowns about their targets, and the miss distance, scaled to the bulk of the cases with those beyond clipped at the edge and counted ([`RobustAxis`]) (guided campaigns) |
 //! | `bank.*` | the bank commanded against the bank flown, and the altitude, of a stored guided time history (a skip's when one is stored) |
-//! | `ground-track.*` | ground tracks and altitude profiles of the stored guided skip entries, with their targets |
+//! | `ground-track.*` | ground tracks, crossrange and altitude of the stored guided skip entries against the distance along the entry-to-target great circle, with their targets |
 //! | `laws.*` | the guidance laws side by side (campaigns flying several): distributions of the miss, the peak entry load, the heat load and the TPS fraction per law and target |
+//!
+//! Groups (vehicle × law × target) are told apart by colour, then by marker shape or dash
+//! (`style::group_style`: 32 distinct), and every legend is sized to the rows it needs.
 //!
 //! A mission directory (`reentry mission`) gets its own figures ([`plot_mission`]), in the
 //! same style: `lunar-fig6.*`, `lunar-fig7.*` (with a sweep) and `lunar-fig11.*`.
@@ -46,7 +49,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 pub use corridor::{corridor_boundaries, BoundaryPoint};
+pub use dispersion::{splash_groups, Splash, SplashGroup, MAX_ELLIPSES, MIN_ELLIPSE_CASES};
 pub use ellipse::{ellipse_coverage, DispersionEllipse};
+pub use footprint::{footprint_axis, miss_axes, RobustAxis};
 pub use mission::plot_mission;
 
 use super::fonts::ensure_fonts;
@@ -120,6 +125,8 @@ pub struct Pt {
     /// Splashdown point, NaN unless landed.
     pub lat: f32,
     pub lon: f32,
+    /// Index into [`CampaignData::groups`]: the case's vehicle, law and target.
+    pub group: u16,
 }
 
 /// The cases of one vehicle.
@@ -137,9 +144,27 @@ impl VehicleData {
     }
 }
 
-/// One vehicle's guided cases to one target: (vehicle name, target label, misses as
-/// (crossrange, downrange) km).
-pub type MissGroup = (String, String, Vec<(f32, f32)>);
+/// The cases of one vehicle flown under one law to one target (unguided: one group per
+/// vehicle): what the figures draw in one colour and summarise together.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    pub vehicle: String,
+    pub law: crate::guidance::GuidanceLaw,
+    /// The target's label ([`crate::output::guidance_report::target_label`]), None unguided.
+    pub target: Option<String>,
+    /// How the figures name it: the vehicle, then the target and the law when they vary.
+    pub label: String,
+}
+
+/// One group's guided misses, as (crossrange, downrange) km of its landed cases.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MissGroup {
+    /// Index into [`CampaignData::groups`] (and its style).
+    pub group: usize,
+    pub vehicle: String,
+    pub label: String,
+    pub points: Vec<(f32, f32)>,
+}
 
 /// Everything the figures draw.
 #[derive(Clone, Debug)]
@@ -155,8 +180,16 @@ pub struct CampaignData {
     pub entry_velocity_m_s: Option<f64>,
     pub rows: u64,
     pub vehicles: Vec<VehicleData>,
-    /// Guided cases' misses per vehicle and target, in the order first met.
+    /// The groups of cases: vehicle × law × target, by vehicle (in the campaign's order),
+    /// then target (along-track downrange, then crossrange, then label), then law.
+    pub groups: Vec<Group>,
+    /// Guided cases' misses per group (the guided groups, in the groups' order).
     pub misses: Vec<MissGroup>,
+    /// Design factors besides α, γ and the target that vary from case to case (their spec
+    /// keys); `unknown` when the spec could not be read.
+    pub design_varies: Vec<&'static str>,
+    /// What the campaign is with respect to the paper's study (titles follow it).
+    pub study: crate::output::study::PaperStudy,
     /// Stored time histories of guided cases (the first twelve stored).
     pub tracks: Vec<guided::Track>,
     /// The landed guided cases per vehicle, target and law, when the campaign flies several
@@ -172,7 +205,6 @@ impl CampaignData {
         let table = CasesTable::open(dir, allow_incomplete)?;
         let g_limit = table.g_limit();
         let mut vehicles: Vec<VehicleData> = Vec::new();
-        let mut misses: Vec<MissGroup> = Vec::new();
         // Only a guided campaign's time histories are read (they can be large).
         let guided_spec = table.spec.as_ref().is_some_and(|s| s.guidance.guided());
         let several_laws = table
@@ -185,6 +217,11 @@ impl CampaignData {
         } else {
             Vec::new()
         };
+        // Groups as first met, with their sort key; renumbered in order after the scan.
+        type Key = (u16, f64, f64, String, crate::guidance::GuidanceLaw);
+        let mut keys: Vec<Key> = Vec::new();
+        let mut first_met: Vec<Group> = Vec::new();
+        let mut miss_points: Vec<Vec<(f32, f32)>> = Vec::new();
         let stats = table.scan(true, |rows, names| {
             while vehicles.len() < names.len() {
                 vehicles.push(VehicleData {
@@ -194,12 +231,39 @@ impl CampaignData {
                 });
             }
             for r in rows {
+                let name = &names[usize::from(r.vehicle)];
+                let (law, target) = match &r.guided {
+                    Some(g) => (g.law, Some(crate::output::guidance_report::target_label(g))),
+                    None => (crate::guidance::GuidanceLaw::None, None),
+                };
+                let key: Key = (
+                    r.vehicle,
+                    r.guided
+                        .and_then(|g| g.target_downrange_km)
+                        .unwrap_or(f64::INFINITY),
+                    r.guided.and_then(|g| g.target_crossrange_km).unwrap_or(0.0),
+                    target.clone().unwrap_or_default(),
+                    law,
+                );
+                let group = match keys.iter().position(|k| *k == key) {
+                    Some(i) => i,
+                    None => {
+                        keys.push(key);
+                        first_met.push(Group {
+                            vehicle: name.clone(),
+                            law,
+                            target: target.clone(),
+                            label: String::new(),
+                        });
+                        miss_points.push(Vec::new());
+                        keys.len() - 1
+                    }
+                };
                 if let Some(g) = &r.guided {
                     if let Some(t) = tracks.iter_mut().find(|t| t.case_id == r.case_id) {
                         t.target = Some((g.target_latitude_deg, g.target_longitude_deg));
                     }
-                    let target = crate::output::guidance_report::target_label(g);
-                    let name = &names[usize::from(r.vehicle)];
+                    let target = target.clone().unwrap_or_default();
                     if several_laws && g.miss_km.is_some() {
                         let at = law_groups.iter().position(|x| {
                             x.vehicle == *name && x.target == target && x.law == g.law
@@ -219,21 +283,8 @@ impl CampaignData {
                         lg.heat_load_j_cm2.push(r.heat_load_j_cm2 as f32);
                         lg.tps_fraction_pct.push(r.tps_fraction_pct as f32);
                     }
-                    // With several laws, each law's misses are a group of their own.
-                    let label = if several_laws {
-                        format!("{target}, {}", g.law)
-                    } else {
-                        target
-                    };
-                    let at = match misses.iter().position(|(v, l, _)| v == name && *l == label) {
-                        Some(i) => i,
-                        None => {
-                            misses.push((name.clone(), label, Vec::new()));
-                            misses.len() - 1
-                        }
-                    };
                     if let (Some(d), Some(c)) = (g.miss_downrange_km, g.miss_crossrange_km) {
-                        misses[at].2.push((c as f32, d as f32));
+                        miss_points[group].push((c as f32, d as f32));
                     }
                 }
                 let v = &mut vehicles[usize::from(r.vehicle)];
@@ -251,6 +302,7 @@ impl CampaignData {
                     landed: r.status == Status::Landed,
                     lat,
                     lon,
+                    group: group.min(usize::from(u16::MAX)) as u16,
                 });
                 if r.survivable
                     && v.best.is_none_or(|b| {
@@ -262,6 +314,36 @@ impl CampaignData {
             }
             Ok(())
         })?;
+        // Groups in order: vehicle, downrange, crossrange, label, law.
+        let mut order: Vec<usize> = (0..keys.len()).collect();
+        order.sort_by(|&i, &j| {
+            let (a, b) = (&keys[i], &keys[j]);
+            a.0.cmp(&b.0)
+                .then(a.1.total_cmp(&b.1))
+                .then(a.2.total_cmp(&b.2))
+                .then(a.3.cmp(&b.3))
+                .then(a.4.cmp(&b.4))
+        });
+        let mut rank = vec![0u16; keys.len()];
+        for (new, &old) in order.iter().enumerate() {
+            rank[old] = new.min(usize::from(u16::MAX)) as u16;
+        }
+        for p in vehicles.iter_mut().flat_map(|v| v.points.iter_mut()) {
+            p.group = rank[usize::from(p.group)];
+        }
+        label_groups(&mut first_met);
+        let groups: Vec<Group> = order.iter().map(|&i| first_met[i].clone()).collect();
+        let misses: Vec<MissGroup> = order
+            .iter()
+            .enumerate()
+            .filter(|(_, &old)| groups_guided(&first_met[old]))
+            .map(|(new, &old)| MissGroup {
+                group: new,
+                vehicle: first_met[old].vehicle.clone(),
+                label: first_met[old].label.clone(),
+                points: std::mem::take(&mut miss_points[old]),
+            })
+            .collect();
         vehicles.retain(|v| !v.points.is_empty());
         tracks.retain(|t| t.target.is_some() && !t.time_s.is_empty());
         let grid = table.is_grid();
@@ -320,12 +402,21 @@ impl CampaignData {
             entry_velocity_m_s,
             rows: stats.rows,
             vehicles,
+            groups,
             misses,
+            design_varies: design_varies(table.spec.as_ref()),
+            study: crate::output::study::paper_study(table.spec.as_ref()),
             tracks,
             law_groups,
             missing: (table.status.verdict == crate::store::status::Verdict::Incomplete)
                 .then(|| table.status.missing_summary()),
         })
+    }
+
+    /// Whether the campaign is the paper's α–γ study (or a variation): its maps are then
+    /// the paper's Figs. 8–10 and show the paper's flown entry.
+    pub fn is_paper_map(&self) -> bool {
+        matches!(self.study, crate::output::study::PaperStudy::Map { .. })
     }
 
     /// The (α, γ) axis ranges shared by every map of the campaign: the cases' extent, padded
@@ -401,6 +492,70 @@ impl CampaignData {
         }
         s
     }
+}
+
+/// Names each group by what tells it from the others: the vehicle, the target and the law,
+/// each only when it varies (the vehicle when nothing does), and a target's crossrange only
+/// when some target has one.
+fn label_groups(groups: &mut [Group]) {
+    let varies = |f: &dyn Fn(&Group) -> String| groups.iter().any(|g| f(g) != f(&groups[0]));
+    let (vehicles, targets, laws) = (
+        varies(&|g| g.vehicle.clone()),
+        varies(&|g| g.target.clone().unwrap_or_default()),
+        varies(&|g| g.law.to_string()),
+    );
+    let no_crossrange = groups.iter().all(|g| {
+        g.target
+            .as_ref()
+            .is_none_or(|t| t.ends_with(", crossrange 0 km"))
+    });
+    for g in groups.iter_mut() {
+        let mut parts = Vec::new();
+        if vehicles || !(targets || laws) {
+            parts.push(style::display_name(&g.vehicle));
+        }
+        if let (true, Some(t)) = (targets, &g.target) {
+            let t = if no_crossrange {
+                t.trim_end_matches(", crossrange 0 km")
+            } else {
+                t
+            };
+            parts.push(t.to_string());
+        }
+        if laws {
+            parts.push(g.law.to_string());
+        }
+        g.label = parts.join(", ");
+    }
+}
+
+fn groups_guided(g: &Group) -> bool {
+    g.target.is_some()
+}
+
+/// The spec keys of the design factors besides α, γ and the target that vary between
+/// cases.
+fn design_varies(spec: Option<&crate::campaign::spec::CampaignSpec>) -> Vec<&'static str> {
+    let Some(spec) = spec else {
+        return vec!["unknown"];
+    };
+    spec.factors
+        .iter()
+        .filter(|(n, _)| {
+            !matches!(
+                n,
+                FactorName::AlphaDeg
+                    | FactorName::GammaDeg
+                    | FactorName::TargetDownrangeKm
+                    | FactorName::TargetCrossrangeKm
+            )
+        })
+        .filter(|(_, f)| {
+            let (lo, hi) = f.range();
+            lo != hi
+        })
+        .map(|(n, _)| n.key())
+        .collect()
 }
 
 /// A figure that can be drawn on any plotters backend.
@@ -544,7 +699,7 @@ pub fn plot_campaign(
         let splash = dispersion::SplashFigure::new(&data);
         written.push(save(&splash, &out, format, &mut stems, true)?);
     }
-    if data.misses.iter().any(|(_, _, p)| !p.is_empty()) {
+    if data.misses.iter().any(|m| !m.points.is_empty()) {
         let f = footprint::FootprintFigure::new(&data);
         written.push(save(&f, &out, format, &mut stems, true)?);
         let h = footprint::MissHistogram::new(&data);

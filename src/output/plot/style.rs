@@ -36,19 +36,127 @@ pub const PAPER: RGBColor = RGBColor(255, 0, 255);
 /// Time-limit and failed cases.
 pub const OTHER: RGBColor = RGBColor(230, 0, 0);
 
-/// One colour per vehicle (Okabe–Ito, distinguishable with the common colour-vision
-/// deficiencies).
-pub fn vehicle_colour(i: usize) -> RGBColor {
-    const C: [RGBColor; 7] = [
-        RGBColor(0, 114, 178),
-        RGBColor(213, 94, 0),
-        RGBColor(0, 158, 115),
-        RGBColor(204, 121, 167),
-        RGBColor(230, 159, 0),
-        RGBColor(86, 180, 233),
-        RGBColor(120, 120, 0),
-    ];
-    C[i % C.len()]
+/// Eight colours told apart on white, from each other and from the black and greys the
+/// figures use for targets, means and rings: Okabe–Ito's seven (yellow darkened to olive,
+/// which white would swallow) and Tol's indigo. The colour-vision-deficiency-safe part is the
+/// first seven.
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(120, 120, 0),
+    RGBColor(51, 34, 136),
+];
+
+/// A point marker's shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    Circle,
+    Triangle,
+    Square,
+    Diamond,
+}
+
+/// A line's dash pattern: (dash, gap) pixels, None for solid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Dash(pub Option<(u32, u32)>);
+
+const SHAPES: [Shape; 4] = [
+    Shape::Circle,
+    Shape::Triangle,
+    Shape::Square,
+    Shape::Diamond,
+];
+const DASHES: [Dash; 4] = [
+    Dash(None),
+    Dash(Some((14, 6))),
+    Dash(Some((3, 5))),
+    Dash(Some((7, 4))),
+];
+
+/// Groups a figure can tell apart: every colour with every shape (points) and every dash
+/// (lines). A figure with more groups draws the rest in [`GREY`] as one "more" entry.
+pub const DISTINCT_GROUPS: usize = PALETTE.len() * SHAPES.len();
+
+/// How group `i` of a figure is drawn: a colour, a point shape and a line dash, the colour
+/// cycling fastest, so the first eight groups differ by colour alone and no two of the first
+/// [`DISTINCT_GROUPS`] look the same.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GroupStyle {
+    pub colour: RGBColor,
+    pub shape: Shape,
+    pub dash: Dash,
+}
+
+pub fn group_style(i: usize) -> GroupStyle {
+    if i >= DISTINCT_GROUPS {
+        return GroupStyle {
+            colour: GREY,
+            shape: Shape::Circle,
+            dash: Dash(None),
+        };
+    }
+    GroupStyle {
+        colour: PALETTE[i % PALETTE.len()],
+        shape: SHAPES[i / PALETTE.len()],
+        dash: DASHES[i / PALETTE.len()],
+    }
+}
+
+impl Shape {
+    /// The outline of a marker of radius `r` pixels about (0, 0) (none for a circle).
+    pub fn vertices(self, r: i32) -> Vec<(i32, i32)> {
+        match self {
+            Shape::Circle => Vec::new(),
+            Shape::Triangle => vec![(0, -r - 1), (r + 1, r), (-r - 1, r)],
+            Shape::Square => vec![(-r, -r), (r, -r), (r, r), (-r, r)],
+            Shape::Diamond => vec![(0, -r - 1), (r + 1, 0), (0, r + 1), (-r - 1, 0)],
+        }
+    }
+}
+
+/// Draws `points` (chart coordinates) as filled markers of `shape`, radius `r` pixels.
+pub fn draw_points<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    points: impl IntoIterator<Item = (f64, f64)>,
+    shape: Shape,
+    r: i32,
+    style: ShapeStyle,
+) -> Result<()> {
+    if shape == Shape::Circle {
+        chart
+            .draw_series(points.into_iter().map(|p| Circle::new(p, r, style)))
+            .plot()?;
+    } else {
+        let v = shape.vertices(r);
+        chart
+            .draw_series(
+                points
+                    .into_iter()
+                    .map(|p| EmptyElement::at(p) + Polygon::new(v.clone(), style)),
+            )
+            .plot()?;
+    }
+    Ok(())
+}
+
+/// Draws a line through `points` (chart coordinates) with `dash`.
+pub fn draw_line<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    points: Vec<(f64, f64)>,
+    dash: Dash,
+    style: ShapeStyle,
+) -> Result<()> {
+    match dash.0 {
+        None => chart.draw_series(LineSeries::new(points, style)).plot()?,
+        Some((on, off)) => chart
+            .draw_series(DashedLineSeries::new(points, on, off, style))
+            .plot()?,
+    };
+    Ok(())
 }
 
 /// How a built-in vehicle is called in titles.
@@ -126,6 +234,24 @@ pub fn nice_step(x: f64) -> f64 {
     10.0 * p
 }
 
+/// The font at `px` pixels, or smaller (down to 11) if `text` would not fit in `width` pixels:
+/// a line too long for its figure is set smaller rather than cut at the edges.
+pub fn fitting(text: &str, px: u32, width: i32) -> TextStyle<'static> {
+    let mut px = px;
+    while px > 11 && measure(text, &font(px)) > width {
+        px -= 1;
+    }
+    font(px)
+}
+
+/// The height [`draw_title`] uses with 0, 1, 2, 3 subtitle lines.
+pub const TITLE_HEAD_PX: [i32; 4] = [
+    12 + TITLE_PX as i32 + 14,
+    12 + TITLE_PX as i32 + 14 + (SUBTITLE_PX as i32 + 7),
+    12 + TITLE_PX as i32 + 14 + 2 * (SUBTITLE_PX as i32 + 7),
+    12 + TITLE_PX as i32 + 14 + 3 * (SUBTITLE_PX as i32 + 7),
+];
+
 /// Title (bold) and subtitle lines centred at the top of `area`; returns the height used.
 pub fn draw_title<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -134,10 +260,14 @@ pub fn draw_title<DB: DrawingBackend>(
 ) -> Result<i32> {
     let (w, _) = area.dim_in_pixel();
     let centre = Pos::new(HPos::Center, VPos::Top);
+    let mut px = TITLE_PX;
+    while px > 16 && measure(title, &bold(px)) > w as i32 - 24 {
+        px -= 1;
+    }
     area.draw(&Text::new(
         title.to_string(),
-        (w as i32 / 2, 12),
-        bold(TITLE_PX).pos(centre),
+        (w as i32 / 2, 12 + (TITLE_PX - px) as i32 / 2),
+        bold(px).pos(centre),
     ))
     .plot()?;
     let mut y = 12 + TITLE_PX as i32 + 10;
@@ -145,7 +275,9 @@ pub fn draw_title<DB: DrawingBackend>(
         area.draw(&Text::new(
             s.clone(),
             (w as i32 / 2, y),
-            font(SUBTITLE_PX).color(&RGBColor(60, 60, 60)).pos(centre),
+            fitting(s, SUBTITLE_PX, w as i32 - 24)
+                .color(&RGBColor(60, 60, 60))
+                .pos(centre),
         ))
         .plot()?;
         y += SUBTITLE_PX as i32 + 7;
@@ -200,15 +332,6 @@ pub fn text_box_size<DB: DrawingBackend>(
     Ok((w + 16, lines.len() as i32 * line_h + 8))
 }
 
-/// Width in pixels of `text` in `style`.
-pub fn text_width<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    text: &str,
-    style: &TextStyle<'_>,
-) -> Result<i32> {
-    Ok(area.estimate_text_size(text, style).plot()?.0 as i32)
-}
-
 /// A legend marker.
 #[derive(Clone, Copy, Debug)]
 pub enum Marker {
@@ -221,6 +344,10 @@ pub enum Marker {
     Line(RGBColor, bool),
     Swatch(RGBColor),
     Triangle(RGBColor),
+    /// A group's point marker (its shape in its colour).
+    Point(GroupStyle),
+    /// A line in a colour and dash.
+    Stroke(RGBColor, Dash),
 }
 
 /// Draws a legend marker centred at `c` (pixels).
@@ -264,6 +391,43 @@ pub fn draw_marker<DB: DrawingBackend>(
             }
         }
         Marker::Triangle(col) => area.draw(&TriangleMarker::new(c, 7, col.filled())).plot()?,
+        Marker::Point(g) => {
+            if g.shape == Shape::Circle {
+                area.draw(&Circle::new(c, 7, g.colour.filled())).plot()?;
+            } else {
+                let v = g
+                    .shape
+                    .vertices(7)
+                    .into_iter()
+                    .map(|(x, y)| (c.0 + x, c.1 + y));
+                area.draw(&Polygon::new(v.collect::<Vec<_>>(), g.colour.filled()))
+                    .plot()?;
+            }
+        }
+        Marker::Stroke(col, dash) => {
+            let (x0, x1) = (c.0 - 18, c.0 + 18);
+            match dash.0 {
+                None => area
+                    .draw(&PathElement::new(
+                        vec![(x0, c.1), (x1, c.1)],
+                        col.stroke_width(3),
+                    ))
+                    .plot()?,
+                Some((on, off)) => {
+                    let mut x = x0;
+                    while x < x1 {
+                        let e = (x + on as i32).min(x1);
+                        area.draw(&PathElement::new(
+                            vec![(x, c.1), (e, c.1)],
+                            col.stroke_width(3),
+                        ))
+                        .plot()?;
+                        x = e + off as i32;
+                    }
+                }
+            }
+        }
+
         Marker::Swatch(col) => area
             .draw(&Rectangle::new(
                 [(c.0 - 12, c.1 - 7), (c.0 + 12, c.1 + 7)],
@@ -295,52 +459,128 @@ pub fn draw_cross<DB: DrawingBackend>(
     Ok(())
 }
 
-/// A row of legend entries centred in `area` (a strip), wrapping onto a second row when
-/// they do not fit.
+/// Width in pixels of `text` in the embedded font at `style` (no drawing area needed, so a
+/// figure can size itself before it draws).
+pub fn measure(text: &str, style: &TextStyle<'_>) -> i32 {
+    style.font.box_size(text).map_or(0, |(w, _)| w as i32)
+}
+
+const LEGEND_MARKER_W: i32 = 44;
+const LEGEND_GAP: i32 = 30;
+/// Height of one legend row, and the strip's padding above and below its rows.
+pub const LEGEND_ROW_PX: i32 = LEGEND_PX as i32 + 14;
+const LEGEND_PAD_PX: i32 = 2;
+
+/// A legend's layout on a strip: the rows of entry indices, and the column width of the
+/// first `aligned` rows when those are set in aligned columns (the rest are centred rows).
+pub struct LegendLayout {
+    pub rows: Vec<Vec<usize>>,
+    pub column_px: Option<i32>,
+    pub aligned: usize,
+}
+
+/// How a legend of `entries` is set on a strip `width` pixels wide: one centred row when it
+/// fits; else the entries in aligned columns as wide as the widest, as many as fit, filled
+/// row by row, except the trailing short ones (the key to line styles and markers, at most
+/// half a column wide), which follow in centred rows.
+pub fn legend_layout(width: u32, entries: &[(Marker, String)]) -> LegendLayout {
+    let widths = legend_widths(entries);
+    let room = width as i32 - 20;
+    let total: i32 = widths.iter().sum::<i32>() + LEGEND_GAP * (widths.len() as i32 - 1);
+    if total <= room || entries.len() <= 1 {
+        return LegendLayout {
+            rows: vec![(0..entries.len()).collect()],
+            column_px: None,
+            aligned: 0,
+        };
+    }
+    let widest = widths.iter().copied().max().unwrap_or(0);
+    let long = widths
+        .iter()
+        .rposition(|&w| 2 * w > widest)
+        .map_or(entries.len(), |i| i + 1);
+    let col = widths[..long].iter().copied().max().unwrap_or(0);
+    let columns = ((room + LEGEND_GAP) / (col + LEGEND_GAP)).max(1) as usize;
+    let mut rows: Vec<Vec<usize>> = (0..long)
+        .collect::<Vec<_>>()
+        .chunks(columns)
+        .map(<[usize]>::to_vec)
+        .collect();
+    let aligned = rows.len();
+    // The short ones, greedily.
+    let mut row_w = 0;
+    for (i, &w) in widths.iter().enumerate().skip(long) {
+        if rows.len() == aligned || row_w + LEGEND_GAP + w > room {
+            rows.push(vec![i]);
+            row_w = w;
+        } else {
+            rows.last_mut().expect("pushed").push(i);
+            row_w += LEGEND_GAP + w;
+        }
+    }
+    LegendLayout {
+        rows,
+        column_px: Some(col),
+        aligned,
+    }
+}
+
+fn legend_widths(entries: &[(Marker, String)]) -> Vec<i32> {
+    let style = font(LEGEND_PX);
+    entries
+        .iter()
+        .map(|(_, t)| LEGEND_MARKER_W + measure(t, &style))
+        .collect()
+}
+
+/// The rows (entry indices) a legend of `entries` takes on a strip `width` pixels wide.
+pub fn legend_rows(width: u32, entries: &[(Marker, String)]) -> Vec<Vec<usize>> {
+    legend_layout(width, entries).rows
+}
+
+/// The height a legend strip of `entries` needs on a figure `width` pixels wide.
+pub fn legend_height(width: u32, entries: &[(Marker, String)]) -> u32 {
+    (legend_rows(width, entries).len() as i32 * LEGEND_ROW_PX + 2 * LEGEND_PAD_PX) as u32
+}
+
+/// A row of legend entries centred in `area` (a strip), wrapping onto more rows when they do
+/// not fit ([`legend_rows`]; size the strip with [`legend_height`]).
 pub fn draw_legend_strip<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[(Marker, String)],
 ) -> Result<()> {
     let style = font(LEGEND_PX);
     let (w, h) = area.dim_in_pixel();
-    let marker_w = 44;
-    let gap = 30;
-    let widths: Vec<i32> = entries
-        .iter()
-        .map(|(_, t)| Ok(marker_w + text_width(area, t, &style)?))
-        .collect::<Result<_>>()?;
-    // Greedy rows.
-    let mut rows: Vec<Vec<usize>> = vec![Vec::new()];
-    let mut row_w = 0;
-    for (i, &ew) in widths.iter().enumerate() {
-        let extra = if rows.last().unwrap().is_empty() {
-            ew
-        } else {
-            gap + ew
-        };
-        if row_w + extra > w as i32 - 20 && !rows.last().unwrap().is_empty() {
-            rows.push(vec![i]);
-            row_w = ew;
-        } else {
-            rows.last_mut().unwrap().push(i);
-            row_w += extra;
-        }
-    }
-    let row_h = LEGEND_PX as i32 + 14;
-    let top = (h as i32 - row_h * rows.len() as i32) / 2;
+    let layout = legend_layout(w, entries);
+    let natural = legend_widths(entries);
+    let rows = layout.rows;
+    let width_in = |r: usize, i: usize| match layout.column_px {
+        Some(c) if r < layout.aligned => c,
+        _ => natural[i],
+    };
+    let row_w = |r: usize| {
+        rows[r].iter().map(|&i| width_in(r, i)).sum::<i32>()
+            + LEGEND_GAP * (rows[r].len() as i32 - 1)
+    };
+    let top = ((h as i32 - LEGEND_ROW_PX * rows.len() as i32) / 2).max(0);
+    // Aligned columns are centred as one block.
+    let block = (0..layout.aligned).map(row_w).max().unwrap_or(0);
     for (r, row) in rows.iter().enumerate() {
-        let total: i32 = row.iter().map(|&i| widths[i]).sum::<i32>() + gap * (row.len() as i32 - 1);
-        let mut x = (w as i32 - total) / 2;
-        let y = top + r as i32 * row_h + row_h / 2;
+        let mut x = if r < layout.aligned {
+            ((w as i32 - block) / 2).max(0)
+        } else {
+            ((w as i32 - row_w(r)) / 2).max(0)
+        };
+        let y = top + r as i32 * LEGEND_ROW_PX + LEGEND_ROW_PX / 2;
         for &i in row {
             draw_marker(area, (x + 18, y), entries[i].0)?;
             area.draw(&Text::new(
                 entries[i].1.clone(),
-                (x + marker_w, y),
+                (x + LEGEND_MARKER_W, y),
                 style.pos(Pos::new(HPos::Left, VPos::Center)),
             ))
             .plot()?;
-            x += widths[i] + gap;
+            x += width_in(r, i) + LEGEND_GAP;
         }
     }
     Ok(())
@@ -586,6 +826,66 @@ mod tests {
             // Widened, never narrowed.
             assert!(x.0 <= lon.0 && x.1 >= lon.1 && y.0 <= lat.0 && y.1 >= lat.1);
         }
+    }
+
+    #[test]
+    fn groups_are_told_apart() {
+        // The first eight by colour alone: every pair of palette colours at least 60 apart
+        // in RGB, and as far from the black of targets and means and the greys of rings.
+        let d = |a: RGBColor, b: RGBColor| {
+            let f = |x: u8, y: u8| (f64::from(x) - f64::from(y)).powi(2);
+            (f(a.0, b.0) + f(a.1, b.1) + f(a.2, b.2)).sqrt()
+        };
+        for (i, &a) in PALETTE.iter().enumerate() {
+            for &b in &PALETTE[..i] {
+                assert!(d(a, b) > 60.0, "{a:?} and {b:?}: {}", d(a, b));
+            }
+            for other in [BLACK, GREY, LIGHT_GREY, WHITE] {
+                assert!(d(a, other) > 60.0, "{a:?} and {other:?}");
+            }
+        }
+        // Every style of the first DISTINCT_GROUPS differs from every other; past them, grey.
+        for i in 0..DISTINCT_GROUPS {
+            for j in 0..i {
+                let (a, b) = (group_style(i), group_style(j));
+                assert!(a.colour != b.colour || (a.shape != b.shape && a.dash != b.dash));
+            }
+        }
+        assert_eq!(group_style(DISTINCT_GROUPS).colour, GREY);
+    }
+
+    #[test]
+    fn a_legend_takes_the_rows_its_entries_need() {
+        crate::output::fonts::ensure_fonts();
+        let long = |i: usize| {
+            (
+                Marker::Point(group_style(i)),
+                format!(
+                    "downrange {}000 km: 125 landed; within 1/2/5 km: 99.2/99.6/100.0 %",
+                    i + 2
+                ),
+            )
+        };
+        let entries: Vec<(Marker, String)> = (0..8).map(long).collect();
+        let w = 1100;
+        let layout = legend_layout(w, &entries);
+        // Every entry placed once, no row wider than the strip.
+        let mut placed: Vec<usize> = layout.rows.iter().flatten().copied().collect();
+        placed.sort_unstable();
+        assert_eq!(placed, (0..8).collect::<Vec<_>>());
+        let col = layout.column_px.expect("too long for one row: columns");
+        for row in &layout.rows {
+            let width = row.len() as i32 * col + LEGEND_GAP * (row.len() as i32 - 1);
+            assert!(width <= w as i32 - 20, "{width}");
+        }
+        // The strip is as tall as its rows.
+        assert_eq!(
+            legend_height(w, &entries) as i32,
+            layout.rows.len() as i32 * LEGEND_ROW_PX + 2 * LEGEND_PAD_PX
+        );
+        // A short legend is one row.
+        let short = vec![(Marker::Cross(BLACK), "target".to_string())];
+        assert_eq!(legend_rows(w, &short), vec![vec![0]]);
     }
 
     #[test]
