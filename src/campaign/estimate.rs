@@ -55,8 +55,8 @@ pub fn estimate(spec: &CampaignSpec) -> Estimate {
         // Evenly over the case ids, the last one included.
         let id = if n > 1 { k * (total - 1) / (n - 1) } else { 0 };
         let x = exp.case(id);
-        let reference = (x.inputs.guidance_law == GuidanceLaw::Apollo && x.target.is_some())
-            .then(|| {
+        let reference =
+            (x.inputs.guidance_law == GuidanceLaw::Apollo && x.target.is_some()).then(|| {
                 let t0 = Instant::now();
                 let r = reference_of_case(spec, &x);
                 reference_s += t0.elapsed().as_secs_f64();

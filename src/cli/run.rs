@@ -62,6 +62,7 @@ fn load(path: &std::path::Path) -> anyhow::Result<CampaignSpec> {
 pub fn validate(a: ValidateArgs) -> anyhow::Result<i32> {
     let spec = load(&a.spec)?;
     print_plan(&spec);
+    print_estimate(&crate::campaign::estimate::estimate(&spec), cores());
     Ok(EXIT_OK)
 }
 
@@ -179,6 +180,20 @@ fn print_summary(s: &RunSummary, threads: usize, misses: &Misses) {
         s.cases_per_s,
         if threads == 1 { "" } else { "s" }
     );
+    if let Some(r) = &s.references {
+        if r.reused {
+            println!(
+                "references  {} Apollo references read back from the verified guidance-reference.parquet",
+                r.count
+            );
+        } else {
+            println!(
+                "references  {} Apollo references computed in {} (in the wall time), kept in guidance-reference.parquet",
+                r.count,
+                fmt_duration(r.seconds)
+            );
+        }
+    }
     if s.best.is_empty() {
         println!("best        no survivable case");
     } else {
@@ -256,6 +271,37 @@ fn describe_factor(f: &Factor) -> String {
 }
 
 /// What `validate` prints: the plan of the campaign, before anything runs.
+/// The run time `validate` measured on the campaign's own cases.
+fn print_estimate(e: &crate::campaign::estimate::Estimate, threads: usize) {
+    let ms = |s: f64| {
+        if s >= 0.1 {
+            format!("{s:.2} s")
+        } else if s >= 1e-4 {
+            format!("{:.2} ms", s * 1e3)
+        } else {
+            format!("{:.1} µs", s * 1e6)
+        }
+    };
+    let refs = if e.references > 0 {
+        format!(
+            "; Apollo references: {}{} × {}",
+            if e.references_exact { "" } else { "up to " },
+            e.references,
+            ms(e.per_reference_s)
+        )
+    } else {
+        String::new()
+    };
+    println!(
+        "estimate    about {} on {threads} thread{} ({} on one): {} a case, measured on {} of its cases here{refs}",
+        fmt_duration(e.wall_s(threads)),
+        if threads == 1 { "" } else { "s" },
+        fmt_duration(e.total_s),
+        ms(e.per_case_s),
+        e.sampled
+    );
+}
+
 pub fn print_plan(spec: &CampaignSpec) {
     let exp = Expansion::new(spec);
     println!("spec        {}", spec.source_path.display());

@@ -436,6 +436,21 @@ fn validate_prints_the_plan() {
         text.contains("gamma_deg") && text.contains("[-7.5, -5.5]"),
         "{text}"
     );
+    // The run time, measured on the campaign's own cases (spread over its ids).
+    assert!(
+        text.contains("estimate    about") && text.contains("measured on 24 of its cases"),
+        "{text}"
+    );
+    // An Apollo campaign's estimate counts its distinct references (two targets: two).
+    let o = run_ok(&[
+        "validate",
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/campaigns/guidance-comparison.toml"
+        ),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("Apollo references: 2 ×"), "{text}");
 }
 
 #[test]

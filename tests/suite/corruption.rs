@@ -576,6 +576,12 @@ fn fresh_runs_and_stale_temporary_references_are_handled() {
         let n = e.unwrap().file_name().to_string_lossy().into_owned();
         assert!(!n.contains(".tmp-"), "{n} survived the run");
     }
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(out.contains("2 Apollo references computed in"), "{out}");
+    // The next run reads them back.
+    let o = reentry(&["run", s(&spec), "--output", s(&d), "--quiet"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("2 Apollo references read back"), "{out}");
 }
 
 /// A verified reference file is read back, not computed again, and a run resumed on it flies
