@@ -307,9 +307,11 @@ impl<'a> VehicleMap<'a> {
         )?;
         let (w, h) = root.dim_in_pixel();
         let (_, body) = root.split_vertically(head);
-        let (main, legend) = body.split_vertically(h - head as u32 - LEGEND_H);
-        let (plot, bar) = main.split_horizontally(w - BAR_W);
         let scale = tps_scale([v]);
+        let entries = legend_entries(self.data, &[v], scale);
+        let legend_h = legend_height(w, &entries).max(LEGEND_H);
+        let (main, legend) = body.split_vertically(h - head as u32 - legend_h);
+        let (plot, bar) = main.split_horizontally(w - BAR_W);
         let rects = draw_panel(&plot, self.data, v, scale, None, false)?;
         draw_colour_bar(
             &bar,
@@ -318,7 +320,7 @@ impl<'a> VehicleMap<'a> {
             rects.plot.1.max(0) as u32,
             rects.plot.3.max(0) as u32,
         )?;
-        draw_legend_strip(&legend, &legend_entries(self.data, &[v], scale))?;
+        draw_legend_strip(&legend, &entries)?;
         // In the root's pixels.
         let (ox, oy) = plot.get_base_pixel();
         let shift = |(a, b, c, d): (i32, i32, i32, i32)| (a + ox, b + oy, c + ox, d + oy);
@@ -407,9 +409,12 @@ impl Figure for CombinedMap<'_> {
         )?;
         let (w, h) = root.dim_in_pixel();
         let (_, body) = root.split_vertically(head);
-        let (main, legend) = body.split_vertically(h - head as u32 - LEGEND_H);
-        let (plots, bar) = main.split_horizontally(w - BAR_W);
         let scale = tps_scale(&self.data.vehicles);
+        let refs: Vec<&VehicleData> = self.data.vehicles.iter().collect();
+        let entries = legend_entries(self.data, &refs, scale);
+        let legend_h = legend_height(w, &entries).max(LEGEND_H);
+        let (main, legend) = body.split_vertically(h - head as u32 - legend_h);
+        let (plots, bar) = main.split_horizontally(w - BAR_W);
         let n = self.data.vehicles.len().max(1);
         let panels = plots.split_evenly((1, n));
         let mut span = (0, 0);
@@ -426,8 +431,7 @@ impl Figure for CombinedMap<'_> {
             }
         }
         draw_colour_bar(&bar, scale, "TPS mass fraction (%)", span.0, span.1)?;
-        let refs: Vec<&VehicleData> = self.data.vehicles.iter().collect();
-        draw_legend_strip(&legend, &legend_entries(self.data, &refs, scale))?;
+        draw_legend_strip(&legend, &entries)?;
         Ok(())
     }
 }
