@@ -44,16 +44,29 @@ impl Estimate {
 pub fn estimate(spec: &CampaignSpec) -> Estimate {
     let exp = Expansion::new(spec);
     let total = exp.total_cases();
-    let n = total.min(MAX_SAMPLES);
+    let laws = spec.guidance.law.as_slice().len().max(1) as u64;
+    let per_law = exp.cases_per_law();
+    // Round by round, one case of each law (laws cost very differently), each law's cases
+    // spread evenly over its ids (its vehicles and design); every law is sampled at least
+    // once whatever the budget.
+    let rounds = per_law.min(MAX_SAMPLES.div_ceil(laws));
+    let ids = (0..rounds).flat_map(|k| {
+        (0..laws).map(move |l| {
+            let within = if rounds > 1 {
+                k * (per_law - 1) / (rounds - 1)
+            } else {
+                0
+            };
+            l * per_law + within
+        })
+    });
     let started = Instant::now();
     let (mut flown, mut flight_s) = (0u64, 0.0);
     let (mut built, mut reference_s) = (0u64, 0.0);
-    for k in 0..n {
-        if flown > 0 && started.elapsed() > BUDGET {
+    for id in ids {
+        if flown >= laws && started.elapsed() > BUDGET {
             break;
         }
-        // Evenly over the case ids, the last one included.
-        let id = if n > 1 { k * (total - 1) / (n - 1) } else { 0 };
         let x = exp.case(id);
         let reference =
             (x.inputs.guidance_law == GuidanceLaw::Apollo && x.target.is_some()).then(|| {

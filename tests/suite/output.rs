@@ -846,7 +846,8 @@ fn trajectories_round_trip() {
                 "heat_rate_w_cm2",
                 "heat_load_j_cm2",
                 "bank_deg",
-                "bank_command_deg"
+                "bank_command_deg",
+                "dynamic_pressure_pa"
             ]
         );
         assert!(schema.fields().iter().all(|f| !f.is_nullable()));
@@ -867,6 +868,7 @@ fn trajectories_round_trip() {
             "heat_load_j_cm2",
             "bank_deg",
             "bank_command_deg",
+            "dynamic_pressure_pa",
         ]
         .iter()
         .map(|n| f64s(batch, n))
@@ -891,6 +893,7 @@ fn trajectories_round_trip() {
                 s.heat_load_j_cm2,
                 s.bank_deg,
                 s.bank_command_deg,
+                s.dynamic_pressure_pa,
             ];
             for (c, w) in cols.iter().zip(want) {
                 assert_eq!(c[r].to_bits(), w.to_bits());
