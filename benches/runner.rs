@@ -55,7 +55,7 @@ fn benches(c: &mut Criterion) {
         fresh: true,
         watch: Watch {
             quiet: true,
-            observer: None,
+            ..Watch::default()
         },
     };
     g.bench_function("runner_to_parquet", |b| {

@@ -67,7 +67,8 @@ def fly(vehicle: str, alpha_deg: float, gamma_deg: float, **options: Any) -> Dic
             ``target_longitude_deg`` (deg), ``guidance_cycle_s`` (s), ``final_bank_deg`` (deg),
             ``g_limiter_fraction``, ``bank_rate_deg_s`` (deg/s), ``bank_accel_deg_s2``
             (deg/s²), ``g_limit`` (g), ``cd``, ``cl``, ``area_m2`` (m²), ``nose_radius_m`` (m),
-            ``repeat`` (fly this many times and add the median wall time per trajectory);
+            ``repeat`` (fly this many times and add the median wall time per trajectory;
+            Ctrl-C stops the repeats);
             and the dispersions a campaign draws: ``density_scale`` (factor),
             ``d_mass_pct``, ``d_cd_pct``, ``d_cl_pct``, ``d_parachute_cd_pct`` (%),
             ``d_gamma_deg`` (deg), ``d_velocity_m_s`` (m/s), ``d_heading_deg`` (deg),
@@ -81,6 +82,8 @@ def fly(vehicle: str, alpha_deg: float, gamma_deg: float, **options: Any) -> Dic
     Raises:
         OptionError: an option out of range or that does not apply (the message names it).
         TypeError: an unknown keyword or a value of the wrong type.
+        KeyboardInterrupt: Ctrl-C during ``repeat`` flights (answered within tenths of a
+            second).
     """
     return json.loads(_reentry.fly(vehicle, alpha_deg, gamma_deg, **options))
 
@@ -108,7 +111,13 @@ def _as_table(cases: Any):
                     f"fly_many(): column `{name}` is a single value; give a value that is "
                     f"the same for every row as a keyword: fly_many(cases, {name}=...)"
                 )
-            columns[str(name)] = values
+            if isinstance(values, (pa.Array, pa.ChunkedArray)):
+                columns[str(name)] = values
+                continue
+            try:
+                columns[str(name)] = pa.array(values)
+            except (pa.ArrowInvalid, pa.ArrowTypeError) as e:
+                raise TypeError(_mixed_column(str(name), values, e)) from None
         return pa.table(columns)
     raise TypeError(
         "fly_many(): cases must be a pandas DataFrame, a pyarrow Table or RecordBatch, or a "
@@ -116,9 +125,36 @@ def _as_table(cases: Any):
     )
 
 
+def _mixed_column(name: str, values: Any, error: Exception) -> str:
+    """What is wrong with a column pyarrow cannot convert: the first row whose value is not
+    of the kind of the column's first value (a NaN among names, a name among numbers)."""
+    import numbers
+
+    def kind(v: Any) -> str:
+        if isinstance(v, (str, bytes)):
+            return "a string"
+        if isinstance(v, (bool, numbers.Number)):
+            return "a number"
+        return type(v).__name__
+
+    items = list(values)
+    given = [(i, v) for i, v in enumerate(items) if v is not None]
+    if given:
+        want = kind(given[0][1])
+        for i, v in given:
+            if kind(v) != want:
+                shown = "NaN" if isinstance(v, float) and v != v else repr(v)
+                return (
+                    f"fly_many(): column `{name}`, row {i}: {shown} where the column's first "
+                    f"value is {want}; every row needs {want}, or None (not given: the "
+                    "keyword's value)"
+                )
+    return f"fly_many(): column `{name}`: {error}"
+
+
 def _columns(table) -> Dict[str, tuple]:
-    """The table's columns as the extension module takes them (bytes, no per-value objects
-    for numbers, so that 10⁶ rows cross in milliseconds)."""
+    """The table's columns as the extension module takes them: bytes, no per-value objects
+    (strings as a dictionary and its indices), so that 10⁶ rows cross in milliseconds."""
     import numpy as np
     import pyarrow as pa
     import pyarrow.compute as pc
@@ -138,9 +174,17 @@ def _columns(table) -> Dict[str, tuple]:
             return a.is_valid().to_numpy(zero_copy_only=False).astype(np.uint8).tobytes()
 
         if pa.types.is_string(t) or pa.types.is_large_string(t):
-            out[name] = ("str", arr.to_pylist())
+            coded = pc.dictionary_encode(arr)
+            indices = coded.indices.fill_null(0).to_numpy(zero_copy_only=False)
+            out[name] = (
+                "str",
+                np.ascontiguousarray(indices, dtype="<u4").tobytes(),
+                mask(arr),
+                coded.dictionary.to_pylist(),
+            )
         elif pa.types.is_boolean(t):
-            out[name] = ("bool", arr.to_pylist())
+            values = arr.fill_null(False).to_numpy(zero_copy_only=False)
+            out[name] = ("bool", np.ascontiguousarray(values, dtype=np.uint8).tobytes(), mask(arr))
         elif pa.types.is_list(t) or pa.types.is_large_list(t) or pa.types.is_fixed_size_list(t):
             if arr.null_count:
                 raise ValueError(
@@ -182,29 +226,39 @@ def fly_many(cases: Any, *, threads: Optional[int] = None, **options: Any):
             ``fly`` for that row (``alpha_deg``, ``gamma_deg``, ``vehicle``, ``mass_kg``,
             ``target_downrange_km``, the dispersions ``density_scale``, ``d_mass_pct``, ...,
             ``density_perturbation``), or ``case_id`` / ``design_index`` (kept in the rows;
-            default: the row number). A null (pandas: NaN) means "not given" for that row.
-            An unknown column is refused, so a misspelt name never goes unnoticed.
+            default: the row number). A null (pandas: NaN) means "not given" for that row;
+            a NaN in a numpy or pyarrow column is a value, refused by name and row. An
+            unknown column is refused, so a misspelt name never goes unnoticed.
         threads: worker threads (default: all cores).
         **options: options for every row that a column does not give, as for ``fly``.
 
     Returns:
         A ``pyarrow.Table`` with the schema of a campaign's ``cases`` table (README, "Output
-        columns"), one row per input row, in order.
+        columns"), one row per input row, in order. It is held in memory (at most 563 bytes
+        a row, 867 with ``density_perturbation``); a campaign (``run``) writes its rows to
+        disk instead.
 
     Raises:
         OptionError: a row's option is out of range (``.row`` says which).
         TypeError, ValueError: an unknown column or keyword, a column of the wrong type.
-        KeyboardInterrupt: Ctrl-C (answered within a fraction of a second).
+        MemoryError: the table would not fit in what this process can allocate (refused
+            before anything flies; the message gives the sizes).
+        KeyboardInterrupt: Ctrl-C (answered within tenths of a second, also while Apollo
+            references are built).
     """
     import pyarrow as pa
-    import pyarrow.parquet as pq
+    import pyarrow.ipc  # noqa: F401
 
     table = _as_table(cases)
-    parts = _reentry.fly_many(table.num_rows, _columns(table), options, threads)
-    # One thread: pyarrow 26 sometimes aborts at interpreter exit after a threaded read of
-    # an in-memory buffer ("terminate called without an active exception").
+
+    def decode(part: bytes):
+        # An Arrow IPC stream: the table's buffers are the bytes' (no copy).
+        return pa.ipc.open_stream(part).read_all()
+
+    # Each slice of rows is handed over as soon as it is flown, so the rows are held once,
+    # as the table returned.
     return pa.concat_tables(
-        [pq.read_table(pa.BufferReader(p), use_threads=False) for p in parts]
+        _reentry.fly_many(table.num_rows, _columns(table), options, decode, threads)
     )
 
 
@@ -275,15 +329,19 @@ def run(
 
     Args:
         spec: the campaign spec (TOML).
-        output: output directory (default: ``outputs/NAME`` under the current directory).
+        output: output directory (default: ``outputs/NAME`` under the current directory);
+            an empty or blank path is refused before anything is written.
         threads: worker threads (default: all cores).
         progress: show a progress bar (tqdm's in notebooks and terminals when installed).
         fresh: discard what the output directory holds and start over.
 
     Raises:
         SpecError: the spec does not validate.
+        ValueError: ``output`` is empty, blank or holds a NUL.
         CampaignError: the directory is locked by another run, or holds another campaign.
-        KeyboardInterrupt: Ctrl-C; the batches flown so far are kept.
+        KeyboardInterrupt: Ctrl-C (answered within tenths of a second, also while Apollo
+            references are built); every batch written is kept, a batch in flight is not
+            written, and calling ``run`` again resumes.
 
     Warns:
         RuntimeWarning: some cases ended ``failed`` (each has its row and message).

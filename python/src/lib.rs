@@ -2,31 +2,40 @@
 //! with docstrings and pyarrow). Nothing here computes: options are read into the library's
 //! [`CaseOptions`], cases are checked and flown by `reentry::campaign::single`, campaigns are
 //! run and read by `reentry::store`, reports built by `reentry::output`. What crosses the
-//! boundary is JSON text (one case, a plan, a report) and Parquet bytes (many cases), so the
-//! Python side reads them with the same tools it reads the store with.
+//! boundary is JSON text (one case, a plan, a report) and Arrow IPC bytes (many cases), which
+//! pyarrow reads without a copy. The long calls work on threads of their own while the
+//! calling thread answers Ctrl-C ([`watched`]).
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{sync_channel, RecvTimeoutError, SyncSender};
 use std::sync::Arc;
 use std::time::Duration;
 
-use pyo3::exceptions::{PyKeyboardInterrupt, PyTypeError, PyValueError};
+use pyo3::exceptions::{
+    PyKeyboardInterrupt, PyMemoryError, PyRuntimeError, PyTypeError, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyList, PyTuple};
 
-use reentry::campaign::expand::Expansion;
-use reentry::campaign::progress::Observer;
-use reentry::campaign::row::DENSITY_PROFILE_NODES;
+use reentry::campaign::expand::{ExpandedCase, Expansion};
+use reentry::campaign::progress::{Cancel, Observer};
+use reentry::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
 use reentry::campaign::runner::Watch;
 use reentry::campaign::shard::Shard;
-use reentry::campaign::single::{fly_rows, CaseError, CaseOptions, Naming, PreparedCase};
+use reentry::campaign::single::{
+    fly_rows, CaseError, CaseOptions, Naming, PreparedCase, SLICE_ROWS,
+};
 use reentry::campaign::spec::{load_spec, CampaignSpec, SpecError};
 use reentry::output::error::OutputError;
 use reentry::output::report::build_report;
 use reentry::store::cases::CasesTable;
 use reentry::store::error::StoreError;
-use reentry::store::parquet::cases_parquet_bytes;
+use reentry::store::parquet::cases_batch;
 use reentry::store::run::{run as run_campaign, RunOptions};
+use reentry::store::schema::{
+    cases_schema, CASES_TABLE, SCHEMA_VERSION, SCHEMA_VERSION_KEY, TABLE_KEY,
+};
 
 /// The keywords of `fly` (and of `fly_many`, for every row), in the order `reentry case`
 /// lists its flags, then the dispersions a campaign draws.
@@ -80,6 +89,14 @@ const ID_COLUMNS: &[&str] = &["case_id", "design_index"];
 /// Most worker threads (as `reentry run --threads`).
 const MAX_THREADS: usize = 1024;
 
+/// How often the thread holding the GIL looks for Ctrl-C (and shows progress) while the work
+/// runs on other threads: with the work's own stop (within one case), Ctrl-C is answered in
+/// a few tenths of a second.
+const POLL: Duration = Duration::from_millis(100);
+
+/// Encoded parts of `fly_many` waiting for the thread that turns them into Arrow tables.
+const PARTS_IN_FLIGHT: usize = 2;
+
 /// One option's value, from a keyword or from a row of a column.
 enum Value {
     Null,
@@ -93,6 +110,7 @@ impl Value {
     fn describe(&self) -> &'static str {
         match self {
             Value::Null => "None",
+            Value::Num(x) if x.is_nan() => "NaN",
             Value::Num(_) => "a number",
             Value::Str(_) => "a string",
             Value::Bool(_) => "a bool",
@@ -328,6 +346,73 @@ fn output_error(e: &OutputError, dir: &Path) -> PyErr {
     campaign_error(e.to_string(), dir, e.exit_code())
 }
 
+/// Why [`watched`] stopped its work early.
+enum Stop {
+    /// A signal's exception (KeyboardInterrupt for Ctrl-C).
+    Signal(PyErr),
+    /// An exception of the caller's own handling (a progress callback, a table conversion).
+    Raised(PyErr),
+}
+
+impl Stop {
+    fn into_err(self) -> PyErr {
+        match self {
+            Stop::Signal(e) | Stop::Raised(e) => e,
+        }
+    }
+}
+
+/// Runs `work` on a thread of its own while this thread, holding the GIL only between
+/// waits, looks for signals every [`POLL`], hands `on_message` what the work sends it (in
+/// order), and calls `on_tick` after each look (`true` the last time, once the work is
+/// done). A signal or an error of the handlers sets `cancel`, which the work looks at
+/// between cases; once the work has stopped: what it returned (Err: it panicked), and why
+/// it was stopped, if it was.
+fn watched<'py, R: Send, M: Send>(
+    py: Python<'py>,
+    cancel: &Cancel,
+    work: impl FnOnce(SyncSender<M>) -> R + Send,
+    mut on_message: impl FnMut(Python<'py>, M) -> PyResult<()>,
+    mut on_tick: impl FnMut(Python<'py>, bool) -> PyResult<()>,
+) -> (std::thread::Result<R>, Option<Stop>) {
+    let (tx, rx) = sync_channel::<M>(PARTS_IN_FLIGHT);
+    std::thread::scope(|s| {
+        let worker = s.spawn(move || work(tx));
+        let mut rx = rx;
+        let mut stop: Option<Stop> = None;
+        loop {
+            let (back, got) = py.detach(move || {
+                let got = rx.recv_timeout(POLL);
+                (rx, got)
+            });
+            rx = back;
+            let finished = matches!(got, Err(RecvTimeoutError::Disconnected));
+            // Once stopped, what still comes is dropped, so that the work is never blocked.
+            if stop.is_none() {
+                let step = match got {
+                    Ok(m) => on_message(py, m).map_err(Stop::Raised),
+                    Err(_) => Ok(()),
+                }
+                .and_then(|()| py.check_signals().map_err(Stop::Signal))
+                .and_then(|()| on_tick(py, finished).map_err(Stop::Raised));
+                if let Err(e) = step {
+                    cancel.cancel();
+                    stop = Some(e);
+                }
+            }
+            if finished {
+                break;
+            }
+        }
+        (worker.join(), stop)
+    })
+}
+
+/// A panic of the engine (a bug) as the exception that says so.
+fn panicked(what: &str) -> PyErr {
+    PyRuntimeError::new_err(format!("{what} panicked (a bug: please report it)"))
+}
+
 /// One case: the fields of `reentry case --json`, as JSON text.
 #[pyfunction]
 #[pyo3(signature = (vehicle, alpha_deg, gamma_deg, repeat = 1, **options))]
@@ -350,76 +435,121 @@ fn fly(
     if repeat == 0 {
         return Err(PyValueError::new_err("repeat 0: must be at least 1"));
     }
-    py.detach(|| {
-        let reference = case.reference();
-        let fly = || case.fly(std::hint::black_box(reference.as_ref()));
-        let mut row = fly();
-        let m = if repeat > 1 {
-            let mut times = Vec::with_capacity(repeat as usize);
-            for _ in 0..repeat {
-                let t0 = std::time::Instant::now();
-                row = fly();
-                times.push(t0.elapsed().as_secs_f64());
-            }
-            times.sort_by(f64::total_cmp);
-            let mut m = case.json(&row);
-            m.insert(
-                "median_time_per_trajectory_us".into(),
-                (times[times.len() / 2] * 1e6).into(),
-            );
-            m.insert("repeat".into(), repeat.into());
-            m
-        } else {
-            case.json(&row)
-        };
-        serde_json::to_string(&m).map_err(|e| PyValueError::new_err(e.to_string()))
-    })
+    let m = if repeat == 1 {
+        py.detach(|| case.json(&case.fly(case.reference().as_ref())))
+    } else {
+        let mut times: Vec<f64> = Vec::new();
+        times.try_reserve_exact(repeat as usize).map_err(|_| {
+            PyMemoryError::new_err(format!(
+                "fly(): repeat {repeat}: no room for {repeat} wall times"
+            ))
+        })?;
+        let cancel = Cancel::default();
+        let (flown, stop) = watched(
+            py,
+            &cancel,
+            |_: SyncSender<()>| {
+                let reference = case.reference();
+                let fly = || case.fly(std::hint::black_box(reference.as_ref()));
+                let mut row = fly();
+                for _ in 0..repeat {
+                    if cancel.is_cancelled() {
+                        return None;
+                    }
+                    let t0 = std::time::Instant::now();
+                    row = fly();
+                    times.push(t0.elapsed().as_secs_f64());
+                }
+                Some(row)
+            },
+            |_, ()| Ok(()),
+            |_, _| Ok(()),
+        );
+        if let Some(stop) = stop {
+            return Err(stop.into_err());
+        }
+        let row = flown
+            .map_err(|_| panicked("fly()"))?
+            .ok_or_else(|| PyKeyboardInterrupt::new_err("fly() interrupted"))?;
+        times.sort_by(f64::total_cmp);
+        let mut m = case.json(&row);
+        m.insert(
+            "median_time_per_trajectory_us".into(),
+            (times[times.len() / 2] * 1e6).into(),
+        );
+        m.insert("repeat".into(), repeat.into());
+        m
+    };
+    serde_json::to_string(&m).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
-/// One column of `fly_many`, as the Python side hands it over (see `reentry._columns`).
+/// One column of `fly_many`, as the Python side hands it over (see `reentry._columns`):
+/// numbers as little-endian bytes, strings as a dictionary and its indices, each with a
+/// validity byte per row when some rows are null. Copied into vectors reserved first, so a
+/// column too large for memory is a MemoryError.
 enum Column {
-    /// Float64 values (little-endian bytes) and, if any are null, a validity byte per row.
     F64(Vec<f64>, Option<Vec<u8>>),
-    /// Strings (None: null).
-    Str(Vec<Option<String>>),
-    /// Float32 profiles, `DENSITY_PROFILE_NODES` per row, and validity.
+    /// Indices into the names (the distinct values, in order of first appearance).
+    Str(Vec<u32>, Option<Vec<u8>>, Vec<String>),
+    /// Float32 profiles, `DENSITY_PROFILE_NODES` per row.
     Profile(Vec<f32>, Option<Vec<u8>>),
-    /// Bools (None: null).
-    Bool(Vec<Option<bool>>),
+    Bool(Vec<u8>, Option<Vec<u8>>),
+}
+
+/// The little-endian values of `bytes`, `N` bytes each, in a vector reserved first.
+fn values_of<T, const N: usize>(
+    name: &str,
+    bytes: &[u8],
+    from: fn([u8; N]) -> T,
+) -> PyResult<Vec<T>> {
+    let mut out = Vec::new();
+    out.try_reserve_exact(bytes.len() / N).map_err(|_| {
+        PyMemoryError::new_err(format!(
+            "fly_many(): column `{name}`: no room for a copy of its {} bytes",
+            bytes.len()
+        ))
+    })?;
+    out.extend(
+        bytes
+            .chunks_exact(N)
+            .map(|c| from(c.try_into().expect("chunks of N bytes"))),
+    );
+    Ok(out)
 }
 
 impl Column {
     fn from_py(name: &str, v: &Bound<'_, PyAny>, rows: usize) -> PyResult<Column> {
         let t = v.cast::<PyTuple>()?;
         let kind: String = t.get_item(0)?.extract()?;
+        let bytes = |i: usize| -> PyResult<Bound<'_, PyBytes>> {
+            Ok(t.get_item(i)?.cast_into::<PyBytes>()?)
+        };
         let mask = |i: usize| -> PyResult<Option<Vec<u8>>> {
             let m = t.get_item(i)?;
             if m.is_none() {
                 Ok(None)
             } else {
-                Ok(Some(m.cast::<PyBytes>()?.as_bytes().to_vec()))
+                values_of(name, m.cast::<PyBytes>()?.as_bytes(), u8::from_le_bytes).map(Some)
             }
-        };
-        let bytes = |i: usize| -> PyResult<Vec<u8>> {
-            Ok(t.get_item(i)?.cast::<PyBytes>()?.as_bytes().to_vec())
         };
         let col = match kind.as_str() {
             "f64" => Column::F64(
-                bytes(1)?
-                    .chunks_exact(8)
-                    .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
-                    .collect(),
+                values_of(name, bytes(1)?.as_bytes(), f64::from_le_bytes)?,
                 mask(2)?,
             ),
             "profile" => Column::Profile(
-                bytes(1)?
-                    .chunks_exact(4)
-                    .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                    .collect(),
+                values_of(name, bytes(1)?.as_bytes(), f32::from_le_bytes)?,
                 mask(2)?,
             ),
-            "str" => Column::Str(t.get_item(1)?.cast::<PyList>()?.extract()?),
-            "bool" => Column::Bool(t.get_item(1)?.cast::<PyList>()?.extract()?),
+            "str" => Column::Str(
+                values_of(name, bytes(1)?.as_bytes(), u32::from_le_bytes)?,
+                mask(2)?,
+                t.get_item(3)?.cast::<PyList>()?.extract()?,
+            ),
+            "bool" => Column::Bool(
+                values_of(name, bytes(1)?.as_bytes(), u8::from_le_bytes)?,
+                mask(2)?,
+            ),
             other => {
                 return Err(PyTypeError::new_err(format!(
                     "column `{name}`: unsupported kind {other}"
@@ -429,8 +559,16 @@ impl Column {
         let (len, mask_len) = match &col {
             Column::F64(x, m) => (x.len(), m.as_ref().map(Vec::len)),
             Column::Profile(x, m) => (x.len() / DENSITY_PROFILE_NODES, m.as_ref().map(Vec::len)),
-            Column::Str(x) => (x.len(), None),
-            Column::Bool(x) => (x.len(), None),
+            Column::Str(x, m, names) => {
+                if let Some(bad) = x.iter().find(|&&k| k as usize >= names.len()) {
+                    return Err(PyValueError::new_err(format!(
+                        "column `{name}`: index {bad} past its {} names",
+                        names.len()
+                    )));
+                }
+                (x.len(), m.as_ref().map(Vec::len))
+            }
+            Column::Bool(x, m) => (x.len(), m.as_ref().map(Vec::len)),
         };
         if len != rows || mask_len.is_some_and(|m| m != rows) {
             return Err(PyValueError::new_err(format!(
@@ -448,9 +586,19 @@ impl Column {
                 let s = &x[i * DENSITY_PROFILE_NODES..(i + 1) * DENSITY_PROFILE_NODES];
                 Value::Profile(Box::new(s.try_into().expect("node count")))
             }
-            Column::Str(x) => x[i].clone().map_or(Value::Null, Value::Str),
-            Column::Bool(x) => x[i].map_or(Value::Null, Value::Bool),
+            Column::Str(x, m, names) if valid(m) => Value::Str(names[x[i] as usize].clone()),
+            Column::Bool(x, m) if valid(m) => Value::Bool(x[i] != 0),
             _ => Value::Null,
+        }
+    }
+
+    /// The string of row `i` (None: null, or not a string column).
+    fn str_at(&self, i: usize) -> Option<&str> {
+        match self {
+            Column::Str(x, m, names) if m.as_ref().is_none_or(|m| m[i] != 0) => {
+                Some(&names[x[i] as usize])
+            }
+            _ => None,
         }
     }
 }
@@ -487,9 +635,14 @@ impl RowError {
     }
 }
 
+/// The options every row of `fly_many` needs, from a keyword or its column.
+const REQUIRED: [&str; 3] = ["vehicle", "alpha_deg", "gamma_deg"];
+
 /// The rows of `fly_many`: the keywords' options, overridden row by row by the columns.
 struct Rows {
     base: CaseOptions,
+    /// Which of [`REQUIRED`] a keyword gives.
+    keywords: [bool; 3],
     columns: Vec<(String, Column)>,
     ids: [Option<Column>; 2],
     vehicles: Vec<String>,
@@ -499,19 +652,26 @@ struct Rows {
 impl Rows {
     fn prepare(&self, i: usize) -> Result<PreparedCase, RowError> {
         let mut o = self.base.clone();
+        let mut given = self.keywords;
         for (name, col) in &self.columns {
             let v = col.value(i);
             if matches!(v, Value::Null) {
                 continue;
             }
+            if let Some(k) = REQUIRED.iter().position(|r| r == name) {
+                given[k] = true;
+            }
             set_option(&mut o, name, v).map_err(|Refused(m)| RowError::Type(i, m))?;
         }
-        if o.vehicle.is_empty() || o.alpha_deg.is_nan() || o.gamma_deg.is_nan() {
+        // A NaN is a value (refused by the checks below, naming it); only a null is missing.
+        if let Some(k) = given.iter().position(|g| !g) {
             return Err(RowError::Type(
                 i,
-                "vehicle, alpha_deg and gamma_deg must all be given (a null takes the \
-                 keyword's value, and there is none)"
-                    .into(),
+                format!(
+                    "no {}: its column is null in this row, and no keyword gives it (a null \
+                     takes the keyword's value)",
+                    REQUIRED[k]
+                ),
             ));
         }
         let vehicle_index = self
@@ -548,17 +708,174 @@ fn thread_pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
     }
 }
 
+/// `n` with a comma every three digits.
+fn thousands(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (k, c) in digits.chars().enumerate() {
+        if k > 0 && (digits.len() - k).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+fn gb(bytes: f64) -> String {
+    format!("{:.2} GB", bytes / 1e9)
+}
+
+/// Bytes of a row's `message` that [`table_bytes_per_row`] counts: the longest message a
+/// case that did not fail can carry (84 bytes: a skip-out that comes back after the time
+/// limit), rounded up. A landed case has none; a failed case's may be longer.
+const MESSAGE_BYTES: f64 = 96.0;
+
+/// Bytes a row takes at most in `fly_many`'s table as pyarrow holds it: each column's values
+/// (a dictionary column's index, the message's offset and text), and a validity bit where
+/// the column may be null.
+fn table_bytes_per_row(density_profile: bool) -> f64 {
+    use arrow_schema::DataType;
+    fn width(t: &DataType) -> f64 {
+        match t {
+            DataType::Boolean => 0.125,
+            DataType::Utf8 => 4.0 + MESSAGE_BYTES,
+            DataType::Dictionary(key, _) => width(key),
+            DataType::FixedSizeList(item, n) => f64::from(*n) * width(item.data_type()),
+            t => t.primitive_width().unwrap_or(8) as f64,
+        }
+    }
+    cases_schema(density_profile)
+        .fields()
+        .iter()
+        .map(|f| width(f.data_type()) + if f.is_nullable() { 0.125 } else { 0.0 })
+        .sum()
+}
+
+/// What `fly_many` will hold beyond its input, estimated from the row count before anything
+/// flies: the table it returns, and in all, with the slices in flight (two slices of rows,
+/// and their parts being encoded, queued and read) and, for rows flying Apollo's law, what
+/// they take while their references are built.
+struct Footprint {
+    per_row: f64,
+    table: f64,
+    total: f64,
+}
+
+impl Footprint {
+    fn of(rows: usize, density_profile: bool, apollo_rows: usize) -> Self {
+        let per_row = table_bytes_per_row(density_profile);
+        let table = rows as f64 * per_row;
+        let slice = rows.min(SLICE_ROWS) as f64;
+        let in_flight = slice
+            * (2.0 * std::mem::size_of::<CaseRow>() as f64
+                + (PARTS_IN_FLIGHT + 3) as f64 * per_row);
+        let apollo = apollo_rows as f64 * (std::mem::size_of::<ExpandedCase>() + 64) as f64;
+        Self {
+            per_row,
+            table,
+            total: table + in_flight + apollo,
+        }
+    }
+}
+
+/// The value of the `key` line of a /proc file (its first number).
+fn proc_value(path: &str, key: &str) -> Option<u64> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let line = text.lines().find(|l| l.starts_with(key))?;
+    line[key.len()..].split_whitespace().next()?.parse().ok()
+}
+
+/// How many more bytes this process may allocate, where the system tells (Linux): under its
+/// address-space limit (`ulimit -v`), less what it has mapped, and in the memory the system
+/// has available (MemAvailable and free swap), whichever is less; with what limits it.
+fn room() -> Option<(f64, &'static str)> {
+    let mapped = proc_value("/proc/self/status", "VmSize:")? as f64 * 1024.0;
+    let available = (proc_value("/proc/meminfo", "MemAvailable:")?
+        + proc_value("/proc/meminfo", "SwapFree:").unwrap_or(0)) as f64
+        * 1024.0;
+    let limit = proc_value("/proc/self/limits", "Max address space").map(|l| l as f64);
+    match limit {
+        Some(l) if l - mapped < available => Some((
+            (l - mapped).max(0.0),
+            "under its address-space limit (ulimit -v)",
+        )),
+        _ => Some((available, "in the memory the system has available")),
+    }
+}
+
+/// Refuses `rows` whose footprint does not fit: more than [`room`] says, or more than a
+/// trial reservation of that size (which touches no page) can get.
+fn check_room(rows: usize, fp: &Footprint) -> PyResult<()> {
+    let reserved = Vec::<u8>::new()
+        .try_reserve_exact(fp.total as usize)
+        .is_ok();
+    let room = room();
+    let why = match room {
+        Some((r, what)) if fp.total > r => {
+            format!("this process can allocate about {} more {what}", gb(r))
+        }
+        _ if !reserved => "a trial allocation of that size failed".to_string(),
+        _ => return Ok(()),
+    };
+    Err(PyMemoryError::new_err(format!(
+        "fly_many(): {} rows make a table of up to {} ({:.0} bytes a row) and need up to {} \
+         in all while they fly, but {why}; fly fewer rows at a time, or run them as a \
+         campaign (reentry.run writes each batch to disk as it flies)",
+        thousands(rows),
+        gb(fp.table),
+        fp.per_row,
+        gb(fp.total),
+    )))
+}
+
+/// Rows of `fly_many` as an Arrow IPC stream, with the cases table's schema and metadata:
+/// bytes pyarrow reads without a copy (the table's buffers are the bytes).
+fn ipc_bytes(
+    rows: &[CaseRow],
+    vehicles: &[String],
+    density_profile: bool,
+) -> Result<Vec<u8>, String> {
+    let batch = cases_batch(rows, vehicles, density_profile).map_err(|e| e.to_string())?;
+    let metadata = [
+        (TABLE_KEY, CASES_TABLE),
+        (SCHEMA_VERSION_KEY, SCHEMA_VERSION),
+    ]
+    .map(|(k, v)| (k.to_string(), v.to_string()));
+    let schema = Arc::new(
+        batch
+            .schema()
+            .as_ref()
+            .clone()
+            .with_metadata(std::collections::HashMap::from(metadata)),
+    );
+    let batch = batch
+        .with_schema(schema.clone())
+        .map_err(|e| e.to_string())?;
+    let mut w =
+        arrow_ipc::writer::StreamWriter::try_new(Vec::new(), &schema).map_err(|e| e.to_string())?;
+    w.write(&batch).map_err(|e| e.to_string())?;
+    w.into_inner().map_err(|e| e.to_string())
+}
+
 /// Many cases, one per row of `columns` (name → column), the `options` applying to every
-/// row a column does not give: the `cases` table as Parquet parts (bytes), in row order.
+/// row a column does not give: the `cases` table, as the tables `decode` makes of its parts
+/// (Arrow IPC streams), in row order. Each part is handed to `decode` on this thread as soon
+/// as it is flown and encoded on the others, so that the rows sit in memory once, as the
+/// tables.
 #[pyfunction]
-#[pyo3(signature = (rows, columns, options, threads = None))]
+#[pyo3(signature = (rows, columns, options, decode, threads = None))]
 fn fly_many<'py>(
     py: Python<'py>,
     rows: usize,
     columns: &Bound<'py, PyDict>,
     options: &Bound<'py, PyDict>,
+    decode: &Bound<'py, PyAny>,
     threads: Option<usize>,
-) -> PyResult<Vec<Bound<'py, PyBytes>>> {
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let mut keywords = [false; 3];
+    for (k, key) in REQUIRED.iter().enumerate() {
+        keywords[k] = options.contains(key)?;
+    }
     let base = options_from(
         Some(options),
         CaseOptions::new(String::new(), f64::NAN, f64::NAN),
@@ -581,25 +898,22 @@ fn fly_many<'py>(
             )));
         }
     }
-    for (key, missing) in [
-        ("vehicle", base.vehicle.is_empty()),
-        ("alpha_deg", base.alpha_deg.is_nan()),
-        ("gamma_deg", base.gamma_deg.is_nan()),
-    ] {
-        if missing && !cols.iter().any(|(n, _)| n == key) {
+    for (key, given) in REQUIRED.iter().zip(keywords) {
+        if !given && !cols.iter().any(|(n, _)| n == key) {
             return Err(PyValueError::new_err(format!(
                 "fly_many(): no `{key}`: give it as a column or as a keyword"
             )));
         }
     }
-    let density_profile = base.draws.density_perturbation.is_some()
-        || cols.iter().any(|(n, _)| n == "density_perturbation");
+    let column = |name: &str| cols.iter().find(|(n, _)| n == name).map(|(_, c)| c);
+    let density_profile =
+        base.draws.density_perturbation.is_some() || column("density_perturbation").is_some();
     // The vehicle dictionary: the names in order of first appearance.
     let mut vehicles: Vec<String> = Vec::new();
-    match cols.iter().find(|(n, _)| n == "vehicle") {
-        Some((_, Column::Str(names))) => {
-            for name in names {
-                let name = name.as_deref().unwrap_or(&base.vehicle);
+    match column("vehicle") {
+        Some(c @ Column::Str(..)) => {
+            for i in 0..rows {
+                let name = c.str_at(i).unwrap_or(&base.vehicle);
                 if !vehicles.iter().any(|v| v == name) {
                     if vehicles.len() == usize::from(u16::MAX) {
                         return Err(PyValueError::new_err(
@@ -612,55 +926,69 @@ fn fly_many<'py>(
         }
         _ => vehicles.push(base.vehicle.clone()),
     }
+    let apollo = |law: Option<&str>| law.unwrap_or(&base.guidance) == "apollo";
+    let apollo_rows = match column("guidance") {
+        Some(c) => (0..rows).filter(|&i| apollo(c.str_at(i))).count(),
+        None if apollo(None) => rows,
+        None => 0,
+    };
+    check_room(rows, &Footprint::of(rows, density_profile, apollo_rows))?;
     let rows_of = Rows {
         base,
+        keywords,
         columns: cols,
         ids,
         vehicles,
         density_profile,
     };
     let pool = thread_pool(threads)?;
-    let mut interrupt: Option<PyErr> = None;
     let vehicles = &rows_of.vehicles;
-    // A Parquet part per slice of rows, encoded while the next slice flies.
-    let encode = |rows: &[reentry::campaign::row::CaseRow]| {
-        cases_parquet_bytes(rows, vehicles, density_profile)
+    let encode = |rows: &[CaseRow]| ipc_bytes(rows, vehicles, density_profile);
+    let mut tables: Vec<Bound<'py, PyAny>> = Vec::new();
+    let mut take = |py: Python<'py>, part: Result<Vec<u8>, String>| -> PyResult<()> {
+        let part =
+            part.map_err(|e| PyValueError::new_err(format!("writing the cases table: {e}")))?;
+        let bytes = PyBytes::new_with(py, part.len(), |b| {
+            b.copy_from_slice(&part);
+            Ok(())
+        })?;
+        drop(part);
+        tables.push(decode.call1((bytes,))?);
+        Ok(())
     };
-    let flown = py.detach(|| {
-        fly_rows(
-            rows,
-            |i| rows_of.prepare(i),
-            pool.as_ref(),
-            || {
-                Python::attach(|py| match py.check_signals() {
-                    Ok(()) => true,
-                    Err(e) => {
-                        interrupt = Some(e);
-                        false
-                    }
-                })
-            },
-            encode,
-        )
-    });
-    let mut parts = match flown {
-        Ok(Some(parts)) => parts,
-        Ok(None) => {
-            return Err(interrupt.unwrap_or_else(|| PyKeyboardInterrupt::new_err("interrupted")))
-        }
-        Err(e) => return Err(e.into_py()),
-    };
-    if parts.is_empty() {
-        // No rows: one empty part, for the schema.
-        parts.push(encode(&[]));
+    let cancel = Cancel::default();
+    let (flown, stop) = watched(
+        py,
+        &cancel,
+        |tx| {
+            fly_rows(
+                rows,
+                |i| rows_of.prepare(i),
+                pool.as_ref(),
+                &cancel,
+                // A part per slice of rows, encoded while the next slice flies; once
+                // this thread stopped taking them, the parts are dropped.
+                |slice| {
+                    let _ = tx.send(encode(slice));
+                },
+            )
+        },
+        &mut take,
+        |_, _| Ok(()),
+    );
+    if let Some(stop) = stop {
+        return Err(stop.into_err());
     }
-    parts
-        .into_iter()
-        .map(|p| {
-            p.map(|b| PyBytes::new(py, &b))
-                .map_err(|e| PyValueError::new_err(format!("writing the cases table: {e}")))
-        })
-        .collect()
+    match flown.map_err(|_| panicked("fly_many()"))? {
+        Ok(Some(_)) => {}
+        Ok(None) => return Err(PyKeyboardInterrupt::new_err("fly_many() interrupted")),
+        Err(e) => return Err(e.into_py()),
+    }
+    if rows == 0 {
+        // No rows: one empty part, for the schema.
+        take(py, encode(&[]))?;
+    }
+    Ok(tables)
 }
 
 fn load(path: &Path) -> PyResult<CampaignSpec> {
@@ -706,27 +1034,45 @@ fn validate(spec: PathBuf) -> PyResult<String> {
     serde_json::to_string(&plan).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
-/// Counts a run's progress for the thread that shows it; says stop once told to.
+/// Counts a run's progress for the thread that shows it.
 #[derive(Default)]
 struct Counter {
     done: AtomicU64,
     total: AtomicU64,
     failed: AtomicU64,
-    stop: AtomicBool,
 }
 
 impl Observer for Counter {
-    fn update(&self, done: u64, total: u64, failed: u64) -> bool {
+    fn update(&self, done: u64, total: u64, failed: u64) {
         self.done.store(done, Ordering::Relaxed);
         self.total.store(total, Ordering::Relaxed);
         self.failed.store(failed, Ordering::Relaxed);
-        !self.stop.load(Ordering::Relaxed)
     }
+}
+
+/// Refuses an output path that cannot name a directory of its own, before anything is
+/// written: empty (the store would take the working directory), blank, or holding a NUL.
+fn check_output(o: &Path) -> PyResult<()> {
+    let text = o.to_string_lossy();
+    let why = if text.is_empty() {
+        "is empty"
+    } else if text.trim().is_empty() {
+        "is blank"
+    } else if text.contains('\0') {
+        "holds a NUL character, which no file name can"
+    } else {
+        return Ok(());
+    };
+    Err(PyValueError::new_err(format!(
+        "run(): output {:?} {why}: give the campaign's directory (None: outputs/NAME)",
+        text
+    )))
 }
 
 /// Runs (or resumes) a campaign into `output`: its summary as JSON text. The run goes on a
 /// thread of its own while this one shows progress through `progress(done, total, failed)`
-/// and watches for Ctrl-C (which stops the run after the batches in flight, all kept).
+/// and watches for Ctrl-C, which stops the run within a case: the batches written are kept,
+/// a batch not flown whole is not written.
 #[pyfunction]
 #[pyo3(signature = (spec, output = None, threads = None, fresh = false, progress = None))]
 fn run(
@@ -745,8 +1091,12 @@ fn run(
             )));
         }
     }
+    if let Some(o) = &output {
+        check_output(o)?;
+    }
     let output_dir = output.unwrap_or_else(|| PathBuf::from("outputs").join(&spec.name));
     let counter = Arc::new(Counter::default());
+    let cancel = Cancel::default();
     let opts = RunOptions {
         output_dir: output_dir.clone(),
         threads,
@@ -755,77 +1105,53 @@ fn run(
         watch: Watch {
             quiet: true,
             observer: Some(counter.clone()),
+            cancel: cancel.clone(),
         },
     };
-    let mut interrupt: Option<PyErr> = None;
-    let mut callback_error: Option<PyErr> = None;
-    let result = py.detach(|| {
-        std::thread::scope(|s| {
-            let worker = s.spawn(|| run_campaign(&spec, &opts));
-            let mut shown = u64::MAX;
-            loop {
-                let finished = worker.is_finished();
-                Python::attach(|py| {
-                    if interrupt.is_none() {
-                        if let Err(e) = py.check_signals() {
-                            counter.stop.store(true, Ordering::Relaxed);
-                            interrupt = Some(e);
-                        }
-                    }
-                    let done = counter.done.load(Ordering::Relaxed);
-                    if let (Some(cb), None) = (&progress, &callback_error) {
-                        if done != shown || finished {
-                            shown = done;
-                            let args = (
-                                done,
-                                counter.total.load(Ordering::Relaxed),
-                                counter.failed.load(Ordering::Relaxed),
-                            );
-                            if let Err(e) = cb.call1(py, args) {
-                                // A broken progress display stops the run as Ctrl-C does.
-                                counter.stop.store(true, Ordering::Relaxed);
-                                callback_error = Some(e);
-                            }
-                        }
-                    }
-                });
-                if finished {
-                    break;
+    let mut shown = u64::MAX;
+    let (result, stop) = watched(
+        py,
+        &cancel,
+        |_: SyncSender<()>| run_campaign(&spec, &opts),
+        |_, ()| Ok(()),
+        |py, finished| {
+            let done = counter.done.load(Ordering::Relaxed);
+            match &progress {
+                Some(cb) if done != shown || finished => {
+                    shown = done;
+                    let args = (
+                        done,
+                        counter.total.load(Ordering::Relaxed),
+                        counter.failed.load(Ordering::Relaxed),
+                    );
+                    // A broken progress display stops the run as Ctrl-C does.
+                    cb.call1(py, args).map(drop)
                 }
-                std::thread::sleep(Duration::from_millis(100));
+                _ => Ok(()),
             }
-            worker.join()
-        })
-    });
-    let summary = match result {
-        Ok(r) => r,
-        Err(_) => {
-            return Err(campaign_error(
-                "the campaign run panicked (a bug: please report it)".into(),
-                &output_dir,
-                reentry::exit::FAILURE,
-            ))
-        }
-    };
-    if let Some(e) = callback_error {
-        return Err(e);
-    }
-    let summary = match summary {
-        Ok(s) => s,
-        Err(StoreError::Interrupted { done, total }) if interrupt.is_some() => {
+        },
+    );
+    let summary = result.map_err(|_| {
+        campaign_error(
+            "the campaign run panicked (a bug: please report it)".into(),
+            &output_dir,
+            reentry::exit::FAILURE,
+        )
+    })?;
+    let summary = match (summary, stop) {
+        (Err(StoreError::Interrupted { done, total }), Some(Stop::Signal(_))) => {
             return Err(PyKeyboardInterrupt::new_err(format!(
                 "run interrupted after {done} of {total} cases; the flown batches are kept in {} \
                  and run() resumes from them",
                 output_dir.display()
             )))
         }
-        Err(e) => return Err(store_error(&e, &output_dir)),
+        // Ctrl-C (or a broken display) as the last batch finished: the campaign is
+        // complete, and the exception is still the caller's.
+        (_, Some(stop)) => return Err(stop.into_err()),
+        (Ok(s), None) => s,
+        (Err(e), None) => return Err(store_error(&e, &output_dir)),
     };
-    if let Some(e) = interrupt {
-        // Ctrl-C came as the last batch finished: the campaign is complete, and the
-        // interrupt is still the caller's.
-        return Err(e);
-    }
     let counts: serde_json::Map<String, serde_json::Value> = reentry::kernel::Status::ALL
         .iter()
         .zip(summary.status_counts)

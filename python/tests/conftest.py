@@ -17,8 +17,9 @@ def _binary() -> Path:
     given = os.environ.get("REENTRY_BIN")
     if given:
         return Path(given)
+    target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
     for profile in ("ci", "release"):
-        p = REPO / "target" / profile / "reentry"
+        p = target / profile / "reentry"
         if p.exists():
             return p
     pytest.exit("no reentry binary: build it (cargo build --profile ci) or set REENTRY_BIN", 2)

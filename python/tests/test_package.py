@@ -163,6 +163,39 @@ def test_fly_many_refuses_bad_input_by_name():
                          vehicle="truncated-sphere", alpha_deg=-20)
 
 
+def test_fly_many_names_a_nan_and_its_row():
+    import numpy as np
+
+    # A NaN is a value, refused by name and row, even where a keyword gives the option.
+    with pytest.raises(reentry.OptionError) as e:
+        reentry.fly_many({"alpha_deg": np.array([-5.0, np.nan])}, vehicle="truncated-sphere",
+                         alpha_deg=-20, gamma_deg=-6.13)
+    assert e.value.row == 1 and e.value.option == "alpha_deg"
+    assert "row 1: alpha_deg NaN: must satisfy |alpha| < 90" in str(e.value)
+    with pytest.raises(reentry.OptionError, match=r"row 0: gamma_deg NaN: must satisfy \|gamma\| < 90"):
+        reentry.fly_many({"gamma_deg": np.array([np.nan])}, vehicle="truncated-sphere",
+                         alpha_deg=-20)
+    with pytest.raises(TypeError, match=r"column `vehicle`, row 1: NaN where the column's first "
+                       "value is a string; every row needs a string, or None"):
+        reentry.fly_many({"vehicle": ["truncated-sphere", float("nan")], "gamma_deg": [-6.0, -6.0]},
+                         vehicle="sphere-cone-45", alpha_deg=-20)
+    with pytest.raises(TypeError, match="row 0: vehicle: expected a string, got NaN"):
+        reentry.fly_many({"vehicle": np.array([np.nan])}, alpha_deg=-20, gamma_deg=-6.13)
+    # A null is "not given": without a keyword, the row says so.
+    with pytest.raises(TypeError, match="row 1: no alpha_deg: its column is null in this row, "
+                       "and no keyword gives it"):
+        reentry.fly_many(pa.table({"alpha_deg": pa.array([-5.0, None])}),
+                         vehicle="truncated-sphere", gamma_deg=-6.13)
+
+
+def test_run_refuses_an_unusable_output_before_writing(specs, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for output, why in (("", "is empty"), ("  ", "is blank"), ("a\0b", "holds a NUL")):
+        with pytest.raises(ValueError, match=why):
+            reentry.run(specs["dispersed"], output=output, progress=False)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_fly_refuses_bad_options_by_name():
     with pytest.raises(reentry.OptionError) as e:
         reentry.fly("truncated-sphere", -20, -6.13, guidance="apollo")
@@ -240,8 +273,14 @@ def test_run_is_interrupted_and_resumes(specs, cli_runs, tmp_path):
     with pytest.raises(reentry.CampaignError) as e:
         reentry.read(out)
     assert e.value.exit_code == 2
+    # The batches written before Ctrl-C are kept as they are: the resumed run flies the others.
+    kept = {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in (out / "cases").glob("*.parquet")}
+    assert 0 < len(kept) < 30
     # Resumed to the end, it holds what an uninterrupted command-line run holds.
     reentry.run(spec, output=out, progress=False)
+    for name, stamp in kept.items():
+        p = out / "cases" / name
+        assert (p.stat().st_ino, p.stat().st_mtime_ns) == stamp, name
     whole = tmp_path / "cli"
     cli("run", str(spec), "--output", str(whole), "--quiet")
     same_rows(reentry.read(out).replace_schema_metadata(None),

@@ -9,6 +9,7 @@
 //! is enumerated or stored: any case can be rebuilt alone, which is what makes sharding,
 //! resuming and bit-identical results independent of how the work was split.
 
+use super::progress::Cancel;
 use super::references::References;
 use super::row::{CaseInputs, DENSITY_PROFILE_NODES, DENSITY_PROFILE_STEP_KM};
 use super::sampling::{dist, gauss_markov, lhs, rng, sobol};
@@ -100,8 +101,20 @@ impl<'a> Expansion<'a> {
     /// The Apollo references of the campaign's design points, computed on first use (empty
     /// when no case flies Apollo guidance).
     pub fn references(&self) -> &References {
-        self.references
-            .get_or_init(|| References::build(self.spec, self))
+        self.references.get_or_init(|| {
+            References::build(self.spec, self, &Cancel::default())
+                .expect("a cancel nobody holds is never set")
+        })
+    }
+
+    /// As [`Expansion::references`], unless `cancel` is set while they are built (None, and
+    /// nothing kept).
+    pub fn references_unless(&self, cancel: &Cancel) -> Option<&References> {
+        if let Some(r) = self.references.get() {
+            return Some(r);
+        }
+        let built = References::build(self.spec, self, cancel)?;
+        Some(self.references.get_or_init(|| built))
     }
 
     pub fn cases_per_vehicle(&self) -> u64 {

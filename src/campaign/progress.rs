@@ -2,8 +2,8 @@
 //! (a batch scheduler's log file cannot show a bar).
 
 use std::io::IsTerminal;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -12,16 +12,32 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 const LOG_INTERVAL: Duration = Duration::from_secs(10);
 
 /// Watches a run in place of the bar and log lines (e.g. a notebook's progress bar): told
-/// after each batch the cases done and failed out of `total`; answering false stops the run
-/// before its next batch (batches already flown are kept).
+/// after each batch the cases done and failed out of `total`. (A run is stopped through its
+/// [`Cancel`].)
 pub trait Observer: Send + Sync {
-    fn update(&self, done: u64, total: u64, failed: u64) -> bool;
+    fn update(&self, done: u64, total: u64, failed: u64);
+}
+
+/// A request to stop, shared by whoever may make it (Ctrl-C in Python, a broken progress
+/// display) and the engines that fly many cases, which look at it between cases and between
+/// Apollo references while they build them: a cancelled run stops within about one case's
+/// flight (or one reference), keeping what it had finished and handed over.
+#[derive(Clone, Debug, Default)]
+pub struct Cancel(Arc<AtomicBool>);
+
+impl Cancel {
+    pub fn cancel(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
 }
 
 pub struct Progress {
     total: u64,
-    observer: Option<std::sync::Arc<dyn Observer>>,
-    stopped: std::sync::atomic::AtomicBool,
+    observer: Option<Arc<dyn Observer>>,
     done: AtomicU64,
     failed: AtomicU64,
     start: Instant,
@@ -37,11 +53,7 @@ impl Progress {
     }
 
     /// As [`Progress::new`], reporting to `observer` (if any) instead of stderr.
-    pub fn observed(
-        total: u64,
-        quiet: bool,
-        observer: Option<std::sync::Arc<dyn Observer>>,
-    ) -> Self {
+    pub fn observed(total: u64, quiet: bool, observer: Option<Arc<dyn Observer>>) -> Self {
         let draw = !quiet && observer.is_none();
         let bar = (draw && std::io::stderr().is_terminal()).then(|| {
             let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
@@ -65,7 +77,6 @@ impl Progress {
             total,
             quiet: quiet || observer.is_some(),
             observer,
-            stopped: std::sync::atomic::AtomicBool::new(false),
             done: AtomicU64::new(0),
             failed: AtomicU64::new(0),
             start: Instant::now(),
@@ -79,9 +90,7 @@ impl Progress {
         let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
         let f = self.failed.fetch_add(failed, Ordering::Relaxed) + failed;
         if let Some(o) = &self.observer {
-            if !o.update(done, self.total, f) {
-                self.stopped.store(true, Ordering::Relaxed);
-            }
+            o.update(done, self.total, f);
             return;
         }
         if let Some(b) = &self.bar {
@@ -107,11 +116,6 @@ impl Progress {
                 fmt_duration(eta)
             );
         }
-    }
-
-    /// Whether the observer asked to stop.
-    pub fn stopped(&self) -> bool {
-        self.stopped.load(Ordering::Relaxed)
     }
 
     pub fn finish(&self) {

@@ -9,6 +9,7 @@ use std::collections::HashMap;
 use rayon::prelude::*;
 
 use super::expand::{ExpandedCase, Expansion};
+use super::progress::Cancel;
 use super::spec::CampaignSpec;
 use crate::dynamics::entry::Planet;
 use crate::guidance::apollo::ReferenceError;
@@ -66,10 +67,11 @@ fn key(x: &ExpandedCase) -> Key {
 }
 
 impl References {
-    /// The references of `spec`'s design points when one of its laws is Apollo's.
-    pub fn build(spec: &CampaignSpec, exp: &Expansion<'_>) -> Self {
+    /// The references of `spec`'s design points when one of its laws is Apollo's (None:
+    /// `cancel` was set before they were all built).
+    pub fn build(spec: &CampaignSpec, exp: &Expansion<'_>, cancel: &Cancel) -> Option<Self> {
         if !spec.guidance.law.as_slice().contains(&GuidanceLaw::Apollo) {
-            return Self::default();
+            return Some(Self::default());
         }
         let per_vehicle = exp.cases_per_vehicle();
         let points = exp.cases_per_law();
@@ -79,7 +81,8 @@ impl References {
             &cases,
             &spec.guidance.settings,
             Planet::earth(spec.kernel.rotating_earth),
-        );
+            cancel,
+        )?;
         let tables = built
             .into_iter()
             .map(|(i, table)| Reference {
@@ -88,11 +91,11 @@ impl References {
                 table,
             })
             .collect();
-        Self {
+        Some(Self {
             tables,
             of_point,
             per_vehicle,
-        }
+        })
     }
 
     /// The reference of `x`'s design point (None: it could not be computed).
@@ -106,14 +109,20 @@ impl References {
 /// A reference, or why it could not be computed.
 pub type ReferenceTable = Result<ApolloReference, ReferenceError>;
 
+/// What [`shared_references`] gives: (index of its first case, table) per reference, and
+/// the reference of each case.
+pub type Shared = (Vec<(usize, ReferenceTable)>, Vec<u32>);
+
 /// The Apollo references of guided `cases`, one per distinct key (onboard vehicle, nominal
 /// entry, initial bank, target range), computed in parallel:
-/// (index of its first case, table) per reference, and the reference of each case.
+/// (index of its first case, table) per reference, and the reference of each case (None:
+/// `cancel` was set before every reference was built).
 pub fn shared_references(
     cases: &[ExpandedCase],
     settings: &GuidanceSettings,
     planet: Planet,
-) -> (Vec<(usize, ReferenceTable)>, Vec<u32>) {
+    cancel: &Cancel,
+) -> Option<Shared> {
     let mut index: HashMap<Key, u32> = HashMap::new();
     let mut firsts = Vec::new();
     let of_case = cases
@@ -129,6 +138,9 @@ pub fn shared_references(
     let tables = firsts
         .par_iter()
         .map(|&i| {
+            if cancel.is_cancelled() {
+                return None;
+            }
             let x = &cases[i];
             let target = x.target.expect("a guided case has a target");
             let table = ReferenceInputs::for_target(
@@ -141,8 +153,8 @@ pub fn shared_references(
                 standard_table(),
             )
             .build();
-            (i, table)
+            Some((i, table))
         })
-        .collect();
-    (tables, of_case)
+        .collect::<Option<_>>()?;
+    Some((tables, of_case))
 }

@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use rayon::prelude::*;
 
 use super::expand::{ExpandedCase, Expansion};
-use super::progress::{Observer, Progress};
+use super::progress::{Cancel, Observer, Progress};
 use super::row::{CaseRow, DENSITY_PROFILE_STEP_KM};
 use super::spec::CampaignSpec;
 use crate::guidance::{fly_guided, GuidanceLaw, GuidanceSettings, Guided, Law};
@@ -61,7 +61,7 @@ pub enum RunError<E> {
     /// The sink refused a batch.
     #[error(transparent)]
     Sink(E),
-    /// The progress observer asked to stop; `done` cases were flown and handed over.
+    /// The run was cancelled ([`Watch::cancel`]); `done` cases were flown and handed over.
     #[error("interrupted after {done} of {total} cases (the flown batches are kept)")]
     Interrupted { done: u64, total: u64 },
 }
@@ -79,8 +79,10 @@ pub struct Flown {
 pub struct Watch {
     /// No progress output.
     pub quiet: bool,
-    /// Report to this instead of stderr (and let it stop the run).
+    /// Report to this instead of stderr.
     pub observer: Option<std::sync::Arc<dyn Observer>>,
+    /// Stops the run between cases once cancelled: a batch not flown whole is not handed over.
+    pub cancel: Cancel,
 }
 
 impl std::fmt::Debug for Watch {
@@ -88,12 +90,13 @@ impl std::fmt::Debug for Watch {
         f.debug_struct("Watch")
             .field("quiet", &self.quiet)
             .field("observer", &self.observer.is_some())
+            .field("cancel", &self.cancel.is_cancelled())
             .finish()
     }
 }
 
 /// Flies `batches` (batch number, its case ids) on `threads` worker threads (None: all
-/// cores), handing each to `sink`, its progress shown as `watch` says.
+/// cores), handing each to `sink`, its progress shown (and the run cancelled) as `watch` says.
 pub fn fly_batches<S: BatchSink>(
     spec: &CampaignSpec,
     exp: &Expansion<'_>,
@@ -111,13 +114,15 @@ pub fn fly_batches<S: BatchSink>(
         .build()?;
     let result: Result<(), RunError<S::Error>> = pool.install(|| {
         batches.par_iter().try_for_each(|(b, range)| {
-            if progress.stopped() {
-                return Err(RunError::Interrupted {
-                    done: computed.load(Ordering::Relaxed),
-                    total: todo,
-                });
+            let interrupted = || RunError::Interrupted {
+                done: computed.load(Ordering::Relaxed),
+                total: todo,
+            };
+            if watch.cancel.is_cancelled() {
+                return Err(interrupted());
             }
-            let (rows, histories) = fly_batch(exp, spec, range.clone());
+            let (rows, histories) =
+                fly_batch(exp, spec, range.clone(), &watch.cancel).ok_or_else(interrupted)?;
             sink.batch(FlownBatch {
                 batch: *b,
                 rows: &rows,
@@ -143,29 +148,38 @@ pub fn fly_batches<S: BatchSink>(
     })
 }
 
-/// Flies the cases `range` in parallel: their rows, and the histories the spec keeps.
+/// Flies the cases `range` in parallel: their rows, and the histories the spec keeps (None:
+/// `cancel` was set before every case had flown).
 pub fn fly_batch(
     exp: &Expansion<'_>,
     spec: &CampaignSpec,
     range: Range<u64>,
-) -> (Vec<CaseRow>, Vec<History>) {
+    cancel: &Cancel,
+) -> Option<(Vec<CaseRow>, Vec<History>)> {
     let t = spec.output.trajectories.as_ref();
     let every = t.map_or(0, |t| t.every);
     let interval = t.map_or(1.0, |t| t.interval_s);
-    // Rows go straight into their vector (no second pass copying them), the few recorded
-    // histories into another.
-    let (rows, histories): (Vec<CaseRow>, Vec<Option<Vec<TrajectorySample>>>) = range
+    // Rows go into their vector by an indexed collect (a skipped case is a None, taken out
+    // in one pass: 1 % of a batch's time, where a short-circuiting collect cost 2 %), the
+    // few recorded histories into another. A cancel is looked at before each case: once it
+    // is set, the cases left are skipped.
+    let (rows, histories): (Vec<Option<CaseRow>>, Vec<Option<Vec<TrajectorySample>>>) = range
         .into_par_iter()
         .map(|case_id| {
-            fly_case(
+            if cancel.is_cancelled() {
+                return (None, None);
+            }
+            let (row, h) = fly_case(
                 exp,
                 spec,
                 case_id,
                 every > 0 && case_id % every == 0,
                 interval,
-            )
+            );
+            (Some(row), h)
         })
         .unzip();
+    let rows: Vec<CaseRow> = rows.into_iter().collect::<Option<_>>()?;
     let histories = rows
         .iter()
         .zip(histories)
@@ -177,7 +191,7 @@ pub fn fly_batch(
             })
         })
         .collect();
-    (rows, histories)
+    Some((rows, histories))
 }
 
 /// Expands and flies one case (recording its time history when asked).
@@ -249,5 +263,112 @@ pub fn fly_expanded(
         input: x.inputs,
         result,
         guidance,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+    use std::sync::Mutex;
+
+    use super::*;
+    use crate::campaign::references::References;
+    use crate::campaign::spec::parse_spec;
+
+    fn spec(text: &str) -> CampaignSpec {
+        parse_spec(text, Path::new("cancel.toml")).expect("a valid spec")
+    }
+
+    const GRID: &str = r#"
+        name = "cancel"
+        seed = 1
+        vehicles = ["truncated-sphere"]
+        [design]
+        kind = "grid"
+        [factors]
+        alpha_deg = -20.0
+        gamma_deg = { start = -7.0, stop = -6.0, count = 400 }
+        [output]
+        batch_size = 50
+    "#;
+
+    /// Keeps (batch, rows) of what it is handed, and cancels the run at the first batch.
+    struct CancelAtFirst {
+        cancel: Cancel,
+        got: Mutex<Vec<(u64, usize)>>,
+    }
+
+    impl BatchSink for CancelAtFirst {
+        type Error = ();
+        fn batch(&self, flown: FlownBatch<'_>) -> Result<(), ()> {
+            self.got
+                .lock()
+                .unwrap()
+                .push((flown.batch, flown.rows.len()));
+            self.cancel.cancel();
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_cancelled_run_stops_after_the_batches_handed_over() {
+        let spec = spec(GRID);
+        let exp = Expansion::new(&spec);
+        let batches: Vec<(u64, Range<u64>)> = (0..8).map(|b| (b, b * 50..(b + 1) * 50)).collect();
+        let watch = Watch {
+            quiet: true,
+            ..Watch::default()
+        };
+        let sink = CancelAtFirst {
+            cancel: watch.cancel.clone(),
+            got: Mutex::new(Vec::new()),
+        };
+        // One thread: batch 0 flies whole and is handed over, then the cancel stops the run.
+        match fly_batches(&spec, &exp, &batches, Some(1), &watch, &sink) {
+            Err(RunError::Interrupted { done, total }) => assert_eq!((done, total), (50, 400)),
+            other => panic!("not interrupted: {:?}", other.map(|f| f.cases).err()),
+        }
+        assert_eq!(*sink.got.lock().unwrap(), vec![(0, 50)]);
+    }
+
+    #[test]
+    fn a_cancelled_batch_is_not_flown_in_part() {
+        let spec = spec(GRID);
+        let exp = Expansion::new(&spec);
+        let cancel = Cancel::default();
+        let (rows, _) = fly_batch(&exp, &spec, 0..50, &cancel).expect("not cancelled");
+        let ids: Vec<u64> = rows.iter().map(|r| r.input.case_id).collect();
+        assert_eq!(ids, (0..50).collect::<Vec<_>>());
+        cancel.cancel();
+        assert!(fly_batch(&exp, &spec, 0..50, &cancel).is_none());
+    }
+
+    #[test]
+    fn a_cancel_stops_the_apollo_references() {
+        let spec = spec(
+            r#"
+            name = "cancel-apollo"
+            seed = 1
+            vehicles = ["truncated-sphere"]
+            [design]
+            kind = "grid"
+            [factors]
+            alpha_deg = -20.0
+            gamma_deg = -6.13
+            target_downrange_km = [2000.0, 2500.0, 3000.0]
+            [guidance]
+            law = "apollo"
+            "#,
+        );
+        let exp = Expansion::new(&spec);
+        let cancel = Cancel::default();
+        cancel.cancel();
+        assert!(References::build(&spec, &exp, &cancel).is_none());
+        assert!(exp.references_unless(&cancel).is_none());
+        // Nothing was kept: built afresh, one reference per target.
+        let built = exp
+            .references_unless(&Cancel::default())
+            .expect("not cancelled");
+        assert_eq!(built.tables.len(), 3);
     }
 }

@@ -799,24 +799,25 @@ impl CaseOptions {
     }
 }
 
-/// Cases flown between two polls of `keep_going` by [`fly_rows`]: about half a second on two
-/// cores, so that an interrupt is answered quickly and the cores rarely wait at a slice's end.
-const POLL_CASES: usize = 16_384;
+/// Rows flown and handed to the sink at a time by [`fly_rows`]: enough that the cores rarely
+/// wait at a slice's end, few enough that a slice's rows (and what the sink makes of them)
+/// stay at tens of MB however many rows there are.
+pub const SLICE_ROWS: usize = 16_384;
 
 /// Flies rows `0..n` in parallel on `pool` (None: rayon's global pool), slice by slice in
 /// row order, and hands each flown slice to `sink` while the next one flies (so that, as in
 /// a campaign, writing the rows overlaps flying them): what `sink` returned, slice by slice.
-/// Row `i` is `case(i)`, prepared when it is flown (a million rows never sit in memory as
-/// cases). Each Apollo reference is computed once for all the rows that share it, as a
-/// campaign shares a design point's. Every row is prepared once before any flies, so a
-/// refused row is the error (the first one by row number) before any time is spent.
-/// `keep_going` is asked on the calling thread before each slice (so that it may look for
-/// an interrupt there): `Ok(None)` if it said stop.
+/// A slice's rows are dropped once the sink has them. Row `i` is `case(i)`, prepared when it
+/// is flown (a million rows never sit in memory as cases). Each Apollo reference is computed
+/// once for all the rows that share it, as a campaign shares a design point's. Every row is
+/// prepared once before any flies, so a refused row is the error (the first one by row
+/// number) before any time is spent. `cancel` is looked at before each row is checked or
+/// flown and before each reference is built: `Ok(None)` once it is set.
 pub fn fly_rows<E: Send, T: Send>(
     n: usize,
     case: impl Fn(usize) -> Result<PreparedCase, E> + Sync,
     pool: Option<&rayon::ThreadPool>,
-    mut keep_going: impl FnMut() -> bool,
+    cancel: &super::progress::Cancel,
     sink: impl Fn(&[CaseRow]) -> T + Sync,
 ) -> Result<Option<Vec<T>>, E> {
     use super::references::{shared_references, ReferenceTable};
@@ -824,70 +825,87 @@ pub fn fly_rows<E: Send, T: Send>(
 
     // One pass checks every row (the first refused row, by number, is the error: nothing
     // has flown yet) and keeps the rows that fly Apollo's law, grouped below by guidance
-    // settings and planet (the other inputs of a reference are in its key).
-    type Group = ((GuidanceSettings, bool), Vec<(usize, ExpandedCase)>);
-    let scanned: Vec<(usize, Result<PreparedCase, E>)> = on(pool, || {
+    // settings and planet (the other inputs of a reference are in its key). Only their
+    // numbers are kept: a group's cases are prepared again while its references are built.
+    type Scanned<E> = (usize, Result<(GuidanceSettings, bool), E>);
+    let scanned: Vec<Scanned<E>> = on(pool, || {
         (0..n)
             .into_par_iter()
-            .filter_map(|i| match case(i) {
-                Ok(c) if !c.needs_reference() => None,
-                other => Some((i, other)),
+            .map(|i| {
+                (!cancel.is_cancelled()).then(|| match case(i) {
+                    Ok(c) => match c.guidance {
+                        Some(g) if c.needs_reference() => {
+                            Some((i, Ok((g.settings, c.kernel.rotating_earth))))
+                        }
+                        _ => None,
+                    },
+                    Err(e) => Some((i, Err(e))),
+                })
             })
+            .while_some()
+            .flatten()
             .collect()
     });
-    let mut apollo = Vec::with_capacity(scanned.len());
-    for (i, c) in scanned {
-        apollo.push((i, c?));
+    if cancel.is_cancelled() {
+        return Ok(None);
     }
-    let mut groups: Vec<Group> = Vec::new();
-    for (i, c) in apollo {
-        let Some(g) = c.guidance else { continue };
-        let key = (g.settings, c.kernel.rotating_earth);
+    let mut groups: Vec<((GuidanceSettings, bool), Vec<usize>)> = Vec::new();
+    for (i, c) in scanned {
+        let key = c?;
         match groups.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, members)) => members.push((i, c.expanded)),
-            None => groups.push((key, vec![(i, c.expanded)])),
+            Some((_, members)) => members.push(i),
+            None => groups.push((key, vec![i])),
         }
     }
     let mut reference_of: std::collections::HashMap<usize, (usize, u32)> =
         std::collections::HashMap::new();
     let mut tables: Vec<Vec<ReferenceTable>> = Vec::new();
-    for (group, ((settings, rotating), members)) in groups.into_iter().enumerate() {
-        if !keep_going() {
+    for (group, ((settings, rotating), rows)) in groups.into_iter().enumerate() {
+        let xs: Vec<ExpandedCase> = on(pool, || {
+            rows.par_iter()
+                .map(|&i| case(i).map(|c| c.expanded))
+                .collect::<Result<_, E>>()
+        })?;
+        let Some((built, of_case)) = on(pool, || {
+            shared_references(&xs, &settings, Planet::earth(rotating), cancel)
+        }) else {
             return Ok(None);
-        }
-        let (rows, xs): (Vec<usize>, Vec<ExpandedCase>) = members.into_iter().unzip();
-        let (built, of_case) = on(pool, || {
-            shared_references(&xs, &settings, Planet::earth(rotating))
-        });
+        };
         reference_of.extend(
             rows.into_iter()
                 .zip(of_case.into_iter().map(|t| (group, t))),
         );
         tables.push(built.into_iter().map(|(_, t)| t).collect());
     }
+    // A slice's rows, or None if `cancel` was set before they had all flown.
     let fly_slice = |range: std::ops::Range<usize>| {
+        let len = range.len();
         range
             .into_par_iter()
             .map(|i| {
-                let reference = reference_of.get(&i).map(|&(g, t)| &tables[g][t as usize]);
-                case(i).map(|c| c.fly(reference))
+                (!cancel.is_cancelled()).then(|| {
+                    let reference = reference_of.get(&i).map(|&(g, t)| &tables[g][t as usize]);
+                    case(i).map(|c| c.fly(reference))
+                })
             })
+            .while_some()
             .collect::<Result<Vec<CaseRow>, E>>()
+            .map(|rows| (rows.len() == len).then_some(rows))
     };
-    let mut out = Vec::with_capacity(n.div_ceil(POLL_CASES));
+    let mut out = Vec::with_capacity(n.div_ceil(SLICE_ROWS));
     let mut flown: Option<Vec<CaseRow>> = None;
     let mut start = 0;
     while start < n {
-        if !keep_going() {
-            return Ok(None);
-        }
-        let end = (start + POLL_CASES).min(n);
+        let end = (start + SLICE_ROWS).min(n);
         let done = flown.take();
         let (sunk, next) = on(pool, || {
             rayon::join(|| done.map(|rows| sink(&rows)), || fly_slice(start..end))
         });
         out.extend(sunk);
-        flown = Some(next?);
+        let Some(next) = next? else {
+            return Ok(None);
+        };
+        flown = Some(next);
         start = end;
     }
     if let Some(rows) = flown {

@@ -104,7 +104,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         fresh: a.fresh,
         watch: Watch {
             quiet: a.quiet,
-            observer: None,
+            ..Watch::default()
         },
     };
     if !a.quiet {

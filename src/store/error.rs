@@ -73,7 +73,7 @@ pub enum StoreError {
     Arrow(#[from] arrow_schema::ArrowError),
     #[error("starting the worker threads: {0}")]
     Threads(String),
-    /// The run was stopped by its observer (e.g. Ctrl-C in Python); what was flown is kept
+    /// The run was cancelled (e.g. Ctrl-C in Python); what was flown is kept
     /// and a new run resumes from it.
     #[error("interrupted after {done} of {total} cases; the flown batches are kept, run again to resume")]
     Interrupted { done: u64, total: u64 },

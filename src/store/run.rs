@@ -119,8 +119,19 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
         eprintln!("warning: {r}");
     }
 
-    // Apollo's references, computed before any case flies them, and kept for the analyst.
-    let refs = exp.references();
+    let pending: Vec<(u64, std::ops::Range<u64>)> = (0..id.batch_count)
+        .filter(|&b| owned(b) && !verified.contains_key(&b))
+        .map(|b| (b, id.batch_range(b)))
+        .collect();
+    let todo: u64 = pending.iter().map(|(_, r)| r.end - r.start).sum();
+    // Apollo's references, computed before any case flies them (a cancel stops them too),
+    // and kept for the analyst.
+    let Some(refs) = exp.references_unless(&opts.watch.cancel) else {
+        return Err(StoreError::Interrupted {
+            done: 0,
+            total: todo,
+        });
+    };
     if !refs.tables.is_empty() {
         super::parquet::write_reference_table(
             dir,
@@ -130,11 +141,6 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
         )?;
     }
 
-    let pending: Vec<(u64, std::ops::Range<u64>)> = (0..id.batch_count)
-        .filter(|&b| owned(b) && !verified.contains_key(&b))
-        .map(|b| (b, id.batch_range(b)))
-        .collect();
-    let todo: u64 = pending.iter().map(|(_, r)| r.end - r.start).sum();
     let flown = fly_batches(spec, &exp, &pending, opts.threads, &opts.watch, &writer).map_err(
         |e| match e {
             RunError::Sink(e) => e,
