@@ -20,10 +20,14 @@ fi
 # plain `cargo build` would resolve other features and rebuild the crate graph): a no-op
 # after scripts/test.sh's first stage.
 cargo test --profile "$profile" --locked --no-run
-rm -rf target/wheels
+target="${CARGO_TARGET_DIR:-$PWD/target}"
+wheels="$target/wheels"
+rm -rf "$wheels"
 "$bin_dir/maturin" build --profile "$profile" --locked --manifest-path python/Cargo.toml \
-    --out target/wheels
+    --out "$wheels"
 "$py" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps \
-    target/wheels/reentry-*.whl
+    "$wheels"/reentry-*.whl
 
-REENTRY_BIN="$PWD/target/$profile/reentry" "$py" -m pytest -q python/tests "$@"
+# test_install.py installs this wheel into a fresh venv, with its dependencies from PyPI.
+REENTRY_WHEEL="$(ls "$wheels"/reentry-*.whl)" REENTRY_BIN="$target/$profile/reentry" \
+    "$py" -m pytest -q python/tests "$@"
