@@ -9,6 +9,7 @@ use std::collections::HashMap;
 use rayon::prelude::*;
 
 use super::expand::{ExpandedCase, Expansion};
+use super::progress::Cancel;
 use super::spec::CampaignSpec;
 use crate::dynamics::entry::Planet;
 use crate::guidance::apollo::ReferenceError;
@@ -66,14 +67,14 @@ fn key(x: &ExpandedCase) -> Key {
 }
 
 impl References {
-    /// The references of `spec`'s design points when one of its laws is Apollo's.
-    pub fn build(spec: &CampaignSpec, exp: &Expansion<'_>) -> Self {
+    /// The references of `spec`'s design points when one of its laws is Apollo's (None:
+    /// `cancel` was set before they were all built).
+    pub fn build(spec: &CampaignSpec, exp: &Expansion<'_>, cancel: &Cancel) -> Option<Self> {
         let settings = spec.guidance.settings;
         let planet = Planet::earth(spec.kernel.rotating_earth);
         Self::assemble(spec, exp, |cases, firsts| {
-            Some(compute_references(cases, firsts, &settings, planet))
+            compute_references(cases, firsts, &settings, planet, cancel)
         })
-        .unwrap_or_default()
     }
 
     /// The references of `spec`'s design points from `stored`, tables computed before (by
@@ -137,17 +138,22 @@ impl References {
 /// A reference, or why it could not be computed.
 pub type ReferenceTable = Result<ApolloReference, ReferenceError>;
 
+/// What [`shared_references`] gives: (index of its first case, table) per reference, and
+/// the reference of each case.
+pub type Shared = (Vec<(usize, ReferenceTable)>, Vec<u32>);
+
 /// The Apollo references of guided `cases`, one per distinct key (onboard vehicle, nominal
-/// entry, initial bank, target range), computed in parallel:
-/// (index of its first case, table) per reference, and the reference of each case.
+/// entry, initial bank, target range), computed in parallel (None: `cancel` was set before
+/// every reference was built).
 pub fn shared_references(
     cases: &[ExpandedCase],
     settings: &GuidanceSettings,
     planet: Planet,
-) -> (Vec<(usize, ReferenceTable)>, Vec<u32>) {
+    cancel: &Cancel,
+) -> Option<Shared> {
     let (firsts, of_case) = distinct_references(cases);
-    let tables = compute_references(cases, &firsts, settings, planet);
-    (firsts.into_iter().zip(tables).collect(), of_case)
+    let tables = compute_references(cases, &firsts, settings, planet, cancel)?;
+    Some((firsts.into_iter().zip(tables).collect(), of_case))
 }
 
 /// How many distinct references `exp`'s design points need (nothing is computed).
@@ -164,12 +170,9 @@ pub fn count_references(exp: &Expansion<'_>) -> u64 {
 /// table a campaign shares among that point's cases).
 pub fn reference_of_case(spec: &CampaignSpec, x: &ExpandedCase) -> ReferenceTable {
     let planet = Planet::earth(spec.kernel.rotating_earth);
-    let mut t = compute_references(
-        std::slice::from_ref(x),
-        &[0],
-        &spec.guidance.settings,
-        planet,
-    );
+    let one = std::slice::from_ref(x);
+    let mut t = compute_references(one, &[0], &spec.guidance.settings, planet, &Cancel::default())
+        .expect("a cancel nobody holds is never set");
     t.pop().expect("one reference asked for")
 }
 
@@ -190,19 +193,24 @@ fn distinct_references(cases: &[ExpandedCase]) -> (Vec<usize>, Vec<u32>) {
     (firsts, of_case)
 }
 
-/// The reference of each case `firsts` points to, in parallel.
+/// The reference of each case `firsts` points to, in parallel (None: `cancel` was set
+/// before they were all built; it is looked at before each).
 fn compute_references(
     cases: &[ExpandedCase],
     firsts: &[usize],
     settings: &GuidanceSettings,
     planet: Planet,
-) -> Vec<ReferenceTable> {
+    cancel: &Cancel,
+) -> Option<Vec<ReferenceTable>> {
     firsts
         .par_iter()
         .map(|&i| {
+            if cancel.is_cancelled() {
+                return None;
+            }
             let x = &cases[i];
             let target = x.target.expect("a guided case has a target");
-            ReferenceInputs::for_target(
+            let table = ReferenceInputs::for_target(
                 &x.onboard_vehicle,
                 &x.nominal_entry,
                 x.case.bank_rad,
@@ -211,7 +219,8 @@ fn compute_references(
                 planet,
                 standard_table(),
             )
-            .build()
+            .build();
+            Some(table)
         })
         .collect()
 }

@@ -32,6 +32,7 @@ use super::journal::manifests_dir;
 use super::parquet::{properties, read_part_footer, table_metadata};
 use super::schema::TABLE_KEY;
 use crate::campaign::expand::Expansion;
+use crate::campaign::progress::Cancel;
 use crate::campaign::references::{ReferenceTable, References};
 use crate::campaign::spec::CampaignSpec;
 use crate::guidance::apollo::{ReferenceError, ReferenceRow};
@@ -232,19 +233,21 @@ pub fn load(dir: &Path, spec: &CampaignSpec, id: &CampaignIdentity, exp: &Expans
 }
 
 /// Makes `dir`'s references those of `spec` and gives them to `exp`: the stored file when it
-/// verifies (returns true), else computed, with whatever stood in the file's place moved to
-/// `quarantine/` and the file and its record written anew (returns false; `repairs` hears what
-/// was moved). Nothing to do when no law is Apollo's.
+/// verifies (returns `Some(true)`), else computed, with whatever stood in the file's place
+/// moved to `quarantine/` and the file and its record written anew (`Some(false)`; `repairs`
+/// hears what was moved). None when `cancel` was set while they were computed (nothing is
+/// moved or written then). Nothing to do when no law is Apollo's.
 pub fn prepare(
     dir: &Path,
     spec: &CampaignSpec,
     id: &CampaignIdentity,
     exp: &Expansion<'_>,
     metadata: &[(String, String)],
+    cancel: &Cancel,
     repairs: &mut Vec<String>,
-) -> Result<bool> {
+) -> Result<Option<bool>> {
     if !id.guidance_reference {
-        return Ok(false);
+        return Ok(Some(false));
     }
     let _lock = ReferenceLock::acquire(dir)?;
     // Under the lock, a temporary file of the references is a killed writer's.
@@ -253,11 +256,15 @@ pub fn prepare(
         Ok(stored) => match References::from_stored(spec, exp, stored) {
             Some(refs) => {
                 exp.provide_references(refs);
-                return Ok(true);
+                return Ok(Some(true));
             }
             None => "it holds the references of other design points".to_string(),
         },
         Err(why) => why,
+    };
+    // Computed before anything is moved or written: a cancel leaves the directory as it was.
+    let Some(refs) = exp.references_unless(cancel) else {
+        return Ok(None);
     };
     let path = reference_path(dir);
     if Kind::at(&path)? != Kind::Missing {
@@ -268,7 +275,6 @@ pub fn prepare(
             to.display()
         ));
     }
-    let refs = exp.references();
     let (_, digest) = write_table(dir, refs, &id.vehicles, metadata)?;
     let rec = ReferenceRecord {
         spec_hash: id.spec_hash.clone(),
@@ -278,7 +284,7 @@ pub fn prepare(
     let md = manifests_dir(dir);
     fs::create_dir_all(&md).map_err(|e| StoreError::io("creating", &md, e))?;
     fsio::write_file_atomically(&record_path(dir), fsio::checksummed_json(&rec).as_bytes())?;
-    Ok(false)
+    Ok(Some(false))
 }
 
 fn remove_temps(dir: &Path) {

@@ -130,27 +130,35 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
         eprintln!("warning: {r}");
     }
 
-    // Apollo's references, before any case flies them: read back when the stored file
-    // verifies, else computed and stored for the analyst and the next run.
-    let metadata = super::part_metadata(spec, &id.spec_hash);
-    let mut moved = Vec::new();
-    let started = std::time::Instant::now();
-    let reused = super::references::prepare(dir, spec, &id, &exp, &metadata, &mut moved)?;
-    let references = id.guidance_reference.then(|| ReferencesUsed {
-        count: exp.references().tables.len() as u64,
-        reused,
-        seconds: started.elapsed().as_secs_f64(),
-    });
-    for r in &moved {
-        eprintln!("warning: {r}");
-    }
-    repairs.extend(moved);
-
     let pending: Vec<(u64, std::ops::Range<u64>)> = (0..id.batch_count)
         .filter(|&b| owned(b) && !verified.contains_key(&b))
         .map(|b| (b, id.batch_range(b)))
         .collect();
     let todo: u64 = pending.iter().map(|(_, r)| r.end - r.start).sum();
+    // Apollo's references, before any case flies them: read back when the stored file
+    // verifies, else computed (a cancel stops that too) and stored for the analyst and the
+    // next run.
+    let metadata = super::part_metadata(spec, &id.spec_hash);
+    let mut moved = Vec::new();
+    let started = std::time::Instant::now();
+    let prepared =
+        super::references::prepare(dir, spec, &id, &exp, &metadata, &opts.watch.cancel, &mut moved);
+    for r in &moved {
+        eprintln!("warning: {r}");
+    }
+    let Some(reused) = prepared? else {
+        return Err(StoreError::Interrupted {
+            done: 0,
+            total: todo,
+        });
+    };
+    let references = id.guidance_reference.then(|| ReferencesUsed {
+        count: exp.references().tables.len() as u64,
+        reused,
+        seconds: started.elapsed().as_secs_f64(),
+    });
+    repairs.extend(moved);
+
     let flown = fly_batches(spec, &exp, &pending, opts.threads, &opts.watch, &writer).map_err(
         |e| match e {
             RunError::Sink(e) => e,
