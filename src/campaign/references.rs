@@ -171,8 +171,14 @@ pub fn count_references(exp: &Expansion<'_>) -> u64 {
 pub fn reference_of_case(spec: &CampaignSpec, x: &ExpandedCase) -> ReferenceTable {
     let planet = Planet::earth(spec.kernel.rotating_earth);
     let one = std::slice::from_ref(x);
-    let mut t = compute_references(one, &[0], &spec.guidance.settings, planet, &Cancel::default())
-        .expect("a cancel nobody holds is never set");
+    let mut t = compute_references(
+        one,
+        &[0],
+        &spec.guidance.settings,
+        planet,
+        &Cancel::default(),
+    )
+    .expect("a cancel nobody holds is never set");
     t.pop().expect("one reference asked for")
 }
 

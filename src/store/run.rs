@@ -141,8 +141,15 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
     let metadata = super::part_metadata(spec, &id.spec_hash);
     let mut moved = Vec::new();
     let started = std::time::Instant::now();
-    let prepared =
-        super::references::prepare(dir, spec, &id, &exp, &metadata, &opts.watch.cancel, &mut moved);
+    let prepared = super::references::prepare(
+        dir,
+        spec,
+        &id,
+        &exp,
+        &metadata,
+        &opts.watch.cancel,
+        &mut moved,
+    );
     for r in &moved {
         eprintln!("warning: {r}");
     }

@@ -604,7 +604,7 @@ fn stored_references_are_reused_bit_for_bit() {
         fresh: false,
         watch: reentry::campaign::runner::Watch {
             quiet: true,
-            observer: None,
+            ..Default::default()
         },
     };
     let summary = run(&spec, &opts).unwrap();
