@@ -48,7 +48,14 @@ __all__ = [
 PathLike = Union[str, "os.PathLike[str]"]
 
 
-def fly(vehicle: str, alpha_deg: float, gamma_deg: float, **options: Any) -> Dict[str, Any]:
+def fly(
+    vehicle: str,
+    alpha_deg: float,
+    gamma_deg: float,
+    trajectory: bool = False,
+    trajectory_interval_s: Optional[float] = None,
+    **options: Any,
+) -> Dict[str, Any]:
     """Fly one entry case and return its results: the same fields and values as
     ``reentry case --json`` with the same options.
 
@@ -73,11 +80,19 @@ def fly(vehicle: str, alpha_deg: float, gamma_deg: float, **options: Any) -> Dic
             ``d_mass_pct``, ``d_cd_pct``, ``d_cl_pct``, ``d_parachute_cd_pct`` (%),
             ``d_gamma_deg`` (deg), ``d_velocity_m_s`` (m/s), ``d_heading_deg`` (deg),
             ``density_perturbation`` (76 ln-density values at 0, 2, ..., 150 km).
+        trajectory: also return the case's time history, as ``reentry case --trajectory``
+            writes it (not with ``repeat``).
+        trajectory_interval_s: the spacing of its samples in flight time, s (default 1).
 
     Returns:
         A dict: ``status``, ``g_max_entry`` (g), ``heat_load_j_cm2`` (J/cm²),
         ``tps_fraction_pct`` (%), ``splash_latitude_deg``, ``downrange_km``, ... (the README's
         ``reentry case`` fields), and for a guided case ``guidance_law``, ``miss_km``, ...
+        With ``trajectory=True``, ``result["trajectory"]`` is a ``pyarrow.Table`` with the
+        columns of a campaign's trajectories table (``time_s``, ``altitude_m``,
+        ``velocity_m_s``, ``gamma_deg``, ``latitude_deg``, ``longitude_deg``, ``bank_deg``,
+        ``load_factor_g``, ``heat_rate_w_cm2``, ``dynamic_pressure_pa``, ...): a sample every
+        ``trajectory_interval_s``, the canopy deploys and the splashdown.
 
     Raises:
         OptionError: an option out of range or that does not apply (the message names it).
@@ -85,7 +100,20 @@ def fly(vehicle: str, alpha_deg: float, gamma_deg: float, **options: Any) -> Dic
         KeyboardInterrupt: Ctrl-C during ``repeat`` flights (answered within tenths of a
             second).
     """
-    return json.loads(_reentry.fly(vehicle, alpha_deg, gamma_deg, **options))
+    text, history = _reentry.fly(
+        vehicle,
+        alpha_deg,
+        gamma_deg,
+        trajectory=trajectory,
+        trajectory_interval_s=trajectory_interval_s,
+        **options,
+    )
+    result = json.loads(text)
+    if history is not None:
+        import pyarrow as pa
+
+        result["trajectory"] = pa.ipc.open_stream(history).read_all()
+    return result
 
 
 def _as_table(cases: Any):

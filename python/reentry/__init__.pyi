@@ -22,6 +22,8 @@ def fly(
     gamma_deg: float,  # deg at the entry interface, |gamma| < 90 (negative: below the horizon)
     *,
     repeat: int = 1,  # fly this many times, add the median wall time per trajectory
+    trajectory: bool = False,  # add result["trajectory"], the time history (a pyarrow.Table)
+    trajectory_interval_s: Optional[float] = None,  # s between its samples (default 1)
     velocity_m_s: float = 11000.0,  # m/s, Earth-relative at the entry interface
     altitude_m: float = 120000.0,  # m, entry-interface altitude
     heading_deg: float = 0.0,  # deg north from east

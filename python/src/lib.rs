@@ -34,7 +34,7 @@ use reentry::store::error::StoreError;
 use reentry::store::parquet::cases_batch;
 use reentry::store::run::{run as run_campaign, RunOptions};
 use reentry::store::schema::{
-    cases_schema, CASES_TABLE, SCHEMA_VERSION, SCHEMA_VERSION_KEY, TABLE_KEY,
+    cases_schema, CASES_TABLE, SCHEMA_VERSION, SCHEMA_VERSION_KEY, TABLE_KEY, TRAJECTORIES_TABLE,
 };
 
 /// The keywords of `fly` (and of `fly_many`, for every row), in the order `reentry case`
@@ -413,17 +413,22 @@ fn panicked(what: &str) -> PyErr {
     PyRuntimeError::new_err(format!("{what} panicked (a bug: please report it)"))
 }
 
-/// One case: the fields of `reentry case --json`, as JSON text.
+/// One case: the fields of `reentry case --json`, as JSON text, and with `trajectory` its
+/// time history (the trajectories table, as an Arrow IPC stream) every
+/// `trajectory_interval_s` of flight time.
 #[pyfunction]
-#[pyo3(signature = (vehicle, alpha_deg, gamma_deg, repeat = 1, **options))]
+#[pyo3(signature = (vehicle, alpha_deg, gamma_deg, repeat = 1, trajectory = false, trajectory_interval_s = None, **options))]
+#[allow(clippy::too_many_arguments)]
 fn fly(
     py: Python<'_>,
     vehicle: String,
     alpha_deg: f64,
     gamma_deg: f64,
     repeat: u32,
+    trajectory: bool,
+    trajectory_interval_s: Option<f64>,
     options: Option<&Bound<'_, PyDict>>,
-) -> PyResult<String> {
+) -> PyResult<(String, Option<Vec<u8>>)> {
     let o = options_from(
         options,
         CaseOptions::new(vehicle, alpha_deg, gamma_deg),
@@ -434,6 +439,38 @@ fn fly(
         .map_err(|e| option_error(&e, None))?;
     if repeat == 0 {
         return Err(PyValueError::new_err("repeat 0: must be at least 1"));
+    }
+    if let Some(dt) = trajectory_interval_s {
+        if !trajectory {
+            return Err(PyValueError::new_err(
+                "trajectory_interval_s applies with trajectory=True only",
+            ));
+        }
+        if !(dt.is_finite() && dt > 0.0 && dt <= 1e6) {
+            return Err(PyValueError::new_err(format!(
+                "trajectory_interval_s {dt}: must be in (0, 1e6] s"
+            )));
+        }
+    }
+    if trajectory {
+        if repeat != 1 {
+            return Err(PyValueError::new_err(
+                "trajectory=True flies the case once: leave repeat at 1",
+            ));
+        }
+        let interval = trajectory_interval_s.unwrap_or(1.0);
+        let (row, samples) = py.detach(|| case.fly_recorded(case.reference().as_ref(), interval));
+        let name = case.vehicle.name.as_str();
+        let rows: Vec<(u64, &str, reentry::kernel::TrajectorySample)> = samples
+            .iter()
+            .map(|s| (row.input.case_id, name, *s))
+            .collect();
+        let batch = reentry::store::parquet::trajectories_record_batch(&rows)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let bytes = batch_ipc_bytes(batch, TRAJECTORIES_TABLE).map_err(PyValueError::new_err)?;
+        let json = serde_json::to_string(&case.json(&row))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        return Ok((json, Some(bytes)));
     }
     let m = if repeat == 1 {
         py.detach(|| case.json(&case.fly(case.reference().as_ref())))
@@ -480,7 +517,8 @@ fn fly(
         m.insert("repeat".into(), repeat.into());
         m
     };
-    serde_json::to_string(&m).map_err(|e| PyValueError::new_err(e.to_string()))
+    let json = serde_json::to_string(&m).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok((json, None))
 }
 
 /// One column of `fly_many`, as the Python side hands it over (see `reentry._columns`):
@@ -836,11 +874,13 @@ fn ipc_bytes(
     density_profile: bool,
 ) -> Result<Vec<u8>, String> {
     let batch = cases_batch(rows, vehicles, density_profile).map_err(|e| e.to_string())?;
-    let metadata = [
-        (TABLE_KEY, CASES_TABLE),
-        (SCHEMA_VERSION_KEY, SCHEMA_VERSION),
-    ]
-    .map(|(k, v)| (k.to_string(), v.to_string()));
+    batch_ipc_bytes(batch, CASES_TABLE)
+}
+
+/// A record batch of the store's `table` as an Arrow IPC stream, with the table's metadata.
+fn batch_ipc_bytes(batch: arrow_array::RecordBatch, table: &str) -> Result<Vec<u8>, String> {
+    let metadata = [(TABLE_KEY, table), (SCHEMA_VERSION_KEY, SCHEMA_VERSION)]
+        .map(|(k, v)| (k.to_string(), v.to_string()));
     let schema = Arc::new(
         batch
             .schema()

@@ -62,6 +62,34 @@ def test_fly_equals_case_json(options):
     assert mine["status"] in ("landed", "skip_out", "time_limit", "failed")
 
 
+@pytest.mark.parametrize("options", [CASES[0], CASES[7]], ids=["unguided", "apollo"])
+def test_fly_returns_the_time_history_reentry_case_writes(options, tmp_path):
+    out = tmp_path / "history.parquet"
+    mine = reentry.fly(**options, trajectory=True, trajectory_interval_s=2.5)
+    history = mine.pop("trajectory")
+    theirs = cli_json("case", *flags(options), "--json", "--trajectory", str(out),
+                      "--trajectory-interval-s", "2.5")
+    assert mine == theirs
+    assert history.equals(pq.read_table(out).replace_schema_metadata(None).cast(history.schema))
+    times = history.column("time_s").to_pylist()
+    # Every 2.5 s from the entry interface, and the splashdown last.
+    assert sum(1 for t in times if abs(t / 2.5 - round(t / 2.5)) < 1e-9) == \
+        math.floor(mine["splash_time_s"] / 2.5) + 1
+    assert times[-1] == mine["splash_time_s"]
+    for name in ("altitude_m", "velocity_m_s", "gamma_deg", "latitude_deg", "longitude_deg",
+                 "bank_deg", "load_factor_g", "heat_rate_w_cm2", "dynamic_pressure_pa"):
+        assert name in history.column_names
+
+
+def test_fly_trajectory_options_are_checked():
+    with pytest.raises(ValueError, match="trajectory_interval_s applies with trajectory=True"):
+        reentry.fly("truncated-sphere", -20, -6.13, trajectory_interval_s=1)
+    with pytest.raises(ValueError, match="must be in"):
+        reentry.fly("truncated-sphere", -20, -6.13, trajectory=True, trajectory_interval_s=0)
+    with pytest.raises(ValueError, match="leave repeat at 1"):
+        reentry.fly("truncated-sphere", -20, -6.13, trajectory=True, repeat=3)
+
+
 def test_fly_repeat_adds_the_median_time():
     r = reentry.fly("truncated-sphere", -20, -6.13, repeat=3)
     assert r["repeat"] == 3 and r["median_time_per_trajectory_us"] > 0

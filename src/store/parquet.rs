@@ -111,6 +111,14 @@ pub fn write_cases_part(
     })
 }
 
+/// Time-history samples (case id, vehicle, sample) as one record batch with
+/// [`trajectories_schema`] (no metadata), e.g. for in-memory use without a file.
+pub fn trajectories_record_batch(samples: &[TrajectoryRow<'_>]) -> Result<RecordBatch> {
+    let vehicles = VehicleKeys::of(samples)?;
+    let schema = Arc::new(trajectories_schema());
+    trajectories_batch(&schema, samples, &vehicles)
+}
+
 /// The `cases` rows as one record batch with [`cases_schema`] (no metadata), e.g. for
 /// in-memory use without a file.
 pub fn cases_batch(

@@ -95,7 +95,7 @@ fn fly_from<D: DensityModel>(
 
 #[test]
 fn direct_entries_land_within_a_kilometre_of_their_targets() {
-    // Measured: 0.37–0.77 km, with g_max_entry 5.5–8.6 g.
+    // Measured: 0.18–0.77 km, with g_max_entry 5.5–8.6 g.
     for down in [2_000.0, 3_000.0, 4_500.0] {
         for cross in [0.0, 100.0, -100.0] {
             let (r, status, miss) = fly(standard_table(), target(down, cross));
@@ -110,7 +110,7 @@ fn direct_entries_land_within_a_kilometre_of_their_targets() {
 #[test]
 fn the_density_estimate_absorbs_an_atmosphere_the_law_does_not_know() {
     // The truth is 10 % denser than the onboard atmosphere; the sensed drag says so.
-    // Measured: 0.67 km at 2,000 km, 0.65 km at 4,500 km (0.47 and 0.61 in the nominal air).
+    // Measured: 0.76 km at 2,000 km, 0.65 km at 4,500 km (0.76 and 0.51 in the nominal air).
     for down in [2_000.0, 4_500.0] {
         let (_, _, open) = fly(&Denser(1.0), target(down, 0.0));
         let (_, status, miss) = fly(&Denser(1.1), target(down, 0.0));
@@ -128,7 +128,7 @@ fn skip_entries_land_within_a_kilometre_of_long_targets() {
     // 6,000–10,000 km need a skip: the law lofts the capsule out of the sensible atmosphere
     // and brings it back. Each lands within 1 km; the longer two fly a real skip (an apogee
     // with the load below 0.05 g), and none of them is a skip-out. Measured: misses
-    // 0.41–0.78 km, apogees 95–122 km, g_max_entry 5.7–8.3 g.
+    // 0.43–0.78 km, apogees 95–122 km, g_max_entry 5.7–7.1 g.
     for down in [6_000.0, 8_000.0, 10_000.0] {
         for cross in [0.0, 100.0, -100.0] {
             let (r, status, miss) = fly(standard_table(), target(down, cross));
@@ -323,8 +323,8 @@ fn the_dispersed_footprint_is_within_a_few_kilometres() {
     assert_eq!(v["status_counts"]["failed"], 0, "{v}");
     let groups = json["guidance"].as_array().unwrap();
     assert_eq!(groups.len(), 2);
-    // Measured: median 0.61 and 0.64 km, 99th percentile 1.29 and 1.44 km, max 1.65 and
-    // 22.3 km (99.8 % within 5 km at 8,000 km); 1,000 of 1,000 land at each target, and the
+    // Measured: median 0.61 and 0.65 km, 99th percentile 1.30 and 1.50 km, max 1.70 and
+    // 27.7 km (99.8 % within 5 km at 8,000 km); 1,000 of 1,000 land at each target, and the
     // load limiter keeps every case under the 9 g limit (62 of 2,000 passed it without one).
     assert_eq!(v["over_g_limit"], 0, "{v}");
     for g in groups {
