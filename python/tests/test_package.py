@@ -70,7 +70,10 @@ def test_fly_returns_the_time_history_reentry_case_writes(options, tmp_path):
     theirs = cli_json("case", *flags(options), "--json", "--trajectory", str(out),
                       "--trajectory-interval-s", "2.5")
     assert mine == theirs
-    assert history.equals(pq.read_table(out).replace_schema_metadata(None).cast(history.schema))
+    written = pq.read_table(out)
+    assert history.schema.equals(written.schema, check_metadata=False)
+    for name in history.column_names:  # every sample, every column, exactly
+        assert history.column(name).to_pylist() == written.column(name).to_pylist(), name
     times = history.column("time_s").to_pylist()
     # Every 2.5 s from the entry interface, and the splashdown last.
     assert sum(1 for t in times if abs(t / 2.5 - round(t / 2.5)) < 1e-9) == \
