@@ -62,7 +62,11 @@ def test_fly_equals_case_json(options):
     assert mine["status"] in ("landed", "skip_out", "time_limit", "failed")
 
 
-@pytest.mark.parametrize("options", [CASES[0], CASES[7]], ids=["unguided", "apollo"])
+@pytest.mark.parametrize("options", [
+    dict(vehicle="truncated-sphere", alpha_deg=-3.52, gamma_deg=-6.13, heading_deg=40,
+         latitude_deg=20),
+    CASES[7],
+], ids=["unguided", "apollo"])
 def test_fly_returns_the_time_history_reentry_case_writes(options, tmp_path):
     out = tmp_path / "history.parquet"
     mine = reentry.fly(**options, trajectory=True, trajectory_interval_s=2.5)
