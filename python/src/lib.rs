@@ -37,51 +37,8 @@ use reentry::store::schema::{
     cases_schema, CASES_TABLE, SCHEMA_VERSION, SCHEMA_VERSION_KEY, TABLE_KEY, TRAJECTORIES_TABLE,
 };
 
-/// The keywords of `fly` (and of `fly_many`, for every row), in the order `reentry case`
-/// lists its flags, then the dispersions a campaign draws.
-const OPTION_KEYS: &[&str] = &[
-    "vehicle",
-    "alpha_deg",
-    "gamma_deg",
-    "velocity_m_s",
-    "altitude_m",
-    "heading_deg",
-    "latitude_deg",
-    "longitude_deg",
-    "mass_kg",
-    "bank_deg",
-    "integrator",
-    "dt_s",
-    "rtol",
-    "full_descent",
-    "no_rotation",
-    "heating_k",
-    "radiative",
-    "guidance",
-    "target_downrange_km",
-    "target_crossrange_km",
-    "target_latitude_deg",
-    "target_longitude_deg",
-    "guidance_cycle_s",
-    "final_bank_deg",
-    "g_limiter_fraction",
-    "bank_rate_deg_s",
-    "bank_accel_deg_s2",
-    "g_limit",
-    "cd",
-    "cl",
-    "area_m2",
-    "nose_radius_m",
-    "density_scale",
-    "d_mass_pct",
-    "d_cd_pct",
-    "d_cl_pct",
-    "d_gamma_deg",
-    "d_velocity_m_s",
-    "d_heading_deg",
-    "d_parachute_cd_pct",
-    "density_perturbation",
-];
+/// The keywords of `fly` (and of `fly_many`, for every row): the library's case options.
+const OPTION_KEYS: &[&str] = &reentry::campaign::single::OPTION_KEYS;
 
 /// Columns of `fly_many` that are not options: the ids its rows carry.
 const ID_COLUMNS: &[&str] = &["case_id", "design_index"];

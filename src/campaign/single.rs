@@ -56,6 +56,56 @@ impl CaseError {
     }
 }
 
+/// The options of one case by name (snake case), in the order `reentry case` lists its
+/// flags, then the dispersions a campaign draws (which `reentry case` does not take): the
+/// Python module's keywords, and what `reentry case --from` excludes.
+pub const OPTION_KEYS: [&str; 41] = [
+    "vehicle",
+    "alpha_deg",
+    "gamma_deg",
+    "velocity_m_s",
+    "altitude_m",
+    "heading_deg",
+    "latitude_deg",
+    "longitude_deg",
+    "mass_kg",
+    "bank_deg",
+    "integrator",
+    "dt_s",
+    "rtol",
+    "full_descent",
+    "no_rotation",
+    "heating_k",
+    "radiative",
+    "guidance",
+    "target_downrange_km",
+    "target_crossrange_km",
+    "target_latitude_deg",
+    "target_longitude_deg",
+    "guidance_cycle_s",
+    "final_bank_deg",
+    "g_limiter_fraction",
+    "bank_rate_deg_s",
+    "bank_accel_deg_s2",
+    "g_limit",
+    "cd",
+    "cl",
+    "area_m2",
+    "nose_radius_m",
+    "density_scale",
+    "d_mass_pct",
+    "d_cd_pct",
+    "d_cl_pct",
+    "d_gamma_deg",
+    "d_velocity_m_s",
+    "d_heading_deg",
+    "d_parachute_cd_pct",
+    "density_perturbation",
+];
+
+/// How many of [`OPTION_KEYS`] are flags of `reentry case` (the first ones).
+pub const FLAG_OPTIONS: usize = 32;
+
 /// Every option of one case, in edge units, as `reentry case` takes them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseOptions {

@@ -4,7 +4,7 @@ use clap::{Args, ValueEnum};
 
 use super::{usage, EXIT_OK};
 use crate::campaign::row::CaseRow;
-use crate::campaign::single::{row_json, CaseOptions, Naming};
+use crate::campaign::single::{row_json, CaseOptions, Naming, FLAG_OPTIONS, OPTION_KEYS};
 use crate::guidance::GuidanceLaw;
 use crate::kernel::{EntryInterface, KernelSettings, TrajectorySample};
 use crate::physics::heating::{RadiativeModel, SUTTON_GRAVES_K_EARTH};
@@ -148,42 +148,18 @@ pub struct CaseArgs {
     repeat: u32,
 }
 
-/// The flags that describe a case; --from takes the case from a campaign instead.
-const CASE_FLAGS: [&str; 33] = [
-    "vehicle",
-    "alpha_deg",
-    "gamma_deg",
-    "velocity_m_s",
-    "altitude_m",
-    "heading_deg",
-    "latitude_deg",
-    "longitude_deg",
-    "mass_kg",
-    "bank_deg",
-    "integrator",
-    "dt_s",
-    "rtol",
-    "full_descent",
-    "no_rotation",
-    "heating_k",
-    "radiative",
-    "guidance",
-    "target_downrange_km",
-    "target_crossrange_km",
-    "target_latitude_deg",
-    "target_longitude_deg",
-    "guidance_cycle_s",
-    "final_bank_deg",
-    "g_limiter_fraction",
-    "bank_rate_deg_s",
-    "bank_accel_deg_s2",
-    "g_limit",
-    "cd",
-    "cl",
-    "area_m2",
-    "nose_radius_m",
-    "repeat",
-];
+/// The flags that describe a case (the library's case options that are flags, and
+/// --repeat); --from takes the case from a campaign instead.
+pub(super) const CASE_FLAGS: [&str; FLAG_OPTIONS + 1] = {
+    let mut flags = [""; FLAG_OPTIONS + 1];
+    let mut i = 0;
+    while i < FLAG_OPTIONS {
+        flags[i] = OPTION_KEYS[i];
+        i += 1;
+    }
+    flags[FLAG_OPTIONS] = "repeat";
+    flags
+};
 
 impl CaseArgs {
     fn options(&self) -> CaseOptions {

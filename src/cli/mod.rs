@@ -127,6 +127,39 @@ mod tests {
 
     use crate::integrate::{AdaptiveSettings, DEFAULT_RK4_DT_S};
 
+    /// `--from` excludes exactly the flags that describe a case: every one of them is a flag
+    /// of `reentry case`, and every flag of `reentry case` is one of them, or one that
+    /// applies with `--from` too.
+    #[test]
+    fn from_conflicts_with_every_case_flag() {
+        let mut cli = super::Cli::command();
+        let case = cli.find_subcommand_mut("case").expect("case subcommand");
+        let ids: Vec<String> = case
+            .get_arguments()
+            .map(|a| a.get_id().to_string())
+            .collect();
+        for f in super::case::CASE_FLAGS {
+            assert!(
+                ids.iter().any(|i| i == f),
+                "{f} is not a flag of reentry case"
+            );
+        }
+        let with_from = [
+            "from",
+            "case_id",
+            "trajectory",
+            "trajectory_interval_s",
+            "json",
+            "help",
+        ];
+        for id in &ids {
+            assert!(
+                super::case::CASE_FLAGS.contains(&id.as_str()) || with_from.contains(&id.as_str()),
+                "--{id} is neither a case flag nor one that applies with --from"
+            );
+        }
+    }
+
     /// Defaults that clap cannot show itself (options refused with the other integrator) are
     /// written in the help text; they must be the ones the code uses.
     #[test]
