@@ -30,7 +30,8 @@ pub const CONVERGED_M: f64 = 2_000.0;
 /// drogues already out): drogues to the main deploy Mach number, then the mains over their fill;
 /// the near-vertical descent after it (a few hundred metres of drift) is left out. `air` is the
 /// flight computer's atmosphere, `vehicle` its nominal vehicle; RK4 steps of `step_s` under the
-/// drogues. None when the flight does not end finite.
+/// drogues. Returns (latitude, longitude, time) there; None when the flight does not end
+/// finite.
 pub fn canopy_splash<D: DensityModel>(
     vehicle: &EntryVehicle,
     planet: Planet,
@@ -38,7 +39,7 @@ pub fn canopy_splash<D: DensityModel>(
     t: f64,
     y: &EntryState,
     step_s: f64,
-) -> Option<(f64, f64)> {
+) -> Option<(f64, f64, f64)> {
     let cd = vehicle.c_d * vehicle.reference_area_m2;
     let dynamics = |cd_area: f64, canopy: Canopy| EntryDynamics {
         planet,
@@ -94,7 +95,9 @@ pub fn canopy_splash<D: DensityModel>(
         y = advance(&sys, t, &y, dt);
         t += dt;
     }
-    y.iter().all(|x| x.is_finite()).then_some((y[LAT], y[LON]))
+    y.iter()
+        .all(|x| x.is_finite())
+        .then_some((y[LAT], y[LON], t))
 }
 
 /// What a law's last correction found, before the end-of-guidance check.
@@ -148,7 +151,7 @@ pub fn predicted_miss_m<D: DensityModel>(
     t: f64,
     y: &EntryState,
 ) -> Option<f64> {
-    let (lat, lon) = canopy_splash(vehicle, planet, air, t, y, 1.0)?;
+    let (lat, lon, _) = canopy_splash(vehicle, planet, air, t, y, 1.0)?;
     Some(central_angle(lat, lon, target.latitude_rad, target.longitude_rad) * planet.radius_m)
 }
 

@@ -1,7 +1,7 @@
 //! What every law shares: the lateral logic (the bank's sign, its reversals), the frame of a
 //! negative-lift trim, the load its limiter holds, and its cycle.
 
-use crate::dynamics::entry::{EntryState, LAT, LON, PSI, V};
+use crate::dynamics::entry::{EntryState, Planet, GAMMA, H, LAT, LON, PSI, V};
 use crate::kernel::control::Sensed;
 use crate::kernel::EntryVehicle;
 use crate::physics::constants::G0_M_S2;
@@ -43,19 +43,38 @@ impl Lateral {
         }
     }
 
+    /// The sign for the instantaneous crossrange: the target against the great circle of the
+    /// Earth-relative velocity.
     pub fn update(&mut self, s: &GuidanceSettings, target: &Target, y: &EntryState) {
+        self.steer_on(s, y, relative_crossrange(target, y));
+    }
+
+    /// The sign for the crossrange of the target where it will be when the capsule gets there:
+    /// above [`INERTIAL_MIN_SPEED_M_S`] of inertial speed, the target rotated with the Earth
+    /// over the predicted time to go `t_go_s` against the plane of the inertial velocity (which
+    /// a vacuum arc keeps, while the Earth turns under it); below, the instantaneous one.
+    /// Apollo's flight program did the same (TARGETNG: the target vector advanced by the Earth's
+    /// rate over the time to go, LATANG = RT · UNI, relative velocity below VMIN).
+    pub fn update_predicted(
+        &mut self,
+        s: &GuidanceSettings,
+        target: &Target,
+        y: &EntryState,
+        planet: &Planet,
+        t_go_s: f64,
+    ) {
+        let chi = predicted_crossrange(target, y, planet, t_go_s)
+            .unwrap_or_else(|| relative_crossrange(target, y));
+        self.steer_on(s, y, chi);
+    }
+
+    fn steer_on(&mut self, s: &GuidanceSettings, y: &EntryState, chi: f64) {
         let frac = ((y[V] - s.end_speed_m_s) / (11_000.0 - s.end_speed_m_s)).clamp(0.0, 1.0);
         let frac = match self.corridor {
             Corridor::Linear => frac,
             Corridor::Quadratic => frac * frac,
         };
         let deadband = s.deadband_low_rad + (s.deadband_high_rad - s.deadband_low_rad) * frac;
-        let (tl, tn) = (target.latitude_rad, target.longitude_rad);
-        let to_target = bearing(y[LAT], y[LON], tl, tn);
-        // ψ is measured from east toward north; a bearing from north toward east.
-        let heading = std::f64::consts::FRAC_PI_2 - y[PSI];
-        let d = central_angle(y[LAT], y[LON], tl, tn);
-        let chi = (d.sin() * wrap_pi(to_target - heading).sin()).asin();
         // σ > 0 turns right (toward larger bearings).
         let want = if chi > deadband {
             1.0
@@ -69,6 +88,64 @@ impl Lateral {
             self.reversals += 1;
         }
     }
+}
+
+/// Above this inertial speed the lateral logic works in the inertial frame, m/s (Apollo's VMIN,
+/// half the circular speed: below it the Earth's ω r is too large a part of the inertial
+/// velocity for its plane to say where the capsule is going over the ground).
+pub(super) const INERTIAL_MIN_SPEED_M_S: f64 = 3_927.0;
+
+/// The target's angular distance from the great circle of the Earth-relative velocity,
+/// positive to the right, rad.
+fn relative_crossrange(target: &Target, y: &EntryState) -> f64 {
+    let (tl, tn) = (target.latitude_rad, target.longitude_rad);
+    let to_target = bearing(y[LAT], y[LON], tl, tn);
+    // ψ is measured from east toward north; a bearing from north toward east.
+    let heading = std::f64::consts::FRAC_PI_2 - y[PSI];
+    let d = central_angle(y[LAT], y[LON], tl, tn);
+    (d.sin() * wrap_pi(to_target - heading).sin()).asin()
+}
+
+/// The angular distance of the target, advanced with the Earth's rotation by `t_go_s`, from
+/// the plane of the inertial velocity, positive to the right, rad; None below
+/// [`INERTIAL_MIN_SPEED_M_S`]. Vectors in the Earth-fixed frame of this instant (z the axis).
+fn predicted_crossrange(
+    target: &Target,
+    y: &EntryState,
+    planet: &Planet,
+    t_go_s: f64,
+) -> Option<f64> {
+    let (sf, cf) = y[LAT].sin_cos();
+    let (sl, cl) = y[LON].sin_cos();
+    let up = [cf * cl, cf * sl, sf];
+    let east = [-sl, cl, 0.0];
+    let north = [-sf * cl, -sf * sl, cf];
+    let (sg, cg) = y[GAMMA].sin_cos();
+    let (sp, cp) = y[PSI].sin_cos();
+    let r = planet.radius_m + y[H];
+    let (ve, vn, vu) = (
+        y[V] * cg * cp + planet.omega_rad_s * r * cf,
+        y[V] * cg * sp,
+        y[V] * sg,
+    );
+    let v: [f64; 3] = std::array::from_fn(|i| ve * east[i] + vn * north[i] + vu * up[i]);
+    let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if speed.is_nan() || speed < INERTIAL_MIN_SPEED_M_S {
+        return None;
+    }
+    // The plane's normal r × v points to the left of the motion.
+    let n = [
+        up[1] * v[2] - up[2] * v[1],
+        up[2] * v[0] - up[0] * v[2],
+        up[0] * v[1] - up[1] * v[0],
+    ];
+    let nn = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+    let lon = target.longitude_rad + planet.omega_rad_s * t_go_s.max(0.0);
+    let (st, ct) = target.latitude_rad.sin_cos();
+    let (so, co) = lon.sin_cos();
+    let t = [ct * co, ct * so, st];
+    let left = (t[0] * n[0] + t[1] * n[1] + t[2] * n[2]) / nn;
+    Some(-left.clamp(-1.0, 1.0).asin())
 }
 
 /// A vehicle trimmed with negative lift (C_L < 0) is steered in the frame of its lift vector:

@@ -88,6 +88,10 @@ pub struct GuidanceSettings {
     pub estimator_gain: f64,
     /// The load limiter holds the sensed load below this share of the g limit (0: off).
     pub g_limiter_fraction: f64,
+    /// The corrector's bank stays this far from full lift up and full lift down, rad: a
+    /// reserve of sideways lift for the lateral logic (Apollo's 15°, L/DCMINR = LAD cos 15°).
+    /// The load limiter may use the reserve (the load has priority).
+    pub min_bank_rad: f64,
 }
 
 impl Default for GuidanceSettings {
@@ -103,6 +107,7 @@ impl Default for GuidanceSettings {
             deadband_low_rad: 0.005f64.to_radians(),
             estimator_gain: 0.1,
             g_limiter_fraction: 0.95,
+            min_bank_rad: 15f64.to_radians(),
         }
     }
 }
@@ -134,7 +139,13 @@ named_enum! {
 /// What a prediction ends with: the splashdown, or leaving for good (a skip that does not
 /// come back within the prediction's span).
 enum Predicted {
-    Splash { lat: f64, lon: f64 },
+    /// `coast`: the flight leaves the sensible atmosphere on its way (a skip lies ahead).
+    Splash {
+        lat: f64,
+        lon: f64,
+        t_s: f64,
+        coast: bool,
+    },
     Escaped,
 }
 
@@ -175,6 +186,10 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
     lateral: Lateral,
     command: f64,
     density_gain: f64,
+    /// The sensed L/D over the onboard vehicle's, filtered as the density estimate is.
+    lift_gain: f64,
+    /// The lateral reserve on the lift-up side was given up for the range.
+    reserve_spent: bool,
     active: bool,
     last_run: f64,
     /// The vehicle's bank minus the law's: π for a negative-lift trim, else 0.
@@ -188,6 +203,11 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
     trial: usize,
     /// The limiter's σ₀ of the last cycle (NaN: it did not act).
     limited_sigma0: f64,
+    /// When the last prediction arrived under the canopies (NaN before one), s: the time to
+    /// go the lateral logic advances the target by.
+    arrival_s: f64,
+    /// The last prediction leaves the sensible atmosphere on its way: a skip lies ahead.
+    coast_ahead: bool,
     /// What the last correction found, and the miss predicted at drogue deploy (m).
     correction: Correction,
     check_m: Option<f64>,
@@ -227,6 +247,8 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             lateral: Lateral::new(initial_bank_rad, Corridor::Linear),
             command: initial_bank_rad,
             density_gain: 1.0,
+            lift_gain: 1.0,
+            reserve_spent: false,
             active: false,
             last_run: f64::NEG_INFINITY,
             load_limit_m_s2: f64::INFINITY,
@@ -234,6 +256,8 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             trials: [(f64::NAN, 0.0); TRIALS],
             trial: 0,
             limited_sigma0: f64::NAN,
+            arrival_s: f64::NAN,
+            coast_ahead: false,
             correction: Correction::None,
             check_m: None,
             predictions: 0,
@@ -285,7 +309,10 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             gain: self.density_gain,
         };
         let v = &self.vehicle;
-        let (cd, cl) = (v.c_d * v.reference_area_m2, v.c_l * v.reference_area_m2);
+        let (cd, cl) = (
+            v.c_d * v.reference_area_m2,
+            v.c_l * v.reference_area_m2 * self.lift_gain,
+        );
         let e0 = self.energy(y);
         let r_f = self.planet.radius_m + 20_000.0;
         let e_f = 0.5 * s.end_speed_m_s * s.end_speed_m_s - self.planet.mu_m3_s2 / r_f;
@@ -303,6 +330,8 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         // after a skip) flies a bank the later cycles choose, not this profile's, so its
         // predicted load says little: it is limited when it comes.
         let mut in_window = true;
+        // Whether the flight has been in the sensible atmosphere, and leaves it after that.
+        let (mut entered, mut coast_ahead) = (false, false);
         // Hypersonic flight under the profile, to Mach 1.
         loop {
             // Below the end speed the flight computer commands σ_f: so does the prediction.
@@ -322,6 +351,11 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
                 mag = 0.0;
             }
             bank.command_rad = self.lateral.sign * mag;
+            if aero >= coast {
+                entered = true;
+            } else if entered {
+                coast_ahead = true;
+            }
             let (sigma, dt) = if aero < coast {
                 // Out of the sensible atmosphere (a skip's arc, or before entry) the flight
                 // is near Keplerian and the bank has time to settle: five times the step
@@ -355,14 +389,20 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             }
         }
         // Under the canopies: the flight computer's one prediction of them.
-        canopy_splash(v, self.planet, &air, t, &y, 0.5 * s.predictor_step_s)
-            .map(|(lat, lon)| Predicted::Splash { lat, lon })
+        canopy_splash(v, self.planet, &air, t, &y, 0.5 * s.predictor_step_s).map(
+            |(lat, lon, t_s)| Predicted::Splash {
+                lat,
+                lon,
+                t_s,
+                coast: coast_ahead,
+            },
+        )
     }
 
     /// Range error of a prediction, as a central angle (positive: long; leaving for good
     /// counts as [`ESCAPED`] long).
     fn range_error(&self, y: &EntryState, p: &Predicted) -> f64 {
-        let Predicted::Splash { lat, lon } = *p else {
+        let Predicted::Splash { lat, lon, .. } = *p else {
             return ESCAPED;
         };
         let (tl, tn) = (self.target.latitude_rad, self.target.longitude_rad);
@@ -387,9 +427,20 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             left.set(left.get().saturating_sub(1));
             let p = law.predict(t, y, x);
             law.remember(x);
+            if let Some(Predicted::Splash { t_s, coast, .. }) = p {
+                law.arrival_s = t_s;
+                law.coast_ahead = coast;
+            }
             Some(law.range_error(y, &p?))
         };
-        let x0 = self.sigma0;
+        // The lateral reserve: the bank never comes closer to lift up or down than this, so
+        // that a reversal always has sideways lift to work with.
+        // The range comes first: a target that even the reserve's bank cannot reach spends it
+        // (for the rest of the flight) on the lift-up side.
+        let reserve = self.settings.min_bank_rad;
+        let mut lo = if self.reserve_spent { 0.0 } else { reserve };
+        let hi = PI - reserve;
+        let x0 = self.sigma0.clamp(lo, hi);
         let Some(f0) = eval(self, x0) else {
             self.correction = Correction::NoAnswer;
             return;
@@ -406,7 +457,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             let dx = -f0 / self.slope;
             if dx.abs() < TRACK_STEP {
                 self.slope_age += 1;
-                let x = (x0 + dx).clamp(0.0, PI);
+                let x = (x0 + dx).clamp(lo, hi);
                 self.correction = if x == x0 {
                     Correction::AtBound
                 } else {
@@ -429,7 +480,12 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             };
             // Never back toward the other side of the last trial before a bracket.
             let dx = if dx * dir <= 0.0 { dir * STEP } else { dx };
-            b = (a + dx).clamp(0.0, PI);
+            b = (a + dx).clamp(lo, hi);
+            if b == a && a == lo && lo > 0.0 && dir < 0.0 {
+                self.reserve_spent = true;
+                lo = 0.0;
+                b = (a + dx).clamp(lo, hi);
+            }
             if b == a {
                 // At a bound with the error still of one sign.
                 self.sigma0 = a;
@@ -598,6 +654,30 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
     pub fn status(&self) -> GuidanceStatus {
         verdict(self.correction, self.check_m)
     }
+
+    /// The lateral logic: on the instantaneous crossrange, or, with a skip ahead, on the
+    /// target where it will be at arrival (the Earth turns under the vacuum arc, which keeps
+    /// its inertial plane: a crossrange the instantaneous one does not see coming), the time
+    /// to go from the last prediction, or before one the range to go at the present speed.
+    fn update_lateral(&mut self, t: f64, y: &EntryState) {
+        if !self.coast_ahead {
+            self.lateral.update(&self.settings, &self.target, y);
+            return;
+        }
+        let t_go = if self.arrival_s.is_finite() {
+            self.arrival_s - t
+        } else {
+            let d = central_angle(
+                y[LAT],
+                y[LON],
+                self.target.latitude_rad,
+                self.target.longitude_rad,
+            );
+            d * self.planet.radius_m / y[V].max(1.0)
+        };
+        self.lateral
+            .update_predicted(&self.settings, &self.target, y, &self.planet, t_go);
+    }
 }
 
 impl<D: DensityModel> BankControl for PredictorCorrector<'_, D> {
@@ -636,7 +716,7 @@ impl<D: DensityModel> PredictorCorrector<'_, D> {
             // The profile's end, as the predictions assumed it; the sign still follows the
             // crossrange.
             if self.active {
-                self.lateral.update(&self.settings, &self.target, y);
+                self.update_lateral(t, y);
                 self.command = self.lateral.sign * self.settings.final_bank_rad;
             }
             return self.command;
@@ -653,6 +733,14 @@ impl<D: DensityModel> PredictorCorrector<'_, D> {
                 1.0
             };
             self.density_gain += k * (ratio - self.density_gain);
+            // The lift estimate: the sensed L/D against the onboard vehicle's. With the drag
+            // matched through the density estimate, the predictor's lift is then the sensed
+            // lift (a C_L error is not a density error: the drag cannot see it).
+            let nominal = v.c_l / v.c_d;
+            if nominal > 0.0 {
+                let ratio = sensed.lift_m_s2.abs() / sensed.drag_m_s2 / nominal;
+                self.lift_gain += k * (ratio - self.lift_gain);
+            }
         }
         // The first correction starts from a guess and may need a long way: a larger budget.
         let budget = if self.active {
@@ -668,7 +756,7 @@ impl<D: DensityModel> PredictorCorrector<'_, D> {
             command_rad: self.command,
         };
         // The sign first, so that the predictions fly the reversal it may start.
-        self.lateral.update(&self.settings, &self.target, y);
+        self.update_lateral(t, y);
         self.trials = [(f64::NAN, 0.0); TRIALS];
         self.correct(t, y, budget);
         let mag = self.limit_load(t, y, self.sigma0, self.settings.max_predictions);
@@ -732,7 +820,10 @@ mod tests {
         );
         for (dt, within_km) in [(2.0, 0.15), (0.5, 0.06)] {
             law.settings.predictor_step_s = dt;
-            let Some(Predicted::Splash { lat: pl, lon: pn }) = law.predict(0.0, &y, sigma) else {
+            let Some(Predicted::Splash {
+                lat: pl, lon: pn, ..
+            }) = law.predict(0.0, &y, sigma)
+            else {
                 panic!("no splashdown predicted");
             };
             // Measured 0.10 km at 2 s and 0.05 km at 0.5 s (what is left: the descent under
