@@ -46,6 +46,9 @@ def fly(
     guidance_cycle_s: Optional[float] = None,  # s (default 1)
     final_bank_deg: Optional[float] = None,  # deg (default 50)
     g_limiter_fraction: Optional[float] = None,  # share of g_limit (default 0.95; 0: off)
+    min_bank_deg: Optional[float] = None,  # deg, the lateral reserve (default 15)
+    heat_rate_limit_w_cm2: Optional[float] = None,  # W/cm², path limit (default none)
+    q_limit_pa: Optional[float] = None,  # Pa, dynamic-pressure limit (default none)
     bank_rate_deg_s: Optional[float] = None,  # deg/s (default 20)
     bank_accel_deg_s2: Optional[float] = None,  # deg/s² (default 10)
     g_limit: float = 9.0,  # g, survivability limit on the entry load

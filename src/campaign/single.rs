@@ -59,7 +59,7 @@ impl CaseError {
 /// The options of one case by name (snake case), in the order `reentry case` lists its
 /// flags, then the dispersions a campaign draws (which `reentry case` does not take): the
 /// Python module's keywords, and what `reentry case --from` excludes.
-pub const OPTION_KEYS: [&str; 41] = [
+pub const OPTION_KEYS: [&str; 44] = [
     "vehicle",
     "alpha_deg",
     "gamma_deg",
@@ -87,6 +87,9 @@ pub const OPTION_KEYS: [&str; 41] = [
     "g_limiter_fraction",
     "bank_rate_deg_s",
     "bank_accel_deg_s2",
+    "min_bank_deg",
+    "heat_rate_limit_w_cm2",
+    "q_limit_pa",
     "g_limit",
     "cd",
     "cl",
@@ -104,7 +107,7 @@ pub const OPTION_KEYS: [&str; 41] = [
 ];
 
 /// How many of [`OPTION_KEYS`] are flags of `reentry case` (the first ones).
-pub const FLAG_OPTIONS: usize = 32;
+pub const FLAG_OPTIONS: usize = 35;
 
 /// Every option of one case, in edge units, as `reentry case` takes them.
 #[derive(Clone, Debug, PartialEq)]
@@ -139,6 +142,12 @@ pub struct CaseOptions {
     pub g_limiter_fraction: Option<f64>,
     pub bank_rate_deg_s: Option<f64>,
     pub bank_accel_deg_s2: Option<f64>,
+    /// The predictor-corrector's lateral reserve, deg (default 15).
+    pub min_bank_deg: Option<f64>,
+    /// Path limits of the predictor-corrector: stagnation heat rate, W/cm², and dynamic
+    /// pressure, Pa (none by default).
+    pub heat_rate_limit_w_cm2: Option<f64>,
+    pub q_limit_pa: Option<f64>,
     pub g_limit: f64,
     pub cd: Option<f64>,
     pub cl: Option<f64>,
@@ -183,6 +192,9 @@ impl CaseOptions {
             g_limiter_fraction: None,
             bank_rate_deg_s: None,
             bank_accel_deg_s2: None,
+            min_bank_deg: None,
+            heat_rate_limit_w_cm2: None,
+            q_limit_pa: None,
             g_limit: KernelSettings::default().g_limit,
             cd: None,
             cl: None,
@@ -604,7 +616,7 @@ impl Checker {
 
     /// The guidance of `o` and its target, checked (None: unguided).
     fn guidance(&self, o: &CaseOptions) -> Result<Option<(GuidanceSetup, TargetSpec)>, CaseError> {
-        let given: [(&'static str, bool); 9] = [
+        let given: [(&'static str, bool); 12] = [
             ("target_downrange_km", o.target_downrange_km.is_some()),
             ("target_crossrange_km", o.target_crossrange_km.is_some()),
             ("target_latitude_deg", o.target_latitude_deg.is_some()),
@@ -614,6 +626,9 @@ impl Checker {
             ("g_limiter_fraction", o.g_limiter_fraction.is_some()),
             ("bank_rate_deg_s", o.bank_rate_deg_s.is_some()),
             ("bank_accel_deg_s2", o.bank_accel_deg_s2.is_some()),
+            ("min_bank_deg", o.min_bank_deg.is_some()),
+            ("heat_rate_limit_w_cm2", o.heat_rate_limit_w_cm2.is_some()),
+            ("q_limit_pa", o.q_limit_pa.is_some()),
         ];
         let law: GuidanceLaw = o.guidance.parse().map_err(|e| {
             self.err(
@@ -782,6 +797,39 @@ impl Checker {
                 ));
             }
             settings.g_limiter_fraction = f;
+        }
+        // The spec's ranges (campaign::spec, `[guidance]`).
+        for (key, given, lo, hi, unit) in [
+            ("min_bank_deg", o.min_bank_deg, 0.0, 45.0, "deg"),
+            (
+                "heat_rate_limit_w_cm2",
+                o.heat_rate_limit_w_cm2,
+                1.0,
+                1e5,
+                "W/cm2",
+            ),
+            ("q_limit_pa", o.q_limit_pa, 100.0, 1e7, "Pa"),
+        ] {
+            let Some(v) = given else { continue };
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Err(self.err(
+                    key,
+                    format!(
+                        "{} {}: must be in [{}, {}] {unit}",
+                        self.n(key),
+                        num(v),
+                        num(lo),
+                        num(hi)
+                    ),
+                ));
+            }
+            match key {
+                "min_bank_deg" => settings.min_bank_rad = v.to_radians(),
+                "heat_rate_limit_w_cm2" => {
+                    settings.heat_rate_limit_w_m2 = v * crate::physics::heating::J_M2_PER_J_CM2
+                }
+                _ => settings.dynamic_pressure_limit_pa = v,
+            }
         }
         let mut limits = ActuatorLimits::default();
         for (key, given, max, to) in [

@@ -124,6 +124,18 @@ pub struct CaseArgs {
     /// Bank actuator's acceleration limit, deg/s² (default 10; with --guidance).
     #[arg(long)]
     bank_accel_deg_s2: Option<f64>,
+    /// The predictor-corrector's lateral reserve: its bank stays this far from full lift up
+    /// and down unless the range needs it, deg (default 15; with --guidance).
+    #[arg(long)]
+    min_bank_deg: Option<f64>,
+    /// Path limit of the predictor-corrector: the predicted stagnation heat rate is held
+    /// below this, W/cm² (default none; with --guidance).
+    #[arg(long)]
+    heat_rate_limit_w_cm2: Option<f64>,
+    /// Path limit of the predictor-corrector: the predicted dynamic pressure is held below
+    /// this, Pa (default none; with --guidance).
+    #[arg(long)]
+    q_limit_pa: Option<f64>,
     /// Survivability limit on the entry load, g.
     #[arg(long, default_value_t = KernelSettings::default().g_limit)]
     g_limit: f64,
@@ -193,6 +205,9 @@ impl CaseArgs {
             g_limiter_fraction: a.g_limiter_fraction,
             bank_rate_deg_s: a.bank_rate_deg_s,
             bank_accel_deg_s2: a.bank_accel_deg_s2,
+            min_bank_deg: a.min_bank_deg,
+            heat_rate_limit_w_cm2: a.heat_rate_limit_w_cm2,
+            q_limit_pa: a.q_limit_pa,
             g_limit: a.g_limit,
             cd: a.cd,
             cl: a.cl,

@@ -74,7 +74,12 @@ pub fn fly_guided<D: DensityModel, S: Sink<TrajectorySample>>(
             )
             .with_load_limit(kernel.g_limit);
             let r = simulate_controlled(case, kernel, air, sink, &mut law, g.limits);
-            let o = outcome(&r, law.bank_reversals(), law.status(), law.predictions);
+            let mut o = outcome(&r, law.bank_reversals(), law.status(), law.predictions);
+            [
+                o.limited_load_s,
+                o.limited_heat_rate_s,
+                o.limited_dynamic_pressure_s,
+            ] = law.limited_s;
             (r, o)
         }
         Law::Apollo(Some(reference)) => {

@@ -31,7 +31,7 @@ use crate::kernel::control::{Actuator, ActuatorLimits, BankControl, Sensed};
 use crate::kernel::EntryVehicle;
 use crate::physics::constants::G0_M_S2;
 use crate::physics::density::DensityModel;
-use crate::physics::heating::Radiative;
+use crate::physics::heating::{Radiative, SUTTON_GRAVES_K_EARTH};
 
 use super::canopy::{canopy_splash, predicted_miss_m, verdict, Correction};
 use super::geo::{central_angle, wrap_pi};
@@ -46,7 +46,7 @@ const ESCAPED: f64 = 1.0;
 /// limiter acts on the predicted peak, so in flight it starts lifting while the load is still
 /// well below the limit (at 3.7 g for an 8.55 g limit in a skip's re-entry, for one).
 /// Without this the law plans skips whose re-entry it cannot fly within the limit.
-const LATER_DIP_LIFT_UP: f64 = 0.8;
+const LATER_DIP_LIFT_UP: f64 = 0.7;
 
 /// A corrector step below this, rad (3°), is taken on the remembered slope without a second
 /// prediction, for at most `SLOPE_AGE` cycles after the slope was measured.
@@ -92,6 +92,11 @@ pub struct GuidanceSettings {
     /// reserve of sideways lift for the lateral logic (Apollo's 15°, L/DCMINR = LAD cos 15°).
     /// The load limiter may use the reserve (the load has priority).
     pub min_bank_rad: f64,
+    /// Path limits beside the load, held the way the load limit is (infinite: none): the
+    /// stagnation heat rate of the onboard Sutton–Graves model, W/m², and the dynamic
+    /// pressure ½ρV², Pa.
+    pub heat_rate_limit_w_m2: f64,
+    pub dynamic_pressure_limit_pa: f64,
 }
 
 impl Default for GuidanceSettings {
@@ -108,7 +113,19 @@ impl Default for GuidanceSettings {
             estimator_gain: 0.1,
             g_limiter_fraction: 0.95,
             min_bank_rad: 15f64.to_radians(),
+            heat_rate_limit_w_m2: f64::INFINITY,
+            dynamic_pressure_limit_pa: f64::INFINITY,
         }
+    }
+}
+
+named_enum! {
+    /// A path limit of the limiter.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+    pub enum PathLimit {
+        Load = "load",
+        HeatRate = "heat_rate",
+        DynamicPressure = "dynamic_pressure",
     }
 }
 
@@ -196,10 +213,16 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
     roll: f64,
     /// The load the limiter holds to, m/s² (infinite: no limiter).
     load_limit_m_s2: f64,
-    /// The peak aerodynamic load of the last prediction, m/s².
-    last_peak_m_s2: f64,
+    /// The peak of the last prediction's path ratio (the largest of load, heat rate and dynamic
+    /// pressure over their limits), and which of them it was.
+    last_peak: f64,
+    last_binding: PathLimit,
+    /// Time the limiter held the command, per path limit, s.
+    pub limited_s: [f64; 3],
     /// The (σ₀, predicted peak load) of this cycle's latest predictions.
     trials: [(f64, f64); TRIALS],
+    /// Which limit bound in each of them.
+    bindings: [(f64, PathLimit); TRIALS],
     trial: usize,
     /// The limiter's σ₀ of the last cycle (NaN: it did not act).
     limited_sigma0: f64,
@@ -252,8 +275,11 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             active: false,
             last_run: f64::NEG_INFINITY,
             load_limit_m_s2: f64::INFINITY,
-            last_peak_m_s2: 0.0,
+            last_peak: 0.0,
+            last_binding: PathLimit::Load,
+            limited_s: [0.0; 3],
             trials: [(f64::NAN, 0.0); TRIALS],
+            bindings: [(f64::NAN, PathLimit::Load); TRIALS],
             trial: 0,
             limited_sigma0: f64::NAN,
             arrival_s: f64::NAN,
@@ -325,7 +351,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         let tick = s.predictor_step_s / ticks as f64;
         let coast = s.activation_g * G0_M_S2;
         let lift_drag = (cd * cd + cl * cl).sqrt() / v.mass_kg;
-        self.last_peak_m_s2 = 0.0;
+        self.last_peak = 0.0;
         // The limiter's window: the present dip, to its bottom. A later dip (the re-entry
         // after a skip) flies a bank the later cycles choose, not this profile's, so its
         // predicted load says little: it is limited when it comes.
@@ -340,12 +366,16 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             } else {
                 ((e0 - self.energy(&y)) / span).clamp(0.0, 1.0)
             };
-            let aero = 0.5 * air.density(y[H]) * y[V] * y[V] * lift_drag;
+            let rho = air.density(y[H]);
+            let aero = 0.5 * rho * y[V] * y[V] * lift_drag;
+            let (ratio, which) = self.path_ratio(aero, rho, y[V]);
             let mut mag = sigma0 + (s.final_bank_rad - sigma0) * frac;
             if in_window {
-                self.last_peak_m_s2 = self.last_peak_m_s2.max(aero);
+                if ratio > self.last_peak {
+                    (self.last_peak, self.last_binding) = (ratio, which);
+                }
                 in_window = y[GAMMA] < 0.0;
-            } else if y[GAMMA] < 0.0 && aero > LATER_DIP_LIFT_UP * self.load_limit_m_s2 {
+            } else if y[GAMMA] < 0.0 && ratio > LATER_DIP_LIFT_UP {
                 // A later dip (after a skip) heading for the limit: the limiter will fly it
                 // lift up, and the range this prediction promises must allow for that.
                 mag = 0.0;
@@ -557,7 +587,8 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
 
     /// Keeps the peak load of the prediction just made at σ₀ = `x`.
     fn remember(&mut self, x: f64) {
-        self.trials[self.trial % TRIALS] = (x, self.last_peak_m_s2);
+        self.trials[self.trial % TRIALS] = (x, self.last_peak);
+        self.bindings[self.trial % TRIALS] = (x, self.last_binding);
         self.trial += 1;
     }
 
@@ -568,27 +599,67 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         }
         let p = self.predict(t, y, x);
         self.remember(x);
-        p.map(|_| self.last_peak_m_s2)
+        p.map(|_| self.last_peak)
     }
 
-    /// The load limiter: σ₀ lowered from the corrector's `sigma0` until the predicted peak
-    /// load meets the limit (regula falsi, Illinois, between full lift up and `sigma0`, from
-    /// the last cycle's answer), within `budget` predictions.
-    fn limit_load(&mut self, t: f64, y: &EntryState, sigma0: f64, budget: u32) -> f64 {
-        let limit = self.load_limit_m_s2;
-        if !limit.is_finite() {
-            return sigma0;
+    /// The path ratio at a point of a prediction with aerodynamic load `aero` (m/s²) in air
+    /// of density `rho` at speed `v`: the largest of load, heat rate and dynamic pressure over
+    /// their limits (0 for a limit that is infinite), and which one it is.
+    #[inline]
+    fn path_ratio(&self, aero: f64, rho: f64, v: f64) -> (f64, PathLimit) {
+        let s = &self.settings;
+        let mut best = (aero / self.load_limit_m_s2, PathLimit::Load);
+        if s.heat_rate_limit_w_m2.is_finite() {
+            let qdot =
+                SUTTON_GRAVES_K_EARTH * (rho / self.vehicle.nose_radius_m).sqrt() * v * v * v;
+            let r = qdot / s.heat_rate_limit_w_m2;
+            if r > best.0 {
+                best = (r, PathLimit::HeatRate);
+            }
+        }
+        if s.dynamic_pressure_limit_pa.is_finite() {
+            let r = 0.5 * rho * v * v / s.dynamic_pressure_limit_pa;
+            if r > best.0 {
+                best = (r, PathLimit::DynamicPressure);
+            }
+        }
+        best
+    }
+
+    /// Whether any path limit is set.
+    fn limited(&self) -> bool {
+        self.load_limit_m_s2.is_finite()
+            || self.settings.heat_rate_limit_w_m2.is_finite()
+            || self.settings.dynamic_pressure_limit_pa.is_finite()
+    }
+
+    /// The path limiter: σ₀ lowered from the corrector's `sigma0` until the predicted peak of
+    /// the path ratio (load, heat rate and dynamic pressure over their limits, the largest)
+    /// meets 1 (regula falsi, Illinois, between full lift up and `sigma0`, from the last
+    /// cycle's answer), within `budget` predictions: Lu's unified method enforces its path
+    /// constraints the same way, on the predicted trajectory. Returns σ₀ and, when it was
+    /// lowered, the limit that bound.
+    fn limit_path(
+        &mut self,
+        t: f64,
+        y: &EntryState,
+        sigma0: f64,
+        budget: u32,
+    ) -> (f64, Option<PathLimit>) {
+        if !self.limited() {
+            return (sigma0, None);
         }
         let Some(peak) = self.peak_at(t, y, sigma0) else {
-            return sigma0;
+            return (sigma0, None);
         };
-        let f_hi = peak - limit;
+        let binding = self.last_binding_at(sigma0);
+        let f_hi = peak - 1.0;
         if f_hi <= 0.0 {
             self.limited_sigma0 = f64::NAN;
-            return sigma0;
+            return (sigma0, None);
         }
         // 0.5 % of the limit: the peak's own error (2 s predictor steps) is larger.
-        let tol = 5e-3 * limit;
+        let tol = 5e-3;
         let (mut hi, mut fh) = (sigma0, f_hi);
         let warm = self.limited_sigma0;
         let first = if warm.is_finite() && warm < sigma0 {
@@ -597,23 +668,23 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             0.0
         };
         let Some(p) = self.peak_at(t, y, first) else {
-            return 0.0;
+            return (0.0, binding);
         };
-        let (mut lo, mut fl) = (first, p - limit);
+        let (mut lo, mut fl) = (first, p - 1.0);
         if fl > 0.0 {
             if first == 0.0 {
                 // Full lift up and still over: the physics does not allow the limit.
                 self.limited_sigma0 = 0.0;
-                return 0.0;
+                return (0.0, binding);
             }
             (hi, fh) = (lo, fl);
             match self.peak_at(t, y, 0.0) {
-                Some(p) if p > limit => {
+                Some(p) if p > 1.0 => {
                     self.limited_sigma0 = 0.0;
-                    return 0.0;
+                    return (0.0, binding);
                 }
-                Some(p) => (lo, fl) = (0.0, p - limit),
-                None => return 0.0,
+                Some(p) => (lo, fl) = (0.0, p - 1.0),
+                None => return (0.0, binding),
             }
         }
         let mut side = 0;
@@ -625,7 +696,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             let Some(p) = self.peak_at(t, y, x) else {
                 break;
             };
-            let f = p - limit;
+            let f = p - 1.0;
             if f > 0.0 {
                 (hi, fh) = (x, f);
                 if side == 1 {
@@ -640,9 +711,14 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
                 side = -1;
             }
         }
-        // The side that keeps the load below the limit.
+        // The side that keeps the path below its limits.
         self.limited_sigma0 = lo;
-        lo
+        (lo, binding)
+    }
+
+    /// The limit that bound in this cycle's prediction at σ₀ = `x`.
+    fn last_binding_at(&self, x: f64) -> Option<PathLimit> {
+        self.bindings.iter().find(|(s, _)| *s == x).map(|&(_, b)| b)
     }
 
     /// Bank reversals commanded so far.
@@ -758,16 +834,20 @@ impl<D: DensityModel> PredictorCorrector<'_, D> {
         // The sign first, so that the predictions fly the reversal it may start.
         self.update_lateral(t, y);
         self.trials = [(f64::NAN, 0.0); TRIALS];
+        self.bindings = [(f64::NAN, PathLimit::Load); TRIALS];
         self.correct(t, y, budget);
-        let mag = self.limit_load(t, y, self.sigma0, self.settings.max_predictions);
+        let (mag, bound) = self.limit_path(t, y, self.sigma0, self.settings.max_predictions);
         if mag < self.sigma0 {
-            // The limiter overrides the corrector: full lift up is the bound of what the load
+            // The limiter overrides the corrector: full lift up is the bound of what the path
             // allows; anything between leaves the range error unmet.
             self.correction = if mag == 0.0 {
                 Correction::AtBound
             } else {
                 Correction::Unmet
             };
+            if let Some(b) = bound {
+                self.limited_s[b as usize] += self.settings.cycle_s;
+            }
         }
         self.command = self.lateral.sign * mag;
         self.command

@@ -70,6 +70,11 @@ pub struct Outcome {
     pub bank_reversals: u32,
     pub guidance_status: GuidanceStatus,
     pub guidance_predictions: u64,
+    /// Time the law's path limiter held its command for each limit, s (0 for a law that does
+    /// not report it).
+    pub limited_load_s: f64,
+    pub limited_heat_rate_s: f64,
+    pub limited_dynamic_pressure_s: f64,
 }
 
 impl Outcome {
@@ -107,6 +112,9 @@ impl Outcome {
             bank_reversals,
             guidance_status,
             guidance_predictions,
+            limited_load_s: 0.0,
+            limited_heat_rate_s: 0.0,
+            limited_dynamic_pressure_s: 0.0,
         }
     }
 }

@@ -36,9 +36,10 @@ use arrow_schema::{DataType, Field, SchemaRef};
 use super::fsio::{self, Digest};
 use super::schema::{
     cases_schema, guidance_law_key, guidance_status_key, phase_key, status_key,
-    trajectories_schema, CASES_EVENT_F64, CASES_HEATING_F64, CASES_INPUT_F64, CASES_LOAD_F64,
-    CASES_MISS_F64, CASES_PEAK_F64, CASES_TABLE, CASES_TARGET_F64, DICTIONARY_ENCODED_COLUMNS,
-    SCHEMA_VERSION, SCHEMA_VERSION_KEY, TABLE_KEY, TRAJECTORIES_TABLE, TRAJECTORY_F64,
+    trajectories_schema, CASES_EVENT_F64, CASES_HEATING_F64, CASES_INPUT_F64, CASES_LIMITED_F64,
+    CASES_LOAD_F64, CASES_MISS_F64, CASES_PEAK_F64, CASES_TABLE, CASES_TARGET_F64,
+    DICTIONARY_ENCODED_COLUMNS, SCHEMA_VERSION, SCHEMA_VERSION_KEY, TABLE_KEY, TRAJECTORIES_TABLE,
+    TRAJECTORY_F64,
 };
 use crate::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
 use crate::guidance::{GuidanceLaw, GuidanceStatus};
@@ -447,6 +448,13 @@ fn cases_batch_with_schema(
         gstatus_values,
     )?));
     columns.push(Arc::new(predictions.finish()));
+    for (_, get) in CASES_LIMITED_F64 {
+        let mut b = Float64Builder::with_capacity(n);
+        for row in rows {
+            b.append_option(get(row));
+        }
+        columns.push(Arc::new(b.finish()));
+    }
 
     Ok(RecordBatch::try_new(schema.clone(), columns)?)
 }

@@ -74,6 +74,9 @@
 //! | 61 | `bank_reversals` | UInt32, nullable | – | bank reversals commanded by the lateral logic |
 //! | 62 | `guidance_status` | Dictionary<Int32, Utf8>, nullable | – | how the law ended, judged at drogue deploy: `inactive`, `converged`, `saturated`, `no_solution`, `not_converged` (docs/guidance.md) |
 //! | 63 | `guidance_predictions` | UInt64, nullable | – | predictor runs the law made (its cost) |
+//! | 64 | `limited_load_s` | Float64, nullable | s | time the predictor-corrector's path limiter held its command for the load limit (0 for Apollo's law) |
+//! | 65 | `limited_heat_rate_s` | Float64, nullable | s | the same for the heat-rate limit |
+//! | 66 | `limited_dynamic_pressure_s` | Float64, nullable | s | the same for the dynamic-pressure limit |
 //!
 //! Times are from the entry interface. Numbers are those of the case with the density
 //! profile off; with it on, every column from `status` on moves one place to the right.
@@ -252,6 +255,17 @@ pub const CASES_MISS_F64: [(&str, RowOptF64); 3] = [
     }),
 ];
 
+/// `cases` nullable Float64 columns of the path limiter, after `guidance_predictions`.
+pub const CASES_LIMITED_F64: [(&str, RowOptF64); 3] = [
+    ("limited_load_s", |r| r.guidance.map(|g| g.limited_load_s)),
+    ("limited_heat_rate_s", |r| {
+        r.guidance.map(|g| g.limited_heat_rate_s)
+    }),
+    ("limited_dynamic_pressure_s", |r| {
+        r.guidance.map(|g| g.limited_dynamic_pressure_s)
+    }),
+];
+
 /// `trajectories` Float64 columns after `phase`, in table order.
 pub const TRAJECTORY_F64: [(&str, SampleF64); 13] = [
     ("altitude_m", |s| s.altitude_m),
@@ -342,6 +356,9 @@ pub fn cases_schema(density_profile: bool) -> Schema {
     fields.push(Field::new("bank_reversals", DataType::UInt32, true));
     fields.push(Field::new("guidance_status", dictionary_utf8(), true));
     fields.push(Field::new("guidance_predictions", DataType::UInt64, true));
+    for (name, _) in CASES_LIMITED_F64 {
+        fields.push(Field::new(name, DataType::Float64, true));
+    }
     Schema::new(fields)
 }
 

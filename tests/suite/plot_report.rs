@@ -789,6 +789,9 @@ fn guided_row(case_id: u64, target_km: f64, splash: (f64, f64), miss: (f64, f64)
         bank_reversals: 3,
         guidance_status: GuidanceStatus::Converged,
         guidance_predictions: 100,
+        limited_load_s: 0.0,
+        limited_heat_rate_s: 0.0,
+        limited_dynamic_pressure_s: 0.0,
     });
     r
 }

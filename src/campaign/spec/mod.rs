@@ -247,8 +247,11 @@
 //! `predictor_step_s` [0.05, 30] (2), `max_predictions` 1 ..= 100 (4), `deadband_high_deg`
 //! and `deadband_low_deg` [0, 30] (0.8, 0.005; low ≤ high), `estimator_gain` [0, 1] (0.1),
 //! `g_limiter_fraction` [0, 1] (0.95: the load limiter holds the predicted peak to that share
-//! of `[limits] g_limit`; 0 turns it off), and the truth actuator's `bank_rate_deg_s` [0.1, 360] (20) and `bank_accel_deg_s2`
-//! [0.1, 3600] (10). A mission spec's `[guidance]` is the same section, for its entry (an
+//! of `[limits] g_limit`; 0 turns it off), `min_bank_deg` [0, 45] (15: the predictor-corrector's
+//! lateral reserve), the path limits `heat_rate_limit_w_cm2` [1, 1e5] and `q_limit_pa`
+//! [100, 1e7] (none by default: the predictor-corrector holds the predicted stagnation heat
+//! rate and dynamic pressure below them as it holds the load), and the truth actuator's
+//! `bank_rate_deg_s` [0.1, 360] (20) and `bank_accel_deg_s2` [0.1, 3600] (10). A mission spec's `[guidance]` is the same section, for its entry (an
 //! along-track target is laid out from the entry interface the mission reaches). See
 //! `docs/guidance.md`. A mission flies one law.
 //!

@@ -40,6 +40,7 @@ use crate::campaign::sampling::sobol::MAX_POINTS as MAX_SOBOL_POINTS;
 use crate::guidance::GuidanceLaw;
 use crate::integrate::{AdaptiveSettings, IntegratorChoice};
 use crate::kernel::{Descent, KernelSettings};
+use crate::physics::heating::J_M2_PER_J_CM2;
 use crate::physics::heating::{ConvectiveModel, RadiativeModel};
 use crate::physics::vehicle::{builtin, Vehicle, BUILTIN_NAMES};
 
@@ -2001,6 +2002,24 @@ impl Check<'_> {
                 Domain::Between(0.1, 3600.0),
                 " deg/s²",
             ),
+            (
+                "min_bank_deg",
+                t.min_bank_deg,
+                Domain::Between(0.0, 45.0),
+                " deg",
+            ),
+            (
+                "heat_rate_limit_w_cm2",
+                t.heat_rate_limit_w_cm2,
+                Domain::Between(1.0, 100_000.0),
+                " W/cm²",
+            ),
+            (
+                "q_limit_pa",
+                t.q_limit_pa,
+                Domain::Between(100.0, 10_000_000.0),
+                " Pa",
+            ),
         ] {
             let Some(v) = value else { continue };
             let v = self.number_in(&format!("guidance.{key}"), v, domain, unit)?;
@@ -2015,6 +2034,9 @@ impl Check<'_> {
                 "estimator_gain" => s.estimator_gain = v,
                 "g_limiter_fraction" => s.g_limiter_fraction = v,
                 "bank_rate_deg_s" => g.limits.rate_rad_s = deg(v),
+                "min_bank_deg" => s.min_bank_rad = deg(v),
+                "heat_rate_limit_w_cm2" => s.heat_rate_limit_w_m2 = v * J_M2_PER_J_CM2,
+                "q_limit_pa" => s.dynamic_pressure_limit_pa = v,
                 _ => g.limits.accel_rad_s2 = deg(v),
             }
         }

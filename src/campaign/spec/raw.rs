@@ -259,6 +259,9 @@ pub struct RawGuidance {
     pub g_limiter_fraction: Option<f64>,
     pub bank_rate_deg_s: Option<f64>,
     pub bank_accel_deg_s2: Option<f64>,
+    pub min_bank_deg: Option<f64>,
+    pub heat_rate_limit_w_cm2: Option<f64>,
+    pub q_limit_pa: Option<f64>,
 }
 
 /// A target along the entry track or a point: the validation pass checks which.
