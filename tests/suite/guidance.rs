@@ -586,3 +586,321 @@ fn a_guided_case_starting_subsonic_lands_with_guidance_inactive() {
         assert!(d < 1e-9, "{law}: {d}°");
     }
 }
+
+/// As [`fly_from`], with the truth vehicle `c.vehicle` and the flight computer's `onboard`.
+fn fly_onboard<D: DensityModel>(
+    truth: &D,
+    t: Target,
+    c: EntryCase,
+    onboard: EntryVehicle,
+) -> (CaseResult, GuidanceStatus, f64, u32) {
+    let g = Guided {
+        law: Law::PredictorCorrector,
+        settings: GuidanceSettings::default(),
+        limits: ActuatorLimits::default(),
+        target: t,
+        onboard,
+    };
+    let (r, o) = fly_guided(&c, &KernelSettings::default(), truth, &mut (), &g);
+    let miss = match (r.splash_latitude_deg, r.splash_longitude_deg) {
+        (Some(la), Some(lo)) => haversine_km(la, lo, &t),
+        _ => f64::INFINITY,
+    };
+    (r, o.guidance_status, miss, o.bank_reversals)
+}
+
+/// The shipped capsule (truncated sphere, α −20°) entering at (`lat`°, `lon`°) on `heading`°
+/// (from east toward north) at the paper's γ −6.13°, to a target `down_km` along its track.
+fn geometry(lat: f64, lon: f64, heading: f64, down_km: f64) -> (EntryCase, Target) {
+    let mut c = case();
+    c.entry.latitude_rad = lat.to_radians();
+    c.entry.longitude_rad = lon.to_radians();
+    c.entry.heading_rad = heading.to_radians();
+    let t = Target::along_track(
+        c.entry.latitude_rad,
+        c.entry.longitude_rad,
+        c.entry.heading_rad,
+        down_km * 1e3,
+        0.0,
+    );
+    (c, t)
+}
+
+/// With a perfect onboard model the predictor-corrector lands within 1 km, `converged`, with
+/// at most 8 reversals, whatever the heading, latitude and range, direct and skip: every
+/// heading from east through north, west and south every 45°, latitudes ±65°, ±30° and 0,
+/// 3,000 and 8,000 km; a polar entry across the pole, and one across the antimeridian.
+/// The two geometries past the vehicle's reach (8,000 km north-west from 65° S and south-west
+/// from 65° N: toward the equator against the Earth's rotation; 7,000 km lands within 1 km
+/// there) must say so: `saturated`.
+#[test]
+fn the_predictor_corrector_holds_across_the_geometry() {
+    use rayon::prelude::*;
+    let mut rows = Vec::new();
+    for lat in [-65.0, -30.0, 0.0, 30.0, 65.0] {
+        for k in 0..8 {
+            for down in [3_000.0, 8_000.0] {
+                rows.push((lat, 40.0, 45.0 * k as f64, down));
+            }
+        }
+    }
+    // Over the pole (north from 70° N), and eastward across the antimeridian.
+    rows.push((70.0, 10.0, 90.0, 5_000.0));
+    rows.push((-20.0, 175.0, 10.0, 3_000.0));
+    let unreachable = |lat: f64, heading: f64, down: f64| {
+        down == 8_000.0 && ((lat == -65.0 && heading == 135.0) || (lat == 65.0 && heading == 225.0))
+    };
+    let results: Vec<_> = rows
+        .par_iter()
+        .map(|&(lat, lon, heading, down)| {
+            let (c, t) = geometry(lat, lon, heading, down);
+            let onboard = c.vehicle;
+            (
+                (lat, lon, heading, down),
+                fly_onboard(standard_table(), t, c, onboard),
+            )
+        })
+        .collect();
+    let mut worst = 0.0f64;
+    for ((lat, lon, heading, down), (r, status, miss, reversals)) in results {
+        let row = format!("({lat}°, {lon}°) heading {heading}° to {down} km");
+        if unreachable(lat, heading, down) {
+            assert_eq!(status, GuidanceStatus::Saturated, "{row}: {miss} km");
+            continue;
+        }
+        assert_eq!(r.status, Status::Landed, "{row}: {:?}", r.message);
+        assert_eq!(status, GuidanceStatus::Converged, "{row}: {miss} km");
+        assert!(miss <= 1.0, "{row}: missed by {miss} km");
+        assert!(reversals <= 8, "{row}: {reversals} reversals");
+        worst = worst.max(miss);
+    }
+    println!("worst miss {worst:.3} km");
+}
+
+/// The lift the law does not know: the true L/D 17.5 % below (or above) the onboard value.
+/// The L/D estimate from sensed lift over drag brings the capsule within 2 km (it missed by
+/// 4.9–13.6 km without it), at other headings and latitudes too.
+#[test]
+fn an_l_over_d_error_is_estimated_and_absorbed() {
+    for (lat, heading, down) in [
+        (0.0, 0.0, 3_000.0),
+        (30.0, 90.0, 2_500.0),
+        (-40.0, 200.0, 4_000.0),
+    ] {
+        for error in [-0.175, 0.175] {
+            let (mut c, t) = geometry(lat, 20.0, heading, down);
+            let onboard = c.vehicle;
+            c.vehicle.c_l *= 1.0 + error;
+            let (_, status, miss, _) = fly_onboard(standard_table(), t, c, onboard);
+            let row = format!(
+                "L/D {:+}% from {lat}° heading {heading}° to {down} km",
+                error * 100.0
+            );
+            assert!(miss <= 2.0, "{row}: missed by {miss} km ({status})");
+        }
+    }
+}
+
+/// Without lift to steer with (L/D 0 at α 0°, and 0.05), the law can only say so.
+#[test]
+fn without_lift_the_law_saturates_and_never_converges() {
+    for c_l in [0.0, 0.05 * 1.55] {
+        let (mut c, t) = geometry(10.0, 0.0, 30.0, 3_000.0);
+        c.vehicle.c_l = c_l;
+        c.vehicle.c_d = 1.55;
+        let onboard = c.vehicle;
+        let (_, status, miss, _) = fly_onboard(standard_table(), t, c, onboard);
+        assert!(
+            matches!(
+                status,
+                GuidanceStatus::Saturated | GuidanceStatus::NoSolution
+            ),
+            "C_L {c_l}: {status}, {miss} km"
+        );
+    }
+}
+
+/// One 3σ-class factor at a time on an Apollo-like capsule (L/D 0.30) to 2,000 nmi: density
+/// ±30 %, C_D ±10 %, C_L ±15 %, entry γ ±0.2°, each alone at its extremes: within 2 km.
+#[test]
+fn one_stress_factor_at_a_time_is_absorbed() {
+    let apollo = EntryVehicle {
+        mass_kg: 5_560.0,
+        reference_area_m2: 12.02,
+        c_d: 1.29,
+        c_l: 0.387,
+        nose_radius_m: 4.69,
+        ..case().vehicle
+    };
+    let entry = |dgamma: f64| EntryInterface {
+        gamma_rad: (-6.3f64 + dgamma).to_radians(),
+        heading_rad: 40f64.to_radians(),
+        latitude_rad: 25f64.to_radians(),
+        ..EntryInterface::default()
+    };
+    let t = Target::along_track(25f64.to_radians(), 0.0, 40f64.to_radians(), 3_704e3, 0.0);
+    let mut worst = 0.0f64;
+    for (what, sign) in [
+        ("density", -1.0),
+        ("density", 1.0),
+        ("C_D", -1.0),
+        ("C_D", 1.0),
+        ("C_L", -1.0),
+        ("C_L", 1.0),
+        ("gamma", -1.0),
+        ("gamma", 1.0),
+    ] {
+        let mut truth = apollo;
+        let mut air = 1.0;
+        let mut dgamma = 0.0;
+        match what {
+            "density" => air = 1.0 + 0.3 * sign,
+            "C_D" => truth.c_d *= 1.0 + 0.1 * sign,
+            "C_L" => truth.c_l *= 1.0 + 0.15 * sign,
+            _ => dgamma = 0.2 * sign,
+        }
+        let c = EntryCase {
+            vehicle: truth,
+            entry: entry(dgamma),
+            bank_rad: 0.0,
+        };
+        let (r, status, miss, _) = fly_onboard(&Denser(air), t, c, apollo);
+        assert!(
+            miss <= 2.0,
+            "{what} {sign:+}: missed by {miss} km ({status})"
+        );
+        assert!(r.g_max_entry < 9.0, "{what} {sign:+}: {} g", r.g_max_entry);
+        worst = worst.max(miss);
+    }
+    println!("worst {worst:.3} km");
+}
+
+/// The shipped footprint dispersions to the 8,000 km skip target flown east, north-east and
+/// north (`campaigns/guided-footprint-headings.toml`): each heading's median within 1 km, its
+/// 99th percentile within 5 km, 99 % of its cases within 5 km. Before the lateral logic
+/// steered on the target where it will be at arrival, due north missed by 107 km (median).
+#[test]
+fn the_skip_footprint_holds_at_every_heading() {
+    use reentry::store::columns::Table;
+    let (out, _) = run_and_report("guided-footprint-headings.toml", "headings");
+    let mut by_heading: [Vec<f64>; 3] = Default::default();
+    for part in std::fs::read_dir(out.join("cases")).unwrap() {
+        let t = Table::read(&part.unwrap().path()).unwrap();
+        let headings = t.f64s("entry_heading_deg").unwrap();
+        let misses = t.f64s("miss_km").unwrap();
+        for (h, m) in headings.into_iter().zip(misses) {
+            // The design heading is 0, 45 or 90° (the drawn dispersion is 0.1° sd).
+            let k = (h.unwrap() / 45.0).round() as usize;
+            by_heading[k].push(m.unwrap_or(f64::INFINITY));
+        }
+    }
+    for (k, mut m) in by_heading.into_iter().enumerate() {
+        m.sort_by(f64::total_cmp);
+        let n = m.len();
+        assert_eq!(n, 150, "heading {}°", 45 * k);
+        let median = m[n / 2];
+        let p99 = m[(0.99 * (n - 1) as f64).round() as usize];
+        let within = m.iter().filter(|x| **x <= 5.0).count() as f64 / n as f64;
+        println!(
+            "heading {}°: median {median:.3} km, p99 {p99:.3} km, {:.1} % within 5 km",
+            45 * k,
+            100.0 * within
+        );
+        assert!(median <= 1.0, "heading {}°: median {median} km", 45 * k);
+        assert!(p99 <= 5.0, "heading {}°: p99 {p99} km", 45 * k);
+        assert!(within >= 0.99, "heading {}°: {within}", 45 * k);
+    }
+}
+
+/// The 3σ-class stress set (`campaigns/guidance-stress-3sigma.toml`: density ±30 %, C_D
+/// ±10 %, C_L ±15 %, γ ±0.2°, mass ±2 %) on an Apollo-like capsule to 2,000 nmi: median within
+/// 1.5 km, p99 within 5 km, 99 % within 5 km, none over the g limit.
+#[test]
+fn the_three_sigma_stress_set_is_flown_within_its_bounds() {
+    let (_, json) = run_and_report("guidance-stress-3sigma.toml", "stress");
+    let v = &json["vehicles"][0];
+    assert_eq!(v["over_g_limit"], 0, "{v}");
+    let g = &json["guidance"][0];
+    println!("{g}");
+    assert_eq!(g["landed"], 300, "{g}");
+    assert!(g["miss_median_km"].as_f64().unwrap() <= 1.5, "{g}");
+    assert!(g["miss_p99_km"].as_f64().unwrap() <= 5.0, "{g}");
+    assert!(g["within_pct"]["5 km"].as_f64().unwrap() >= 99.0, "{g}");
+}
+
+/// The path limits: a heat-rate limit and a dynamic-pressure limit the vehicle can meet (the
+/// unguided full-lift-up entry peaks at 135 W/cm²) are held on the flown trajectory (its time
+/// history, the truth), the target is still reached, and the row says which limit bound.
+#[test]
+fn heat_rate_and_dynamic_pressure_limits_are_held() {
+    use reentry::kernel::TrajectoryRecorder;
+    use reentry::physics::heating::J_M2_PER_J_CM2;
+    let (mut c, t) = geometry(20.0, 0.0, 30.0, 3_000.0);
+    c.entry.gamma_rad = (-6.5f64).to_radians();
+    for (heat_w_cm2, q_pa) in [(145.0, f64::INFINITY), (f64::INFINITY, 20_000.0)] {
+        let g = Guided {
+            law: Law::PredictorCorrector,
+            settings: GuidanceSettings {
+                heat_rate_limit_w_m2: heat_w_cm2 * J_M2_PER_J_CM2,
+                dynamic_pressure_limit_pa: q_pa,
+                ..GuidanceSettings::default()
+            },
+            limits: ActuatorLimits::default(),
+            target: t,
+            onboard: c.vehicle,
+        };
+        let mut rec = TrajectoryRecorder::new(0.5);
+        let (r, o) = fly_guided(
+            &c,
+            &KernelSettings::default(),
+            standard_table(),
+            &mut rec,
+            &g,
+        );
+        let samples = rec.into_samples();
+        let peak_heat = samples
+            .iter()
+            .map(|s| s.heat_rate_w_cm2)
+            .fold(0.0, f64::max);
+        let peak_q = samples
+            .iter()
+            .map(|s| s.dynamic_pressure_pa)
+            .fold(0.0, f64::max);
+        let miss = haversine_km(
+            r.splash_latitude_deg.unwrap(),
+            r.splash_longitude_deg.unwrap(),
+            &t,
+        );
+        println!("limits {heat_w_cm2} W/cm², {q_pa} Pa: peaks {peak_heat:.1} W/cm², {peak_q:.0} Pa, miss {miss:.3} km, {o:?}");
+        // Within 1 % of the limit: the limiter works on 2 s predictor steps.
+        assert!(peak_heat <= 1.01 * heat_w_cm2, "{peak_heat} W/cm²");
+        assert!(peak_q <= 1.01 * q_pa, "{peak_q} Pa");
+        assert!(miss <= 1.0, "missed by {miss} km");
+        if heat_w_cm2.is_finite() {
+            assert!(
+                o.limited_heat_rate_s > 0.0 && o.limited_dynamic_pressure_s == 0.0,
+                "{o:?}"
+            );
+        } else {
+            assert!(
+                o.limited_dynamic_pressure_s > 0.0 && o.limited_heat_rate_s == 0.0,
+                "{o:?}"
+            );
+        }
+    }
+    // Unconstrained, the same case goes over both.
+    let (r, _) = fly_guided(
+        &c,
+        &KernelSettings::default(),
+        standard_table(),
+        &mut (),
+        &Guided {
+            law: Law::PredictorCorrector,
+            settings: GuidanceSettings::default(),
+            limits: ActuatorLimits::default(),
+            target: t,
+            onboard: c.vehicle,
+        },
+    );
+    assert!(r.peak_heat_rate_w_cm2 > 145.0, "{}", r.peak_heat_rate_w_cm2);
+}
