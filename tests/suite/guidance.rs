@@ -904,3 +904,75 @@ fn heat_rate_and_dynamic_pressure_limits_are_held() {
     );
     assert!(r.peak_heat_rate_w_cm2 > 145.0, "{}", r.peak_heat_rate_w_cm2);
 }
+
+/// The reach map recipe (`campaigns/reach-truncated-sphere.toml`, here on a coarse grid): a
+/// target is reachable where its case converges. A 1,000 km target is too near for a lunar
+/// return to shed its energy in (the law saturates at full lift down), and 800 km across at
+/// 3,000 km too far aside for L/D 0.33; 3,000 and 6,000 km down the track are reached at every
+/// heading.
+#[test]
+fn a_reach_map_says_which_targets_the_vehicle_reaches() {
+    use reentry::store::columns::Table;
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("campaigns/reach-truncated-sphere.toml"),
+    )
+    .unwrap()
+    .replace(
+        "target_downrange_km = { start = 1000.0, stop = 12000.0, count = 12 }",
+        "target_downrange_km = [1000.0, 3000.0, 6000.0]",
+    )
+    .replace(
+        "target_crossrange_km = { start = -800.0, stop = 800.0, count = 9 }",
+        "target_crossrange_km = [0.0, 800.0]",
+    );
+    assert!(text.contains("[1000.0, 3000.0, 6000.0]") && text.contains("[0.0, 800.0]"));
+    let dir = crate::common::scratch("guidance", "reach");
+    let spec = dir.join("reach.toml");
+    std::fs::write(&spec, text).unwrap();
+    let out = dir.join("out");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_reentry"))
+        .args(["run", "--quiet", "--output"])
+        .arg(&out)
+        .arg(&spec)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut n = 0;
+    for part in std::fs::read_dir(out.join("cases")).unwrap() {
+        let t = Table::read(&part.unwrap().path()).unwrap();
+        let down = t.f64s("target_downrange_km").unwrap();
+        let cross = t.f64s("target_crossrange_km").unwrap();
+        let heading = t.f64s("entry_heading_deg").unwrap();
+        let status = t.strings("guidance_status").unwrap();
+        let miss = t.f64s("miss_km").unwrap();
+        for i in 0..down.len() {
+            n += 1;
+            let (d, c, h, s) = (
+                down[i].unwrap(),
+                cross[i].unwrap(),
+                heading[i].unwrap(),
+                &status[i],
+            );
+            let row = format!(
+                "heading {h}°, {d} km down, {c} km across: {s}, {:?} km",
+                miss[i]
+            );
+            let reached = s == "converged";
+            if reached {
+                assert!(miss[i].unwrap() <= 2.0, "{row}");
+            }
+            if d == 1_000.0 || (d == 3_000.0 && c == 800.0) {
+                assert!(!reached, "{row}");
+            }
+            if d >= 3_000.0 && c == 0.0 {
+                assert!(reached, "{row}");
+            }
+        }
+    }
+    assert_eq!(n, 24);
+}
