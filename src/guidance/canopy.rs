@@ -9,15 +9,12 @@
 //! long before the end (a long guidance cycle), taken without a check (a tracking step), or
 //! overridden by the load limiter.
 
-use crate::dynamics::entry::{
-    AeroConfig, Canopy, EntryDynamics, EntryState, Planet, H, LAT, LON, V,
-};
-use crate::integrate::advance;
+use crate::dynamics::entry::{Canopy, EntryState, Planet};
 use crate::kernel::EntryVehicle;
 use crate::physics::density::DensityModel;
-use crate::physics::heating::Radiative;
 
 use super::geo::central_angle;
+use super::onboard::{fly_tail, Cart, Tail};
 use super::predictor_corrector::{GuidanceStatus, Target};
 
 /// A law is `converged` when the splashdown it predicts at drogue deploy is within this of its
@@ -26,78 +23,31 @@ use super::predictor_corrector::{GuidanceStatus, Target};
 /// hundred metres, so a case on target predicts well inside this and a 5 km miss never does.
 pub const CONVERGED_M: f64 = 2_000.0;
 
-/// Where the canopies bring the capsule from `(t, y)` at drogue deploy (or later, with the
-/// drogues already out): drogues to the main deploy Mach number, then the mains over their fill;
-/// the near-vertical descent after it (a few hundred metres of drift) is left out. `air` is the
-/// flight computer's atmosphere, `vehicle` its nominal vehicle; RK4 steps of `step_s` under the
-/// drogues. Returns (latitude, longitude, time) there; None when the flight does not end
-/// finite.
-pub fn canopy_splash<D: DensityModel>(
+/// The onboard vehicle under its canopies, as [`super::onboard::fly_tail`] flies it: the
+/// flight computer's nominal vehicle in its atmosphere `air`.
+pub fn onboard_tail<'a, D: DensityModel>(
     vehicle: &EntryVehicle,
     planet: Planet,
-    air: &D,
-    t: f64,
-    y: &EntryState,
-    step_s: f64,
-) -> Option<(f64, f64, f64)> {
-    let cd = vehicle.c_d * vehicle.reference_area_m2;
-    let dynamics = |cd_area: f64, canopy: Canopy| EntryDynamics {
+    air: &'a D,
+) -> Tail<'a, D> {
+    Tail {
         planet,
-        density: air,
+        air,
         mass_kg: vehicle.mass_kg,
-        aero: AeroConfig {
-            cd_area_m2: cd_area,
-            cl_area_m2: 0.0,
-            cos_bank: 1.0,
-            sin_bank: 0.0,
-            canopy: Some(canopy),
-        },
-        heat_coeff: 0.0,
-        radiative: Radiative::NONE,
-    };
-    let (mut t, mut y) = (t, *y);
-    let t_end = t + 5_000.0;
-    // Drogues: no lift, their drag added over their fill, to the main deploy Mach number.
-    let sys = dynamics(
-        cd,
-        Canopy {
-            deploy_time_s: t,
+        capsule_cd_area_m2: vehicle.c_d * vehicle.reference_area_m2,
+        drogue: Canopy {
+            deploy_time_s: 0.0,
             cd_area_m2: vehicle.drogue.cd_area_m2,
             fill_time_s: vehicle.drogue.fill_time_s,
         },
-    );
-    while y[H] > 0.0 && t < t_end {
-        let (_, a) = air.density_and_sound_speed(y[H]);
-        if y[V] <= vehicle.main.deploy_mach * a {
-            break;
-        }
-        y = advance(&sys, t, &y, step_s);
-        t += step_s;
-    }
-    // Mains: their drag area grows over the fill, and the capsule is carried on during it
-    // (about half a kilometre at 11 km/s entries); after it the fall is near vertical.
-    let cd_mains = if vehicle.release_drogues_at_main {
-        cd
-    } else {
-        cd + vehicle.drogue.cd_area_m2
-    };
-    let sys = dynamics(
-        cd_mains,
-        Canopy {
-            deploy_time_s: t,
+        main: Canopy {
+            deploy_time_s: 0.0,
             cd_area_m2: vehicle.main.cd_area_m2,
             fill_time_s: vehicle.main.fill_time_s,
         },
-    );
-    let t_open = t + vehicle.main.fill_time_s;
-    while y[H] > 0.0 && t < t_open {
-        let dt = (t_open - t).min(0.2);
-        y = advance(&sys, t, &y, dt);
-        t += dt;
+        main_deploy_mach: vehicle.main.deploy_mach,
+        release_drogues_at_main: vehicle.release_drogues_at_main,
     }
-    y.iter()
-        .all(|x| x.is_finite())
-        .then_some((y[LAT], y[LON], t))
 }
 
 /// What a law's last correction found, before the end-of-guidance check.
@@ -151,7 +101,8 @@ pub fn predicted_miss_m<D: DensityModel>(
     t: f64,
     y: &EntryState,
 ) -> Option<f64> {
-    let (lat, lon, _) = canopy_splash(vehicle, planet, air, t, y, 1.0)?;
+    let tail = onboard_tail(vehicle, planet, air);
+    let (lat, lon, _) = fly_tail(&tail, t, &Cart::from_state(y, &planet))?;
     Some(central_angle(lat, lon, target.latitude_rad, target.longitude_rad) * planet.radius_m)
 }
 

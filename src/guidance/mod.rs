@@ -21,6 +21,7 @@ pub mod apollo;
 pub mod canopy;
 mod fly;
 mod lateral;
+pub mod onboard;
 pub mod predictor_corrector;
 mod target;
 

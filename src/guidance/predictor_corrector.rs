@@ -23,20 +23,20 @@
 //!
 //! State knowledge is perfect (no navigation error); the vehicle model is the nominal one.
 
-use crate::dynamics::entry::{
-    AeroConfig, EntryDynamics, EntryState, Planet, GAMMA, H, LAT, LON, V,
-};
-use crate::integrate::advance;
+use crate::dynamics::entry::{EntryState, Planet, H, LAT, LON, V};
 use crate::kernel::control::{Actuator, ActuatorLimits, BankControl, Sensed};
 use crate::kernel::EntryVehicle;
 use crate::physics::constants::G0_M_S2;
 use crate::physics::density::DensityModel;
-use crate::physics::heating::{Radiative, SUTTON_GRAVES_K_EARTH};
+use crate::physics::heating::SUTTON_GRAVES_K_EARTH;
 
-use super::canopy::{canopy_splash, predicted_miss_m, verdict, Correction};
+use super::canopy::{onboard_tail, predicted_miss_m, verdict, Correction};
 use super::geo::{central_angle, wrap_pi};
 use super::lateral::{
     lift_frame, load_limit_m_s2, next_cycle, steer_in_lift_frame, Corridor, Lateral,
+};
+use super::onboard::{
+    fly_tail, Cart, Model, AIR_TOP_M, ALTITUDE_STEP_M, COAST_CLIMB_M, ENERGY_STEP, MAX_COAST_STEP_S,
 };
 
 /// The range error given to a prediction that leaves for good, rad: longer than any target.
@@ -76,7 +76,8 @@ pub struct GuidanceSettings {
     /// Speed at the end of the profile (e_f), m/s, and below which the last command is held
     /// (the range left is too short to steer).
     pub end_speed_m_s: f64,
-    /// Predictor step, s.
+    /// The predictor's longest step in the sensible atmosphere, s (its steps are sized by the
+    /// energy they remove: [`super::onboard`]).
     pub predictor_step_s: f64,
     /// Predictions per cycle at most.
     pub max_predictions: u32,
@@ -106,7 +107,7 @@ impl Default for GuidanceSettings {
             activation_g: 0.05,
             final_bank_rad: 50f64.to_radians(),
             end_speed_m_s: 800.0,
-            predictor_step_s: 2.0,
+            predictor_step_s: super::onboard::MAX_AIR_STEP_S,
             max_predictions: 4,
             deadband_high_rad: 0.8f64.to_radians(),
             deadband_low_rad: 0.005f64.to_radians(),
@@ -298,35 +299,9 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         self
     }
 
-    fn energy(&self, y: &EntryState) -> f64 {
-        0.5 * y[V] * y[V] - self.planet.mu_m3_s2 / (self.planet.radius_m + y[H])
-    }
-
-    /// The onboard dynamics with drag area `cd_area`, lift area `cl_area` and bank σ.
-    fn dynamics<'b>(
-        &self,
-        air: &'b Scaled<'b, D>,
-        cd_area: f64,
-        cl_area: f64,
-        sigma: f64,
-    ) -> EntryDynamics<'b, Scaled<'b, D>> {
-        EntryDynamics {
-            planet: self.planet,
-            density: air,
-            mass_kg: self.vehicle.mass_kg,
-            aero: AeroConfig {
-                cd_area_m2: cd_area,
-                cl_area_m2: cl_area,
-                cos_bank: sigma.cos(),
-                sin_bank: sigma.sin(),
-                canopy: None,
-            },
-            heat_coeff: 0.0,
-            radiative: Radiative::NONE,
-        }
-    }
-
-    /// The splashdown predicted from `(t, y)` under the profile starting at `sigma0`.
+    /// The splashdown predicted from `(t, y)` under the profile starting at `sigma0`, flown
+    /// by the onboard model ([`super::onboard`]): the profile's bank through the actuator to
+    /// drogue deploy (the Mach 1 crossing located in its step), then the canopies.
     fn predict(&mut self, t: f64, y: &EntryState, sigma0: f64) -> Option<Predicted> {
         self.predictions += 1;
         let s = &self.settings;
@@ -339,16 +314,18 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             v.c_d * v.reference_area_m2,
             v.c_l * v.reference_area_m2 * self.lift_gain,
         );
-        let e0 = self.energy(y);
-        let r_f = self.planet.radius_m + 20_000.0;
-        let e_f = 0.5 * s.end_speed_m_s * s.end_speed_m_s - self.planet.mu_m3_s2 / r_f;
+        let planet = self.planet;
+        let (mu, re) = (planet.mu_m3_s2, planet.radius_m);
+        let energy = |c: &Cart, speed: f64| 0.5 * speed * speed - mu / c.radius();
+        let mut c = Cart::from_state(y, &planet);
+        let e0 = energy(&c, y[V]);
+        let r_f = re + 20_000.0;
+        let e_f = 0.5 * s.end_speed_m_s * s.end_speed_m_s - mu / r_f;
         let span = (e0 - e_f).max(1.0);
-        let (mut t, mut y) = (t, *y);
+        let mut t = t;
         let t_end = t + 5_000.0;
         // The bank follows the profile through the actuator, from the slew it is in now.
         let mut bank = self.bank_now;
-        let ticks = (s.predictor_step_s / self.limits.tick_s).round().max(1.0) as usize;
-        let tick = s.predictor_step_s / ticks as f64;
         let coast = s.activation_g * G0_M_S2;
         let lift_drag = (cd * cd + cl * cl).sqrt() / v.mass_kg;
         self.last_peak = 0.0;
@@ -358,24 +335,42 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         let mut in_window = true;
         // Whether the flight has been in the sensible atmosphere, and leaves it after that.
         let (mut entered, mut coast_ahead) = (false, false);
+        let mut model = Model {
+            planet,
+            air: &air,
+            mass_kg: v.mass_kg,
+            cd_area_m2: cd,
+            cl_area_m2: cl,
+            canopy: None,
+            cos_bank: 1.0,
+            sin_bank: 0.0,
+        };
+        let mach_gap = |c: &Cart| {
+            let (_, a) = self.air.density_and_sound_speed(c.radius() - re);
+            c.speed() - v.drogue.deploy_mach * a
+        };
         // Hypersonic flight under the profile, to Mach 1.
         loop {
+            let speed = c.speed();
+            let h = c.radius() - re;
+            let e = energy(&c, speed);
             // Below the end speed the flight computer commands σ_f: so does the prediction.
-            let frac = if y[V] < s.end_speed_m_s {
+            let frac = if speed < s.end_speed_m_s {
                 1.0
             } else {
-                ((e0 - self.energy(&y)) / span).clamp(0.0, 1.0)
+                ((e0 - e) / span).clamp(0.0, 1.0)
             };
-            let rho = air.density(y[H]);
-            let aero = 0.5 * rho * y[V] * y[V] * lift_drag;
-            let (ratio, which) = self.path_ratio(aero, rho, y[V]);
+            let rho = air.density(h);
+            let aero = 0.5 * rho * speed * speed * lift_drag;
+            let (ratio, which) = self.path_ratio(aero, rho, speed);
+            let falling = c.radial_speed() < 0.0;
             let mut mag = sigma0 + (s.final_bank_rad - sigma0) * frac;
             if in_window {
                 if ratio > self.last_peak {
                     (self.last_peak, self.last_binding) = (ratio, which);
                 }
-                in_window = y[GAMMA] < 0.0;
-            } else if y[GAMMA] < 0.0 && ratio > LATER_DIP_LIFT_UP {
+                in_window = falling;
+            } else if falling && ratio > LATER_DIP_LIFT_UP {
                 // A later dip (after a skip) heading for the limit: the limiter will fly it
                 // lift up, and the range this prediction promises must allow for that.
                 mag = 0.0;
@@ -386,47 +381,76 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             } else if entered {
                 coast_ahead = true;
             }
-            let (sigma, dt) = if aero < coast {
+            // The step: 1/20 of the energy to shed at the present drag power (D V), within
+            // the bounds of the air and of the vacuum.
+            let drag = 0.5 * rho * speed * speed * cd / v.mass_kg;
+            let dt = if aero < coast {
+                // A near-Keplerian arc, in long steps, but none falling more than a few
+                // scale heights into the air below it.
+                let rdot = c.radial_speed();
+                if rdot >= 0.0 {
+                    MAX_COAST_STEP_S
+                } else {
+                    ((h - AIR_TOP_M).max(COAST_CLIMB_M) / -rdot).clamp(1.0, MAX_COAST_STEP_S)
+                }
+            } else {
+                // 1/20 of the energy to shed, and no more than half a scale height of
+                // altitude (the density the step samples changes by e^(Δh/H)).
+                let by_energy = ENERGY_STEP * span / (drag * speed).max(1e-9);
+                let by_height = ALTITUDE_STEP_M / c.radial_speed().abs().max(1e-9);
+                by_energy.min(by_height).clamp(0.25, s.predictor_step_s)
+            };
+            let sigma = if aero < coast {
                 // Out of the sensible atmosphere (a skip's arc, or before entry) the flight
-                // is near Keplerian and the bank has time to settle: five times the step
-                // loses nothing measurable.
+                // is near Keplerian and the bank has time to settle.
                 bank.bank_rad = bank.command_rad;
                 bank.rate_rad_s = 0.0;
-                (bank.command_rad, 5.0 * s.predictor_step_s)
+                bank.command_rad
             } else if bank.slewing() {
-                // The mean bank over the step.
+                // The mean bank over the step, ticked as the actuator ticks.
+                let ticks = (dt / self.limits.tick_s).round().max(1.0) as usize;
+                let tick = dt / ticks as f64;
                 let mut sum = 0.0;
                 for _ in 0..ticks {
                     bank.tick(tick);
                     sum += bank.bank_rad;
                 }
-                (sum / ticks as f64, s.predictor_step_s)
+                sum / ticks as f64
             } else {
-                (bank.command_rad, s.predictor_step_s)
+                bank.command_rad
             };
-            let sys = self.dynamics(&air, cd, cl, sigma);
-            y = advance(&sys, t, &y, dt);
-            t += dt;
-            if !y.iter().all(|x| x.is_finite()) {
+            (model.sin_bank, model.cos_bank) = sigma.sin_cos();
+            let g0 = mach_gap(&c);
+            let next = model.step(t, &c, dt);
+            if !next.is_finite() {
                 return None;
             }
-            if t >= t_end || y[H] > 1.0e6 {
+            let g1 = mach_gap(&next);
+            if g1 <= 0.0 && g0 > 0.0 {
+                // Mach 1 within the step: flown to the crossing.
+                let f = (g0 / (g0 - g1)).clamp(0.0, 1.0);
+                c = model.step(t, &c, f * dt);
+                t += f * dt;
+                break;
+            }
+            c = next;
+            t += dt;
+            let h = c.radius() - re;
+            if t >= t_end || h > 1.0e6 {
                 return Some(Predicted::Escaped);
             }
-            let (_, a) = self.air.density_and_sound_speed(y[H]);
-            if y[V] <= v.drogue.deploy_mach * a || y[H] <= 0.0 {
+            if h <= 0.0 || g1 <= 0.0 {
                 break;
             }
         }
-        // Under the canopies: the flight computer's one prediction of them.
-        canopy_splash(v, self.planet, &air, t, &y, 0.5 * s.predictor_step_s).map(
-            |(lat, lon, t_s)| Predicted::Splash {
-                lat,
-                lon,
-                t_s,
-                coast: coast_ahead,
-            },
-        )
+        // Under the canopies: the flight computer's one model of them.
+        let tail = onboard_tail(v, planet, &air);
+        fly_tail(&tail, t, &c).map(|(lat, lon, t_s)| Predicted::Splash {
+            lat,
+            lon,
+            t_s,
+            coast: coast_ahead,
+        })
     }
 
     /// Range error of a prediction, as a central angle (positive: long; leaving for good
@@ -898,7 +922,7 @@ mod tests {
             r.splash_latitude_deg.unwrap().to_radians(),
             r.splash_longitude_deg.unwrap().to_radians(),
         );
-        for (dt, within_km) in [(2.0, 0.15), (0.5, 0.06)] {
+        for (dt, within_km) in [(4.0, 0.1), (2.0, 0.05), (0.5, 0.04)] {
             law.settings.predictor_step_s = dt;
             let Some(Predicted::Splash {
                 lat: pl, lon: pn, ..
@@ -906,7 +930,7 @@ mod tests {
             else {
                 panic!("no splashdown predicted");
             };
-            // Measured 0.10 km at 2 s and 0.05 km at 0.5 s (what is left: the descent under
+            // Measured 0.077 km at 4 s, 0.029 km at 2 s, 0.025 km at 0.5 s (what is left: the descent under
             // the open mains, which the predictor leaves out).
             let km = central_angle(lat, lon, pl, pn) * 6378.137;
             assert!(km < within_km, "dt {dt}: {km} km");
