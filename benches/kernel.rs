@@ -88,9 +88,10 @@ fn benches(c: &mut Criterion) {
 
 /// One guided case to a 3,000 km direct target and one to an 8,000 km skip target (the
 /// truncated sphere at α −20°) under the predictor-corrector: slow (one to two predictions a
-/// guidance cycle, 1,000–1,300 a case), so few samples. Then Apollo's guidance to the same
-/// 3,000 km target (its reference computed once, outside the timing, as a campaign does),
-/// and the reference's computation alone.
+/// guidance cycle, 1,000–1,300 a case), so few samples. Then Apollo's flown guidance to the
+/// same 3,000 km target, and the Apollo-like capsule (L/D 0.30) to 2,000 nmi; and the
+/// terminal-point law to 3,000 km (its reference computed once, outside the timing, as a
+/// campaign does), and the reference's computation alone.
 fn guided(c: &mut Criterion) {
     use reentry::dynamics::entry::Planet;
     use reentry::guidance::{fly_guided, GuidanceSettings, Guided, Law, ReferenceInputs, Target};
@@ -129,8 +130,50 @@ fn guided(c: &mut Criterion) {
     }
     g.finish();
 
-    let mut g = c.benchmark_group("apollo");
     let target = Target::along_track(0.0, 0.0, 0.0, 3.0e6, 0.0);
+    let mut g = c.benchmark_group("apollo");
+    let apollo_like = EntryVehicle::at_alpha(
+        &reentry::physics::vehicle::Vehicle {
+            name: "custom".into(),
+            shape: reentry::physics::vehicle::Shape::Custom {
+                c_d: 1.29,
+                c_l: 0.387,
+                area_m2: 12.02,
+                nose_radius_m: 4.69,
+            },
+            mass_kg: 5_560.0,
+            cp_max: 2.0,
+            parachutes: Default::default(),
+        },
+        0.0,
+    );
+    for (name, vehicle, km) in [
+        ("case_apollo_3000_km", case.vehicle, 3_000.0),
+        ("case_apollo_like_2000_nmi", apollo_like, 3_704.0),
+    ] {
+        let flown = EntryCase { vehicle, ..case };
+        let guided = Guided {
+            law: Law::Apollo,
+            settings: GuidanceSettings::default(),
+            limits: ActuatorLimits::default(),
+            target: Target::along_track(0.0, 0.0, 0.0, km * 1e3, 0.0),
+            onboard: vehicle,
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(fly_guided(
+                    black_box(&flown),
+                    &settings,
+                    air,
+                    &mut (),
+                    &guided,
+                ))
+            })
+        });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("terminal-point");
     let gs = GuidanceSettings::default();
     let inputs = ReferenceInputs::for_target(
         &case.vehicle,
@@ -143,13 +186,13 @@ fn guided(c: &mut Criterion) {
     );
     let reference = inputs.build().expect("the 3,000 km reference");
     let guided = Guided {
-        law: Law::Apollo(Some(&reference)),
+        law: Law::TerminalPoint(Some(&reference)),
         settings: gs,
         limits: ActuatorLimits::default(),
         target,
         onboard: case.vehicle,
     };
-    g.bench_function("case_apollo_3000_km", |b| {
+    g.bench_function("case_terminal_point_3000_km", |b| {
         b.iter(|| {
             black_box(fly_guided(
                 black_box(&case),

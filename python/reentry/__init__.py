@@ -69,7 +69,8 @@ def fly(
             ``latitude_deg``, ``longitude_deg`` (deg), ``mass_kg`` (kg), ``bank_deg`` (deg),
             ``integrator`` (``"adaptive"`` or ``"rk4"``), ``dt_s`` (s), ``rtol``,
             ``full_descent``, ``no_rotation`` (bool), ``heating_k`` (SI), ``radiative``,
-            ``guidance`` (``"none"``, ``"predictor-corrector"``, ``"apollo"``),
+            ``guidance`` (``"none"``, ``"predictor-corrector"``, ``"apollo"``,
+            ``"terminal-point"``),
             ``target_downrange_km``, ``target_crossrange_km`` (km), ``target_latitude_deg``,
             ``target_longitude_deg`` (deg), ``guidance_cycle_s`` (s), ``final_bank_deg`` (deg),
             ``g_limiter_fraction``, ``bank_rate_deg_s`` (deg/s), ``bank_accel_deg_s2``
@@ -271,8 +272,8 @@ def fly_many(cases: Any, *, threads: Optional[int] = None, **options: Any):
         TypeError, ValueError: an unknown column or keyword, a column of the wrong type.
         MemoryError: the table would not fit in what this process can allocate (refused
             before anything flies; the message gives the sizes).
-        KeyboardInterrupt: Ctrl-C (answered within tenths of a second, also while Apollo
-            references are built).
+        KeyboardInterrupt: Ctrl-C (answered within tenths of a second, also while
+            terminal-point references are built).
     """
     import pyarrow as pa
     import pyarrow.ipc  # noqa: F401
@@ -367,8 +368,8 @@ def run(
         SpecError: the spec does not validate.
         ValueError: ``output`` is empty, blank or holds a NUL.
         CampaignError: the directory is locked by another run, or holds another campaign.
-        KeyboardInterrupt: Ctrl-C (answered within tenths of a second, also while Apollo
-            references are built); every batch written is kept, a batch in flight is not
+        KeyboardInterrupt: Ctrl-C (answered within tenths of a second, also while
+            terminal-point references are built); every batch written is kept, a batch in flight is not
             written, and calling ``run`` again resumes.
 
     Warns:

@@ -13,7 +13,7 @@ OPTIONS: tuple[str, ...]
 
 _Path = Union[str, os.PathLike[str]]
 _Vehicle = Union[Literal["sphere-cone-45", "sphere-cone-60", "truncated-sphere", "custom"], str]
-_Law = Literal["none", "predictor-corrector", "apollo"]
+_Law = Literal["none", "predictor-corrector", "apollo", "terminal-point"]
 _Radiative = Literal["none", "tauber-sutton", "tauber-sutton-amat", "brandis-johnston"]
 
 def fly(

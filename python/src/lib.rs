@@ -748,8 +748,8 @@ fn table_bytes_per_row(density_profile: bool) -> f64 {
 
 /// What `fly_many` will hold beyond its input, estimated from the row count before anything
 /// flies: the table it returns, and in all, with the slices in flight (two slices of rows,
-/// and their parts being encoded, queued and read) and, for rows flying Apollo's law, what
-/// they take while their references are built.
+/// and their parts being encoded, queued and read) and, for rows flying the terminal-point
+/// law, what they take while their references are built.
 struct Footprint {
     per_row: f64,
     table: f64,
@@ -757,18 +757,18 @@ struct Footprint {
 }
 
 impl Footprint {
-    fn of(rows: usize, density_profile: bool, apollo_rows: usize) -> Self {
+    fn of(rows: usize, density_profile: bool, reference_rows: usize) -> Self {
         let per_row = table_bytes_per_row(density_profile);
         let table = rows as f64 * per_row;
         let slice = rows.min(SLICE_ROWS) as f64;
         let in_flight = slice
             * (2.0 * std::mem::size_of::<CaseRow>() as f64
                 + (PARTS_IN_FLIGHT + 3) as f64 * per_row);
-        let apollo = apollo_rows as f64 * (std::mem::size_of::<ExpandedCase>() + 64) as f64;
+        let references = reference_rows as f64 * (std::mem::size_of::<ExpandedCase>() + 64) as f64;
         Self {
             per_row,
             table,
-            total: table + in_flight + apollo,
+            total: table + in_flight + references,
         }
     }
 }
@@ -923,13 +923,13 @@ fn fly_many<'py>(
         }
         _ => vehicles.push(base.vehicle.clone()),
     }
-    let apollo = |law: Option<&str>| law.unwrap_or(&base.guidance) == "apollo";
-    let apollo_rows = match column("guidance") {
-        Some(c) => (0..rows).filter(|&i| apollo(c.str_at(i))).count(),
-        None if apollo(None) => rows,
+    let needs_reference = |law: Option<&str>| law.unwrap_or(&base.guidance) == "terminal-point";
+    let reference_rows = match column("guidance") {
+        Some(c) => (0..rows).filter(|&i| needs_reference(c.str_at(i))).count(),
+        None if needs_reference(None) => rows,
         None => 0,
     };
-    check_room(rows, &Footprint::of(rows, density_profile, apollo_rows))?;
+    check_room(rows, &Footprint::of(rows, density_profile, reference_rows))?;
     let rows_of = Rows {
         base,
         keywords,

@@ -85,7 +85,7 @@ gamma_deg = -6.13
 target_downrange_km = [2000.0, 3500.0]
 
 [guidance]
-law = ["predictor-corrector", "apollo"]
+law = ["predictor-corrector", "terminal-point"]
 
 [dispersions]
 density_scale_pct = { distribution = "normal", sd = 5.0 }

@@ -1,5 +1,5 @@
 """Ctrl-C while cases fly: every long call answers SIGINT with KeyboardInterrupt within a
-second (the docstrings' promise), inside Apollo reference building too, and an interrupted
+second (the docstrings' promise), inside terminal-point reference building too, and an interrupted
 campaign keeps what it wrote and resumes to the run an uninterrupted command line makes.
 
 Each case runs in a child interpreter whose timer thread sends SIGINT to its own process
@@ -60,10 +60,12 @@ reentry.fly_many({"gamma_deg": np.full(400, -6.13)}, vehicle="truncated-sphere",
                  alpha_deg=-20, guidance="predictor-corrector", target_downrange_km=3000)
 """
 
-# 1,000 distinct Apollo targets: 1,000 references to build (about 27 s) before any row flies.
-APOLLO_ROWS = """
+# 1,000 distinct terminal-point targets: 1,000 references to build (about 27 s) before any
+# row flies.
+REFERENCE_ROWS = """
 reentry.fly_many({"target_downrange_km": np.linspace(2000.0, 4000.0, 1000)},
-                 vehicle="truncated-sphere", alpha_deg=-20, gamma_deg=-6.13, guidance="apollo")
+                 vehicle="truncated-sphere", alpha_deg=-20, gamma_deg=-6.13,
+                 guidance="terminal-point")
 """
 
 # One guided case 400 times: about 21 s on one core.
@@ -73,15 +75,16 @@ reentry.fly("truncated-sphere", -20, -6.13, guidance="predictor-corrector",
 """
 
 
-@pytest.mark.parametrize("work", [GUIDED_ROWS, APOLLO_ROWS, REPEAT],
-                         ids=["fly_many-guided", "fly_many-apollo-references", "fly-repeat"])
+@pytest.mark.parametrize("work", [GUIDED_ROWS, REFERENCE_ROWS, REPEAT],
+                         ids=["fly_many-guided", "fly_many-terminal-point-references",
+                              "fly-repeat"])
 def test_fly_answers_ctrl_c(work, tmp_path):
     out = interrupted(work, tmp_path)
     assert out["delay_s"] < ANSWER_S, out
 
 
 # Guided campaigns: two batches of 120 predictor-corrector cases (about 6 s each on a core,
-# both in flight at 2 s), and 1,000 Apollo targets whose references take about 27 s.
+# both in flight at 2 s), and 1,000 terminal-point targets whose references take about 27 s.
 GUIDED_SPEC = """
 name = "py-guided-long"
 seed = 3
@@ -107,8 +110,8 @@ gamma_deg = { distribution = "normal", sd = 0.05 }
 batch_size = 120
 """
 
-APOLLO_SPEC = """
-name = "py-apollo-targets"
+REFERENCE_SPEC = """
+name = "py-terminal-point-targets"
 seed = 3
 vehicles = ["truncated-sphere"]
 
@@ -121,7 +124,7 @@ gamma_deg = -6.13
 target_downrange_km = { start = 2000.0, stop = 4000.0, count = 1000 }
 
 [guidance]
-law = "apollo"
+law = "terminal-point"
 
 [output]
 batch_size = 500
@@ -152,8 +155,8 @@ def test_run_of_long_guided_batches_answers_ctrl_c_and_resumes(tmp_path):
     assert mine.replace_schema_metadata(None).equals(theirs.replace_schema_metadata(None))
 
 
-def test_run_building_apollo_references_answers_ctrl_c(tmp_path):
-    _, out = run_interrupted(APOLLO_SPEC, tmp_path)
+def test_run_building_terminal_point_references_answers_ctrl_c(tmp_path):
+    _, out = run_interrupted(REFERENCE_SPEC, tmp_path)
     # Stopped inside the references: no table of them, no batch.
     assert not (out / "guidance-reference.parquet").exists()
     assert not list((out / "cases").glob("*.parquet"))

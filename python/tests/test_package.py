@@ -135,7 +135,8 @@ def test_fly_many_flies_both_laws_as_the_campaign(cli_runs):
     cols["guidance"] = campaign.column("guidance_law")
     flown = reentry.fly_many(cols)
     same_rows(flown.replace_schema_metadata(None), campaign.replace_schema_metadata(None))
-    assert set(flown.column("guidance_law").to_pylist()) == {"predictor-corrector", "apollo"}
+    assert set(flown.column("guidance_law").to_pylist()) == {
+        "predictor-corrector", "terminal-point"}
 
 
 def test_fly_many_takes_pandas_and_dicts_and_keywords():
@@ -359,7 +360,8 @@ def test_validate_gives_the_plan(specs):
     printed = cli("validate", str(specs["dispersed"])).stdout
     assert f"spec hash   {plan['spec_hash']}" in printed
     guided = reentry.validate(specs["guided"])
-    assert guided["laws"] == ["predictor-corrector", "apollo"] and guided["total_cases"] == 8
+    assert guided["laws"] == ["predictor-corrector", "terminal-point"]
+    assert guided["total_cases"] == 8
 
 
 # (file in tests/specs/bad, line, field, fragment of the message), as the corpus test has them.

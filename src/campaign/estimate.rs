@@ -1,6 +1,6 @@
 //! What a campaign will cost, measured before it runs (`reentry validate`): a few of its own
 //! cases, spread over its case ids (so over its vehicles, laws and design), flown one after
-//! the other on this machine, and Apollo's references timed as they are built. Guided cases
+//! the other on this machine, and the terminal-point references timed as they are built. Guided cases
 //! cost a thousand times an unguided one, so a table of cases per second would mislead; the
 //! campaign's own cases do not.
 
@@ -24,8 +24,8 @@ pub struct Estimate {
     /// Cases flown to measure, and their mean cost, s.
     pub sampled: u64,
     pub per_case_s: f64,
-    /// Apollo's references: how many the campaign builds (an upper bound when `exact` is
-    /// false), and the mean cost of one, s (0 without Apollo).
+    /// The terminal-point references: how many the campaign builds (an upper bound when `exact` is
+    /// false), and the mean cost of one, s (0 without that law).
     pub references: u64,
     pub references_exact: bool,
     pub per_reference_s: f64,
@@ -68,8 +68,8 @@ pub fn estimate(spec: &CampaignSpec) -> Estimate {
             break;
         }
         let x = exp.case(id);
-        let reference =
-            (x.inputs.guidance_law == GuidanceLaw::Apollo && x.target.is_some()).then(|| {
+        let reference = (x.inputs.guidance_law == GuidanceLaw::TerminalPoint && x.target.is_some())
+            .then(|| {
                 let t0 = Instant::now();
                 let r = reference_of_case(spec, &x);
                 reference_s += t0.elapsed().as_secs_f64();
@@ -77,8 +77,8 @@ pub fn estimate(spec: &CampaignSpec) -> Estimate {
                 r
             });
         let law = match &reference {
-            Some(r) => Law::Apollo(r.as_ref().ok()),
-            None => Law::PredictorCorrector,
+            Some(r) => Law::TerminalPoint(r.as_ref().ok()),
+            None => Law::of(x.inputs.guidance_law, None),
         };
         let t0 = Instant::now();
         let row = fly_expanded(

@@ -98,8 +98,8 @@ impl<'a> Expansion<'a> {
         }
     }
 
-    /// The Apollo references of the campaign's design points, computed on first use (empty
-    /// when no case flies Apollo guidance).
+    /// The terminal-point references of the campaign's design points, computed on first use (empty
+    /// when no case flies terminal-point guidance).
     pub fn references(&self) -> &References {
         self.references.get_or_init(|| {
             References::build(self.spec, self, &Cancel::default())
@@ -124,7 +124,7 @@ impl<'a> Expansion<'a> {
         self.references.set(refs).is_ok()
     }
 
-    /// How many distinct Apollo references the design points need (counted, not computed).
+    /// How many distinct terminal-point references the design points need (counted, not computed).
     pub fn references_needed(&self) -> u64 {
         super::references::count_references(self)
     }

@@ -20,7 +20,7 @@ pub trait Observer: Send + Sync {
 
 /// A request to stop, shared by whoever may make it (Ctrl-C in Python, a broken progress
 /// display) and the engines that fly many cases, which look at it between cases and between
-/// Apollo references while they build them: a cancelled run stops within about one case's
+/// terminal-point references while they build them: a cancelled run stops within about one case's
 /// flight (or one reference), keeping what it had finished and handed over.
 #[derive(Clone, Debug, Default)]
 pub struct Cancel(Arc<AtomicBool>);

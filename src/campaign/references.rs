@@ -1,4 +1,4 @@
-//! The Apollo references of a campaign: one per distinct (onboard vehicle, nominal entry,
+//! The terminal-point references of a campaign: one per distinct (onboard vehicle, nominal entry,
 //! initial bank, target) among its design points, computed once and shared by every case
 //! (and every dispersion) of that design point. A pure function of the spec, so a resumed or
 //! sharded run computes the same tables; the store also writes them out
@@ -12,9 +12,9 @@ use super::expand::{ExpandedCase, Expansion};
 use super::progress::Cancel;
 use super::spec::CampaignSpec;
 use crate::dynamics::entry::Planet;
-use crate::guidance::apollo::ReferenceError;
 use crate::guidance::geo::central_angle;
-use crate::guidance::{ApolloReference, GuidanceLaw, GuidanceSettings, ReferenceInputs};
+use crate::guidance::terminal_point::ReferenceError;
+use crate::guidance::{GuidanceLaw, GuidanceSettings, ReferenceInputs, TerminalPointReference};
 use crate::physics::atmosphere::standard_table;
 
 /// The references, and which one each design point flies.
@@ -32,7 +32,7 @@ pub struct References {
 pub struct Reference {
     pub vehicle_index: u16,
     pub design_index: u64,
-    pub table: Result<ApolloReference, ReferenceError>,
+    pub table: Result<TerminalPointReference, ReferenceError>,
 }
 
 /// What a reference depends on, bit for bit: the onboard vehicle, the nominal entry state,
@@ -67,7 +67,7 @@ fn key(x: &ExpandedCase) -> Key {
 }
 
 impl References {
-    /// The references of `spec`'s design points when one of its laws is Apollo's (None:
+    /// The references of `spec`'s design points when one of its laws is the terminal-point law (None:
     /// `cancel` was set before they were all built).
     pub fn build(spec: &CampaignSpec, exp: &Expansion<'_>, cancel: &Cancel) -> Option<Self> {
         let settings = spec.guidance.settings;
@@ -102,7 +102,12 @@ impl References {
         exp: &Expansion<'_>,
         tables: impl FnOnce(&[ExpandedCase], &[usize]) -> Option<Vec<ReferenceTable>>,
     ) -> Option<Self> {
-        if !spec.guidance.law.as_slice().contains(&GuidanceLaw::Apollo) {
+        if !spec
+            .guidance
+            .law
+            .as_slice()
+            .contains(&GuidanceLaw::TerminalPoint)
+        {
             return Some(Self::default());
         }
         let per_vehicle = exp.cases_per_vehicle();
@@ -128,7 +133,7 @@ impl References {
     }
 
     /// The reference of `x`'s design point (None: it could not be computed).
-    pub fn of(&self, x: &ExpandedCase) -> Option<&ApolloReference> {
+    pub fn of(&self, x: &ExpandedCase) -> Option<&TerminalPointReference> {
         let point = u64::from(x.inputs.vehicle_index) * self.per_vehicle + x.inputs.design_index;
         let i = *self.of_point.get(point as usize)?;
         self.tables[i as usize].table.as_ref().ok()
@@ -136,13 +141,13 @@ impl References {
 }
 
 /// A reference, or why it could not be computed.
-pub type ReferenceTable = Result<ApolloReference, ReferenceError>;
+pub type ReferenceTable = Result<TerminalPointReference, ReferenceError>;
 
 /// What [`shared_references`] gives: (index of its first case, table) per reference, and
 /// the reference of each case.
 pub type Shared = (Vec<(usize, ReferenceTable)>, Vec<u32>);
 
-/// The Apollo references of guided `cases`, one per distinct key (onboard vehicle, nominal
+/// The terminal-point references of guided `cases`, one per distinct key (onboard vehicle, nominal
 /// entry, initial bank, target range), computed in parallel (None: `cancel` was set before
 /// every reference was built).
 pub fn shared_references(

@@ -204,7 +204,8 @@ pub fn fly_case(
 ) -> (CaseRow, Option<Vec<TrajectorySample>>) {
     let x = exp.case(case_id);
     let law = match x.inputs.guidance_law {
-        GuidanceLaw::Apollo => Law::Apollo(exp.references().of(&x)),
+        GuidanceLaw::TerminalPoint => Law::TerminalPoint(exp.references().of(&x)),
+        GuidanceLaw::Apollo => Law::Apollo,
         _ => Law::PredictorCorrector,
     };
     let mut rec = record.then(|| TrajectoryRecorder::new(interval_s));
@@ -344,10 +345,10 @@ mod tests {
     }
 
     #[test]
-    fn a_cancel_stops_the_apollo_references() {
+    fn a_cancel_stops_the_terminal_point_references() {
         let spec = spec(
             r#"
-            name = "cancel-apollo"
+            name = "cancel-terminal-point"
             seed = 1
             vehicles = ["truncated-sphere"]
             [design]
@@ -357,7 +358,7 @@ mod tests {
             gamma_deg = -6.13
             target_downrange_km = [2000.0, 2500.0, 3000.0]
             [guidance]
-            law = "apollo"
+            law = "terminal-point"
             "#,
         );
         let exp = Expansion::new(&spec);

@@ -11,8 +11,10 @@ use super::spec::{
     MAX_MASS_KG, MAX_RK4_DT_S, MAX_VELOCITY_M_S,
 };
 use crate::dynamics::entry::Planet;
-use crate::guidance::apollo::ReferenceError;
-use crate::guidance::{ApolloReference, GuidanceLaw, GuidanceSettings, Law, ReferenceInputs};
+use crate::guidance::terminal_point::ReferenceError;
+use crate::guidance::{
+    GuidanceLaw, GuidanceSettings, Law, ReferenceInputs, TerminalPointReference,
+};
 use crate::integrate::{AdaptiveSettings, IntegratorChoice, DEFAULT_RK4_DT_S};
 use crate::kernel::control::ActuatorLimits;
 use crate::kernel::{
@@ -215,12 +217,15 @@ impl PreparedCase {
     /// What the case's reference depends on is its own nominal entry and target, so a case
     /// alone builds its reference as a campaign builds a design point's.
     pub fn needs_reference(&self) -> bool {
-        self.guidance.is_some_and(|g| g.law == GuidanceLaw::Apollo)
+        self.guidance
+            .is_some_and(|g| g.law == GuidanceLaw::TerminalPoint)
     }
 
-    /// Apollo's reference for this case (None unless it flies Apollo's law).
-    pub fn reference(&self) -> Option<Result<ApolloReference, ReferenceError>> {
-        let g = self.guidance.filter(|g| g.law == GuidanceLaw::Apollo)?;
+    /// The terminal-point reference for this case (None unless it flies that law).
+    pub fn reference(&self) -> Option<Result<TerminalPointReference, ReferenceError>> {
+        let g = self
+            .guidance
+            .filter(|g| g.law == GuidanceLaw::TerminalPoint)?;
         let x = &self.expanded;
         let target = x.target?;
         Some(
@@ -237,8 +242,11 @@ impl PreparedCase {
         )
     }
 
-    /// Flies the case (with Apollo's `reference` when its law is Apollo's).
-    pub fn fly(&self, reference: Option<&Result<ApolloReference, ReferenceError>>) -> CaseRow {
+    /// Flies the case (with the terminal-point `reference` when it flies that law).
+    pub fn fly(
+        &self,
+        reference: Option<&Result<TerminalPointReference, ReferenceError>>,
+    ) -> CaseRow {
         self.fly_into(reference, None)
     }
 
@@ -246,7 +254,7 @@ impl PreparedCase {
     /// `interval_s` of flight time.
     pub fn fly_recorded(
         &self,
-        reference: Option<&Result<ApolloReference, ReferenceError>>,
+        reference: Option<&Result<TerminalPointReference, ReferenceError>>,
         interval_s: f64,
     ) -> (CaseRow, Vec<TrajectorySample>) {
         let mut rec = TrajectoryRecorder::new(interval_s);
@@ -256,7 +264,7 @@ impl PreparedCase {
 
     fn fly_into(
         &self,
-        reference: Option<&Result<ApolloReference, ReferenceError>>,
+        reference: Option<&Result<TerminalPointReference, ReferenceError>>,
         rec: Option<&mut TrajectoryRecorder>,
     ) -> CaseRow {
         let (law, settings, limits) = match &self.guidance {
@@ -626,7 +634,7 @@ impl Checker {
                 return Err(self.err(
                     key,
                     format!(
-                        "{}: applies with {} predictor-corrector or apollo only",
+                        "{}: applies with {} predictor-corrector, apollo or terminal-point only",
                         self.n(key),
                         self.n("guidance")
                     ),
@@ -922,7 +930,7 @@ pub const SLICE_ROWS: usize = 16_384;
 /// row order, and hands each flown slice to `sink` while the next one flies (so that, as in
 /// a campaign, writing the rows overlaps flying them): what `sink` returned, slice by slice.
 /// A slice's rows are dropped once the sink has them. Row `i` is `case(i)`, prepared when it
-/// is flown (a million rows never sit in memory as cases). Each Apollo reference is computed
+/// is flown (a million rows never sit in memory as cases). Each terminal-point reference is computed
 /// once for all the rows that share it, as a campaign shares a design point's. Every row is
 /// prepared once before any flies, so a refused row is the error (the first one by row
 /// number) before any time is spent. `cancel` is looked at before each row is checked or
@@ -938,7 +946,7 @@ pub fn fly_rows<E: Send, T: Send>(
     use rayon::prelude::*;
 
     // One pass checks every row (the first refused row, by number, is the error: nothing
-    // has flown yet) and keeps the rows that fly Apollo's law, grouped below by guidance
+    // has flown yet) and keeps the rows that fly the terminal-point law, grouped below by guidance
     // settings and planet (the other inputs of a reference are in its key). Only their
     // numbers are kept: a group's cases are prepared again while its references are built.
     type Scanned<E> = (usize, Result<(GuidanceSettings, bool), E>);

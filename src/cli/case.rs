@@ -33,7 +33,7 @@ pub struct CaseArgs {
     #[arg(long, allow_hyphen_values = true, required_unless_present = "from")]
     gamma_deg: Option<f64>,
     /// Fly case --case-id of the campaign in this directory again, exactly as the campaign
-    /// flew it (its spec, design point and dispersion draws, Apollo's reference), instead of
+    /// flew it (its spec, design point and dispersion draws, the terminal-point reference), instead of
     /// a case given by flags; says whether the result is the row the campaign stored.
     #[arg(long, value_name = "DIR", requires = "case_id", conflicts_with_all = CASE_FLAGS)]
     from: Option<std::path::PathBuf>,
@@ -91,7 +91,7 @@ pub struct CaseArgs {
           value_parser = clap::builder::PossibleValuesParser::new(RadiativeModel::NAMES))]
     radiative: String,
     /// Bank guidance: none (the constant --bank-deg, the paper's entry), predictor-corrector
-    /// or apollo (to the target given by --target-downrange-km or --target-latitude-deg and
+    /// apollo or terminal-point (to the target given by --target-downrange-km or --target-latitude-deg and
     /// --target-longitude-deg).
     #[arg(long, default_value = "none",
           value_parser = clap::builder::PossibleValuesParser::new(GuidanceLaw::NAMES))]
@@ -288,7 +288,7 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
     if a.repeat == 0 {
         return Err(usage("--repeat 0: must be at least 1"));
     }
-    // Apollo's reference, computed for this case's entry and target as a campaign would.
+    // The terminal-point reference, computed for this case's entry and target as a campaign would.
     let reference = case.reference();
     let fly = || case.fly(std::hint::black_box(reference.as_ref()));
     let mut times = Vec::with_capacity(a.repeat as usize);

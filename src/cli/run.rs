@@ -183,12 +183,12 @@ fn print_summary(s: &RunSummary, threads: usize, misses: &Misses) {
     if let Some(r) = &s.references {
         if r.reused {
             println!(
-                "references  {} Apollo references read back from the verified guidance-reference.parquet",
+                "references  {} terminal-point references read back from the verified guidance-reference.parquet",
                 r.count
             );
         } else {
             println!(
-                "references  {} Apollo references computed in {} (in the wall time), kept in guidance-reference.parquet",
+                "references  {} terminal-point references computed in {} (in the wall time), kept in guidance-reference.parquet",
                 r.count,
                 fmt_duration(r.seconds)
             );
@@ -284,7 +284,7 @@ fn print_estimate(e: &crate::campaign::estimate::Estimate, threads: usize) {
     };
     let refs = if e.references > 0 {
         format!(
-            "; Apollo references: {}{} × {}",
+            "; terminal-point references: {}{} × {}",
             if e.references_exact { "" } else { "up to " },
             e.references,
             ms(e.per_reference_s)

@@ -1,666 +1,553 @@
-//! Apollo entry guidance (Moseley, "The Apollo Entry Guidance: A Review of the Mathematical
-//! Development and its Operational Characteristics", TRW 69-FMT-791, 1969; Graves and
-//! Harpold, NASA TN D-6725, 1972): a reference trajectory stored against velocity and a
-//! closed-form range prediction from the deviations in drag and altitude rate. No trajectory
-//! is predicted in flight; a cycle is a table lookup and a few products.
+//! Apollo's entry guidance as flown: the Command Module computer's entry program of Colossus 2A
+//! (Comanche 055, Apollo 11; `REENTRY_CONTROL.agc`, public domain), its equations as Moseley
+//! ("The Apollo Entry Guidance: A Review of the Mathematical Development and Its Operational
+//! Characteristics", TRW 69-FMT-791, 1969) and Graves and Harpold ("Apollo Experience Report:
+//! Mission Planning for Apollo Entry", NASA TN D-6725, 1972) explain them, in SI doubles. Each
+//! constant carries its listing name and value; "NM" in the listing is an arc-minute of range
+//! angle (21,600 NM = 360°), so its ranges are kept here as angles.
 //!
-//! - **Reference** ([`ApolloReference::build`]): computed by the tool for a vehicle, a nominal
-//!   entry and a target range. A planar flight over a spherical Earth (its rotation terms
-//!   held at the entry's latitude and heading) in the onboard atmosphere, at the initial bank
-//!   to the activation load and then at a constant
-//!   bank σ_ref, chosen by bisection so that the range to drogue deploy (Mach 1), plus the
-//!   drogue descent to the mains, equals the target's range. The influence (adjoint)
-//!   equations λ̇ = −Aᵀλ are integrated backwards along it from the stopping condition
-//!   V = V_f, giving at each velocity
-//!   F1 = ∂R/∂D = λ_h / (∂D/∂h), F2 = ∂R/∂ṙ = λ_γ / (V cos γ), F3 = ∂R/∂(L/D) = ∫ λ_γ D/V dt.
-//! - **Final phase** (Moseley's Eqs. for the final phase; Mendeck and Carman's entry terminal
-//!   point controller): R_p = R_ref + F1 (D − D_ref) + F2 (ṙ − ṙ_ref),
-//!   (L/D)_c = (L/D)_ref + K (R_togo − R_p) / F3 with Apollo's overcontrol gain K = 4, and
-//!   |σ| = acos((L/D)_c / (L/D)), its sign from the lateral logic (the predictor-corrector's,
-//!   with a corridor narrowing as V²).
-//! - **Upcontrol and Kepler phase**, for a target beyond the longest direct reference: after
-//!   the pull-out of the first dip, the flight-path angle is steered to the exit angle γ*
-//!   whose vacuum (Kepler) arc, a conic in the inertial frame with the ground turning under
-//!   it, plus the reference's range from the same speed reaches the target; below 0.2 g
-//!   (Apollo's Q7) the command is held through the arc; when the load comes back, the final
-//!   phase takes the second dip.
-//! - **Load limiter**: in a descent with the load past half the limit (Apollo's G-limiter
-//!   condition), the lift that slows the fall to the drag peak's sink rate ṙ* = 2 D_lim H / V
-//!   (where the density's growth meets the speed's decay) by the time the load meets the
-//!   limit, ṙ² − ṙ*² = 2 H a_up ln(D_lim / D) with a_up = (L/D)_v D − (g − V²/r), is flown
-//!   when it is more than the command (the load comes first).
+//! Every 2 s (the accelerometers' cycle) the program runs TARGETNG and then its present phase:
 //!
-//! The law sees the state, the sensed drag and the nominal vehicle and atmosphere, as on board.
+//! - **TARGETNG**: the target vector rotated by the Earth's rate over the predicted time to go
+//!   (EARROT), the normal UNI of the (inertial) trajectory plane, the crossrange angle LATANG
+//!   and the range angle THETAH to the rotated target, the drag D (the sensed aerodynamic
+//!   acceleration), the switch to the Earth-relative velocity below VS/2 in the final phase
+//!   (RELVELSW), and the sensed L/D (L/DCALC).
+//! - **INITROLL**: the entry bank is held to 0.05 g; there the capture test
+//!   V − VFINAL + K44 (ṙ/V)³ > 0 picks lift down (a shallow entry held in), else lift up, held
+//!   until the drag reaches KAT; then the constant-drag controller (CONSTD) at D0, until the
+//!   descent slows to ṙ > −700 ft/s (VRCONT).
+//! - **HUNTEST**: the analytic range prediction of an upcontrol (a lofted exit to a vacuum
+//!   arc): pull-out speed V1 and drag A0, exit speed VL and angle GAMMAL, range
+//!   ASKEP + ASP1 + ASPUP + ASPDWN + ASP3 against THETAH, iterated on the upcontrol's L/D
+//!   (LEWD) until within 25 NM; a target that even the constant-drag range overshoots keeps
+//!   CONSTD, and an exit slower than VLMIN goes to the final phase.
+//! - **UPCONTRL**: DOWNCNTL to the pull-out, then tracking of the reference exit (VREF,
+//!   RDOTREF) with LEWD; to KEP2 when the drag falls below Q7, to the final phase when the
+//!   capsule descends near VL.
+//! - **KEP2**: the Kepler (ballistic) phase; lift up out of the air, the command held, to the
+//!   final phase when the drag is back above Q7F + KDMIN.
+//! - **PREDICT3**: the final phase on the CM's own 13-point reference table (VREFER…):
+//!   R_p = RTOGO + F1 (D − DREFR) + F2 (ṙ − RDOTREF), L/D = LOD + 4 (THETAH − R_p)/F3; below
+//!   VQUIT (1,000 ft/s) the roll command is held.
+//! - **GLIMITER** (final phase): full lift up when the descent would carry the load past
+//!   GMAX = 8 g; **LIMITL/D**: the lateral logic (a corridor Y = KLAT V² + LATBIAS, halved near
+//!   full lift up or down, where a 15° lateral reserve L/DCMINR = LAD cos 15° is kept; K2ROLL
+//!   the side; NOSWITCH; none past the target, GONEPAST) and the roll command
+//!   ROLLC = K2ROLL acos(L/D / LAD).
+//!
+//! Pad loads: LAD, the vehicle's L/D, from the onboard (nominal) vehicle; LOD, the vertical L/D
+//! the final phase's table was built for, as flown with it (0.18). The table is the CM's: for
+//! another vehicle the final phase tracks the CM's drag-velocity profile with that vehicle's
+//! lift (docs/guidance.md). The listing's roll angle is positive to the left of ours: σ = −ROLLC.
+//!
+//! The law sees the state, the sensed aerodynamic acceleration and the nominal vehicle, as on
+//! board; the onboard atmosphere only serves the end-of-guidance check
+//! ([`super::canopy::verdict`]).
+
+use std::f64::consts::{PI, TAU};
 
 use crate::dynamics::entry::{EntryState, Planet, GAMMA, H, LAT, LON, PSI, V};
 use crate::kernel::control::{BankControl, Sensed};
-use crate::kernel::{EntryInterface, EntryVehicle};
+use crate::kernel::EntryVehicle;
 use crate::physics::constants::G0_M_S2;
 use crate::physics::density::DensityModel;
 
 use super::canopy::{predicted_miss_m, verdict, Correction};
-use super::geo::central_angle;
-use super::lateral::{
-    lift_frame, load_limit_m_s2, next_cycle, steer_in_lift_frame, Corridor, Lateral,
-};
+use super::geo::wrap_pi;
 use super::predictor_corrector::{GuidanceSettings, GuidanceStatus, Target};
 
-/// Apollo's overcontrol gain K3 in (L/D)_c = (L/D)_ref + K (R_togo − R_p)/F3: the correction
-/// asked for is four times what the linear prediction says closes the error, so that it is
-/// closed early in the remaining flight (Moseley, final phase).
-pub const OVERCONTROL_GAIN: f64 = 4.0;
+/// The listing's units: feet, and its nautical mile, an arc-minute of range angle, rad.
+const FT: f64 = 0.3048;
+const NM: f64 = TAU / 21_600.0;
 
-/// Below this sensed load, g, a capsule past its pull-out is in its Kepler arc (Apollo's Q7,
-/// 6 ft/s² = 0.19 g).
-pub const KEPLER_G: f64 = 0.2;
+/// VSAT = VS, 25,766.1973 ft/s: circular speed, the unit of the listing's speeds.
+const VSAT: f64 = 25_766.197_3 * FT;
+/// 2 VS = 51,532.3946 ft/s, the scale of the table's speeds and altitude rates.
+const TWO_VS: f64 = 51_532.394_6 * FT;
+/// GS, 32.2 ft/s²: the g of the listing's scalings (25 g = 805 ft/s²).
+const GS: f64 = 32.2 * FT;
+/// HS, 28,500 ft: the atmosphere's scale height (2HS, 2C1HS, -HSCALED).
+const HS: f64 = 28_500.0 * FT;
+/// RE, 21,202,900 ft: the Earth radius of KT1, C12 and KC3.
+const RE: f64 = 21_202_900.0 * FT;
 
-/// The upcontrol phase brings γ to the wanted exit angle with this time constant, s.
-const UPCONTROL_TAU_S: f64 = 20.0;
+/// The cycle, s: the accelerometers are read every 2 s.
+pub const CYCLE_S: f64 = 2.0;
+/// 500SEC: the time to go before the first estimate (nominal entry time), s.
+const T_GO_INITIAL_S: f64 = 500.0;
+/// KTETA = 1000 2π/(16384 163.84): the time to go before the final phase, 1,000 s per radian.
+const KTETA_S_PER_RAD: f64 = 1_000.0;
+/// VMIN = VSAT/2: below it the final phase uses the Earth-relative velocity (RELVELSW).
+const VMIN: f64 = 0.5 * VSAT;
+/// .05G = .002 (× 25 g): 0.05 g.
+const G05: f64 = 0.05 * GS;
 
-/// The steepest exit angle upcontrol asks for, rad (15°: a skip to thousands of km).
-const MAX_EXIT_GAMMA: f64 = 0.26;
+/// LODPAD: the final phase reference's vertical L/D, as loaded for the lunar returns.
+pub const LODPAD: f64 = 0.18;
+/// COS15 = .965: L/DCMINR = LAD COS15, the 15° lateral reserve.
+const COS15: f64 = 0.965;
+/// LATSLOPE = 1/12TH: KLAT = LATSLOPE LAD / 2 = LAD/24, rad of crossrange per (V/VS)².
+const LATSLOPE: f64 = 1.0 / 12.0;
+/// LATBIAS = .00003 (× 4 for LATANG's scaling): 1.2e-4 rad, about 0.4 NM.
+const LATBIAS: f64 = 4.0 * 0.00003;
 
-/// A planned skip's reference is flown this much above the bank at which the planar
-/// reference starts to skip out, rad (0.5°): at the edge itself its range is unbounded.
-const SKIP_MARGIN: f64 = 0.5 * std::f64::consts::PI / 180.0;
+/// KA1 = 1.3, KA2 = .2 g, KALIM = 1.5 g: KAT = KA1 (LEQ/g)³ + KA2, at most KALIM.
+const KA1: f64 = 1.3;
+const KA2: f64 = 0.2 * GS;
+const KALIM: f64 = 1.5 * GS;
+/// KA3 = 90 ft/s², KA4 = 40 ft/s²: D0 = KA3 LEQ/g + KA4, the constant drag.
+const KA3: f64 = 90.0 * FT;
+const KA4: f64 = 40.0 * FT;
+/// VFINAL1 = 27,000 ft/s: an entry slower than this goes straight to the Kepler phase.
+const VFINAL1: f64 = 27_000.0 * FT;
+/// VFINAL = 26,600 ft/s and K44 = 19,749,550 ft/s (1/K44 = 2VS/19749550): lift down when
+/// V − VFINAL + K44 (ṙ/V)³ > 0.
+const VFINAL: f64 = 26_600.0 * FT;
+const K44: f64 = 19_749_550.0 * FT;
+/// VRCONT = 700 ft/s: HUNTEST starts when ṙ > −VRCONT.
+const VRCONT: f64 = 700.0 * FT;
+/// K1D: C16 = .01 per ft/s²; K2D: C17 = .001 per ft/s (the drag controllers' gains).
+const C16: f64 = 0.01 / FT;
+const C17: f64 = 0.001 / FT;
+/// C20 = 175 ft/s²: above it no lift down, and reversals roll over the top (LATSW = 0).
+const C20: f64 = 175.0 * FT;
+/// C21 = 140 ft/s²: above it in UPCONTRL no reversal this pass (NOSWITCH).
+const C21: f64 = 140.0 * FT;
 
-/// The final phase's correction meets its target when the predicted range error,
-/// R_togo − R_p, is within this, m (the case's status is judged at drogue deploy:
-/// [`super::canopy::verdict`]).
-const CONVERGED_M: f64 = 2_000.0;
+/// LEWD1 = .15, DLEWD0 = −.05: HUNTEST's first L/D and step.
+const LEWD1: f64 = 0.15;
+const DLEWD0: f64 = -0.05;
+/// NEARONE: the largest LEWD (1 less a bit).
+const NEARONE: f64 = 1.0 - 1.0 / (1u64 << 28) as f64;
+/// Q7F = 6 ft/s²: the drag at the exit (the Kepler phase begins below Q7).
+const Q7F: f64 = 6.0 * FT;
+/// Q7FKDMIN = 6.5 ft/s² (Q7F + KDMIN): the Kepler phase ends above it.
+const Q7F_KDMIN: f64 = 6.5 * FT;
+/// Q7MIN = KA4 = 40 ft/s²: FACTOR is updated above it.
+const Q7MIN: f64 = 40.0 * FT;
+/// C1 = 1.25 (2C1HS): the pull-out's drag factor.
+const C1: f64 = 1.25;
+/// VLMIN = 18,000 ft/s: an exit slower than this is flown by the final phase instead.
+const VLMIN: f64 = 18_000.0 * FT;
+/// VQUIT = 1,000 ft/s: below it the roll command is held (and V1 is lowered by it when the
+/// capsule flies lift down, V1LEAD).
+const VQUIT: f64 = 1_000.0 * FT;
+/// CHOOK = .25, CH1 = 1: the "hook" of the reference exit near circular speed.
+const CHOOK: f64 = 0.25;
+const CH1: f64 = 1.0;
+/// Q19 = .5: GAMMAL1's filter.
+const Q19: f64 = 0.5;
+/// Q21 = 500 NM, Q22 = −1,152 NM: ASP1 = Q2 + Q3 VL with Q2 = Q22 + Q21 LAD.
+const Q21: f64 = 500.0 * NM;
+const Q22: f64 = -1_152.0 * NM;
+/// Q3 = .07 NM per ft/s.
+const Q3: f64 = 0.07 * NM / FT;
+/// Q5 = .3 23500 NM per rad, Q6 = .0349 rad (2°): ASP3 = Q5 (Q6 − GAMMAL).
+const Q5: f64 = 0.3 * 23_500.0 * NM;
+const Q6: f64 = 0.0349;
+/// 25NM: HUNTEST's range tolerance.
+const HUNT_TOL: f64 = 25.0 * NM;
+/// C18 = 500 ft/s: UPCONTRL hands over to the final phase when descending with V < VL + C18.
+const C18: f64 = 500.0 * FT;
+/// 1/KB1 = 1/3.4, −1/KB2 = −1/(.0034 2VS): UPCONTRL's gains (KB2 per ft/s).
+const KB1: f64 = 3.4;
+const KB2: f64 = 0.0034 / FT;
+/// POINT1 = .1: UPCONTRL's gain above |ΔL/D| = .1 is a tenth of that below.
+const POINT1: f64 = 0.1;
+/// GMAX/2 = .16 (× 25 g): GMAX = 8 g.
+const GMAX: f64 = 8.0 * GS;
+/// K3: the final phase's overcontrol gain (the listing's SL 5 on its scalings).
+const K3: f64 = 4.0;
+/// HUNTEST passes within one cycle (the flight program iterated in a background job while
+/// the roll command was held, SIDETRAK).
+const HUNT_PASSES: usize = 10;
 
-/// Rows of the velocity table.
-pub const REFERENCE_ROWS: usize = 256;
+/// The CM's reference table for the final phase (VREFER…), 13 points, as in the listing.
+/// VREFER: V/(2VS).
+const VREFER: [f64; 13] = [
+    0.019288, 0.040809, 0.076107, 0.122156, 0.165546, 0.196012, 0.271945, 0.309533, 0.356222,
+    0.404192, 0.448067, 0.456023, 0.67918,
+];
+/// DRANGE/DA, F1, scaled DRDA/(2700/805) (NM per ft/s²).
+const DRDA: [f64; 13] = [
+    -0.010337, -0.016550, -0.026935, -0.042039, -0.058974, -0.070721, -0.098538, -0.107482,
+    -0.147762, -0.193289, -0.602557, -0.99999, -0.99999,
+];
+/// −DRANGE/DRDOT, −F2, scaled (2VS/(8 2700)) DR/DRDOT, the listing's values B-3.
+const DRDRDOT: [f64; 13] = [
+    -0.0478599, -0.0683663, -0.1343468, -0.2759846, -0.4731437, -0.6472087, -1.171693, -1.466382,
+    -1.905171, -2.547990, -4.151220, -5.813617, -5.813617,
+];
+/// RDOTREF, scaled 8 RDT/2VS, the listing's values B3.
+const RDOTREF: [f64; 13] = [
+    -0.0134001,
+    -0.013947,
+    -0.013462,
+    -0.011813,
+    -0.0095631,
+    -0.00806946,
+    -0.006828,
+    -0.00806946,
+    -0.0109791,
+    -0.0151498,
+    -0.0179817,
+    -0.0159061,
+    -0.0159061,
+];
+/// RTOGO/2700 (NM).
+const RTOGO: [f64; 13] = [
+    0.0008067,
+    0.0032963,
+    0.0081852,
+    0.017148,
+    0.027926,
+    0.037,
+    0.063296,
+    0.077889,
+    0.098815,
+    0.127519,
+    0.186963,
+    0.238148,
+    0.294185185,
+];
+/// −AREF/805 (ft/s²): the reference drag DREFR.
+const AREF: [f64; 13] = [
+    -0.051099, -0.074534, -0.101242, -0.116646, -0.122360, -0.127081, -0.147453, -0.155528,
+    -0.149565, -0.118509, -0.034907, -0.007950, -0.007950,
+];
+/// DRANGE/D L/D, F3, scaled Y/2700 (NM).
+const DRDLD: [f64; 13] = [
+    0.004491, 0.008081, 0.016030, 0.035815, 0.069422, 0.104519, 0.122, 0.172407, 0.252852,
+    0.363148, 0.512963, 0.558519, 0.558519,
+];
 
-/// Integration step of the reference and its adjoint, s.
-const STEP_S: f64 = 0.25;
-
-/// A reference flight longer than this has left, s.
-const MAX_FLIGHT_S: f64 = 4_000.0;
-
-/// One row of the reference table: the reference at a velocity.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
-pub struct ReferenceRow {
+/// One point of the reference table, in SI units and radians of range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferencePoint {
     pub velocity_m_s: f64,
-    pub time_s: f64,
-    pub altitude_m: f64,
-    /// Range to go from here to the end of the reference (the mains' deploy), m.
-    pub range_to_go_m: f64,
-    pub drag_m_s2: f64,
+    /// ∂R/∂D, rad per m/s².
+    pub f1: f64,
+    /// ∂R/∂ṙ, rad per m/s.
+    pub f2: f64,
     pub altitude_rate_m_s: f64,
-    /// ∂R/∂D, m per m/s² (negative: more drag, less range).
-    pub f1_m_per_m_s2: f64,
-    /// ∂R/∂ṙ, m per m/s.
-    pub f2_m_per_m_s: f64,
-    /// ∂R/∂(L/D), m: the range a unit of vertical L/D held from here on would add.
-    pub f3_m: f64,
+    /// Range to go, rad.
+    pub range_to_go_rad: f64,
+    pub drag_m_s2: f64,
+    /// ∂R/∂(L/D), rad.
+    pub f3: f64,
 }
 
-/// Why no reference could be computed.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum ReferenceError {
-    #[error("the planar reference skips out even at full lift down: nothing lands")]
-    NothingLands,
-    #[error("the reference flight gave no finite state")]
-    NotFinite,
-}
-
-/// The reference trajectory of one (vehicle, nominal entry, target range), with its
-/// sensitivities, tabulated against velocity.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct ApolloReference {
-    /// The reference's constant bank, rad, and its vertical L/D = (L/D) cos σ_ref.
-    pub bank_rad: f64,
-    pub lift_drag_ref: f64,
-    /// The range the law is built for (entry interface to target), and the reference's own
-    /// (they differ when the target is out of the direct references' reach), m.
-    pub target_range_m: f64,
-    pub reference_range_m: f64,
-    /// The target is beyond the longest direct reference: the law plans a skip (upcontrol).
-    pub skip: bool,
-    /// Rows at evenly spaced velocities, ascending.
-    pub rows: Vec<ReferenceRow>,
-}
-
-/// The planar equations of the reference: x = [h, V, γ, θ] (θ the range angle), vertical
-/// lift-to-drag ratio `lod`, ballistic coefficient `beta`; the kernel's Eqs. 7–8 with the
-/// Earth's rotation terms at the entry's latitude and heading, held (exact for an equatorial
-/// entry, whose great circle keeps both). The Coriolis term alone is 16 % of gravity's on γ̇
-/// at 11 km/s due east: a reference without it would be 500 km long at 3,000 km.
-struct Planar<'a, D> {
-    air: &'a D,
-    mu: f64,
-    re: f64,
-    beta: f64,
-    lod: f64,
-    /// ω, and cos φ, sin φ, cos ψ, sin ψ at the entry.
-    w: f64,
-    cf: f64,
-    sf: f64,
-    cp: f64,
-    sp: f64,
-}
-
-type X = [f64; 4];
-
-impl<D: DensityModel> Planar<'_, D> {
-    fn drag(&self, h: f64, v: f64) -> f64 {
-        0.5 * self.air.density(h) * v * v / self.beta
-    }
-
-    /// ∂ρ/∂h by a central difference over ±5 m (the table's own resolution is coarser).
-    fn drag_h(&self, h: f64, v: f64) -> f64 {
-        let d = 5.0;
-        (self.drag(h + d, v) - self.drag(h - d, v)) / (2.0 * d)
-    }
-
-    fn f(&self, x: &X) -> X {
-        let [h, v, g_, _] = *x;
-        let r = self.re + h;
-        let g = self.mu / (r * r);
-        let d = self.drag(h, v);
-        let (s, c) = g_.sin_cos();
-        let (cf, sf, sp) = (self.cf, self.sf, self.sp);
-        let wwr = self.w * self.w * r;
-        [
-            v * s,
-            -d - g * s + wwr * cf * (s * cf - c * sf * sp),
-            (self.lod * d - (g - v * v / r) * c) / v
-                + 2.0 * self.w * cf * self.cp
-                + wwr / v * cf * (c * cf + s * sf * sp),
-            v * c / r,
-        ]
-    }
-
-    /// A = ∂f/∂x.
-    fn jacobian(&self, x: &X) -> [X; 4] {
-        let [h, v, g_, _] = *x;
-        let r = self.re + h;
-        let g = self.mu / (r * r);
-        let g_h = -2.0 * g / r;
-        let d = self.drag(h, v);
-        let d_h = self.drag_h(h, v);
-        let d_v = 2.0 * d / v;
-        let (s, c) = g_.sin_cos();
-        let (cf, sf, sp) = (self.cf, self.sf, self.sp);
-        let ww = self.w * self.w;
-        // The rotation terms' parts: ω² r cos φ · (a along V̇, b along γ̇ · V).
-        let a = cf * (s * cf - c * sf * sp);
-        let b = cf * (c * cf + s * sf * sp);
-        let b_g = cf * (-s * cf + c * sf * sp);
-        [
-            [0.0, s, v * c, 0.0],
-            [-d_h - g_h * s + ww * a, -d_v, -g * c + ww * r * b, 0.0],
-            [
-                self.lod * d_h / v - (g_h / v + v / (r * r)) * c + ww / v * b,
-                self.lod * d / (v * v) + (g / (v * v) + 1.0 / r) * c - ww * r / (v * v) * b,
-                (g / v - v / r) * s + ww * r / v * b_g,
-                0.0,
-            ],
-            [-v * c / (r * r), c / r, -v * s / r, 0.0],
-        ]
-    }
-
-    fn rk4(&self, x: &X, dt: f64) -> X {
-        let add = |a: &X, k: &X, s: f64| {
-            [
-                a[0] + s * k[0],
-                a[1] + s * k[1],
-                a[2] + s * k[2],
-                a[3] + s * k[3],
-            ]
+const fn reference_table() -> [ReferencePoint; 13] {
+    let mut t = [ReferencePoint {
+        velocity_m_s: 0.0,
+        f1: 0.0,
+        f2: 0.0,
+        altitude_rate_m_s: 0.0,
+        range_to_go_rad: 0.0,
+        drag_m_s2: 0.0,
+        f3: 0.0,
+    }; 13];
+    let mut i = 0;
+    while i < 13 {
+        t[i] = ReferencePoint {
+            velocity_m_s: VREFER[i] * TWO_VS,
+            f1: DRDA[i] * (2_700.0 / 805.0) * NM / FT,
+            // (2VS/(8 2700)) (−DR/DRDOT) = x/8: DR/DRDOT = −x 2700/2VS NM per ft/s.
+            f2: -DRDRDOT[i] * 2_700.0 * NM / (51_532.394_6 * FT),
+            altitude_rate_m_s: RDOTREF[i] * TWO_VS,
+            range_to_go_rad: RTOGO[i] * 2_700.0 * NM,
+            drag_m_s2: -AREF[i] * 805.0 * FT,
+            f3: DRDLD[i] * 2_700.0 * NM,
         };
-        let k1 = self.f(x);
-        let k2 = self.f(&add(x, &k1, 0.5 * dt));
-        let k3 = self.f(&add(x, &k2, 0.5 * dt));
-        let k4 = self.f(&add(x, &k3, dt));
-        std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+        i += 1;
     }
+    t
 }
 
-/// How a planar flight ended.
-enum Flown {
-    /// At the stop, with the samples (t, x) every step when kept.
-    Stopped {
-        x: X,
-        samples: Vec<(f64, X)>,
-    },
-    Escaped,
-}
+/// The CM's final phase reference, in SI units.
+pub const REFERENCE: [ReferencePoint; 13] = reference_table();
 
-/// The inputs of a reference, in SI units.
-#[derive(Clone, Copy, Debug)]
-pub struct ReferenceInputs<'a, D> {
-    pub vehicle: &'a EntryVehicle,
-    pub entry: &'a EntryInterface,
-    pub initial_bank_rad: f64,
-    pub target_range_m: f64,
-    pub activation_g: f64,
-    pub planet: Planet,
-    pub air: &'a D,
-}
-
-impl<D: DensityModel> ReferenceInputs<'_, D> {
-    fn planar(&self, lod: f64, extra_cd_area: f64) -> Planar<'_, D> {
-        let v = self.vehicle;
-        Planar {
-            air: self.air,
-            mu: self.planet.mu_m3_s2,
-            re: self.planet.radius_m,
-            beta: v.mass_kg / (v.c_d * v.reference_area_m2 + extra_cd_area),
-            lod,
-            w: self.planet.omega_rad_s,
-            cf: self.entry.latitude_rad.cos(),
-            sf: self.entry.latitude_rad.sin(),
-            cp: self.entry.heading_rad.cos(),
-            sp: self.entry.heading_rad.sin(),
-        }
+/// The reference at `v`, linear between the table's points (GRAD); beyond its last point the
+/// last interval is extended (the listing's top point, 35,000 ft/s, is there "for safety").
+pub fn reference_at(v: f64) -> ReferencePoint {
+    let t = &REFERENCE;
+    let mut j = 11;
+    while j > 0 && t[j].velocity_m_s > v {
+        j -= 1;
     }
-
-    fn lift_drag(&self) -> f64 {
-        (self.vehicle.c_l / self.vehicle.c_d).abs()
-    }
-
-    /// The planar flight from the entry interface: the initial bank to the activation load,
-    /// then the vertical L/D `lod`, to drogue deploy (Mach 1).
-    fn fly(&self, lod: f64, keep: bool) -> Result<Flown, ReferenceError> {
-        let e = self.entry;
-        let mut x: X = [e.altitude_m, e.velocity_m_s, e.gamma_rad, 0.0];
-        let hold = self.planar(self.lift_drag() * self.initial_bank_rad.cos(), 0.0);
-        let sys = self.planar(lod, 0.0);
-        let load = (1.0 + self.lift_drag().powi(2)).sqrt();
-        let activation = self.activation_g * G0_M_S2;
-        let mut active = false;
-        let mut samples = Vec::new();
-        let mut t = 0.0;
-        let top = e.altitude_m.max(1.0e5) + 1.0e4;
-        loop {
-            if keep && active {
-                samples.push((t, x));
-            }
-            let aero = hold.drag(x[0], x[1]) * load;
-            if active && aero < activation && x[2] > 0.0 {
-                // Out of the sensible atmosphere again: a skip, not a direct reference.
-                return Ok(Flown::Escaped);
-            }
-            active |= aero >= activation;
-            let next = if active {
-                sys.rk4(&x, STEP_S)
-            } else {
-                hold.rk4(&x, STEP_S)
-            };
-            if !next.iter().all(|v| v.is_finite()) {
-                return Err(ReferenceError::NotFinite);
-            }
-            let (_, a) = self.air.density_and_sound_speed(next[0]);
-            let deploy = self.vehicle.drogue.deploy_mach * a;
-            let stop = next[1] <= deploy;
-            if stop || next[0] <= 0.0 {
-                // The stop by linear interpolation in V (or h) within the step.
-                let (a0, a1) = if stop {
-                    (x[1] - deploy, next[1] - deploy)
-                } else {
-                    (x[0], next[0])
-                };
-                let w = (a0 / (a0 - a1)).clamp(0.0, 1.0);
-                let end: X = std::array::from_fn(|i| x[i] + w * (next[i] - x[i]));
-                if keep {
-                    samples.push((t + w * STEP_S, end));
-                }
-                return Ok(Flown::Stopped { x: end, samples });
-            }
-            x = next;
-            t += STEP_S;
-            if t > MAX_FLIGHT_S || x[0] > top {
-                return Ok(Flown::Escaped);
-            }
-        }
-    }
-
-    /// The range past Mach 1: under the drogues, no lift, to the mains' deploy Mach, m.
-    fn tail(&self, x: &X) -> f64 {
-        let sys = self.planar(0.0, self.vehicle.drogue.cd_area_m2);
-        let mut x = *x;
-        let theta0 = x[3];
-        let mut t = 0.0;
-        while x[0] > 0.0 && t < 2_000.0 {
-            let (_, a) = self.air.density_and_sound_speed(x[0]);
-            if x[1] <= self.vehicle.main.deploy_mach * a {
-                break;
-            }
-            x = sys.rk4(&x, STEP_S);
-            t += STEP_S;
-        }
-        (x[3] - theta0) * self.planet.radius_m
-    }
-
-    /// Range to drogue deploy plus the tail at vertical L/D `lod`; None when it skips out.
-    fn range(&self, lod: f64) -> Result<Option<f64>, ReferenceError> {
-        Ok(match self.fly(lod, false)? {
-            Flown::Stopped { x, .. } => Some(x[3] * self.planet.radius_m + self.tail(&x)),
-            Flown::Escaped => None,
-        })
-    }
-}
-
-impl ApolloReference {
-    /// Computes the reference for `inp` (see the module docs).
-    pub fn build<D: DensityModel>(inp: &ReferenceInputs<'_, D>) -> Result<Self, ReferenceError> {
-        use std::f64::consts::PI;
-        let ld = inp.lift_drag();
-        let lod = |sigma: f64| ld * sigma.cos();
-        if inp.range(lod(PI))?.is_none() {
-            return Err(ReferenceError::NothingLands);
-        }
-        // The smallest bank that does not skip out (bisection; 0 when lift up lands).
-        let skip_edge = if inp.range(lod(0.0))?.is_some() {
-            0.0
-        } else {
-            let (mut lo, mut hi) = (0.0, PI);
-            for _ in 0..30 {
-                let mid = 0.5 * (lo + hi);
-                if inp.range(lod(mid))?.is_some() {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            hi
-        };
-        let longest = if skip_edge > 0.0 {
-            (skip_edge + SKIP_MARGIN).min(PI)
-        } else {
-            0.0
-        };
-        let want = inp.target_range_m;
-        let range_at = |s: f64| -> Result<f64, ReferenceError> {
-            // Past the edge a bank can still skip (ranges are not quite monotone there):
-            // such a bank counts as longer than any target.
-            Ok(inp.range(lod(s))?.unwrap_or(f64::INFINITY))
-        };
-        let r_long = range_at(longest)?;
-        let r_short = range_at(PI)?;
-        // A skip is planned past the longest range that does not skip: the edge's. Below it
-        // the reference meets the target's range exactly.
-        let r_edge = if skip_edge > 0.0 {
-            range_at(skip_edge)?
-        } else {
-            r_long
-        };
-        let (sigma, skip) = if skip_edge > 0.0 && want > r_edge {
-            (longest, true)
-        } else if want <= r_short {
-            (PI, false)
-        } else if skip_edge == 0.0 && want >= r_long {
-            (0.0, false)
-        } else {
-            // The range falls as the bank grows: bisection to 1e-9 rad.
-            let (mut lo, mut hi) = (skip_edge, PI);
-            for _ in 0..40 {
-                let mid = 0.5 * (lo + hi);
-                if range_at(mid)? > want {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            (0.5 * (lo + hi), false)
-        };
-        Self::along(inp, sigma, skip)
-    }
-
-    /// The reference flown at the constant bank `sigma`, with its sensitivities.
-    fn along<D: DensityModel>(
-        inp: &ReferenceInputs<'_, D>,
-        sigma: f64,
-        skip: bool,
-    ) -> Result<Self, ReferenceError> {
-        let ld = inp.lift_drag();
-        let lod = ld * sigma.cos();
-        let Flown::Stopped { x: end, samples } = inp.fly(lod, true)? else {
-            return Err(ReferenceError::NothingLands);
-        };
-        let tail = inp.tail(&end);
-        let re = inp.planet.radius_m;
-        let sys = inp.planar(lod, 0.0);
-        // Adjoint, backwards from V = V_f: dJ = δθ + θ̇ δt_f with δV + V̇ δt_f = 0.
-        let fe = sys.f(&end);
-        let mut lam: X = [0.0, -fe[3] / fe[1], 0.0, 1.0];
-        let mut f3 = 0.0;
-        let rhs = |x: &X, l: &X| -> (X, f64) {
-            let a = sys.jacobian(x);
-            // dλ/dt = −Aᵀλ; dF3/dt = −λ_γ D / V (F3 grows backwards).
-            let dl = std::array::from_fn(|j| -(0..4).map(|i| a[i][j] * l[i]).sum::<f64>());
-            (dl, -l[2] * sys.drag(x[0], x[1]) / x[1])
-        };
-        // Per sample (time, state, λ, F3), from the end back.
-        let mut back: Vec<(f64, X, X, f64)> = Vec::with_capacity(samples.len());
-        back.push((samples.last().map_or(0.0, |s| s.0), end, lam, f3));
-        for w in samples.windows(2).rev() {
-            let ((t0, x0), (t1, x1)) = (w[0], w[1]);
-            let dt = t0 - t1; // negative
-            let mid: X = std::array::from_fn(|i| 0.5 * (x0[i] + x1[i]));
-            let add = |l: &X, k: &X, s: f64| -> X { std::array::from_fn(|i| l[i] + s * k[i]) };
-            let (k1, q1) = rhs(&x1, &lam);
-            let (k2, q2) = rhs(&mid, &add(&lam, &k1, 0.5 * dt));
-            let (k3, q3) = rhs(&mid, &add(&lam, &k2, 0.5 * dt));
-            let (k4, q4) = rhs(&x0, &add(&lam, &k3, dt));
-            lam = std::array::from_fn(|i| {
-                lam[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            });
-            f3 += dt / 6.0 * (q1 + 2.0 * q2 + 2.0 * q3 + q4);
-            back.push((t0, x0, lam, f3));
-            if !lam.iter().all(|v| v.is_finite()) {
-                return Err(ReferenceError::NotFinite);
-            }
-        }
-        back.reverse();
-        // The table from the velocity peak on (V falls monotonically after it).
-        let peak = back
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1 .1[1].total_cmp(&b.1 .1[1]))
-            .map_or(0, |(i, _)| i);
-        let theta_end = end[3];
-        let mut pts: Vec<ReferenceRow> = Vec::new();
-        for (t, x, l, f3) in &back[peak..] {
-            let (h, v, g) = (x[0], x[1], x[2]);
-            if pts.last().is_some_and(|p| v >= p.velocity_m_s) {
-                continue;
-            }
-            pts.push(ReferenceRow {
-                velocity_m_s: v,
-                time_s: *t,
-                altitude_m: h,
-                range_to_go_m: (theta_end - x[3]) * re + tail,
-                drag_m_s2: sys.drag(h, v),
-                altitude_rate_m_s: v * g.sin(),
-                f1_m_per_m_s2: l[0] * re / sys.drag_h(h, v),
-                f2_m_per_m_s: l[2] * re / (v * g.cos()),
-                f3_m: f3 * re,
-            });
-        }
-        if pts.len() < 2 {
-            return Err(ReferenceError::NotFinite);
-        }
-        pts.reverse(); // ascending in V
-        let (v0, v1) = (pts[0].velocity_m_s, pts[pts.len() - 1].velocity_m_s);
-        let mut j = 0;
-        let rows = (0..REFERENCE_ROWS)
-            .map(|k| {
-                let v = v0 + (v1 - v0) * k as f64 / (REFERENCE_ROWS - 1) as f64;
-                while j + 2 < pts.len() && pts[j + 1].velocity_m_s < v {
-                    j += 1;
-                }
-                lerp_row(&pts[j], &pts[j + 1], v)
-            })
-            .collect();
-        Ok(Self {
-            bank_rad: sigma,
-            lift_drag_ref: lod,
-            target_range_m: inp.target_range_m,
-            reference_range_m: theta_end * re + tail,
-            skip,
-            rows,
-        })
-    }
-
-    /// The reference at velocity `v` (held at the table's ends).
-    pub fn at(&self, v: f64) -> ReferenceRow {
-        let n = self.rows.len();
-        let (v0, v1) = (self.rows[0].velocity_m_s, self.rows[n - 1].velocity_m_s);
-        if v <= v0 {
-            return self.rows[0];
-        }
-        if v >= v1 {
-            return self.rows[n - 1];
-        }
-        let u = (v - v0) / (v1 - v0) * (n - 1) as f64;
-        let i = (u as usize).min(n - 2);
-        lerp_row(&self.rows[i], &self.rows[i + 1], v)
-    }
-
-    /// The top of the table: the reference's velocity peak, m/s.
-    pub fn top_speed(&self) -> f64 {
-        self.rows[self.rows.len() - 1].velocity_m_s
-    }
-}
-
-fn lerp_row(a: &ReferenceRow, b: &ReferenceRow, v: f64) -> ReferenceRow {
-    let w = ((v - a.velocity_m_s) / (b.velocity_m_s - a.velocity_m_s)).clamp(0.0, 1.0);
-    let l = |p: f64, q: f64| p + w * (q - p);
-    ReferenceRow {
+    let (a, b) = (&t[j], &t[j + 1]);
+    let g = (v - a.velocity_m_s) / (b.velocity_m_s - a.velocity_m_s);
+    let l = |p: f64, q: f64| p + g * (q - p);
+    ReferencePoint {
         velocity_m_s: v,
-        time_s: l(a.time_s, b.time_s),
-        altitude_m: l(a.altitude_m, b.altitude_m),
-        range_to_go_m: l(a.range_to_go_m, b.range_to_go_m),
-        drag_m_s2: l(a.drag_m_s2, b.drag_m_s2),
+        f1: l(a.f1, b.f1),
+        f2: l(a.f2, b.f2),
         altitude_rate_m_s: l(a.altitude_rate_m_s, b.altitude_rate_m_s),
-        f1_m_per_m_s2: l(a.f1_m_per_m_s2, b.f1_m_per_m_s2),
-        f2_m_per_m_s: l(a.f2_m_per_m_s, b.f2_m_per_m_s),
-        f3_m: l(a.f3_m, b.f3_m),
+        range_to_go_rad: l(a.range_to_go_rad, b.range_to_go_rad),
+        drag_m_s2: l(a.drag_m_s2, b.drag_m_s2),
+        f3: l(a.f3, b.f3),
     }
 }
 
-/// The range angle of a vacuum arc leaving radius `r` at speed `v` and flight-path angle
-/// `gamma` and coming back to the same radius: Φ = 2 atan(ν sin γ cos γ / (1 − ν cos² γ)),
-/// ν = v² r / μ (a conic's symmetric arc); π past escape.
-pub fn kepler_range_angle(v: f64, r: f64, gamma: f64, mu: f64) -> f64 {
-    let nu = v * v * r / mu;
-    let (s, c) = gamma.sin_cos();
-    let phi = 2.0 * (nu * s * c).atan2(1.0 - nu * c * c);
-    if phi < 0.0 {
-        std::f64::consts::PI
-    } else {
-        phi
-    }
-}
-
-/// The flight time of that arc, s, by Kepler's equation on its ellipse (infinite past escape).
-pub fn kepler_arc_time(v: f64, r: f64, gamma: f64, mu: f64) -> f64 {
-    use std::f64::consts::PI;
-    let a = 1.0 / (2.0 / r - v * v / mu);
-    if a.is_nan() || a <= 0.0 {
-        return f64::INFINITY;
-    }
-    let h = r * v * gamma.cos();
-    let p = h * h / mu;
-    let e = (1.0 - p / a).max(0.0).sqrt();
-    let mean_motion = (mu / a.powi(3)).sqrt();
-    if e < 1e-12 {
-        return kepler_range_angle(v, r, gamma, mu) / mean_motion;
-    }
-    // The exit's true anomaly f (climbing: 0 < f < π); the arc runs from f to 2π − f.
-    let f = ((p / r - 1.0) / e).clamp(-1.0, 1.0).acos();
-    let ecc = 2.0 * (((1.0 - e) / (1.0 + e)).sqrt() * (0.5 * f).tan()).atan();
-    let m = ecc - e * ecc.sin();
-    2.0 * (PI - m) / mean_motion
-}
-
-/// The phases of the law.
+/// The program's phases (the listing's GOTOADDR), with their major modes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Phase {
-    /// Before the activation load: the initial bank is held.
-    Hold,
-    /// From activation to the velocity peak: the reference bank.
-    Initial,
-    /// Reference tracking.
-    Final,
-    /// A planned skip, after the pull-out: γ steered to the exit angle.
+pub enum Mode {
+    /// P63/P64 INITROLL: the entry bank, the capture test, constant drag.
+    InitRoll,
+    /// P64 HUNTEST: the range prediction of an upcontrol.
+    Huntest,
+    /// P65 UPCONTRL.
     Upcontrol,
-    /// A skip's vacuum arc: the command is held.
+    /// P66 KEP2: the ballistic (Kepler) phase.
     Kepler,
-    /// Below the end speed: the reference's bank is flown, its sign from the lateral logic.
-    Done,
+    /// P67 PREDICT3: the final phase.
+    Final,
+    /// Below VQUIT: the roll command is held.
+    SteerOff,
 }
 
-/// The Apollo law, flying one case on a shared reference.
+impl Mode {
+    fn bit(self) -> u8 {
+        1 << self as u8
+    }
+}
+
+/// What a HUNTEST pass ended with.
+enum Hunt {
+    /// The pass chose a phase and its command.
+    Done,
+    /// A new LEWD: the prediction is made again (SIDETRAK).
+    Again,
+}
+
+fn sign(x: f64) -> f64 {
+    if x < 0.0 {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
+type Vec3 = [f64; 3];
+
+fn dot(a: Vec3, b: Vec3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: Vec3, b: Vec3) -> Vec3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn unit(a: Vec3) -> Vec3 {
+    let n = dot(a, a).sqrt();
+    [a[0] / n, a[1] / n, a[2] / n]
+}
+
+/// KAT = KA1 (LEQ/g)³ + KA2, at most KALIM: the drag at which constant drag begins, for the
+/// equilibrium glide's net centrifugal acceleration `leq` (V²/r − g, as GS ((V/VS)² − 1)).
+fn kat(leq: f64) -> f64 {
+    (KA1 * (leq / GS).powi(3) * GS + KA2).min(KALIM)
+}
+
+/// The capture test at 0.05 g: lift down when V − VFINAL + K44 (ṙ/V)³ > 0 (a shallow entry,
+/// held in the atmosphere), else lift up.
+fn captures_lift_down(v: f64, rdot: f64) -> bool {
+    v - VFINAL + K44 * (rdot / v).powi(3) > 0.0
+}
+
+/// ASKEP: the range angle of the vacuum arc from an exit at `vbars` = (V/VS)² and flight-path
+/// angle `gammal` back to the exit's radius, 2 asin(VBARS cos γ sin γ / E) with the listing's
+/// cos γ = 1 − γ²/2, sin γ = γ and the conic's eccentricity E.
+fn askep(vbars: f64, gammal: f64) -> f64 {
+    let cosg = 1.0 - gammal * gammal / 2.0;
+    let e = (1.0 + (vbars - 2.0) * cosg * cosg * vbars).sqrt();
+    2.0 * (vbars * cosg * gammal / e).clamp(-1.0, 1.0).asin()
+}
+
+/// The roll DAP's command for the vehicle, whose bank is `now` (its law-frame equivalent
+/// `law_now`, in (−π, π]), to reach the law's `cmd`: the shortest way, or over the top
+/// (through lift up, the law's 0) when `shortest` is false (LATSW cleared by guidance).
+fn dap_command(now: f64, law_now: f64, cmd: f64, shortest: bool) -> f64 {
+    let delta = if shortest {
+        wrap_pi(cmd - law_now)
+    } else {
+        cmd - law_now
+    };
+    now + delta
+}
+
+/// The flown law, flying one case.
 pub struct Apollo<'a, D: DensityModel> {
-    pub settings: GuidanceSettings,
     pub target: Target,
-    reference: &'a ApolloReference,
     vehicle: EntryVehicle,
     planet: Planet,
     air: &'a D,
+    /// The vehicle's bank minus the law's: π for a negative-lift trim, else 0.
     roll: f64,
-    lateral: Lateral,
-    command: f64,
-    peak_speed: f64,
-    /// A skip has been flown (one is planned at most).
-    skipped: bool,
-    /// R_togo − R_p of the last final-phase cycle, m.
-    range_error_m: f64,
+    /// Pad loads and what STARTENT derives from them.
+    lad: f64,
+    lod: f64,
+    klat: f64,
+    ld_cminr: f64,
+    q2: f64,
+    /// GMAX, m/s² (infinite: no limiter).
+    gmax: f64,
+    /// The entry bank (HEADSUP), in the law's frame.
+    initial_bank: f64,
+    mode: Mode,
+    flown: u8,
+    started: bool,
+    // The listing's switches.
+    inrlsw: bool,
+    g05sw: bool,
+    gonepast: bool,
+    goneby: bool,
+    relvelsw: bool,
+    egsw: bool,
+    hind: bool,
+    noswitch: bool,
+    latsw: bool,
+    // TARGETNG.
+    v: f64,
+    vsq: f64,
+    leq: f64,
+    rdot: f64,
+    d: f64,
+    latang: f64,
+    thetah: f64,
+    ld_calc: f64,
+    // INITROLL and the controllers.
+    l_d: f64,
+    kat: f64,
+    d0: f64,
+    // HUNTEST and UPCONTRL.
+    lewd: f64,
+    dlewd: f64,
+    diffold: f64,
+    q7: f64,
+    a0: f64,
+    a1: f64,
+    v1: f64,
+    vl: f64,
+    alp: f64,
+    fact1: f64,
+    fact2: f64,
+    vs1: f64,
+    dvl: f64,
+    dhook: f64,
+    ahookdv: f64,
+    gammal1: f64,
+    factor: f64,
+    // The final phase's last range error (PREDANG − THETAH), rad.
+    dnrngerr: f64,
+    // LIMITL/D.
+    k2roll: f64,
+    rollc: f64,
+    reversals: u32,
     last_run: f64,
-    load_limit_m_s2: f64,
-    pub phase: Phase,
-    /// What the last cycle's correction found, and the miss predicted at drogue deploy (m).
     correction: Correction,
     check_m: Option<f64>,
 }
 
 impl<'a, D: DensityModel> Apollo<'a, D> {
-    /// The law for the nominal `vehicle` in the nominal atmosphere `air`, on `reference`,
-    /// starting from the bank `initial_bank_rad`.
+    /// The law for the nominal `vehicle` (LAD is its L/D), entering with the bank
+    /// `initial_bank_rad`; `air` is the onboard atmosphere of the end-of-guidance check.
     pub fn new(
-        settings: GuidanceSettings,
         target: Target,
-        reference: &'a ApolloReference,
         mut vehicle: EntryVehicle,
         planet: Planet,
         air: &'a D,
         initial_bank_rad: f64,
     ) -> Self {
-        let roll = lift_frame(&mut vehicle);
-        let bank = super::geo::wrap_pi(initial_bank_rad - roll);
+        // A negative-lift trim is steered in the frame of its lift vector (0: lift up).
+        let roll = if vehicle.c_l < 0.0 { PI } else { 0.0 };
+        vehicle.c_l = vehicle.c_l.abs();
+        let lad = vehicle.c_l / vehicle.c_d;
+        let initial_bank = wrap_pi(initial_bank_rad - roll);
         Self {
-            settings,
             target,
-            reference,
             vehicle,
             planet,
             air,
             roll,
-            lateral: Lateral::new(bank, Corridor::Quadratic),
-            command: bank,
-            peak_speed: 0.0,
-            skipped: false,
-            range_error_m: f64::INFINITY,
+            lad,
+            lod: LODPAD,
+            klat: LATSLOPE * lad / 2.0,
+            ld_cminr: lad * COS15,
+            q2: Q22 + Q21 * lad,
+            gmax: GMAX,
+            initial_bank,
+            mode: Mode::InitRoll,
+            flown: 0,
+            started: false,
+            inrlsw: false,
+            g05sw: false,
+            gonepast: true,
+            goneby: false,
+            relvelsw: false,
+            egsw: false,
+            hind: false,
+            noswitch: false,
+            latsw: true,
+            v: 0.0,
+            vsq: 0.0,
+            leq: 0.0,
+            rdot: 0.0,
+            d: 0.0,
+            latang: 0.0,
+            thetah: 0.0,
+            ld_calc: f64::NAN,
+            l_d: lad * initial_bank.cos(),
+            kat: 0.0,
+            d0: 0.0,
+            lewd: LEWD1,
+            dlewd: DLEWD0,
+            diffold: 0.0,
+            q7: Q7F,
+            a0: 0.0,
+            a1: 0.0,
+            v1: 0.0,
+            vl: 0.0,
+            alp: 0.0,
+            fact1: 0.0,
+            fact2: 0.0,
+            vs1: 0.0,
+            dvl: 0.0,
+            dhook: 0.0,
+            ahookdv: 0.0,
+            gammal1: 0.0,
+            factor: NEARONE,
+            dnrngerr: f64::NAN,
+            k2roll: 1.0,
+            rollc: initial_bank,
+            reversals: 0,
             last_run: f64::NEG_INFINITY,
-            load_limit_m_s2: f64::INFINITY,
-            phase: Phase::Hold,
             correction: Correction::None,
             check_m: None,
         }
     }
 
-    /// The law with its load limiter holding `g_limit_g` times `g_limiter_fraction`.
-    pub fn with_load_limit(mut self, g_limit_g: f64) -> Self {
-        self.load_limit_m_s2 = load_limit_m_s2(&self.settings, g_limit_g);
+    /// The law with its G limiter at GMAX = 8 g, or at `g_limiter_fraction` of the campaign's
+    /// g limit where that is lower; no limiter when the share is 0.
+    pub fn with_load_limit(mut self, settings: &GuidanceSettings, g_limit_g: f64) -> Self {
+        let share = settings.g_limiter_fraction;
+        self.gmax = if share <= 0.0 {
+            f64::INFINITY
+        } else if g_limit_g.is_finite() {
+            GMAX.min(share * g_limit_g * G0_M_S2)
+        } else {
+            GMAX
+        };
         self
     }
 
     pub fn bank_reversals(&self) -> u32 {
-        self.lateral.reversals
+        self.reversals
     }
 
     /// How the law ended (see [`GuidanceStatus`]).
@@ -668,217 +555,490 @@ impl<'a, D: DensityModel> Apollo<'a, D> {
         verdict(self.correction, self.check_m)
     }
 
-    fn lift_drag(&self) -> f64 {
-        self.vehicle.c_l / self.vehicle.c_d
+    /// The present phase.
+    pub fn mode(&self) -> Mode {
+        self.mode
     }
 
-    /// g − V²/r: what lift must hold against in level flight, m/s².
-    fn net_gravity(&self, y: &EntryState) -> f64 {
-        let r = self.planet.radius_m + y[H];
-        self.planet.mu_m3_s2 / (r * r) - y[V] * y[V] / r
+    /// Whether the law has flown phase `m`.
+    pub fn flew(&self, m: Mode) -> bool {
+        self.flown & m.bit() != 0
     }
 
-    /// The final phase's vertical L/D (Moseley): the reference's plus the overcontrolled
-    /// correction of the predicted range error.
-    fn final_phase(&mut self, y: &EntryState, drag: f64, range_to_go: f64) -> f64 {
-        let r = self.reference.at(y[V]);
-        let rdot = y[V] * y[GAMMA].sin();
-        let predicted = r.range_to_go_m
-            + r.f1_m_per_m_s2 * (drag - r.drag_m_s2)
-            + r.f2_m_per_m_s * (rdot - r.altitude_rate_m_s);
-        self.range_error_m = range_to_go - predicted;
-        if r.f3_m <= 0.0 {
-            return self.reference.lift_drag_ref;
-        }
-        self.reference.lift_drag_ref + OVERCONTROL_GAIN * self.range_error_m / r.f3_m
+    /// The sensed L/D of the last cycle above 0.05 g (L/DCALC; NaN before).
+    pub fn sensed_lift_drag(&self) -> f64 {
+        self.ld_calc
     }
 
-    /// Upcontrol: the exit angle whose Kepler arc plus the reference's range from this
-    /// speed reaches the target, and the vertical L/D that turns γ to it; None when no skip
-    /// is needed any more (the direct range reaches). Above circular speed a skip would go
-    /// round the Earth: the flight is held level (γ* = 0) until drag has brought the speed
-    /// below it, as Apollo's constant-drag phase before its upcontrol.
-    fn upcontrol(&self, y: &EntryState, drag: f64, range_to_go: f64) -> Option<f64> {
-        let r = self.planet.radius_m + y[H];
-        let mu = self.planet.mu_m3_s2;
-        let direct = self.reference.at(y[V]).range_to_go_m;
-        if direct >= range_to_go {
-            return None;
-        }
-        // Drag keeps slowing the capsule on its way out: climbing at ṙ through air of scale
-        // height H it loses about D H / ṙ more (Apollo's exit-velocity prediction plays this
-        // part). The arc is flown at the exit speed, and so is the direct range after it.
-        let scale = self.scale_height(y[H]);
-        let w = self.planet.omega_rad_s;
+    /// The final phase's last predicted range error (DNRNGERR), rad (positive: long; NaN
+    /// before the final phase).
+    pub fn range_error_rad(&self) -> f64 {
+        self.dnrngerr
+    }
+
+    /// Position and velocity (inertial, or Earth-relative once RELVELSW is set) in the
+    /// Earth-fixed axes of the present instant.
+    fn vectors(&self, y: &EntryState) -> (Vec3, Vec3) {
+        let (sf, cf) = y[LAT].sin_cos();
+        let (sl, cl) = y[LON].sin_cos();
+        let (sg, cg) = y[GAMMA].sin_cos();
         let (sp, cp) = y[PSI].sin_cos();
-        let cf = y[LAT].cos();
-        // The arc is a conic in the inertial frame: the Earth-relative speed plus the
-        // ground's eastward ω r cos φ (at 7 km/s due east, 470 m/s: the arc twice as long),
-        // and the ground turns under it for the arc's flight time.
-        let inertial = |v: f64, g: f64| {
-            let (sg, cg) = g.sin_cos();
-            let east = v * cg * cp + w * r * cf;
-            let north = v * cg * sp;
-            let up = v * sg;
-            let speed = (east * east + north * north + up * up).sqrt();
-            (speed, (up / speed).asin(), north.atan2(east))
-        };
-        let reach = |g: f64| {
-            let loss = drag * scale / (y[V] * g.sin()).max(1.0);
-            let v_exit = (y[V] - loss).max(0.5 * y[V]);
-            let (vi, gi, heading) = inertial(v_exit, g);
-            let arc = kepler_range_angle(vi, r, gi, mu)
-                - w * kepler_arc_time(vi, r, gi, mu) * cf * heading.cos();
-            arc.max(0.0) * self.planet.radius_m + self.reference.at(v_exit).range_to_go_m
-        };
-        let (v_now, _, _) = inertial(y[V], y[GAMMA]);
-        let want = if v_now * v_now * r >= mu {
+        let up = [cf * cl, cf * sl, sf];
+        let east = [-sl, cl, 0.0];
+        let north = [-sf * cl, -sf * sl, cf];
+        let ground = if self.relvelsw {
             0.0
-        } else if reach(MAX_EXIT_GAMMA) <= range_to_go {
-            MAX_EXIT_GAMMA
         } else {
-            // The arc grows with γ below circular speed (up to 45°).
-            let (mut lo, mut hi) = (0.0, MAX_EXIT_GAMMA);
-            for _ in 0..30 {
-                let mid = 0.5 * (lo + hi);
-                if reach(mid) < range_to_go {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            0.5 * (lo + hi)
+            self.planet.omega_rad_s * (self.planet.radius_m + y[H]) * cf
         };
-        let gamma_rate = (want - y[GAMMA]) / UPCONTROL_TAU_S;
-        Some((y[V] * gamma_rate + self.net_gravity(y) * y[GAMMA].cos()) / drag.max(1e-3))
+        let (ve, vn, vu) = (y[V] * cg * cp + ground, y[V] * cg * sp, y[V] * sg);
+        let v = std::array::from_fn(|i| ve * east[i] + vn * north[i] + vu * up[i]);
+        (up, v)
     }
 
-    /// The onboard atmosphere's density scale height at `h`, m.
-    fn scale_height(&self, h: f64) -> f64 {
-        let (r0, r1) = (self.air.density(h - 50.0), self.air.density(h + 50.0));
-        if r1 > 0.0 && r0 > r1 {
-            100.0 / (r0 / r1).ln()
+    /// The target vector at the end of a flight `t_go` long, in today's Earth-fixed axes
+    /// (EARROT: the Earth turns it east meanwhile).
+    fn target_vector(&self, t_go: f64) -> Vec3 {
+        let (sf, cf) = self.target.latitude_rad.sin_cos();
+        let lon = self.target.longitude_rad + self.planet.omega_rad_s * t_go;
+        [cf * lon.cos(), cf * lon.sin(), sf]
+    }
+
+    /// TARGETNG with the sensed load `sensed`.
+    fn targeting(&mut self, y: &EntryState, sensed: Sensed) {
+        let (r, vel) = self.vectors(y);
+        self.v = dot(vel, vel).sqrt();
+        self.vsq = (self.v / VSAT).powi(2);
+        self.leq = (self.vsq - 1.0) * GS;
+        self.rdot = dot(vel, r);
+        // The accelerometers' average over the cycle extrapolated to its end (GETETA) is the
+        // load now.
+        self.d = sensed.drag_m_s2.hypot(sensed.lift_m_s2);
+        let uni = unit(cross(vel, r));
+        // The time to go: RE θ/V in the final phase (SUBETA), 1,000 s a radian before it,
+        // none with the relative velocity (the target is then taken where it is now).
+        let t_go = if self.relvelsw {
+            0.0
+        } else if self.egsw {
+            RE * self.thetah / self.v
         } else {
-            7_000.0
+            KTETA_S_PER_RAD * self.thetah
+        };
+        if self.egsw && self.v < VMIN {
+            self.relvelsw = true;
+        }
+        let rt = self.target_vector(t_go);
+        self.latang = dot(rt, uni);
+        let c = cross(rt, r);
+        self.goneby = dot(c, uni) < 0.0;
+        self.thetah = dot(c, c).sqrt().atan2(dot(rt, r));
+        self.g05sw = self.d >= G05;
+        if self.g05sw && sensed.drag_m_s2 > 0.0 {
+            self.ld_calc = sensed.lift_m_s2.abs() / sensed.drag_m_s2;
         }
     }
 
-    /// The load limiter's vertical L/D: enough lift to stop the descent where the load meets
-    /// the limit (see the module docs); None when the limiter has nothing to do.
-    fn limit(&self, y: &EntryState, load: f64, drag: f64) -> Option<f64> {
-        let rdot = y[V] * y[GAMMA].sin();
-        if !self.load_limit_m_s2.is_finite() || rdot >= 0.0 || drag <= 0.0 {
-            return None;
-        }
-        // Apollo's limiter looks at loads past half the limit: below, the fall it would arrest
-        // is the slow descent of the final phase, not a dip heading for a peak.
-        if load < 0.5 * self.load_limit_m_s2 {
-            return None;
-        }
-        let share = self.load_limit_m_s2 / load;
-        if share <= 1.0 {
-            return Some(self.lift_drag());
-        }
-        let scale = self.scale_height(y[H]);
-        // The drag peaks where the density's growth meets the speed's decay,
-        // −ṙ/H = 2D/V: at the limit, at a sink rate of 2 D_lim H / V. The lift needed brings
-        // ṙ there over the height left before the limit, H ln(D_lim / D).
-        let peak_rate = 2.0 * drag * share * scale / y[V];
-        if -rdot <= peak_rate {
-            return None;
-        }
-        let a_up = (rdot * rdot - peak_rate * peak_rate) / (2.0 * scale * share.ln());
-        Some((a_up + self.net_gravity(y)) / drag)
+    /// STARTENT: the first target vector (500 s ahead), and the side to bank to.
+    fn start(&mut self, y: &EntryState) {
+        self.started = true;
+        let (r, vel) = self.vectors(y);
+        let rt = self.target_vector(T_GO_INITIAL_S);
+        self.thetah = dot(rt, r).clamp(-1.0, 1.0).acos();
+        let latang = dot(rt, unit(cross(vel, r)));
+        // K2ROLL = −SGN(LATANG).
+        self.k2roll = if latang > 0.0 { -1.0 } else { 1.0 };
     }
 
-    /// One cycle in the law's frame (0°: lift up).
+    /// One cycle: the roll command in the law's frame (ROLLC, our sign).
     fn steer(&mut self, y: &EntryState, sensed: Sensed) -> f64 {
-        let load = sensed.drag_m_s2.hypot(sensed.lift_m_s2);
-        let drag = sensed.drag_m_s2;
-        let ld = self.lift_drag();
-        if ld.is_nan() || ld <= 1e-6 {
+        if !self.started {
+            self.start(y);
+        }
+        self.targeting(y, sensed);
+        if self.lad.is_nan() || self.lad <= 1e-6 {
             // No lift to steer with (α 0° on an axisymmetric capsule): the bank is held.
-            if load >= self.settings.activation_g * G0_M_S2 {
+            if self.g05sw {
                 self.correction = Correction::AtBound;
             }
-            return self.command;
+            return self.rollc;
         }
-        self.peak_speed = self.peak_speed.max(y[V]);
-        let range_to_go = central_angle(
-            y[LAT],
-            y[LON],
-            self.target.latitude_rad,
-            self.target.longitude_rad,
-        ) * self.planet.radius_m;
-        let falling = self.peak_speed - y[V] > 1.0 || y[V] < self.reference.top_speed();
-        self.phase = match self.phase {
-            Phase::Hold if load >= self.settings.activation_g * G0_M_S2 => Phase::Initial,
-            Phase::Initial if falling => Phase::Final,
-            Phase::Final if self.reference.skip && !self.skipped && y[GAMMA] > 0.0 => {
-                Phase::Upcontrol
-            }
-            Phase::Upcontrol if load < KEPLER_G * G0_M_S2 => {
-                self.skipped = true;
-                Phase::Kepler
-            }
-            Phase::Kepler if load > KEPLER_G * G0_M_S2 => Phase::Final,
-            p => p,
-        };
-        if y[V] < self.settings.end_speed_m_s && self.phase != Phase::Hold {
-            self.phase = Phase::Done;
+        match self.mode {
+            Mode::InitRoll => self.initroll(),
+            Mode::Huntest => self.huntest(),
+            Mode::Upcontrol => self.upcontrl(),
+            Mode::Kepler => self.kep2(),
+            Mode::Final => self.predict3(),
+            Mode::SteerOff => {}
         }
-        let lod = match self.phase {
-            Phase::Hold | Phase::Kepler => return self.command,
-            Phase::Done => {
-                // The sign still follows the crossrange.
-                self.lateral.update(&self.settings, &self.target, y);
-                // The reference's bank, which the predictions assumed for the rest of the
-                // flight (holding the last command instead lands 1 to 3 km long).
-                let m = (self.reference.lift_drag_ref / ld).clamp(-1.0, 1.0).acos();
-                self.command = self.lateral.sign * m;
-                return self.command;
+        self.flown |= self.mode.bit();
+        self.rollc
+    }
+
+    fn set_mode(&mut self, m: Mode) {
+        self.mode = m;
+        self.flown |= m.bit();
+    }
+
+    /// INITROLL.
+    fn initroll(&mut self) {
+        if !self.inrlsw {
+            if !self.g05sw {
+                // The entry bank, to 0.05 g.
+                self.rollc = self.initial_bank;
+                return;
             }
-            Phase::Initial => self.reference.lift_drag_ref,
-            Phase::Final => self.final_phase(y, drag, range_to_go),
-            Phase::Upcontrol => match self.upcontrol(y, drag, range_to_go) {
-                Some(l) => l,
-                None => {
-                    // The direct range reaches after all: no skip (this dip is the last).
-                    self.skipped = true;
-                    self.phase = Phase::Final;
-                    self.final_phase(y, drag, range_to_go)
-                }
-            },
-        };
-        let lod = match self.limit(y, load, drag) {
-            Some(l) if l > lod => l,
-            _ => lod,
-        };
-        let c = lod / ld;
-        self.correction = if !(-1.0..=1.0).contains(&c) {
-            Correction::AtBound
-        } else if self.range_error_m.abs() < CONVERGED_M {
-            Correction::Met
+            self.kat = kat(self.leq);
+            self.gonepast = false;
+            self.inrlsw = true;
+            if self.v < VFINAL1 {
+                // Too slow for a skip's programs: idle until the Kepler phase's end.
+                self.set_mode(Mode::Kepler);
+                self.limit_ld();
+                return;
+            }
+            self.d0 = KA3 * self.leq / GS + KA4;
+            self.l_d = if captures_lift_down(self.v, self.rdot) {
+                -self.lad
+            } else {
+                self.lad
+            };
+            self.limit_ld();
+            return;
+        }
+        if self.rdot + VRCONT >= 0.0 {
+            // FOREHUNT.
+            self.diffold = 0.0;
+            self.dlewd = DLEWD0;
+            self.lewd = LEWD1;
+            self.set_mode(Mode::Huntest);
+            self.huntest();
+            return;
+        }
+        if self.kat - self.d >= 0.0 {
+            self.limit_ld();
         } else {
-            Correction::Unmet
-        };
-        self.lateral.update(&self.settings, &self.target, y);
-        // A non-finite command (a sensed drag of 0 in upcontrol, say) keeps the last one.
-        if c.is_finite() {
-            self.command = self.lateral.sign * c.clamp(-1.0, 1.0).acos();
+            self.constd();
         }
-        self.command
+    }
+
+    /// CONSTD: the constant-drag controller at D0.
+    fn constd(&mut self) {
+        let rdotref = -2.0 * HS * self.d0 / self.v;
+        self.l_d = -self.leq / self.d0 + C16 * (self.d - self.d0) - C17 * (self.rdot - rdotref);
+        self.negtests();
+    }
+
+    /// NEGTESTS: no lift down at high drag, where reversals roll over the top.
+    fn negtests(&mut self) {
+        if self.l_d.abs() >= 1.0 {
+            return self.gomax(self.l_d);
+        }
+        if self.d >= C20 {
+            self.latsw = false;
+            if self.l_d < 0.0 {
+                self.l_d = 0.0;
+            }
+        }
+        self.limit_ld();
+    }
+
+    /// GOMAXL/D: full lift up or down, then the G limiter.
+    fn gomax(&mut self, s: f64) {
+        self.l_d = self.lad * sign(s);
+        self.glimiter();
+    }
+
+    /// DHOOKYQ7: the reference exit's drag at speed `x`.
+    fn dhook_at(&self, x: f64) -> f64 {
+        ((1.0 - x / self.fact1).powi(2) - self.alp) / self.fact2
+    }
+
+    /// HUNTEST, its passes within the cycle.
+    fn huntest(&mut self) {
+        for _ in 0..HUNT_PASSES {
+            if let Hunt::Done = self.hunt_pass() {
+                return;
+            }
+        }
+        // Still iterating: the command is held meanwhile, and the iteration goes on next
+        // cycle from where it is.
+        self.correction = Correction::Unmet;
+    }
+
+    fn hunt_pass(&mut self) -> Hunt {
+        let (v, rdot, d) = (self.v, self.rdot, self.d);
+        self.a1 = d;
+        let tem1b = if rdot < 0.0 { self.lad } else { self.lewd };
+        self.v1 = v + rdot / tem1b;
+        self.a0 = (self.v1 / v).powi(2) * (d + rdot * rdot / (2.0 * C1 * HS * tem1b));
+        if rdot < 0.0 {
+            self.a1 = self.a0;
+        }
+        if self.l_d < 0.0 {
+            self.v1 -= VQUIT;
+        }
+        let v1 = self.v1;
+        self.alp = 2.0 * C1 * HS * self.a0 / (self.lewd * v1 * v1);
+        self.fact1 = v1 / (1.0 - self.alp);
+        self.fact2 = self.alp * (self.alp - 1.0) / self.a0;
+        self.vl = self.fact1 * (1.0 - (self.fact2 * self.q7 + self.alp).max(0.0).sqrt());
+        self.gammal1 = self.lewd * (v1 - self.vl) / self.vl;
+        if self.vl.is_nan() || self.vl < VLMIN {
+            self.prefinal();
+            return Hunt::Done;
+        }
+        if self.vl > VSAT {
+            // BECONSTD.
+            self.constd();
+            return Hunt::Done;
+        }
+        self.dvl = VSAT - self.vl;
+        self.vs1 = VSAT;
+        if VSAT - v1 >= 0.0 {
+            self.dvl = v1 - self.vl;
+            self.vs1 = v1;
+        }
+        self.dhook = self.dhook_at(self.vs1);
+        self.ahookdv = CHOOK * (self.dhook / self.q7 - 1.0);
+        let hook = CH1 * GS * self.dvl * self.dvl * (1.0 + self.ahookdv) / self.dhook;
+        let mut gammal = self.gammal1 - hook / (self.vl * self.vl);
+        if gammal < 0.0 {
+            // NEGAMA: the exit speed at which the reference exit is level, and its drag.
+            let slope = (2.0 + 3.0 * self.ahookdv) * CH1 * GS * self.dvl / (self.dhook * self.vl);
+            self.vl += gammal * self.vl / (self.lewd - slope);
+            self.q7 = self.dhook_at(self.vl);
+            gammal = 0.0;
+        }
+        self.gammal1 += Q19 * (gammal - self.gammal1);
+        // RANGER: Kepler arc, final phase, up phase, pull-out and the exit angle's correction.
+        let askep = askep((self.vl / VSAT).powi(2), gammal);
+        let asp1 = self.q2 + Q3 * self.vl;
+        let aspup =
+            HS / RE * (self.a0 * self.vl * self.vl / (self.q7 * v1 * v1)).ln() / self.gammal1;
+        let aspdwn = -rdot * v / (self.a0 * self.lad * RE);
+        let asp3 = Q5 * (Q6 - gammal);
+        let diff = askep + asp1 + aspup + aspdwn + asp3 - self.thetah;
+        if !diff.is_finite() {
+            // No prediction this cycle: constant drag, and a fresh start next cycle.
+            self.q7 = Q7F;
+            self.constd();
+            return Hunt::Done;
+        }
+        if diff.abs() < HUNT_TOL {
+            self.set_mode(Mode::Upcontrol);
+            self.upcontrl();
+            return Hunt::Done;
+        }
+        if !self.hind && diff >= 0.0 {
+            // DCONSTD: even this exit is long; constant drag, and the test again next cycle.
+            self.diffold = diff;
+            self.q7 = Q7F;
+            self.constd();
+            return Hunt::Done;
+        }
+        // GETDLEWD: a secant step on LEWD.
+        let den = self.diffold - diff;
+        if den != 0.0 {
+            self.dlewd *= diff / den;
+        }
+        if self.lewd + self.dlewd < 0.0 {
+            self.dlewd = -self.lewd / 2.0;
+        }
+        self.lewd += self.dlewd;
+        if self.lewd >= 1.0 {
+            // LEWDOVFL.
+            self.lewd = NEARONE;
+            self.diffold = diff;
+            self.q7 = Q7F;
+            self.constd();
+            return Hunt::Done;
+        }
+        self.hind = true;
+        self.diffold = diff;
+        self.q7 = Q7F;
+        Hunt::Again
+    }
+
+    /// UPCONTRL.
+    fn upcontrl(&mut self) {
+        let (v, rdot, d) = (self.v, self.rdot, self.d);
+        if d > C21 {
+            self.noswitch = true;
+        }
+        if v > self.v1 {
+            // DOWNCNTL: to the pull-out at V1 along ṙ = LAD (V1 − V).
+            let rdtr = self.lad * (self.v1 - v);
+            let dref = (v / self.v1).powi(2) * self.a0
+                - (self.v1 - v).powi(2) * self.lad / (2.0 * C1 * HS);
+            self.l_d = self.lad + C16 * (d - dref) - C17 * (rdot - rdtr);
+            return self.negtests();
+        }
+        if d < self.q7 {
+            self.set_mode(Mode::Kepler);
+            return self.kep2();
+        }
+        if rdot < 0.0 && v - self.vl - C18 < 0.0 {
+            return self.prefinal();
+        }
+        if d - self.a0 >= 0.0 {
+            self.l_d = self.lad;
+            return self.limit_ld();
+        }
+        let vref = self.fact1 * (1.0 - (self.fact2 * d + self.alp).max(0.0).sqrt());
+        let mut rdotref = self.lewd * (self.v1 - vref);
+        if self.vs1 - vref >= 0.0 {
+            let dv = self.vs1 - vref;
+            rdotref -=
+                CH1 * GS * dv * dv * (1.0 + self.ahookdv * dv / self.dvl) / (self.dhook * vref);
+        }
+        if d - Q7MIN >= 0.0 {
+            self.factor = (d - self.q7) / (self.a1 - self.q7);
+        }
+        let f = self.factor;
+        let mut dld = -KB2 * f * (KB1 * f * (rdot - rdotref) + v - vref);
+        if dld.abs() >= 16.0 {
+            return self.gomax(dld);
+        }
+        if dld.abs() > POINT1 {
+            dld = sign(dld) * (POINT1 + POINT1 * (dld.abs() - POINT1));
+        }
+        let l_d = self.lewd + dld;
+        if l_d.abs() >= 1.0 {
+            return self.gomax(l_d);
+        }
+        self.l_d = l_d;
+        self.negtests();
+    }
+
+    /// KEP2: lift up out of the air, the command held in it, to the final phase when the
+    /// drag is back.
+    fn kep2(&mut self) {
+        if self.d > Q7F_KDMIN {
+            return self.prefinal();
+        }
+        if !self.g05sw {
+            self.rollc = 0.0;
+        }
+    }
+
+    /// PREFINAL.
+    fn prefinal(&mut self) {
+        self.set_mode(Mode::Final);
+        self.egsw = true;
+        self.predict3();
+    }
+
+    /// PREDICT3: the final phase on the reference table.
+    fn predict3(&mut self) {
+        if self.v < VQUIT {
+            self.set_mode(Mode::SteerOff);
+            return;
+        }
+        let r = reference_at(self.v);
+        let predang = r.range_to_go_rad
+            + r.f1 * (self.d - r.drag_m_s2)
+            + r.f2 * (self.rdot - r.altitude_rate_m_s);
+        if self.gonepast {
+            return self.gomax(-1.0);
+        }
+        if self.goneby {
+            self.gonepast = true;
+            return self.gomax(-1.0);
+        }
+        self.dnrngerr = predang - self.thetah;
+        let x = K3 * (self.thetah - predang) / r.f3;
+        if x.abs() >= 1.0 {
+            return self.gomax(x);
+        }
+        let l_d = self.lod + x;
+        if l_d.abs() >= 1.0 {
+            return self.gomax(l_d);
+        }
+        self.l_d = l_d;
+        self.glimiter();
+    }
+
+    /// GLIMITER: full lift up when the descent would carry the load past GMAX.
+    fn glimiter(&mut self) {
+        let (d, g) = (self.d, self.gmax);
+        if g / 2.0 - d > 0.0 {
+            return self.limit_ld();
+        }
+        if g - d < 0.0 {
+            self.l_d = self.lad;
+            return self.limit_ld();
+        }
+        let x2 = 2.0 * HS * (g - d) * (self.leq / g + self.lad) + (2.0 * HS * g / self.v).powi(2);
+        if self.rdot + x2.max(0.0).sqrt() < 0.0 {
+            self.l_d = self.lad;
+        }
+        self.limit_ld();
+    }
+
+    /// LIMITL/D: the lateral logic, and the roll command.
+    fn limit_ld(&mut self) {
+        let mut l_d1 = self.l_d;
+        if !self.gonepast {
+            let mut y = self.klat * self.vsq + LATBIAS;
+            let side = self.latang * sign(self.k2roll);
+            let test = if self.l_d.abs() < self.ld_cminr {
+                true
+            } else if side < 0.0 {
+                // L357: banked toward the target near full lift up or down: keep 15° of
+                // lateral lift.
+                l_d1 = self.ld_cminr * sign(self.l_d);
+                false
+            } else {
+                y /= 2.0;
+                true
+            };
+            if test && side - y > 0.0 {
+                if self.noswitch {
+                    self.noswitch = false;
+                } else {
+                    self.k2roll = -self.k2roll;
+                    self.reversals += 1;
+                }
+            }
+        }
+        let c = l_d1 / self.lad;
+        // The listing's roll is positive to the left: ours is −ROLLC.
+        self.rollc = -self.k2roll * c.clamp(-1.0, 1.0).acos();
+        self.noswitch = false;
+        // At a bound when the L/D asked for is full lift up or down or beyond (the lateral
+        // reserve then takes its 15° from a command already at the bound).
+        self.correction = if self.l_d.abs() >= self.lad {
+            Correction::AtBound
+        } else {
+            Correction::Met
+        };
     }
 }
 
 impl<D: DensityModel> BankControl for Apollo<'_, D> {
     fn next_time(&self, t: f64) -> f64 {
-        next_cycle(self.last_run, self.settings.cycle_s, t)
+        if self.last_run.is_finite() {
+            (self.last_run + CYCLE_S).max(t)
+        } else {
+            t + CYCLE_S
+        }
     }
 
     fn update(&mut self, t: f64, y: &EntryState, sensed: Sensed) -> f64 {
         self.last_run = t;
-        steer_in_lift_frame(self.roll, sensed, |s| self.steer(y, s))
+        let now = sensed.bank_rad;
+        let law_now = wrap_pi(now - self.roll);
+        let cmd = self.steer(
+            y,
+            Sensed {
+                bank_rad: law_now,
+                ..sensed
+            },
+        );
+        let c = dap_command(now, law_now, cmd, self.latsw);
+        // The DAP sets LATSW again once it has used it.
+        self.latsw = true;
+        c
     }
 
     fn finish(&mut self, t: f64, y: &EntryState) {
@@ -889,189 +1049,132 @@ impl<D: DensityModel> BankControl for Apollo<'_, D> {
     }
 }
 
-impl<'a, D: DensityModel> ReferenceInputs<'a, D> {
-    /// The inputs of the reference for a case entering at `entry` (its nominal, undispersed
-    /// state) with the onboard `vehicle` and the initial bank `initial_bank_rad`, to land on
-    /// `target`: its range is the great-circle distance from the entry point.
-    pub fn for_target(
-        vehicle: &'a EntryVehicle,
-        entry: &'a EntryInterface,
-        initial_bank_rad: f64,
-        target: &Target,
-        settings: &GuidanceSettings,
-        planet: Planet,
-        air: &'a D,
-    ) -> Self {
-        let angle = central_angle(
-            entry.latitude_rad,
-            entry.longitude_rad,
-            target.latitude_rad,
-            target.longitude_rad,
-        );
-        Self {
-            vehicle,
-            entry,
-            initial_bank_rad,
-            target_range_m: angle * planet.radius_m,
-            activation_g: settings.activation_g,
-            planet,
-            air,
-        }
-    }
-
-    /// The reference of these inputs ([`ApolloReference::build`]).
-    pub fn build(&self) -> Result<ApolloReference, ReferenceError> {
-        ApolloReference::build(self)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::atmosphere::standard_table;
-    use crate::physics::vehicle::builtin;
 
-    fn vehicle() -> EntryVehicle {
-        EntryVehicle::at_alpha(&builtin("truncated-sphere").unwrap(), (-20f64).to_radians())
-    }
-
-    /// The planar flight from `x` at the vertical L/D `lod` to the speed `stop`: its range, m.
-    fn glide<D: DensityModel>(inp: &ReferenceInputs<'_, D>, x: X, lod: f64, stop: f64) -> f64 {
-        let sys = inp.planar(lod, 0.0);
-        let mut x = x;
-        loop {
-            let next = sys.rk4(&x, STEP_S);
-            if next[1] <= stop {
-                let w = (x[1] - stop) / (x[1] - next[1]);
-                return (x[3] + w * (next[3] - x[3])) * inp.planet.radius_m;
-            }
-            x = next;
-        }
-    }
-
-    /// The adjoint's F1, F2, F3 against central differences of the planar flight they are of
-    /// (perturbed in altitude, flight-path angle and L/D at the reference's state at each
-    /// velocity, flown at the reference's L/D to its end speed).
+    /// The table's units, by hand from the listing's scalings (2VS = 51,532.3946 ft/s, 25 g =
+    /// 805 ft/s², ranges in units of 2,700 NM), and against the RTCC's entry simulation in
+    /// Project Apollo (NASSP), whose table for a later program revision states the same points
+    /// in ft/s, ft/s² and NM (its low-speed ranges were revised: compared above 2 km/s only).
     #[test]
-    fn sensitivities_agree_with_finite_differences_of_the_flown_model() {
-        let v = vehicle();
-        let entry = EntryInterface::default();
-        let target = Target {
-            latitude_rad: 0.0,
-            longitude_rad: 3.0e6 / crate::physics::constants::EARTH_RADIUS_M,
-        };
-        let gs = GuidanceSettings::default();
-        let inp = ReferenceInputs::for_target(
-            &v,
-            &entry,
-            0.0,
-            &target,
-            &gs,
-            Planet::earth(true),
-            standard_table(),
-        );
-        let r = inp.build().unwrap();
-        assert!(!r.skip);
-        // The reference meets its range (bisection to 1e-9 rad of bank).
-        assert!(
-            (r.reference_range_m - 3.0e6).abs() < 1.0,
-            "{}",
-            r.reference_range_m
-        );
-        let stop = r.rows[0].velocity_m_s;
-        let sys = inp.planar(r.lift_drag_ref, 0.0);
-        // Below 10.5 km/s, and over the whole table.
-        let (mut worst_low, mut worst) = ([0f64; 3], [0f64; 3]);
-        // Over the velocity range, from 2 km/s to the top of the table.
-        for k in 0..12 {
-            let vel = 2_000.0 + (r.top_speed() - 2_100.0) * k as f64 / 11.0;
-            let row = r.at(vel);
-            let gamma = (row.altitude_rate_m_s / vel).asin();
-            let x: X = [row.altitude_m, vel, gamma, 0.0];
-            let range = |x: X, lod: f64| glide(&inp, x, lod, stop);
-            let (dh, dg, dl) = (20.0, 1e-4, 2e-3);
-            let up = |i: usize, d: f64| {
-                let mut p = x;
-                p[i] += d;
-                p
-            };
-            let d_drag = sys.drag(x[0] + dh, vel) - sys.drag(x[0] - dh, vel);
-            let f1 =
-                (range(up(0, dh), r.lift_drag_ref) - range(up(0, -dh), r.lift_drag_ref)) / d_drag;
-            let d_rdot = vel * ((gamma + dg).sin() - (gamma - dg).sin());
-            let f2 =
-                (range(up(2, dg), r.lift_drag_ref) - range(up(2, -dg), r.lift_drag_ref)) / d_rdot;
-            let f3 = (range(x, r.lift_drag_ref + dl) - range(x, r.lift_drag_ref - dl)) / (2.0 * dl);
-            for (i, (fd, adj)) in [
-                (f1, row.f1_m_per_m_s2),
-                (f2, row.f2_m_per_m_s),
-                (f3, row.f3_m),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                let rel = (adj - fd).abs() / fd.abs();
-                println!(
-                    "V {vel:.0}: F{} adjoint {adj:.1} difference {fd:.1} ({rel:.4})",
-                    i + 1
-                );
-                worst[i] = worst[i].max(rel);
-                if vel < 10_500.0 {
-                    worst_low[i] = worst_low[i].max(rel);
-                }
-            }
+    fn the_reference_table_in_si_units() {
+        let (ft, nm) = (0.3048, 1.0 / 3_437.746_77);
+        let t = &REFERENCE;
+        // 0.019288 × 51,532.3946 = 993.957 ft/s; 0.456023 × 51,532.3946 = 23,499.96 ft/s.
+        assert!((t[0].velocity_m_s - 993.957 * ft).abs() < 1e-3);
+        assert!((t[11].velocity_m_s - 23_499.96 * ft).abs() < 1e-2);
+        // F1: −0.010337 × 2700/805 = −0.0346707 NM per ft/s² (NASSP: −0.0346).
+        assert!((t[0].f1 - (-0.034_670_7 * nm / ft)).abs() < 1e-6 * t[0].f1.abs());
+        // F2: 0.0478599 × 2700 / 51,532.3946 = 0.00250758 NM per ft/s (NASSP: 0.002507).
+        assert!((t[0].f2 - 0.002_507_58 * nm / ft).abs() < 1e-5 * t[0].f2);
+        // ṙ: −0.0134001 × 51,532.3946 = −690.539 ft/s (NASSP: −690.9).
+        assert!((t[0].altitude_rate_m_s - (-690.539 * ft)).abs() < 1e-3);
+        // DREFR: 0.051099 × 805 = 41.1347 ft/s² (NASSP: 41.15).
+        assert!((t[0].drag_m_s2 - 41.1347 * ft).abs() < 1e-4);
+        // RTOGO: 0.0008067 × 2700 = 2.17809 NM; 0.294185185 × 2700 = 794.300 NM (NASSP: 794.3).
+        assert!((t[0].range_to_go_rad - 2.178_09 * nm).abs() < 1e-9);
+        assert!((t[12].range_to_go_rad - 794.3 * nm).abs() < 1e-7);
+        // F3: 0.558519 × 2700 = 1,508.00 NM (NASSP: 1,508.0).
+        assert!((t[12].f3 - 1_508.0 * nm).abs() < 1e-6);
+        // The third-party table where the revisions agree: F1, F2, DREFR to its rounding.
+        let nassp: [(usize, f64, f64, f64); 4] = [
+            (6, -0.3305, 0.06139, 118.7),
+            (8, -0.4956, 0.09982, 120.4),
+            (9, -0.6483, 0.1335, 95.4),
+            (11, -3.354, 0.3046, 6.4),
+        ];
+        for (i, f1, f2, d) in nassp {
+            let r = &t[i];
+            assert!(
+                (r.f1 * ft / nm / f1 - 1.0).abs() < 2e-3,
+                "F1 at {i}: {}",
+                r.f1
+            );
+            assert!(
+                (r.f2 * ft / nm / f2 - 1.0).abs() < 2e-3,
+                "F2 at {i}: {}",
+                r.f2
+            );
+            assert!((r.drag_m_s2 / ft / d - 1.0).abs() < 5e-3, "DREFR at {i}");
         }
-        // Measured: at most 0.04 %, 0.02 % and 0.13 % below 10.5 km/s; 1.3 %, 0.7 % and 1.0 %
-        // at 10.9 km/s, next to the velocity peak, where the table's interpolated state
-        // departs most from the reference flight's.
-        for i in 0..3 {
-            assert!(worst_low[i] < 0.005, "F{}: {}", i + 1, worst_low[i]);
-            assert!(worst[i] < 0.03, "F{}: {}", i + 1, worst[i]);
-        }
+        // Between two points the reference is linear in V (GRAD): halfway, the mean.
+        let mid = reference_at(0.5 * (t[5].velocity_m_s + t[6].velocity_m_s));
+        let mean = 0.5 * (t[5].range_to_go_rad + t[6].range_to_go_rad);
+        assert!((mid.range_to_go_rad - mean).abs() < 1e-12);
     }
 
-    /// Φ and the arc's flight time against a two-body flight integrated from the same state
-    /// back to its radius.
+    /// ASKEP against a two-body flight integrated from the exit back to its radius: the
+    /// listing's series (sin γ = γ) leaves a relative error of about γ²/6.
     #[test]
-    fn the_kepler_arc_matches_a_two_body_flight() {
+    fn askep_is_the_vacuum_arc() {
         let mu = crate::physics::constants::EARTH_MU_M3_S2;
-        let r0 = 6.478e6;
-        for (v, gamma_deg) in [(7_000.0, 3.0), (7_400.0, 8.0), (6_000.0, 20.0)] {
-            let gamma = f64::to_radians(gamma_deg);
-            // Polar coordinates: r, ṙ, θ, θ̇ (θ̇ r² conserved).
-            let (mut r, mut rdot, mut theta) = (r0, v * gamma.sin(), 0.0);
-            let mut elapsed = 0.0;
-            let h = r0 * v * gamma.cos();
-            let dt = 0.01;
-            let f = |r: f64, rdot: f64| (rdot, h * h / r.powi(3) - mu / (r * r), h / (r * r));
+        let r0 = 6.5e6;
+        for (nu, gamma) in [(0.85, 0.035), (0.9, 0.05), (0.7, 0.08), (0.95, 0.02)] {
+            let v = (nu * mu / r0).sqrt();
+            let (mut r, mut rdot, mut theta) = (r0, v * f64::sin(gamma), 0.0);
+            let h = r0 * v * f64::cos(gamma);
+            let f = |r: f64| (h * h / r.powi(3) - mu / (r * r), h / (r * r));
+            let dt = 0.05;
             loop {
-                let (a1, b1, c1) = f(r, rdot);
-                let (a2, b2, c2) = f(r + 0.5 * dt * a1, rdot + 0.5 * dt * b1);
-                let (a3, b3, c3) = f(r + 0.5 * dt * a2, rdot + 0.5 * dt * b2);
-                let (a4, b4, c4) = f(r + dt * a3, rdot + dt * b3);
-                let rn = r + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+                // RK4 on (r, ṙ, θ).
+                let (a1, c1) = f(r);
+                let (k1r, k1v) = (rdot, a1);
+                let (a2, c2) = f(r + 0.5 * dt * k1r);
+                let (k2r, k2v) = (rdot + 0.5 * dt * k1v, a2);
+                let (a3, c3) = f(r + 0.5 * dt * k2r);
+                let (k3r, k3v) = (rdot + 0.5 * dt * k2v, a3);
+                let (a4, c4) = f(r + dt * k3r);
+                let (k4r, k4v) = (rdot + dt * k3v, a4);
+                let rn = r + dt / 6.0 * (k1r + 2.0 * k2r + 2.0 * k3r + k4r);
                 let tn = theta + dt / 6.0 * (c1 + 2.0 * c2 + 2.0 * c3 + c4);
-                rdot += dt / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
-                if rn < r0 && rdot < 0.0 {
-                    let w = (r - r0) / (r - rn);
-                    theta += w * (tn - theta);
-                    elapsed += w * dt;
+                let vn = rdot + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+                if rn < r0 && vn < 0.0 {
+                    theta += (r - r0) / (r - rn) * (tn - theta);
                     break;
                 }
-                (r, theta) = (rn, tn);
-                elapsed += dt;
+                (r, rdot, theta) = (rn, vn, tn);
             }
-            let phi = kepler_range_angle(v, r0, gamma, mu);
+            let rel = (askep(nu, gamma) - theta) / theta;
             assert!(
-                (phi - theta).abs() < 1e-6,
-                "{v} {gamma_deg}: {phi} vs {theta}"
-            );
-            // The flight time, to the step's resolution.
-            let t = kepler_arc_time(v, r0, gamma, mu);
-            assert!(
-                (t - elapsed).abs() < 2.0 * dt,
-                "{v} {gamma_deg}: {t} vs {elapsed} s"
+                rel.abs() < gamma * gamma / 4.0,
+                "ν {nu}, γ {gamma}: {} against {theta} ({rel:e})",
+                askep(nu, gamma)
             );
         }
+    }
+
+    /// The capture test and KAT by hand: V − 26,600 ft/s + 19,749,550 ft/s (ṙ/V)³.
+    #[test]
+    fn the_capture_test_and_kat() {
+        let ft = 0.3048;
+        let v = 36_000.0 * ft;
+        // ṙ/V = −0.06: 36,000 − 26,600 − 4,265.9 = 5,134 > 0: lift down (shallow).
+        assert!(captures_lift_down(v, -0.06 * v));
+        // ṙ/V = −0.10: 36,000 − 26,600 − 19,749.6 < 0: lift up (steep).
+        assert!(!captures_lift_down(v, -0.10 * v));
+        // The boundary at V = 36,000 ft/s: (ṙ/V)³ = −9,400/19,749,550, ṙ/V = −0.078077.
+        assert!(captures_lift_down(v, -0.0780 * v));
+        assert!(!captures_lift_down(v, -0.0782 * v));
+        // KAT: LEQ = 0.5 g gives 1.3/8 + 0.2 = 0.3625 g; LEQ = 1 g gives 1.5 g, KALIM.
+        let g = 32.2 * ft;
+        assert!((kat(0.5 * g) - 0.3625 * g).abs() < 1e-12);
+        assert!((kat(1.2 * g) - 1.5 * g).abs() < 1e-12);
+    }
+
+    /// The DAP's two ways from 170° to −170°: the shortest through 180° (20°), or over the
+    /// top through 0° (340°).
+    #[test]
+    fn a_reversal_rolls_the_short_way_unless_guidance_asks_for_over_the_top() {
+        let (now, cmd) = (170f64.to_radians(), (-170f64).to_radians());
+        let short = dap_command(now, now, cmd, true);
+        assert!((short - 190f64.to_radians()).abs() < 1e-12, "{short}");
+        let top = dap_command(now, now, cmd, false);
+        assert!((top - cmd).abs() < 1e-12, "{top}");
+        // A vehicle already past 180° (at 190°, the law's −170°) rolling over the top to 30°
+        // goes on through 360° (lift up) to 390°, not back through 180°.
+        let now = 190f64.to_radians();
+        let top = dap_command(now, wrap_pi(now), 30f64.to_radians(), false);
+        assert!((top - 30f64.to_radians() - TAU).abs() < 1e-12, "{top}");
     }
 }

@@ -9,27 +9,35 @@ use crate::kernel::{simulate_controlled, CaseResult, EntryCase, EntryVehicle, Ke
 use crate::physics::atmosphere::standard_table;
 use crate::physics::density::DensityModel;
 
-use super::apollo::{Apollo, ApolloReference, ReferenceError};
+use super::apollo::Apollo;
 use super::predictor_corrector::{GuidanceSettings, GuidanceStatus, PredictorCorrector, Target};
 use super::target::{GuidanceLaw, Outcome};
+use super::terminal_point::{ReferenceError, TerminalPoint, TerminalPointReference};
 
 /// The law a guided case flies.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Law<'r> {
     PredictorCorrector,
-    /// Apollo's, on its reference (None: no reference could be computed for this case's
-    /// nominal entry and target; the case then holds its initial bank and says so).
-    Apollo(Option<&'r ApolloReference>),
+    /// Apollo's as flown (its reference is the Command Module's own table).
+    Apollo,
+    /// The terminal-point controller, on its reference (None: no reference could be computed
+    /// for this case's nominal entry and target; the case then holds its initial bank and
+    /// says so).
+    TerminalPoint(Option<&'r TerminalPointReference>),
 }
 
 impl<'r> Law<'r> {
-    /// The guiding `law`, with Apollo's `reference` (computed, or failed) when it is Apollo's.
+    /// The guiding `law`, with the terminal-point `reference` (computed, or failed) when it is
+    /// that law.
     pub fn of(
         law: GuidanceLaw,
-        reference: Option<&'r Result<ApolloReference, ReferenceError>>,
+        reference: Option<&'r Result<TerminalPointReference, ReferenceError>>,
     ) -> Self {
         match law {
-            GuidanceLaw::Apollo => Law::Apollo(reference.and_then(|r| r.as_ref().ok())),
+            GuidanceLaw::Apollo => Law::Apollo,
+            GuidanceLaw::TerminalPoint => {
+                Law::TerminalPoint(reference.and_then(|r| r.as_ref().ok()))
+            }
             _ => Law::PredictorCorrector,
         }
     }
@@ -77,8 +85,15 @@ pub fn fly_guided<D: DensityModel, S: Sink<TrajectorySample>>(
             let o = outcome(&r, law.bank_reversals(), law.status(), law.predictions);
             (r, o)
         }
-        Law::Apollo(Some(reference)) => {
-            let mut law = Apollo::new(
+        Law::Apollo => {
+            let mut law = Apollo::new(g.target, g.onboard, planet, standard_table(), case.bank_rad)
+                .with_load_limit(&g.settings, kernel.g_limit);
+            let r = simulate_controlled(case, kernel, air, sink, &mut law, g.limits);
+            let o = outcome(&r, law.bank_reversals(), law.status(), 0);
+            (r, o)
+        }
+        Law::TerminalPoint(Some(reference)) => {
+            let mut law = TerminalPoint::new(
                 g.settings,
                 g.target,
                 reference,
@@ -92,7 +107,7 @@ pub fn fly_guided<D: DensityModel, S: Sink<TrajectorySample>>(
             let o = outcome(&r, law.bank_reversals(), law.status(), 0);
             (r, o)
         }
-        Law::Apollo(None) => {
+        Law::TerminalPoint(None) => {
             let no = crate::kernel::control::NoControl;
             let r = simulate_controlled(case, kernel, air, sink, no, g.limits);
             let o = outcome(&r, 0, GuidanceStatus::NoSolution, 0);

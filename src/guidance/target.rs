@@ -15,8 +15,11 @@ named_enum! {
         None = "none",
         /// The numerical predictor-corrector ([`super::PredictorCorrector`]).
         PredictorCorrector = "predictor-corrector",
-        /// Apollo's entry guidance ([`super::apollo::Apollo`]).
+        /// Apollo's entry guidance as flown ([`super::apollo::Apollo`]).
         Apollo = "apollo",
+        /// A terminal-point controller on a computed reference
+        /// ([`super::terminal_point::TerminalPoint`]).
+        TerminalPoint = "terminal-point",
     }
 }
 

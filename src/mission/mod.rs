@@ -362,7 +362,7 @@ pub fn fly_entry(
             None,
         ),
         Some(target) => {
-            let reference = (g.law.first() == GuidanceLaw::Apollo).then(|| {
+            let reference = (g.law.first() == GuidanceLaw::TerminalPoint).then(|| {
                 ReferenceInputs::for_target(
                     &case.vehicle,
                     ei,

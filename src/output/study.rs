@@ -410,11 +410,11 @@ mod tests {
             ("guided-footprint.toml", "guided (predictor-corrector)"),
             (
                 "guidance-comparison.toml",
-                "guided (predictor-corrector, apollo)",
+                "guided (predictor-corrector, terminal-point)",
             ),
             (
                 "guidance-comparison-stress.toml",
-                "guided (predictor-corrector, apollo)",
+                "guided (predictor-corrector, terminal-point)",
             ),
         ] {
             match shipped(file) {

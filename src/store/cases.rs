@@ -115,7 +115,7 @@ pub struct GuidedRecord {
     pub bank_reversals: u64,
     pub status: GuidanceStatus,
     pub law: GuidanceLaw,
-    /// Predictions the law made (its cost beyond the flight; 0 for Apollo's).
+    /// Predictions the law made (its cost beyond the flight; 0 for apollo and terminal-point).
     pub predictions: u64,
 }
 

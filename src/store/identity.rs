@@ -29,7 +29,7 @@ pub struct CampaignIdentity {
     pub trajectories_every: u64,
     /// The best survivable case of each vehicle is re-flown into `trajectories/best.parquet`.
     pub trajectories_best: bool,
-    /// A law is Apollo's: the campaign keeps its references in `guidance-reference.parquet`.
+    /// A law is the terminal-point law: the campaign keeps its references in `guidance-reference.parquet`.
     /// Left out of the file when false, so that the identity (and its checksum) of every other
     /// campaign is what it was before the field existed.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]

@@ -8,7 +8,7 @@
 //! DIR/trajectories/best.parquet          the best survivable case of each vehicle, re-flown
 //! DIR/manifests/shard-0000-of-0004.jsonl journal of one shard: the digest of every file it wrote
 //! DIR/manifests/best-trajectories.json   what best.parquet holds, and its digest
-//! DIR/guidance-reference.parquet         Apollo's references, when a law is `apollo` (a pure
+//! DIR/guidance-reference.parquet         the references, when a law is `terminal-point` (a pure
 //!                                        function of the spec), recorded, verified and reused
 //! DIR/manifests/guidance-reference.json  what guidance-reference.parquet holds, and its digest
 //! DIR/locks/                             advisory locks (flock), released on any exit
@@ -21,7 +21,7 @@
 //! - [`parquet`], [`schema`]: the tables' encodings; [`columns`]: the one typed column
 //!   reader, used by [`cases`] (the campaign table) and by the mission figures.
 //! - [`refly`]: one case of a campaign flown again as the campaign flew it, with its history.
-//! - [`references`]: Apollo's references of a campaign, written once, verified and read back.
+//! - [`references`]: the terminal-point references of a campaign, written once, verified and read back.
 //! - [`verify`]: what makes a batch done, the same for every command; [`status`]: a whole
 //!   directory against it; [`run`]: a campaign run or resumed on it.
 //! - [`mission`]: the outputs of `reentry mission`, with the same identity and verification.
@@ -69,7 +69,7 @@ pub fn identity_for(spec: &CampaignSpec) -> CampaignIdentity {
         .guidance
         .law
         .as_slice()
-        .contains(&crate::guidance::GuidanceLaw::Apollo);
+        .contains(&crate::guidance::GuidanceLaw::TerminalPoint);
     id
 }
 

@@ -1,4 +1,4 @@
-//! `DIR/guidance-reference.parquet`: the Apollo references of a campaign flying `apollo`, and
+//! `DIR/guidance-reference.parquet`: the references of a campaign flying `terminal-point`, and
 //! its record `DIR/manifests/guidance-reference.json` (the spec's hash, the number of
 //! references, the file's size and XXH3 digest).
 //!
@@ -35,10 +35,10 @@ use crate::campaign::expand::Expansion;
 use crate::campaign::progress::Cancel;
 use crate::campaign::references::{ReferenceTable, References};
 use crate::campaign::spec::CampaignSpec;
-use crate::guidance::apollo::{ReferenceError, ReferenceRow};
-use crate::guidance::ApolloReference;
+use crate::guidance::terminal_point::{ReferenceError, ReferenceRow};
+use crate::guidance::TerminalPointReference;
 
-/// File name of the Apollo references of a campaign, in its output directory.
+/// File name of the terminal-point references of a campaign, in its output directory.
 pub const REFERENCE_FILE: &str = "guidance-reference.parquet";
 /// Table name of [`REFERENCE_FILE`].
 pub const REFERENCE_TABLE: &str = "guidance_reference";
@@ -174,7 +174,7 @@ fn decode(path: &Path, vehicles: &[String]) -> Result<Vec<(u16, u64, ReferenceTa
                     let h = |k: usize| {
                         head[k][i].ok_or_else(|| bad(format!("row {i}: a null reference")))
                     };
-                    Ok(ApolloReference {
+                    Ok(TerminalPointReference {
                         bank_rad: h(0)?.to_radians(),
                         lift_drag_ref: h(1)?,
                         target_range_m: h(2)?,
@@ -236,7 +236,7 @@ pub fn load(dir: &Path, spec: &CampaignSpec, id: &CampaignIdentity, exp: &Expans
 /// verifies (returns `Some(true)`), else computed, with whatever stood in the file's place
 /// moved to `quarantine/` and the file and its record written anew (`Some(false)`; `repairs`
 /// hears what was moved). None when `cancel` was set while they were computed (nothing is
-/// moved or written then). Nothing to do when no law is Apollo's.
+/// moved or written then). Nothing to do when no law is the terminal-point law.
 pub fn prepare(
     dir: &Path,
     spec: &CampaignSpec,
@@ -325,7 +325,7 @@ impl ReferenceLock {
     }
 }
 
-/// Writes the campaign's Apollo references (one row per table row and reference, long
+/// Writes the campaign's terminal-point references (one row per table row and reference, long
 /// format; a reference that could not be computed is one row with its message and null
 /// table columns) to `dir/guidance-reference.parquet`, atomically.
 fn write_table(

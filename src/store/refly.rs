@@ -1,5 +1,5 @@
 //! One case of a campaign flown again exactly as the campaign flew it: the spec stored in its
-//! parts, the same expansion (design point and dispersion draws of its case id), Apollo's
+//! parts, the same expansion (design point and dispersion draws of its case id), the terminal-point
 //! reference as the campaign had it (read back when the stored file verifies, else computed
 //! for this case's design point alone), this time with its time history. How an analyst
 //! looks into an outlier: `reentry case --from DIR --case-id N`.
@@ -59,15 +59,15 @@ pub fn refly(dir: &Path, case_id: u64, interval_s: f64) -> Result<Reflown> {
     let x = exp.case(case_id);
     let law_name = x.inputs.guidance_law;
     let own;
-    let law = if law_name == GuidanceLaw::Apollo && x.target.is_some() {
+    let law = if law_name == GuidanceLaw::TerminalPoint && x.target.is_some() {
         if super::references::load(dir, &spec, id, &exp) {
-            Law::Apollo(exp.references().of(&x))
+            Law::TerminalPoint(exp.references().of(&x))
         } else {
             own = reference_of_case(&spec, &x);
-            Law::Apollo(own.as_ref().ok())
+            Law::TerminalPoint(own.as_ref().ok())
         }
     } else {
-        Law::PredictorCorrector
+        Law::of(law_name, None)
     };
     let vehicle = id.vehicles[usize::from(x.inputs.vehicle_index)].clone();
     let mut rec = TrajectoryRecorder::new(interval_s);

@@ -67,11 +67,11 @@ pub struct RunSummary {
     pub batches_missing: u64,
     /// Files repaired or moved to quarantine before the run, one line each.
     pub repairs: Vec<String>,
-    /// Apollo's references, when a law is Apollo's.
+    /// The terminal-point references, when a law is that one.
     pub references: Option<ReferencesUsed>,
 }
 
-/// Apollo's references of a run: how many, and whether they were read back from the
+/// The terminal-point references of a run: how many, and whether they were read back from the
 /// verified `guidance-reference.parquet` or computed (in `seconds`, included in `wall_s`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferencesUsed {
@@ -135,7 +135,7 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
         .map(|b| (b, id.batch_range(b)))
         .collect();
     let todo: u64 = pending.iter().map(|(_, r)| r.end - r.start).sum();
-    // Apollo's references, before any case flies them: read back when the stored file
+    // The terminal-point references, before any case flies them: read back when the stored file
     // verifies, else computed (a cancel stops that too) and stored for the analyst and the
     // next run.
     let metadata = super::part_metadata(spec, &id.spec_hash);

@@ -63,7 +63,7 @@
 //! | 50 | `heat_load_radiative_j_cm2` | Float64 | J/cm² | radiative heat load (0 without radiation) |
 //! | 51 | `heating_extrapolated` | Boolean | – | ≥ 1 % of the heat load came from a correlation outside its fit range |
 //! | 52 | `skip_apogee_km` | Float64, nullable | km | highest apogee of a skip (an altitude maximum after the first entry with the load below 0.05 g); null when the flight did not skip |
-//! | 53 | `guidance_law` | Dictionary<Int32, Utf8> | – | bank guidance flown: `none` (the case's constant bank), `predictor-corrector` or `apollo` |
+//! | 53 | `guidance_law` | Dictionary<Int32, Utf8> | – | bank guidance flown: `none` (the case's constant bank), `predictor-corrector`, `apollo` or `terminal-point` |
 //! | 54 | `target_downrange_km` | Float64, nullable | km | design target along the entry track (null: unguided, or a point target) |
 //! | 55 | `target_crossrange_km` | Float64, nullable | km | design target to the right of the track at its end |
 //! | 56 | `target_latitude_deg` | Float64, nullable | deg | target latitude (null when unguided) |

@@ -118,7 +118,7 @@ pub enum ProblemKind {
     StrayFile,
     /// `trajectories/best.parquet` is missing, damaged or not of the best cases.
     BestTrajectories,
-    /// `guidance-reference.parquet` (Apollo's references) is missing, not a regular file, or
+    /// `guidance-reference.parquet` (the terminal-point references) is missing, not a regular file, or
     /// not the file its record names.
     GuidanceReference,
     /// `campaign.json` is damaged; the identity was rebuilt from the spec stored in the parts.

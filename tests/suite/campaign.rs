@@ -441,7 +441,7 @@ fn validate_prints_the_plan() {
         text.contains("estimate    about") && text.contains("measured on 24 of its cases"),
         "{text}"
     );
-    // An Apollo campaign's estimate counts its distinct references (two targets: two).
+    // A terminal-point campaign's estimate counts its distinct references (two targets: two).
     let o = run_ok(&[
         "validate",
         concat!(
@@ -450,7 +450,7 @@ fn validate_prints_the_plan() {
         ),
     ]);
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("Apollo references: 2 ×"), "{text}");
+    assert!(text.contains("terminal-point references: 2 ×"), "{text}");
 }
 
 #[test]
@@ -543,7 +543,7 @@ fn best_trajectories_are_the_best_survivable_cases() {
     assert_eq!(seen, want);
 }
 
-/// A guided campaign under both laws with every kind of draw (a density profile included),
+/// A guided campaign under each law with every kind of draw (a density profile included),
 /// time histories of every 5th case at 2 s.
 const REFLY_SPEC: &str = r#"
 name = "refly"
@@ -559,7 +559,7 @@ heading_deg = { distribution = "uniform", min = 20.0, max = 160.0 }
 latitude_deg = 30.0
 target_downrange_km = [2500.0, 3500.0]
 [guidance]
-law = ["predictor-corrector", "apollo"]
+law = ["predictor-corrector", "apollo", "terminal-point"]
 [dispersions]
 density_scale_pct = { distribution = "normal", sd = 4.0 }
 density_profile = true
@@ -586,7 +586,7 @@ fn a_campaign_case_flown_again_is_the_stored_case() {
         "--quiet",
     ]);
     let stored = rows(&out.join("trajectories"));
-    for id in [0u64, 3, 5, 8, 10] {
+    for id in [0u64, 3, 5, 8, 10, 14, 15] {
         let own = dir.join(format!("case-{id}"));
         std::fs::create_dir_all(&own).unwrap();
         let traj = own.join("history.parquet");
@@ -605,10 +605,10 @@ fn a_campaign_case_flown_again_is_the_stored_case() {
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         assert_eq!(v["matches_stored_row"], true, "case {id}: {v:#}");
         assert_eq!(v["case_id"], id);
-        let expected_law = if id < 6 {
-            "predictor-corrector"
-        } else {
-            "apollo"
+        let expected_law = match id {
+            0..6 => "predictor-corrector",
+            6..12 => "apollo",
+            _ => "terminal-point",
         };
         assert_eq!(v["guidance_law"], expected_law, "case {id}");
         if id % 5 == 0 {

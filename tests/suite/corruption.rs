@@ -418,9 +418,10 @@ fn a_part_past_the_last_batch_never_wraps_the_count() {
     assert_eq!(status_json(&d).0, Some(0));
 }
 
-/// An Apollo campaign: two targets (two references), a few dispersed cases each, batches of 4.
-const APOLLO_SPEC: &str = r#"
-name = "corruption-apollo"
+/// A terminal-point campaign: two targets (two references), a few dispersed cases each,
+/// batches of 4.
+const REFERENCE_SPEC: &str = r#"
+name = "corruption-terminal-point"
 seed = 3
 vehicles = ["truncated-sphere"]
 [design]
@@ -431,27 +432,27 @@ alpha_deg = -20.0
 gamma_deg = -6.13
 target_downrange_km = [2000.0, 3000.0]
 [guidance]
-law = "apollo"
+law = "terminal-point"
 [dispersions]
 density_scale_pct = { distribution = "normal", sd = 3.0 }
 [output]
 batch_size = 4
 "#;
 
-fn apollo_fixture() -> (PathBuf, PathBuf, PathBuf) {
+fn reference_fixture() -> (PathBuf, PathBuf, PathBuf) {
     static FIXTURE: std::sync::OnceLock<(PathBuf, PathBuf, PathBuf)> = std::sync::OnceLock::new();
     FIXTURE
         .get_or_init(|| {
-            let r = root().join("apollo-fixture");
+            let r = root().join("reference-fixture");
             let _ = fs::remove_dir_all(&r);
             fs::create_dir_all(&r).unwrap();
-            let spec = r.join("apollo.toml");
-            fs::write(&spec, APOLLO_SPEC).unwrap();
+            let spec = r.join("terminal-point.toml");
+            fs::write(&spec, REFERENCE_SPEC).unwrap();
             // Another campaign's references: other targets.
             let other_spec = r.join("other.toml");
             fs::write(
                 &other_spec,
-                APOLLO_SPEC.replace("[2000.0, 3000.0]", "[2500.0, 3500.0]"),
+                REFERENCE_SPEC.replace("[2000.0, 3000.0]", "[2500.0, 3500.0]"),
             )
             .unwrap();
             let (clean, other) = (r.join("clean"), r.join("other"));
@@ -471,12 +472,12 @@ fn apollo_fixture() -> (PathBuf, PathBuf, PathBuf) {
 
 const REFERENCE: &str = "guidance-reference.parquet";
 
-/// The Apollo references are verified like every part: each damage is named by `status`
+/// The terminal-point references are verified like every part: each damage is named by `status`
 /// (exit 4), refused by `report` and `plot` (exit 2), and repaired by `run`, whose tables and
 /// references then equal a clean run's.
 #[test]
 fn a_damaged_guidance_reference_is_named_refused_and_recomputed() {
-    let (spec, clean, other) = apollo_fixture();
+    let (spec, clean, other) = reference_fixture();
     assert_eq!(status_json(&clean).0, Some(0));
     let clean_refs = read_parquet(&clean.join(REFERENCE)).unwrap();
     let damages: Vec<(&str, Damage)> = vec![
@@ -513,7 +514,7 @@ fn a_damaged_guidance_reference_is_named_refused_and_recomputed() {
         }),
     ];
     for (i, (what, damage)) in damages.into_iter().enumerate() {
-        let d = root().join(format!("apollo-{i:02}"));
+        let d = root().join(format!("reference-{i:02}"));
         copy_dir(&clean, &d);
         damage(&d, &other);
         let (code, v) = status_json(&d);
@@ -557,8 +558,8 @@ fn a_damaged_guidance_reference_is_named_refused_and_recomputed() {
 /// temporary reference file is cleaned.
 #[test]
 fn fresh_runs_and_stale_temporary_references_are_handled() {
-    let (spec, clean, _) = apollo_fixture();
-    let d = root().join("apollo-fresh");
+    let (spec, clean, _) = reference_fixture();
+    let d = root().join("reference-fresh");
     copy_dir(&clean, &d);
     fs::remove_file(d.join(REFERENCE)).unwrap();
     fs::create_dir(d.join(REFERENCE)).unwrap();
@@ -577,11 +578,17 @@ fn fresh_runs_and_stale_temporary_references_are_handled() {
         assert!(!n.contains(".tmp-"), "{n} survived the run");
     }
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert!(out.contains("2 Apollo references computed in"), "{out}");
+    assert!(
+        out.contains("2 terminal-point references computed in"),
+        "{out}"
+    );
     // The next run reads them back.
     let o = reentry(&["run", s(&spec), "--output", s(&d), "--quiet"]);
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("2 Apollo references read back"), "{out}");
+    assert!(
+        out.contains("2 terminal-point references read back"),
+        "{out}"
+    );
 }
 
 /// A verified reference file is read back, not computed again, and a run resumed on it flies
@@ -591,8 +598,8 @@ fn stored_references_are_reused_bit_for_bit() {
     use reentry::campaign::shard::Shard;
     use reentry::campaign::spec::load_spec;
     use reentry::store::run::{run, RunOptions};
-    let (spec_path, clean, _) = apollo_fixture();
-    let d = root().join("apollo-resume");
+    let (spec_path, clean, _) = reference_fixture();
+    let d = root().join("reference-resume");
     copy_dir(&clean, &d);
     // One batch of two gone: the resumed run flies it on the stored references.
     fs::remove_file(d.join("cases/batch-00000001.parquet")).unwrap();
@@ -608,7 +615,7 @@ fn stored_references_are_reused_bit_for_bit() {
         },
     };
     let summary = run(&spec, &opts).unwrap();
-    let used = summary.references.expect("an Apollo campaign");
+    let used = summary.references.expect("a terminal-point campaign");
     assert!(used.reused, "{used:?}");
     assert_eq!(used.count, 2);
     assert_eq!(summary.computed_now, 4);

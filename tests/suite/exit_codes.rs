@@ -247,7 +247,7 @@ fn case_flags() {
     let (code, err) = with(&["--bank-rate-deg-s", "10"]);
     assert_eq!(code, Some(2), "{err}");
     assert!(
-        err.contains("applies with --guidance predictor-corrector or apollo only"),
+        err.contains("applies with --guidance predictor-corrector, apollo or terminal-point only"),
         "{err}"
     );
     let guided = ["--guidance", "predictor-corrector", "--target-downrange-km"];

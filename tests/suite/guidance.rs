@@ -352,9 +352,9 @@ fn the_dispersed_footprint_is_within_a_few_kilometres() {
     assert!(listed.contains("guided skip entries"), "{listed}");
 }
 
-/// Flies `c` under Apollo's guidance to `t`, its reference computed for the case's own entry
-/// and target (as a campaign does for each design point).
-fn fly_apollo(t: Target, c: EntryCase) -> (CaseResult, GuidanceStatus, f64) {
+/// Flies `c` under the terminal-point law to `t`, its reference computed for the case's own
+/// entry and target (as a campaign does for each design point).
+fn fly_terminal_point(t: Target, c: EntryCase) -> (CaseResult, GuidanceStatus, f64) {
     use reentry::dynamics::entry::Planet;
     let gs = GuidanceSettings::default();
     let kernel = KernelSettings::default();
@@ -370,7 +370,7 @@ fn fly_apollo(t: Target, c: EntryCase) -> (CaseResult, GuidanceStatus, f64) {
     .build()
     .expect("a reference");
     let g = Guided {
-        law: Law::Apollo(Some(&reference)),
+        law: Law::TerminalPoint(Some(&reference)),
         settings: gs,
         limits: ActuatorLimits::default(),
         target: t,
@@ -379,7 +379,7 @@ fn fly_apollo(t: Target, c: EntryCase) -> (CaseResult, GuidanceStatus, f64) {
     let (r, outcome) = fly_guided(&c, &kernel, standard_table(), &mut (), &g);
     assert_eq!(
         outcome.guidance_predictions, 0,
-        "Apollo's law predicts nothing"
+        "the terminal-point law predicts nothing"
     );
     (
         r,
@@ -389,11 +389,11 @@ fn fly_apollo(t: Target, c: EntryCase) -> (CaseResult, GuidanceStatus, f64) {
 }
 
 #[test]
-fn apollo_guidance_lands_direct_targets_within_two_kilometres() {
+fn terminal_point_guidance_lands_direct_targets_within_two_kilometres() {
     // The acceptance, from the paper's entry interface. Measured: 0.90, 0.92 and
     // 0.31 km, g_max_entry 6.3–6.8 g.
     for down in [2_000.0, 3_000.0, 4_500.0] {
-        let (r, status, miss) = fly_apollo(target(down, 0.0), case());
+        let (r, status, miss) = fly_terminal_point(target(down, 0.0), case());
         assert_eq!(r.status, Status::Landed, "{down}: {:?}", r.message);
         assert_eq!(status, GuidanceStatus::Converged, "{down}");
         assert!(miss < 2.0, "{down} km: missed by {miss} km");
@@ -402,11 +402,11 @@ fn apollo_guidance_lands_direct_targets_within_two_kilometres() {
 }
 
 #[test]
-fn apollo_guidance_says_when_its_skip_does_not_reach() {
+fn terminal_point_guidance_says_when_its_skip_does_not_reach() {
     // Past the longest direct reference (4,645 km here) the law plans a skip; its upcontrol
     // does not converge (docs/guidance.md): such a case must end `saturated`, never
     // `converged`, and still be a physical row.
-    let (r, status, miss) = fly_apollo(target(6_000.0, 0.0), case());
+    let (r, status, miss) = fly_terminal_point(target(6_000.0, 0.0), case());
     assert_eq!(r.status, Status::Landed, "{:?}", r.message);
     assert_eq!(status, GuidanceStatus::Saturated);
     assert!(miss > 2.0, "{miss}");
@@ -428,7 +428,7 @@ fn the_comparison_campaign_flies_both_laws_on_the_same_cases() {
     for k in [0, 1, 499, 999] {
         let (a, b) = (exp.case(k), exp.case(k + exp.cases_per_law()));
         assert_eq!(a.inputs.guidance_law.as_str(), "predictor-corrector");
-        assert_eq!(b.inputs.guidance_law.as_str(), "apollo");
+        assert_eq!(b.inputs.guidance_law.as_str(), "terminal-point");
         let same = reentry::campaign::row::CaseInputs {
             case_id: a.inputs.case_id,
             guidance_law: a.inputs.guidance_law,
@@ -440,16 +440,16 @@ fn the_comparison_campaign_flies_both_laws_on_the_same_cases() {
     let (out, json) = run_and_report("guidance-comparison.toml", "comparison");
     let groups = json["guidance"].as_array().unwrap();
     assert_eq!(groups.len(), 4, "{json}");
-    // Measured: predictor-corrector median 0.56 and 0.60 km, p99 1.1 and 1.2 km; Apollo
-    // median 1.05 and 1.19 km, p99 2.3 km, max 2.4 and 2.6 km; every case of both within
-    // 5 km. Apollo predicts nothing; the predictor-corrector 700–1,200 times a case.
+    // Measured: predictor-corrector median 0.56 and 0.60 km, p99 1.1 and 1.2 km;
+    // terminal-point median 1.05 and 1.19 km, p99 2.3 km, max 2.4 and 2.6 km; every case of both within
+    // 5 km. The terminal-point law predicts nothing; the predictor-corrector 700–1,200 times a case.
     for g in groups {
         assert_eq!(g["landed"], 500, "{g}");
         assert_eq!(g["within_pct"]["5 km"], 100.0, "{g}");
         let median = g["miss_median_km"].as_f64().unwrap();
         let predictions = g["predictions_mean"].as_f64().unwrap();
         match g["guidance_law"].as_str().unwrap() {
-            "apollo" => {
+            "terminal-point" => {
                 assert!(median < 1.5, "{g}");
                 assert_eq!(predictions, 0.0, "{g}");
             }
@@ -459,11 +459,11 @@ fn the_comparison_campaign_flies_both_laws_on_the_same_cases() {
             }
         }
     }
-    // The references the Apollo cases flew, one per target, 256 velocities each.
+    // The references the terminal-point cases flew, one per target, 256 velocities each.
     let batches =
         reentry::store::parquet::read_parquet(&out.join("guidance-reference.parquet")).unwrap();
     let rows: usize = batches.iter().map(|b| b.num_rows()).sum();
-    assert_eq!(rows, 2 * reentry::guidance::apollo::REFERENCE_ROWS);
+    assert_eq!(rows, 2 * reentry::guidance::terminal_point::REFERENCE_ROWS);
     // And the laws' figure.
     let (figs, _) = plot(&out);
     assert!(figs.join("laws.png").is_file());
@@ -554,10 +554,10 @@ fn a_guided_case_starting_subsonic_lands_with_guidance_inactive() {
     c.entry.gamma_rad = f64::to_radians(-6.0);
     c.entry.heading_rad = f64::to_radians(60.0);
     let t = Target::along_track(0.0, 0.0, c.entry.heading_rad, 10e3, 0.0);
-    for law in ["predictor-corrector", "apollo"] {
+    for law in ["predictor-corrector", "terminal-point"] {
         let g = Guided {
-            law: if law == "apollo" {
-                Law::Apollo(None)
+            law: if law == "terminal-point" {
+                Law::TerminalPoint(None)
             } else {
                 Law::PredictorCorrector
             },

@@ -4,6 +4,7 @@
 
 mod common;
 
+mod apollo;
 mod atmosphere;
 mod campaign;
 mod corruption;

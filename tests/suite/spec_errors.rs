@@ -648,7 +648,7 @@ const BAD: &[(&str, usize, Option<&str>, &str)] = &[
         "guidance-law-empty.toml",
         14,
         Some("guidance.law"),
-        "must list at least one law; allowed: \"predictor-corrector\", \"apollo\"",
+        "must list at least one law; allowed: \"predictor-corrector\", \"apollo\", \"terminal-point\"",
     ),
     (
         "guidance-law-misspelt.toml",
@@ -657,7 +657,7 @@ const BAD: &[(&str, usize, Option<&str>, &str)] = &[
         "unknown value \"apolo\" (did you mean \"apollo\"?)",
     ),
     (
-        "guidance-apollo-too-many-points.toml",
+        "guidance-terminal-point-too-many-points.toml",
         15,
         Some("guidance.law"),
         "this campaign has up to 20000; at most 10000 are allowed",

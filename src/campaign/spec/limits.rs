@@ -7,9 +7,9 @@
 /// is over four core-days; beyond it a campaign is better split into several.
 pub const MAX_TOTAL_CASES: u64 = 10_000_000_000;
 
-/// Most design points (over all vehicles) a campaign flying Apollo guidance may have: each
+/// Most design points (over all vehicles) a campaign flying terminal-point guidance may have: each
 /// has a reference trajectory of its own, computed before the run (about 30 ms each).
-pub const MAX_APOLLO_DESIGN_POINTS: u64 = 10_000;
+pub const MAX_TERMINAL_POINT_DESIGN_POINTS: u64 = 10_000;
 
 /// Most batches (Parquet part files, journal lines) per campaign: beyond a million files a
 /// directory listing, a DuckDB glob and a resume's scan become the bottleneck. With

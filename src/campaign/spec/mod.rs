@@ -235,9 +235,10 @@
 //! ## `[guidance]`
 //!
 //! `law`: `"none"` (default: every case flies its constant bank, and no other guidance key
-//! or target factor may be given), `"predictor-corrector"` or `"apollo"`, or a list of guiding
-//! laws (`["predictor-corrector", "apollo"]`: each flies every case, with the same draws; at
-//! most [`MAX_APOLLO_DESIGN_POINTS`] design points with Apollo's, each its own reference). A
+//! or target factor may be given), `"predictor-corrector"`, `"apollo"` or `"terminal-point"`,
+//! or a list of guiding laws (`["predictor-corrector", "apollo"]`: each flies every case, with
+//! the same draws; at most [`MAX_TERMINAL_POINT_DESIGN_POINTS`] design points with the
+//! terminal-point law, each its own reference). A
 //! guiding law needs a target: `target =
 //! { downrange_km, crossrange_km }` (along the great circle leaving each design point's entry
 //! on its heading, then to its right; crossrange default 0; either may instead be a factor,

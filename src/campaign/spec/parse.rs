@@ -19,8 +19,8 @@ use super::document::{
 };
 use super::file::read_spec_file;
 use super::limits::{
-    MAX_ALTITUDE_KM, MAX_APOLLO_DESIGN_POINTS, MAX_BATCHES, MAX_BATCH_SIZE, MAX_DISPERSION_PCT,
-    MAX_HEATING_K, MAX_LIST_LEN, MAX_MASS_KG, MAX_RK4_DT_S, MAX_SIGMA_PCT, MAX_TOTAL_CASES,
+    MAX_ALTITUDE_KM, MAX_BATCHES, MAX_BATCH_SIZE, MAX_DISPERSION_PCT, MAX_HEATING_K, MAX_LIST_LEN,
+    MAX_MASS_KG, MAX_RK4_DT_S, MAX_SIGMA_PCT, MAX_TERMINAL_POINT_DESIGN_POINTS, MAX_TOTAL_CASES,
     MAX_VEHICLES, MAX_VELOCITY_M_S, Z_MAX,
 };
 use super::model::{
@@ -744,7 +744,7 @@ impl Check<'_> {
             guidance.law.len(),
             &output,
         )?;
-        self.apollo_points(&guidance, design, &factors, vehicles.len())?;
+        self.terminal_point_points(&guidance, design, &factors, vehicles.len())?;
 
         Ok(CampaignSpec {
             name,
@@ -776,16 +776,20 @@ impl Check<'_> {
         Ok(name.to_string())
     }
 
-    /// Apollo guidance computes a reference per design point: at most
-    /// [`MAX_APOLLO_DESIGN_POINTS`] of them.
-    fn apollo_points(
+    /// Terminal-point guidance computes a reference per design point: at most
+    /// [`MAX_TERMINAL_POINT_DESIGN_POINTS`] of them.
+    fn terminal_point_points(
         &self,
         guidance: &GuidanceSpec,
         design: Design,
         factors: &[(FactorName, Factor)],
         n_vehicles: usize,
     ) -> Res<()> {
-        if !guidance.law.as_slice().contains(&GuidanceLaw::Apollo) {
+        if !guidance
+            .law
+            .as_slice()
+            .contains(&GuidanceLaw::TerminalPoint)
+        {
             return Ok(());
         }
         let per_vehicle = match design {
@@ -803,14 +807,14 @@ impl Check<'_> {
             Design::Grid => grid_levels(factors).unwrap_or(u64::MAX),
         };
         let points = per_vehicle.saturating_mul(n_vehicles as u64);
-        if points <= MAX_APOLLO_DESIGN_POINTS {
+        if points <= MAX_TERMINAL_POINT_DESIGN_POINTS {
             return Ok(());
         }
         Err(self.doc.at(
             "guidance.law",
             format!(
-                "apollo guidance computes a reference trajectory for each design point, and \
-                 this campaign has up to {points}; at most {MAX_APOLLO_DESIGN_POINTS} are \
+                "terminal-point guidance computes a reference trajectory for each design point, and \
+                 this campaign has up to {points}; at most {MAX_TERMINAL_POINT_DESIGN_POINTS} are \
                  allowed (fix the factors that need not vary, or draw them as dispersions, \
                  which share their design point's reference)"
             ),
