@@ -90,9 +90,9 @@ pub struct CaseArgs {
     #[arg(long, default_value = "none",
           value_parser = clap::builder::PossibleValuesParser::new(RadiativeModel::NAMES))]
     radiative: String,
-    /// Bank guidance: none (the constant --bank-deg, the paper's entry), predictor-corrector
-    /// apollo or terminal-point (to the target given by --target-downrange-km or --target-latitude-deg and
-    /// --target-longitude-deg).
+    /// Bank guidance: none (the constant --bank-deg, the paper's entry), predictor-corrector,
+    /// apollo (as flown) or terminal-point (to the target given by --target-downrange-km or
+    /// --target-latitude-deg and --target-longitude-deg).
     #[arg(long, default_value = "none",
           value_parser = clap::builder::PossibleValuesParser::new(GuidanceLaw::NAMES))]
     guidance: String,
