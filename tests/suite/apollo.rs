@@ -170,8 +170,8 @@ fn haversine_km(lat_deg: f64, lon_deg: f64, t: &Target) -> f64 {
 
 /// With a perfect onboard model, direct entries of 1,200 to 2,500 nmi at every geometry of the
 /// table land within 3 km, `converged`, with at most 10 reversals and under the g limit. Measured
-/// 1.0–1.6 km, all of it short: the CM's table counts 2.2 NM from 994 ft/s to the splash, and
-/// these canopies fly about 1.3 km less.
+/// 1.1–1.6 km (Apollo-like) and 0.7–1.3 km (truncated sphere), mostly short: the CM's table
+/// counts 2.2 NM from 994 ft/s to the splash, and these canopies fly about 1.3 km less.
 #[test]
 fn direct_entries_land_within_three_kilometres_across_the_geometry() {
     for (name, v) in [
@@ -203,7 +203,7 @@ fn direct_entries_land_within_three_kilometres_across_the_geometry() {
 /// A skip to 3,000 nmi at the inertial entry speed Apollo's program was built for (11.0 km/s:
 /// the paper's 11 km/s Earth-relative, flown north or south, where the ground adds nothing
 /// along the track): HUNTEST's upcontrol, a Kepler phase above the sensible atmosphere, and
-/// the final phase on the CM's table bring both capsules within 3 km (measured 1.2–1.5 km).
+/// the final phase on the CM's table bring both capsules within 3 km (measured 0.8–1.5 km).
 #[test]
 fn skips_at_apollos_entry_speed_fly_the_kepler_phase_to_the_target() {
     for (name, v) in [
