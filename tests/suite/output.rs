@@ -381,7 +381,7 @@ fn bits(xs: &[f64]) -> Vec<u64> {
 }
 
 /// The contract column list without the density profile, independent of the schema module.
-const CASES_COLUMNS: [&str; 63] = [
+const CASES_COLUMNS: [&str; 66] = [
     "case_id",
     "vehicle",
     "design_index",
@@ -445,6 +445,9 @@ const CASES_COLUMNS: [&str; 63] = [
     "bank_reversals",
     "guidance_status",
     "guidance_predictions",
+    "limited_load_s",
+    "limited_heat_rate_s",
+    "limited_dynamic_pressure_s",
 ];
 
 /// The contract column list; the profile column goes after the inputs.
@@ -489,7 +492,10 @@ fn expected_type(name: &str) -> (DataType, bool) {
         | "target_longitude_deg"
         | "miss_km"
         | "miss_downrange_km"
-        | "miss_crossrange_km" => (DataType::Float64, true),
+        | "miss_crossrange_km"
+        | "limited_load_s"
+        | "limited_heat_rate_s"
+        | "limited_dynamic_pressure_s" => (DataType::Float64, true),
         _ => (DataType::Float64, false),
     }
 }
