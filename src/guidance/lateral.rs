@@ -1,12 +1,13 @@
 //! What every law shares: the lateral logic (the bank's sign, its reversals), the frame of a
 //! negative-lift trim, the load its limiter holds, and its cycle.
 
-use crate::dynamics::entry::{EntryState, Planet, GAMMA, H, LAT, LON, PSI, V};
+use crate::dynamics::entry::{EntryState, Planet, LAT, LON, PSI, V};
 use crate::kernel::control::Sensed;
 use crate::kernel::EntryVehicle;
 use crate::physics::constants::G0_M_S2;
 
 use super::geo::{bearing, central_angle, wrap_pi};
+use super::onboard::Cart;
 use super::predictor_corrector::{GuidanceSettings, Target};
 
 /// The lateral logic: the bank's sign. The crossrange is the target's angular distance from
@@ -115,29 +116,20 @@ fn predicted_crossrange(
     planet: &Planet,
     t_go_s: f64,
 ) -> Option<f64> {
-    let (sf, cf) = y[LAT].sin_cos();
-    let (sl, cl) = y[LON].sin_cos();
-    let up = [cf * cl, cf * sl, sf];
-    let east = [-sl, cl, 0.0];
-    let north = [-sf * cl, -sf * sl, cf];
-    let (sg, cg) = y[GAMMA].sin_cos();
-    let (sp, cp) = y[PSI].sin_cos();
-    let r = planet.radius_m + y[H];
-    let (ve, vn, vu) = (
-        y[V] * cg * cp + planet.omega_rad_s * r * cf,
-        y[V] * cg * sp,
-        y[V] * sg,
-    );
-    let v: [f64; 3] = std::array::from_fn(|i| ve * east[i] + vn * north[i] + vu * up[i]);
+    let c = Cart::from_state(y, planet);
+    // The inertial velocity: the Earth-relative one plus the ground's ω × r.
+    let w = planet.omega_rad_s;
+    let v = [c.v[0] - w * c.r[1], c.v[1] + w * c.r[0], c.v[2]];
     let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     if speed.is_nan() || speed < INERTIAL_MIN_SPEED_M_S {
         return None;
     }
     // The plane's normal r × v points to the left of the motion.
+    let r = c.r;
     let n = [
-        up[1] * v[2] - up[2] * v[1],
-        up[2] * v[0] - up[0] * v[2],
-        up[0] * v[1] - up[1] * v[0],
+        r[1] * v[2] - r[2] * v[1],
+        r[2] * v[0] - r[0] * v[2],
+        r[0] * v[1] - r[1] * v[0],
     ];
     let nn = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
     let lon = target.longitude_rad + planet.omega_rad_s * t_go_s.max(0.0);

@@ -2,6 +2,7 @@
 //! the geometry of its designed range, on an Apollo-like capsule and on the truncated sphere,
 //! and whether its status says so. Every miss is recomputed here from the splash point.
 
+use crate::common::haversine_km;
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int32Type};
 use arrow_array::Array;
@@ -14,7 +15,6 @@ use reentry::kernel::{
     Status,
 };
 use reentry::physics::atmosphere::standard_table;
-use reentry::physics::constants::EARTH_RADIUS_M;
 use reentry::physics::vehicle::{builtin, Parachutes, Shape, Vehicle};
 
 const NMI_M: f64 = 1_852.0;
@@ -158,14 +158,6 @@ fn fly(onboard: EntryVehicle, truth: EntryVehicle, g: Geometry, nmi: f64) -> Flo
         result,
         miss_km,
     }
-}
-
-/// Great-circle distance in km between a splashdown (degrees) and a target (radians).
-fn haversine_km(lat_deg: f64, lon_deg: f64, t: &Target) -> f64 {
-    let (p1, l1) = (lat_deg.to_radians(), lon_deg.to_radians());
-    let (p2, l2) = (t.latitude_rad, t.longitude_rad);
-    let s = ((p2 - p1) / 2.0).sin().powi(2) + p1.cos() * p2.cos() * ((l2 - l1) / 2.0).sin().powi(2);
-    2.0 * EARTH_RADIUS_M / 1e3 * s.sqrt().asin()
 }
 
 /// With a perfect onboard model, direct entries of 1,200 to 2,500 nmi at every geometry of the

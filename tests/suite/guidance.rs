@@ -1,6 +1,7 @@
 //! Closed-loop guidance: the predictor-corrector flies the capsule to targets it can reach,
 //! seeing only the nominal models, the state and its sensors.
 
+use crate::common::haversine_km;
 use reentry::guidance::geo::destination;
 use reentry::guidance::{
     fly_guided, GuidanceSettings, GuidanceStatus, Guided, Law, ReferenceInputs, Target,
@@ -467,15 +468,6 @@ fn the_comparison_campaign_flies_both_laws_on_the_same_cases() {
     // And the laws' figure.
     let (figs, _) = plot(&out);
     assert!(figs.join("laws.png").is_file());
-}
-
-/// Great-circle distance in km between a splashdown (degrees) and a target (radians): the
-/// miss recomputed here, independently of the law and of the outcome's own geometry.
-fn haversine_km(lat_deg: f64, lon_deg: f64, t: &Target) -> f64 {
-    let (p1, l1) = (lat_deg.to_radians(), lon_deg.to_radians());
-    let (p2, l2) = (t.latitude_rad, t.longitude_rad);
-    let s = ((p2 - p1) / 2.0).sin().powi(2) + p1.cos() * p2.cos() * ((l2 - l1) / 2.0).sin().powi(2);
-    2.0 * EARTH_RADIUS_M / 1e3 * s.sqrt().asin()
 }
 
 /// `guidance_status` describes the outcome: on a table of entries at other headings and

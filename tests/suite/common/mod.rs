@@ -56,3 +56,13 @@ pub fn scratch(group: &str, name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// Great-circle distance in km between a splashdown (degrees) and a target (radians): a
+/// guided case's miss recomputed here, independently of the law and of the outcome's own
+/// geometry.
+pub fn haversine_km(lat_deg: f64, lon_deg: f64, t: &reentry::guidance::Target) -> f64 {
+    let (p1, l1) = (lat_deg.to_radians(), lon_deg.to_radians());
+    let (p2, l2) = (t.latitude_rad, t.longitude_rad);
+    let s = ((p2 - p1) / 2.0).sin().powi(2) + p1.cos() * p2.cos() * ((l2 - l1) / 2.0).sin().powi(2);
+    2.0 * reentry::physics::constants::EARTH_RADIUS_M / 1e3 * s.sqrt().asin()
+}
