@@ -53,6 +53,11 @@ const LATER_DIP_LIFT_UP: f64 = 0.7;
 const TRACK_STEP: f64 = 0.05;
 const SLOPE_AGE: u32 = 8;
 
+/// The limiter needs no prediction of its own when a trial of the cycle this close to the
+/// corrector's σ₀, rad, predicted a path ratio below this share of the limit.
+const NEAR_TRIAL_RAD: f64 = 0.05;
+const NEAR_TRIAL_PEAK: f64 = 0.85;
+
 /// Predictions of a cycle whose peak loads are remembered for the limiter.
 const TRIALS: usize = 8;
 
@@ -671,6 +676,17 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         budget: u32,
     ) -> (f64, Option<PathLimit>) {
         if !self.limited() {
+            return (sigma0, None);
+        }
+        // A trial of this cycle within 3° of σ₀ that predicted well below the limit says
+        // enough: the peak moves by less than that between them (and a prediction is the
+        // cost of a cycle).
+        let near = self.trials.iter().any(|&(x, peak)| {
+            x != sigma0 && (x - sigma0).abs() <= NEAR_TRIAL_RAD && peak < NEAR_TRIAL_PEAK
+        });
+        let known = self.trials.iter().any(|&(x, _)| x == sigma0);
+        if near && !known {
+            self.limited_sigma0 = f64::NAN;
             return (sigma0, None);
         }
         let Some(peak) = self.peak_at(t, y, sigma0) else {
