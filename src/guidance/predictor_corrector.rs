@@ -58,6 +58,10 @@ const SLOPE_AGE: u32 = 8;
 const NEAR_TRIAL_RAD: f64 = 0.05;
 const NEAR_TRIAL_PEAK: f64 = 0.85;
 
+/// Above this speed a plan is made every `REPLAN_EVERY` cycles (see `steer`).
+const REPLAN_HOLD_SPEED_M_S: f64 = 5_000.0;
+const REPLAN_EVERY: u32 = 4;
+
 /// Predictions of a cycle whose peak loads are remembered for the limiter.
 const TRIALS: usize = 8;
 
@@ -213,6 +217,14 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
     lift_gain: f64,
     /// The lateral reserve on the lift-up side was given up for the range.
     reserve_spent: bool,
+    /// The last plan (a cycle that predicted): its σ₀ as flown, the energy it started from
+    /// and ended at, whether the limiter set it, and the cycles since.
+    plan_sigma0: f64,
+    plan_energy: f64,
+    plan_end_energy: f64,
+    plan_limited: Option<PathLimit>,
+    since_plan: u32,
+    active_before: bool,
     active: bool,
     last_run: f64,
     /// The vehicle's bank minus the law's: π for a negative-lift trim, else 0.
@@ -278,6 +290,12 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             density_gain: 1.0,
             lift_gain: 1.0,
             reserve_spent: false,
+            plan_sigma0: 0.0,
+            plan_energy: 0.0,
+            plan_end_energy: 0.0,
+            plan_limited: None,
+            since_plan: 0,
+            active_before: false,
             active: false,
             last_run: f64::NEG_INFINITY,
             load_limit_m_s2: f64::INFINITY,
@@ -872,7 +890,30 @@ impl<D: DensityModel> PredictorCorrector<'_, D> {
             command_rad: self.command,
         };
         // The sign first, so that the predictions fly the reversal it may start.
+        let was_active = self.active_before;
+        self.active_before = true;
+        let sign = self.lateral.sign;
         self.update_lateral(t, y);
+        // Between re-plans, fast and far from the end, the last plan's profile is flown as
+        // planned (its σ at the present energy): the range error changes little from one
+        // cycle to the next up there. Never while a skip lies ahead (its first dip decides
+        // the skip), a reversal starts, or the limiter holds the command.
+        let e = 0.5 * y[V] * y[V] - self.planet.mu_m3_s2 / (self.planet.radius_m + y[H]);
+        let hold = was_active
+            && y[V] > REPLAN_HOLD_SPEED_M_S
+            && self.since_plan + 1 < REPLAN_EVERY
+            && !self.coast_ahead
+            && self.lateral.sign == sign
+            && self.plan_limited.is_none();
+        if hold {
+            self.since_plan += 1;
+            let span = (self.plan_energy - self.plan_end_energy).max(1.0);
+            let frac = ((self.plan_energy - e) / span).clamp(0.0, 1.0);
+            let mag = self.plan_sigma0 + (self.settings.final_bank_rad - self.plan_sigma0) * frac;
+            self.command = self.lateral.sign * mag;
+            return self.command;
+        }
+        self.since_plan = 0;
         self.trials = [(f64::NAN, 0.0); TRIALS];
         self.bindings = [(f64::NAN, PathLimit::Load); TRIALS];
         self.correct(t, y, budget);
@@ -889,8 +930,19 @@ impl<D: DensityModel> PredictorCorrector<'_, D> {
                 self.limited_s[b as usize] += self.settings.cycle_s;
             }
         }
+        self.plan_sigma0 = mag;
+        self.plan_energy = e;
+        self.plan_end_energy = self.end_energy();
+        self.plan_limited = bound.filter(|_| mag < self.sigma0);
         self.command = self.lateral.sign * mag;
         self.command
+    }
+
+    /// The energy at the profile's end (e_f: the end speed at 20 km), J/kg.
+    fn end_energy(&self) -> f64 {
+        let s = &self.settings;
+        0.5 * s.end_speed_m_s * s.end_speed_m_s
+            - self.planet.mu_m3_s2 / (self.planet.radius_m + 20_000.0)
     }
 }
 
