@@ -372,7 +372,9 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             let (_, a) = self.air.density_and_sound_speed(c.radius() - re);
             c.speed() - v.drogue.deploy_mach * a
         };
-        // Hypersonic flight under the profile, to Mach 1.
+        // Hypersonic flight under the profile, to Mach 1 (the gap to it carried from step
+        // to step).
+        let mut gap = mach_gap(&c);
         loop {
             let speed = c.speed();
             let h = c.radius() - re;
@@ -443,7 +445,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
                 bank.command_rad
             };
             (model.sin_bank, model.cos_bank) = sigma.sin_cos();
-            let g0 = mach_gap(&c);
+            let g0 = gap;
             let next = model.step(t, &c, dt);
             if !next.is_finite() {
                 return None;
@@ -458,6 +460,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             }
             c = next;
             t += dt;
+            gap = g1;
             let h = c.radius() - re;
             if t >= t_end || h > 1.0e6 {
                 return Some(Predicted::Escaped);
