@@ -83,7 +83,7 @@ def fly(
             ``density_perturbation`` (76 ln-density values at 0, 2, ..., 150 km).
         trajectory: also return the case's time history, as ``reentry case --trajectory``
             writes it (not with ``repeat``).
-        trajectory_interval_s: the spacing of its samples in flight time, s (default 1).
+        trajectory_interval_s: the spacing of its samples in flight time, s (default 1; 0.01 to 1e6).
 
     Returns:
         A dict: ``status``, ``g_max_entry`` (g), ``heat_load_j_cm2`` (J/cm²),

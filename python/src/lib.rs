@@ -406,11 +406,8 @@ fn fly(
                 "trajectory_interval_s applies with trajectory=True only",
             ));
         }
-        if !(dt.is_finite() && dt > 0.0 && dt <= 1e6) {
-            return Err(PyValueError::new_err(format!(
-                "trajectory_interval_s {dt}: must be in (0, 1e6] s"
-            )));
-        }
+        reentry::kernel::check_interval(dt)
+            .map_err(|m| PyValueError::new_err(format!("trajectory_interval_s: {m}")))?;
     }
     if trajectory {
         if repeat != 1 {

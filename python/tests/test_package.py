@@ -93,6 +93,8 @@ def test_fly_trajectory_options_are_checked():
         reentry.fly("truncated-sphere", -20, -6.13, trajectory_interval_s=1)
     with pytest.raises(ValueError, match="must be in"):
         reentry.fly("truncated-sphere", -20, -6.13, trajectory=True, trajectory_interval_s=0)
+    with pytest.raises(ValueError, match=r"\[0.01, 1e6\] s"):
+        reentry.fly("truncated-sphere", -20, -6.13, trajectory=True, trajectory_interval_s=1e-9)
     with pytest.raises(ValueError, match="leave repeat at 1"):
         reentry.fly("truncated-sphere", -20, -6.13, trajectory=True, repeat=3)
 

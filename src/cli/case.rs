@@ -44,7 +44,8 @@ pub struct CaseArgs {
     /// trajectories table).
     #[arg(long, value_name = "FILE.parquet")]
     trajectory: Option<std::path::PathBuf>,
-    /// Spacing of the time-history samples in flight time, s (default 1; with --trajectory).
+    /// Spacing of the time-history samples in flight time, s (default 1, 0.01 to 1e6; with
+    /// --trajectory).
     #[arg(long, requires = "trajectory")]
     trajectory_interval_s: Option<f64>,
     /// Earth-relative speed at the entry interface, m/s.
@@ -228,12 +229,8 @@ fn trajectory_target(a: &CaseArgs) -> anyhow::Result<Option<(std::path::PathBuf,
     let Some(path) = &a.trajectory else {
         return Ok(None);
     };
-    let interval = a.trajectory_interval_s.unwrap_or(1.0);
-    if !(interval.is_finite() && interval > 0.0 && interval <= 1e6) {
-        return Err(usage(format!(
-            "--trajectory-interval-s {interval}: must be in (0, 1e6] s"
-        )));
-    }
+    let interval = crate::kernel::check_interval(a.trajectory_interval_s.unwrap_or(1.0))
+        .map_err(|m| usage(format!("--trajectory-interval-s: {m}")))?;
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
     if name.is_empty() || name.starts_with('.') {
         return Err(usage(format!(

@@ -21,4 +21,6 @@ pub use result::{CaseResult, Status};
 pub use simulate::{
     simulate, simulate_controlled, simulate_recorded, wrap_deg, EXTRAPOLATED_SHARE, SKIP_LOAD_G,
 };
-pub use trajectory::{Phase, TrajectoryRecorder, TrajectorySample};
+pub use trajectory::{
+    check_interval, Phase, TrajectoryRecorder, TrajectorySample, MIN_INTERVAL_S, SAMPLE_BYTES,
+};

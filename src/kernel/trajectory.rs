@@ -38,6 +38,26 @@ pub struct TrajectorySample {
     pub dynamic_pressure_pa: f64,
 }
 
+/// The finest sample spacing a user may ask for, s: 100 Hz resolves the fastest thing a
+/// history shows (the 1–2 s bank reversals, the canopy snatch), and one 7,200 s flight at it
+/// is 720,000 samples (≈ 90 MB), a bound a typo like `1e-9` cannot blow through.
+pub const MIN_INTERVAL_S: f64 = 0.01;
+
+/// The bytes one kept sample costs in memory (its struct, and a vector's growth slack).
+pub const SAMPLE_BYTES: u64 = 2 * std::mem::size_of::<TrajectorySample>() as u64;
+
+/// Checks a requested sample spacing: finite, at least [`MIN_INTERVAL_S`], at most 10⁶ s.
+pub fn check_interval(interval_s: f64) -> Result<f64, String> {
+    if interval_s.is_finite() && (MIN_INTERVAL_S..=1e6).contains(&interval_s) {
+        Ok(interval_s)
+    } else {
+        Err(format!(
+            "must be in [{MIN_INTERVAL_S}, 1e6] s (100 Hz is the finest a history is kept at), \
+             got {interval_s}"
+        ))
+    }
+}
+
 /// A time history sampled every `interval_s` of flight time (0, Δ, 2Δ, …, taken from the
 /// integrator's dense output, whatever its steps), plus the first sample of each phase (the
 /// canopy deploys, at their event times) and the last one (splashdown, or where the flight

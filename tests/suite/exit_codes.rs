@@ -509,6 +509,7 @@ fn a_case_writes_its_time_history() {
         vec!["--trajectory", s(&dir)],
         vec!["--trajectory-interval-s", "2"],
         vec!["--trajectory", s(&file), "--trajectory-interval-s", "0"],
+        vec!["--trajectory", s(&file), "--trajectory-interval-s", "1e-9"],
         vec!["--case-id", "3"],
     ] {
         let mut args = vec![

@@ -414,6 +414,20 @@ const BAD: &[(&str, usize, Option<&str>, &str)] = &[
         // ⌈5e9 / 4096⌉ = 1220704 parts.
         "batches of 4096 (the default) make 1220704 part files; at least 5000",
     ),
+    (
+        "trajectories-interval-tiny.toml",
+        14,
+        Some("output.trajectories.interval_s"),
+        "must be in [0.01, 1e6] s",
+    ),
+    (
+        "trajectories-too-much-memory.toml",
+        16,
+        Some("output.trajectories.every"),
+        // 4096 cases × (3000 s / 0.01 s + 2) samples × 240 B = 2.949e11 B = 274.7 GiB.
+        "the histories of every case, sampled every 0.01 s, in batches of 4096 cases hold about \
+         274.7 GiB per batch",
+    ),
     // Dispersions whose draws leave the physical domain, as sampled (|z| ≤ 8.3).
     (
         "mass-pct-normal-too-wide.toml",

@@ -264,9 +264,12 @@
 //! time histories:
 //! `every` (keep every k-th case by case id; 0 = none, the default), `best` (re-fly and keep
 //! the best survivable case of each vehicle; default false) and `interval_s` (the spacing
-//! of the samples in flight time, > 0, default 1 s: samples at 0, Δ, 2Δ, … from the
-//! integrator's dense output, plus each canopy deploy and the last point). A `trajectories` table that keeps nothing
-//! is the same as none.
+//! of the samples in flight time, 0.01 ..= 1e6 s, default 1 s: samples at 0, Δ, 2Δ, … from
+//! the integrator's dense output, plus each canopy deploy and the last point). A
+//! `trajectories` table that keeps nothing is the same as none. A batch holds its histories
+//! until its part file is written, so a spec whose batch would hold more than 4 GiB of them
+//! (kept cases × min(max_time_s, 3000 s) / interval_s samples × 240 B) is refused, with the
+//! estimate.
 //!
 //! # Domains and bounds
 //!

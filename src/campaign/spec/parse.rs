@@ -738,6 +738,7 @@ impl Check<'_> {
         self.physics(raw.physics.as_ref(), &mut kernel)?;
         let guidance = self.guidance(raw.guidance.as_ref(), &factors)?;
         let output = self.output(raw.output.as_ref())?;
+        self.history_memory(&output, kernel.max_time_s)?;
         self.sizes(
             design,
             &factors,
@@ -898,6 +899,49 @@ impl Check<'_> {
             ));
         }
         Ok(())
+    }
+
+    /// Refuses a history request whose batch would not fit in memory: a batch holds the
+    /// histories it keeps until its part file is written. A flight is taken at most
+    /// `TYPICAL_FLIGHT_S` long (a lunar return lasts 1,000–2,000 s to splashdown, a skip up
+    /// to 3,000 s), not `limits.max_time_s`, so a spec that fits in practice is not refused.
+    fn history_memory(&self, output: &OutputSpec, max_time_s: f64) -> Res<()> {
+        const TYPICAL_FLIGHT_S: f64 = 3000.0;
+        const MAX_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
+        let Some(t) = &output.trajectories else {
+            return Ok(());
+        };
+        let kept = if t.every == 0 {
+            0
+        } else {
+            output.batch_size.div_ceil(t.every)
+        };
+        let samples = max_time_s.min(TYPICAL_FLIGHT_S) / t.interval_s + 2.0;
+        let bytes = kept as f64 * samples * crate::kernel::SAMPLE_BYTES as f64;
+        if bytes <= MAX_BYTES {
+            return Ok(());
+        }
+        let field = if self.doc.has("output.trajectories.every") {
+            "output.trajectories.every"
+        } else {
+            "output.trajectories"
+        };
+        Err(self.doc.at(
+            field,
+            format!(
+                "{}, sampled every {} s, in batches of {} cases hold about {:.1} GiB per \
+                 batch in memory, more than the 4 GiB allowed; raise \
+                 output.trajectories.every or interval_s, or lower output.batch_size",
+                if t.every == 1 {
+                    "the histories of every case".to_string()
+                } else {
+                    format!("the histories of 1 case in {}", t.every)
+                },
+                t.interval_s,
+                output.batch_size,
+                bytes / (1u64 << 30) as f64
+            ),
+        ))
     }
 
     /// The `[[vehicle]]` definitions, validated, in document order.
@@ -2296,8 +2340,9 @@ impl Check<'_> {
             )?;
         }
         if let Some(i) = t.interval_s {
-            spec.interval_s =
-                self.number_in("output.trajectories.interval_s", i, Domain::Positive, " s")?;
+            let field = "output.trajectories.interval_s";
+            spec.interval_s = crate::kernel::check_interval(self.number(field, i)?)
+                .map_err(|m| self.doc.at(field, m))?;
         }
         Ok((spec.every > 0 || spec.best).then_some(spec))
     }
