@@ -6,6 +6,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use reentry::dynamics::bank::BankProfile;
 use reentry::dynamics::entry::{AeroConfig, EntryDynamics, EntryState, Planet};
 use reentry::integrate::{IntegratorChoice, OdeSystem};
 use reentry::kernel::{simulate, EntryCase, EntryInterface, EntryVehicle, KernelSettings};
@@ -43,8 +44,7 @@ fn benches(c: &mut Criterion) {
         aero: AeroConfig {
             cd_area_m2: v.c_d * v.reference_area_m2,
             cl_area_m2: v.c_l * v.reference_area_m2,
-            cos_bank: 1.0,
-            sin_bank: 0.0,
+            bank: BankProfile::constant(0.0),
             canopy: None,
         },
         heat_coeff: 1.74153e-4 / v.nose_radius_m.sqrt(),

@@ -10,6 +10,7 @@
 //! which *decreases* ψ because ψ is measured counter-clockwise (north from east). With ψ
 //! measured from north instead, Eq. 9 is Vinh's heading equation with the signs flipped.
 
+use super::bank::BankProfile;
 use crate::integrate::{OdeSystem, State};
 use crate::physics::constants::{EARTH_MU_M3_S2, EARTH_OMEGA_RAD_S, EARTH_RADIUS_M, G0_M_S2};
 use crate::physics::density::DensityModel;
@@ -72,8 +73,8 @@ pub struct AeroConfig {
     pub cd_area_m2: f64,
     /// Lift area C_L·A, m² (zero once the drogues are out).
     pub cl_area_m2: f64,
-    pub cos_bank: f64,
-    pub sin_bank: f64,
+    /// The bank angle σ(t) flown.
+    pub bank: BankProfile,
     /// A canopy still filling in this phase.
     pub canopy: Option<Canopy>,
 }
@@ -320,6 +321,7 @@ impl<D: DensityModel> OdeSystem<N> for EntryDynamics<'_, D> {
         let q_over_m = 0.5 * rho * v * v / self.mass_kg;
         let drag = q_over_m * self.aero.drag_area_m2(t); // D/m
         let lift = q_over_m * self.aero.cl_area_m2; // L/m
+        let (cos_bank, sin_bank) = self.aero.bank.cos_sin(t);
 
         // Reciprocals once: the equations divide by r, V, cos γ and cos φ again and again.
         let inv_r = 1.0 / r;
@@ -331,11 +333,11 @@ impl<D: DensityModel> OdeSystem<N> for EntryDynamics<'_, D> {
         let dv = -drag - g * sg + wwr * cf * (sg * cf - cg * sf * sp);
         // Eq. 8, lift term L cos σ / (m V) = ρ V (L/D) cos σ / (2β).
         let dgamma = (v * cg * inv_r - g * cg * inv_v)
-            + lift * self.aero.cos_bank * inv_v
+            + lift * cos_bank * inv_v
             + 2.0 * w * cf * cp
             + wwr * inv_v * cf * (cg * cf + sg * sf * sp);
         // Eq. 9, with the bank term −L sin σ / (m V cos γ) (see module docs for the sign).
-        let dpsi = -lift * self.aero.sin_bank * inv_v * inv_cg - v * cg * cp * tan_f * inv_r
+        let dpsi = -lift * sin_bank * inv_v * inv_cg - v * cg * cp * tan_f * inv_r
             + 2.0 * w * (sg * inv_cg * cf * sp - sf)
             - wwr * inv_v * inv_cg * sf * cf * cp;
         // Eqs. 10–12.

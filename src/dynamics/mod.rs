@@ -1,4 +1,5 @@
 //! Equations of motion.
 
+pub mod bank;
 pub mod cislunar;
 pub mod entry;

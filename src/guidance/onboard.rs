@@ -18,7 +18,9 @@ use crate::dynamics::entry::{Canopy, EntryState, Planet, GAMMA, H, LAT, LON, PSI
 use crate::physics::density::DensityModel;
 
 /// Longest step in the sensible atmosphere, s.
-pub const MAX_AIR_STEP_S: f64 = 4.0;
+/// (4 s and 8 s land within 0.05 km of each other on open-loop entries, 8 s in ~40 % fewer
+/// steps; 12–16 s lose up to 0.7 km.)
+pub const MAX_AIR_STEP_S: f64 = 8.0;
 /// Longest step out of it (a near-Keplerian arc), s.
 pub const MAX_COAST_STEP_S: f64 = 20.0;
 /// Out of the air, falling toward it, a step ends at most this far below [`AIR_TOP_M`], m,
@@ -321,8 +323,7 @@ mod tests {
             aero: AeroConfig {
                 cd_area_m2: cd,
                 cl_area_m2: cl,
-                cos_bank: sigma.cos(),
-                sin_bank: sigma.sin(),
+                bank: crate::dynamics::bank::BankProfile::constant(sigma),
                 canopy: None,
             },
             heat_coeff: 0.0,

@@ -436,7 +436,12 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
                 let ticks = (dt / self.limits.tick_s).round().max(1.0) as usize;
                 let tick = dt / ticks as f64;
                 let mut sum = 0.0;
-                for _ in 0..ticks {
+                for k in 0..ticks {
+                    if !bank.slewing() {
+                        // Settled: the ticks left hold it.
+                        sum += (ticks - k) as f64 * bank.bank_rad;
+                        break;
+                    }
                     bank.tick(tick);
                     sum += bank.bank_rad;
                 }
@@ -956,55 +961,75 @@ mod tests {
     use crate::physics::atmosphere::standard_table;
     use crate::physics::vehicle::builtin;
 
-    /// A prediction from the entry interface under a constant bank (σ₀ = σ_f) against the
-    /// kernel flying the same constant bank: the predictor's own error, step by step.
+    /// Predictions from the entry interface under a constant bank (σ₀ = σ_f) against the
+    /// kernel flying the same constant bank, over headings, latitudes and banks (direct
+    /// entries and a skip): the predictor's own error at its default step.
     #[test]
-    fn predictor_agrees_with_the_kernel_on_an_open_loop_entry() {
+    fn predictor_agrees_with_the_kernel_on_open_loop_entries() {
         let air = standard_table();
-        let sigma = 80f64.to_radians();
-        let case = EntryCase {
-            vehicle: EntryVehicle::at_alpha(
-                &builtin("truncated-sphere").unwrap(),
-                (-20f64).to_radians(),
-            ),
-            entry: EntryInterface::default(),
-            bank_rad: sigma,
-        };
-        let r = simulate(&case, &KernelSettings::default(), air);
-        let gs = GuidanceSettings {
-            final_bank_rad: sigma,
-            ..GuidanceSettings::default()
-        };
-        let target = Target {
-            latitude_rad: 0.0,
-            longitude_rad: 0.5,
-        };
-        let mut law = PredictorCorrector::new(
-            gs,
-            target,
-            case.vehicle,
-            Planet::earth(true),
-            air,
-            ActuatorLimits::default(),
-            sigma,
-        );
-        let y = case.entry.state();
-        let (lat, lon) = (
-            r.splash_latitude_deg.unwrap().to_radians(),
-            r.splash_longitude_deg.unwrap().to_radians(),
-        );
-        for (dt, within_km) in [(4.0, 0.1), (2.0, 0.05), (0.5, 0.04)] {
-            law.settings.predictor_step_s = dt;
-            let Some(Predicted::Splash {
-                lat: pl, lon: pn, ..
-            }) = law.predict(0.0, &y, sigma)
-            else {
-                panic!("no splashdown predicted");
-            };
-            // Measured 0.077 km at 4 s, 0.029 km at 2 s, 0.025 km at 0.5 s (what is left: the descent under
-            // the open mains, which the predictor leaves out).
-            let km = central_angle(lat, lon, pl, pn) * 6378.137;
-            assert!(km < within_km, "dt {dt}: {km} km");
+        let vehicle =
+            EntryVehicle::at_alpha(&builtin("truncated-sphere").unwrap(), (-20f64).to_radians());
+        let mut checked = 0;
+        for (lat, lon, heading) in [
+            (0.0, 0.0, 0.0),
+            (20.0, 10.0, 37.0),
+            (-35.0, 150.0, 200.0),
+            (61.0, -40.0, 300.0),
+        ] {
+            for bank in [80.0, 50.0, 25.0] {
+                let sigma = f64::to_radians(bank);
+                let entry = EntryInterface {
+                    latitude_rad: f64::to_radians(lat),
+                    longitude_rad: f64::to_radians(lon),
+                    heading_rad: f64::to_radians(heading),
+                    ..EntryInterface::default()
+                };
+                let case = EntryCase {
+                    vehicle,
+                    entry,
+                    bank_rad: sigma,
+                };
+                let r = simulate(&case, &KernelSettings::default(), air);
+                let (Some(klat), Some(klon)) = (r.splash_latitude_deg, r.splash_longitude_deg)
+                else {
+                    // Flown open loop this far from lift down, some of these leave the
+                    // atmosphere for good: nothing to compare.
+                    continue;
+                };
+                let gs = GuidanceSettings {
+                    final_bank_rad: sigma,
+                    ..GuidanceSettings::default()
+                };
+                let target = Target {
+                    latitude_rad: 0.0,
+                    longitude_rad: 0.5,
+                };
+                let mut law = PredictorCorrector::new(
+                    gs,
+                    target,
+                    vehicle,
+                    Planet::earth(true),
+                    air,
+                    ActuatorLimits::default(),
+                    sigma,
+                );
+                let Some(Predicted::Splash {
+                    lat: pl, lon: pn, ..
+                }) = law.predict(0.0, &entry.state(), sigma)
+                else {
+                    panic!("({lat}, {lon}) heading {heading} bank {bank}: no splashdown predicted");
+                };
+                // Measured at the default 8 s: 0.02–0.09 km over these cases (0.03–0.08 at
+                // 4 s; at 16 s up to 0.74). What is left is mostly the descent under the
+                // open mains, which the predictor leaves out.
+                let km = central_angle(klat.to_radians(), klon.to_radians(), pl, pn) * 6378.137;
+                assert!(
+                    km < 0.25,
+                    "({lat}, {lon}) heading {heading} bank {bank}: {km} km"
+                );
+                checked += 1;
+            }
         }
+        assert!(checked >= 6, "only {checked} open-loop cases landed");
     }
 }

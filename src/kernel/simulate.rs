@@ -10,6 +10,7 @@ use super::descent;
 use super::peak::PeakTracker;
 use super::result::{CaseResult, Status};
 use super::trajectory::{Phase, TrajectorySample};
+use crate::dynamics::bank::{BankProfile, MAX_TICKS};
 use crate::dynamics::entry::{
     AeroConfig, Canopy, EntryDynamics, EntryState, Observables, Planet, GAMMA, H, HEAT, HEAT_RAD,
     LAT, LON, N, PSI, V,
@@ -152,11 +153,12 @@ struct EntryFlight<'a, D: DensityModel, S, C> {
     /// Why the sink ended the flight, if it did.
     sink_stop: Option<String>,
     r: CaseResult,
-    /// The guidance law, its next run, and the truth bank it commands (ticking while it
-    /// slews). Without guidance both times stay infinite and nothing here runs.
+    /// The guidance law, its next run, and the truth bank it commands (its state at the end
+    /// of the profile flown, `dyn_.aero.bank`, which runs out at `next_plan` while the bank
+    /// still moves). Without guidance both times stay infinite and nothing here runs.
     control: C,
     next_guidance: f64,
-    next_tick: f64,
+    next_plan: f64,
     actuator: Actuator,
     /// A guided flight: a climb through the skip-out altitude on an arc that comes back
     /// within the time limit is a skip, not a skip-out.
@@ -166,43 +168,48 @@ struct EntryFlight<'a, D: DensityModel, S, C> {
 }
 
 impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> EntryFlight<'a, D, S, C> {
-    /// The aerodynamic acceleration an accelerometer would sense at `(t, y)`, m/s².
-    fn sensed(&self, y: &EntryState) -> Sensed {
+    /// What the sensors report at `(t, y)`: the aerodynamic acceleration, m/s², and the
+    /// bank and roll rate flown.
+    fn sensed(&self, t: f64, y: &EntryState) -> Sensed {
         let rho = self.air.density(y[H]);
         let q_over_m = 0.5 * rho * y[V] * y[V] / self.dyn_.mass_kg;
+        let (bank_rad, bank_rate_rad_s) = self.dyn_.aero.bank.angle_and_rate(t);
         Sensed {
             drag_m_s2: q_over_m * self.dyn_.aero.drag_area_m2(0.0),
             lift_m_s2: q_over_m * self.dyn_.aero.cl_area_m2,
-            bank_rad: self.actuator.bank_rad,
-            bank_rate_rad_s: self.actuator.rate_rad_s,
+            bank_rad,
+            bank_rate_rad_s,
         }
     }
 
-    /// Runs what is due at `t`: the guidance law, then a tick of the actuator. True when the
-    /// bank flown changed (the right-hand side changes there: a restart).
-    fn control_update(&mut self, t: f64, y: &EntryState) -> bool {
+    /// Runs what is due at `t`: the guidance law, then the actuator's slew worked out up to
+    /// the next guidance cycle (its command is constant until then). The new profile starts
+    /// from the bank and rate the old one has at `t`, so the right-hand side is continuous
+    /// there and the step's carried derivative stays valid: no restart.
+    fn control_update(&mut self, t: f64, y: &EntryState) {
+        let (bank, rate) = self.dyn_.aero.bank.angle_and_rate(t);
+        self.actuator.bank_rad = bank;
+        self.actuator.rate_rad_s = rate;
         if t >= self.next_guidance {
-            let sensed = self.sensed(y);
+            let sensed = self.sensed(t, y);
             self.actuator.command_rad = self.control.update(t, y, sensed);
             self.next_guidance = self.control.next_time(t);
-            if self.actuator.slewing() && !self.next_tick.is_finite() {
-                self.next_tick = t;
-            }
-        }
-        if t < self.next_tick {
-            return false;
         }
         let dt = self.actuator.limits.tick_s;
-        self.actuator.tick(dt);
-        let (s, c) = self.actuator.bank_rad.sin_cos();
-        self.dyn_.aero.cos_bank = c;
-        self.dyn_.aero.sin_bank = s;
-        self.next_tick = if self.actuator.slewing() {
-            t + dt
+        // Ticks up to the next cycle; a law that never runs again gets a full profile.
+        let ticks = ((self.next_guidance - t) / dt).ceil().min(MAX_TICKS as f64) as usize;
+        let a = &mut self.actuator;
+        self.dyn_.aero.bank = if a.slewing() {
+            BankProfile::slew(t, dt, bank, rate, ticks.max(1), || {
+                a.slewing().then(|| {
+                    a.tick(dt);
+                    (a.bank_rad, a.rate_rad_s)
+                })
+            })
         } else {
-            f64::INFINITY
+            BankProfile::constant(bank)
         };
-        true
+        self.next_plan = self.dyn_.aero.bank.end_s();
     }
 
     /// The samples the sink wants inside the part of `step` flown (up to `t_end`), from its
@@ -225,9 +232,9 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> EntryFlight
 
     #[inline]
     fn record(&mut self, t: f64, y: &EntryState) {
-        let (dyn_, phase, bank) = (&self.dyn_, self.phase, &self.actuator);
+        let (dyn_, phase, command) = (&self.dyn_, self.phase, self.actuator.command_rad);
         offer(&mut self.sink, &mut self.sink_stop, SINK, || {
-            sample(dyn_, phase, bank, t, y)
+            sample(dyn_, phase, command, t, y)
         });
     }
 
@@ -239,7 +246,9 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> EntryFlight
             self.control.finish(t, y);
         }
         self.next_guidance = f64::INFINITY;
-        self.next_tick = f64::INFINITY;
+        self.next_plan = f64::INFINITY;
+        // The bank stops where it is (lift is gone: only the histories still show it).
+        self.dyn_.aero.bank = BankProfile::constant(self.dyn_.aero.bank.angle(t));
         self.phase = deploy(
             self.phase,
             t,
@@ -345,7 +354,7 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
         self.settings
             .max_time_s
             .min(self.next_guidance)
-            .min(self.next_tick)
+            .min(self.next_plan)
     }
 
     #[inline(always)]
@@ -442,24 +451,24 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
         let e = &self.case.entry;
         match event {
             None => {
-                if self.phase == Phase::Entry
-                    && (*t >= self.next_guidance || *t >= self.next_tick)
-                    && self.control_update(*t, y)
+                if self.phase == Phase::Entry && (*t >= self.next_guidance || *t >= self.next_plan)
                 {
-                    self.here = self.dyn_.observe(*t, y);
-                    return Next::Restart;
+                    self.control_update(*t, y);
                 }
                 if self.phase == Phase::Main
                     && self.settings.descent == Descent::QuasiSteady
                     && descent::ready(&self.dyn_, *t, y)
                 {
                     let rtol = rtol_of(self.settings);
-                    let (dyn_, phase, bank) = (&self.dyn_, self.phase, &self.actuator);
+                    let (dyn_, phase, command) =
+                        (&self.dyn_, self.phase, self.actuator.command_rad);
                     let (sink, sink_stop) = (&mut self.sink, &mut self.sink_stop);
                     let limit = self.settings.max_time_s;
                     let first = sink.next_time();
                     let done = descent::descend(dyn_, *t, y, rtol, limit, first, |ts, ys| {
-                        offer(sink, sink_stop, SINK, || sample(dyn_, phase, bank, ts, ys));
+                        offer(sink, sink_stop, SINK, || {
+                            sample(dyn_, phase, command, ts, ys)
+                        });
                         sink.next_time()
                     });
                     match done {
@@ -537,8 +546,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
         aero: AeroConfig {
             cd_area_m2: capsule_cd_area,
             cl_area_m2: v.c_l * v.reference_area_m2,
-            cos_bank: case.bank_rad.cos(),
-            sin_bank: case.bank_rad.sin(),
+            bank: BankProfile::constant(case.bank_rad),
             canopy: None,
         },
         heat_coeff: settings.heating_k / v.nose_radius_m.sqrt(),
@@ -568,7 +576,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
         sink_stop: None,
         next_guidance: control.next_time(0.0),
         control,
-        next_tick: f64::INFINITY,
+        next_plan: f64::INFINITY,
         actuator: Actuator::new(limits, case.bank_rad),
         guided: false,
         skip_apogee_m: None,
@@ -723,7 +731,7 @@ fn deploy<D: DensityModel>(
 fn sample<D: DensityModel>(
     dyn_: &EntryDynamics<'_, D>,
     phase: Phase,
-    bank: &Actuator,
+    command_rad: f64,
     t: f64,
     y: &EntryState,
 ) -> TrajectorySample {
@@ -745,8 +753,8 @@ fn sample<D: DensityModel>(
         heat_load_j_cm2: (y[HEAT] + y[HEAT_RAD]) / J_M2_PER_J_CM2,
         // A bank steered the short way round may pass ±180° (a negative-lift trim's lift
         // down): the same attitude, reported in (−180°, 180°].
-        bank_deg: wrap_deg(bank.bank_rad.to_degrees()),
-        bank_command_deg: wrap_deg(bank.command_rad.to_degrees()),
+        bank_deg: wrap_deg(dyn_.aero.bank.angle(t).to_degrees()),
+        bank_command_deg: wrap_deg(command_rad.to_degrees()),
         dynamic_pressure_pa: 0.5 * dyn_.density.density(y[H]) * y[V] * y[V],
     }
 }

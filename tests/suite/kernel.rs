@@ -2,6 +2,7 @@
 //! reference runs, conservation laws and analytic limits.
 
 use crate::common::{rel, Fluids1976};
+use reentry::dynamics::bank::BankProfile;
 use reentry::dynamics::entry::{
     AeroConfig, EntryDynamics, EntryState, Planet, GAMMA, H, LAT, LON, N, PSI, V,
 };
@@ -203,8 +204,7 @@ fn vacuum_dynamics(rotating: bool) -> EntryDynamics<'static, Vacuum> {
         aero: AeroConfig {
             cd_area_m2: 1.0,
             cl_area_m2: 0.5,
-            cos_bank: 1.0,
-            sin_bank: 0.0,
+            bank: BankProfile::constant(0.0),
             canopy: None,
         },
         heat_coeff: 0.0,

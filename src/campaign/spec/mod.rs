@@ -245,7 +245,7 @@
 //! not both) or `target = { latitude_deg, longitude_deg }` (latitude in [−90, 90]). The law's
 //! parameters, each with its range and default: `cycle_s` [0.1, 60] (1), `activation_g`
 //! [0.001, 1] (0.05), `final_bank_deg` [0, 180] (50), `end_speed_m_s` [100, 5000] (800),
-//! `predictor_step_s` [0.05, 30] (2), `max_predictions` 1 ..= 100 (4), `deadband_high_deg`
+//! `predictor_step_s` [0.05, 30] (8: the longest step in the air), `max_predictions` 1 ..= 100 (4), `deadband_high_deg`
 //! and `deadband_low_deg` [0, 30] (0.8, 0.005; low ≤ high), `estimator_gain` [0, 1] (0.1),
 //! `g_limiter_fraction` [0, 1] (0.95: the load limiter holds the predicted peak to that share
 //! of `[limits] g_limit`; 0 turns it off), `min_bank_deg` [0, 45] (15: the predictor-corrector's
