@@ -135,7 +135,7 @@ impl BankProfile {
         if t >= self.settled_s {
             return (self.cos_end, self.sin_end);
         }
-        let (s, c) = self.angle(t).sin_cos();
+        let (s, c) = crate::physics::trig::sin_cos(self.angle(t));
         (c, s)
     }
 }

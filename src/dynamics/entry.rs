@@ -15,6 +15,7 @@ use crate::integrate::{OdeSystem, State};
 use crate::physics::constants::{EARTH_MU_M3_S2, EARTH_OMEGA_RAD_S, EARTH_RADIUS_M, G0_M_S2};
 use crate::physics::density::DensityModel;
 use crate::physics::heating::Radiative;
+use crate::physics::trig::sin_cos;
 use crate::physics::vehicle::inflation_fraction;
 
 pub const N: usize = 8;
@@ -310,9 +311,10 @@ impl<D: DensityModel> OdeSystem<N> for EntryDynamics<'_, D> {
     fn rhs(&self, t: f64, y: &EntryState) -> EntryState {
         let v = y[V];
         let h = y[H];
-        let (sg, cg) = y[GAMMA].sin_cos();
-        let (sp, cp) = y[PSI].sin_cos();
-        let (sf, cf) = y[LAT].sin_cos();
+        // Inline (physics::trig): three libm calls were 40 % of a general-heading RHS.
+        let (sg, cg) = sin_cos(y[GAMMA]);
+        let (sp, cp) = sin_cos(y[PSI]);
+        let (sf, cf) = sin_cos(y[LAT]);
         let r = self.planet.radius_m + h;
         let g = self.planet.mu_m3_s2 / (r * r);
         let w = self.planet.omega_rad_s;

@@ -215,6 +215,13 @@ pub struct Tail<'a, D> {
 /// [`TAIL_STEP_TAUS`] drag time constants. Returns (latitude, longitude, time) at the end;
 /// None when the flight does not end finite.
 pub fn fly_tail<D: DensityModel>(k: &Tail<'_, D>, t: f64, s: &Cart) -> Option<(f64, f64, f64)> {
+    let (end, t) = fly_tail_to(k, t, s)?;
+    let (lat, lon) = end.lat_lon();
+    Some((lat, lon, t))
+}
+
+/// [`fly_tail`]'s end state and time.
+fn fly_tail_to<D: DensityModel>(k: &Tail<'_, D>, t: f64, s: &Cart) -> Option<(Cart, f64)> {
     let (mut t, mut s) = (t, *s);
     let t_end = t + 5_000.0;
     let model = |cd_area: f64, canopy: Canopy| Model {
@@ -286,8 +293,102 @@ pub fn fly_tail<D: DensityModel>(k: &Tail<'_, D>, t: f64, s: &Cart) -> Option<(f
     if !s.is_finite() {
         return None;
     }
-    let (lat, lon) = s.lat_lon();
-    Some((lat, lon, t))
+    Some((s, t))
+}
+
+/// A law's last flight of its tail, kept as a displacement in the frame of the state it
+/// started from, and reused while later predictions reach drogue deploy in nearly the same
+/// state: late in a flight they all do (successive predictions arrive within tens of metres
+/// and a tenth of a degree), and the tail is a third of a prediction's steps.
+///
+/// Reused within [`TailMemo::ALTITUDE_M`], [`TailMemo::GAMMA_RAD`], [`TailMemo::SPEED_M_S`]
+/// and the same density gain (to [`TailMemo::GAIN`]): there the end moves by 15 m at most
+/// against the tail flown (a test bounds it), against a predictor error of 20–90 m. Its frame is the state's
+/// own (up, the Earth-relative horizontal velocity, across it), so heading, latitude and
+/// longitude do not enter the key: they only rotate the frame.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TailMemo {
+    /// (altitude, flight-path angle, speed, density gain) it was flown from.
+    key: Option<[f64; 4]>,
+    along_m: f64,
+    cross_m: f64,
+    duration_s: f64,
+}
+
+/// The frame of a state: (up, along the horizontal velocity, across it), or None when the
+/// flight is vertical.
+fn tail_frame(s: &Cart) -> Option<(V3, V3, V3)> {
+    let r = s.radius();
+    let up: V3 = std::array::from_fn(|i| s.r[i] / r);
+    let vr = dot(&s.v, &up);
+    let h: V3 = std::array::from_fn(|i| s.v[i] - vr * up[i]);
+    let hn = dot(&h, &h).sqrt();
+    if hn < 1e-3 * s.speed().max(1.0) {
+        return None;
+    }
+    let along: V3 = std::array::from_fn(|i| h[i] / hn);
+    let across = [
+        up[1] * along[2] - up[2] * along[1],
+        up[2] * along[0] - up[0] * along[2],
+        up[0] * along[1] - up[1] * along[0],
+    ];
+    Some((up, along, across))
+}
+
+impl TailMemo {
+    pub const ALTITUDE_M: f64 = 50.0;
+    pub const GAMMA_RAD: f64 = 0.2 * std::f64::consts::PI / 180.0;
+    pub const SPEED_M_S: f64 = 1.0;
+    pub const GAIN: f64 = 2e-3;
+
+    /// (latitude, longitude, time) at the tail's end from `(t, s)` at drogue deploy, as
+    /// [`fly_tail`] gives it: its remembered displacement when the state matches, else
+    /// flown (and remembered). `gain` is the density gain of `k`'s atmosphere.
+    pub fn splash<D: DensityModel>(
+        &mut self,
+        k: &Tail<'_, D>,
+        t: f64,
+        s: &Cart,
+        gain: f64,
+    ) -> Option<(f64, f64, f64)> {
+        let speed = s.speed();
+        let key = [
+            s.radius() - k.planet.radius_m,
+            (s.radial_speed() / speed.max(1e-9)).clamp(-1.0, 1.0).asin(),
+            speed,
+            gain,
+        ];
+        let frame = tail_frame(s);
+        if let (Some(old), Some((up, along, across))) = (self.key, frame) {
+            if (key[0] - old[0]).abs() <= Self::ALTITUDE_M
+                && (key[1] - old[1]).abs() <= Self::GAMMA_RAD
+                && (key[2] - old[2]).abs() <= Self::SPEED_M_S
+                && (key[3] - old[3]).abs() <= Self::GAIN * old[3]
+            {
+                let r = s.radius();
+                let e: V3 = std::array::from_fn(|i| {
+                    up[i] + (self.along_m * along[i] + self.cross_m * across[i]) / r
+                });
+                let end = Cart { r: e, v: s.v };
+                let (lat, lon) = end.lat_lon();
+                return Some((lat, lon, t + self.duration_s));
+            }
+        }
+        let (end, t_end) = fly_tail_to(k, t, s)?;
+        if let Some((up, along, across)) = frame {
+            // The end's direction from the start's, on the start's sphere.
+            let (r0, r1) = (s.radius(), end.radius());
+            let d: V3 = std::array::from_fn(|i| r0 * (end.r[i] / r1 - up[i]));
+            *self = Self {
+                key: Some(key),
+                along_m: dot(&d, &along),
+                cross_m: dot(&d, &across),
+                duration_s: t_end - t,
+            };
+        }
+        let (lat, lon) = end.lat_lon();
+        Some((lat, lon, t_end))
+    }
 }
 
 #[cfg(test)]
@@ -361,5 +462,84 @@ mod tests {
         );
         // Measured: 6e-8 m and 8e-10 m/s, the rounding of two formulations.
         assert!(dr < 1e-6 && dv < 1e-8, "{dr} m, {dv} m/s apart after 200 s");
+    }
+
+    /// A remembered tail against the tail flown, from drogue deploy states at the edges of
+    /// the memo's key and at other headings and latitudes (which only rotate its frame).
+    #[test]
+    fn a_remembered_tail_lands_where_the_tail_flown_lands() {
+        let planet = Planet::earth(true);
+        let air = standard_table();
+        let vehicle = crate::kernel::EntryVehicle::at_alpha(
+            &crate::physics::vehicle::builtin("truncated-sphere").unwrap(),
+            (-20f64).to_radians(),
+        );
+        let tail = crate::guidance::canopy::onboard_tail(&vehicle, planet, air);
+        // Drogue deploy as the predictions reach it: Mach 1 near 19.5 km, 45° down.
+        let state = |h: f64, v: f64, gamma_deg: f64, heading_deg: f64, lat_deg: f64| {
+            let y = EntryState::from([
+                v,
+                gamma_deg.to_radians(),
+                heading_deg.to_radians(),
+                h,
+                0.3,
+                lat_deg.to_radians(),
+                0.0,
+                0.0,
+            ]);
+            Cart::from_state(&y, &planet)
+        };
+        let first = state(19_500.0, 294.0, -45.0, 37.0, 20.0);
+        let mut memo = TailMemo::default();
+        let (la0, lo0, t0) = memo.splash(&tail, 100.0, &first, 1.0).unwrap();
+        // The first call flies it: exactly fly_tail.
+        assert_eq!(fly_tail(&tail, 100.0, &first), Some((la0, lo0, t0)));
+        for (dh, dv, dg, heading, lat) in [
+            (0.0, 0.0, 0.0, 37.0, 20.0),
+            (0.0, 0.0, 0.0, 200.0, -50.0),
+            (0.0, 0.0, 0.0, 300.0, 65.0),
+            (TailMemo::ALTITUDE_M, 0.0, 0.0, 37.0, 20.0),
+            (-TailMemo::ALTITUDE_M, TailMemo::SPEED_M_S, 0.19, 120.0, 0.0),
+            (
+                TailMemo::ALTITUDE_M,
+                -TailMemo::SPEED_M_S,
+                -0.19,
+                37.0,
+                20.0,
+            ),
+        ] {
+            let s = state(19_500.0 + dh, 294.0 + dv, -45.0 + dg, heading, lat);
+            let mut m = memo;
+            let (la, lo, t) = m.splash(&tail, 200.0, &s, 1.0).unwrap();
+            let (fa, fo, ft) = fly_tail(&tail, 200.0, &s).unwrap();
+            let m_apart = crate::guidance::geo::central_angle(la, lo, fa, fo) * 6_378_137.0;
+            // Measured: 0 m for the same state, 5–14 m at other headings and latitudes
+            // (Coriolis and gravity differ), up to 15 m at the key's edges, and 0.26 s; the
+            // tail itself travels some kilometres.
+            assert!(m_apart > 0.0 || (dh, heading) == (0.0, 37.0), "not reused");
+            assert!(
+                m_apart < 30.0,
+                "{dh} {dv} {dg} {heading} {lat}: {m_apart} m"
+            );
+            assert!((t - ft).abs() < 0.5, "{t} against {ft} s");
+        }
+        // Outside the key it is flown again.
+        let far = state(
+            19_500.0 + 2.0 * TailMemo::ALTITUDE_M,
+            294.0,
+            -45.0,
+            37.0,
+            20.0,
+        );
+        let mut m = memo;
+        assert_eq!(
+            m.splash(&tail, 100.0, &far, 1.0),
+            fly_tail(&tail, 100.0, &far)
+        );
+        let mut m = memo;
+        assert_eq!(
+            m.splash(&tail, 100.0, &first, 1.01),
+            fly_tail(&tail, 100.0, &first)
+        );
     }
 }

@@ -36,7 +36,7 @@ use super::lateral::{
     lift_frame, load_limit_m_s2, next_cycle, steer_in_lift_frame, Corridor, Lateral,
 };
 use super::onboard::{
-    fly_tail, Cart, Model, AIR_TOP_M, ALTITUDE_STEP_M, COAST_CLIMB_M, ENERGY_STEP, MAX_COAST_STEP_S,
+    Cart, Model, TailMemo, AIR_TOP_M, ALTITUDE_STEP_M, COAST_CLIMB_M, ENERGY_STEP, MAX_COAST_STEP_S,
 };
 
 /// The range error given to a prediction that leaves for good, rad: longer than any target.
@@ -249,6 +249,8 @@ pub struct PredictorCorrector<'a, D: DensityModel> {
     arrival_s: f64,
     /// The last prediction leaves the sensible atmosphere on its way: a skip lies ahead.
     coast_ahead: bool,
+    /// The last tail flown, for predictions arriving under the canopies as it did.
+    tail_memo: TailMemo,
     /// What the last correction found, and the miss predicted at drogue deploy (m).
     correction: Correction,
     check_m: Option<f64>,
@@ -308,6 +310,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             limited_sigma0: f64::NAN,
             arrival_s: f64::NAN,
             coast_ahead: false,
+            tail_memo: TailMemo::default(),
             correction: Correction::None,
             check_m: None,
             predictions: 0,
@@ -449,7 +452,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             } else {
                 bank.command_rad
             };
-            (model.sin_bank, model.cos_bank) = sigma.sin_cos();
+            (model.sin_bank, model.cos_bank) = crate::physics::trig::sin_cos(sigma);
             let g0 = gap;
             let next = model.step(t, &c, dt);
             if !next.is_finite() {
@@ -476,12 +479,15 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
         }
         // Under the canopies: the flight computer's one model of them.
         let tail = onboard_tail(v, planet, &air);
-        fly_tail(&tail, t, &c).map(|(lat, lon, t_s)| Predicted::Splash {
-            lat,
-            lon,
-            t_s,
-            coast: coast_ahead,
-        })
+        let gain = self.density_gain;
+        self.tail_memo
+            .splash(&tail, t, &c, gain)
+            .map(|(lat, lon, t_s)| Predicted::Splash {
+                lat,
+                lon,
+                t_s,
+                coast: coast_ahead,
+            })
     }
 
     /// Range error of a prediction, as a central angle (positive: long; leaving for good

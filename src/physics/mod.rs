@@ -10,4 +10,5 @@ pub mod gravity;
 pub mod heating;
 pub mod mass;
 pub mod time;
+pub mod trig;
 pub mod vehicle;

@@ -92,24 +92,26 @@ fn without_radiation_the_heating_columns_are_the_convective_ones() {
 #[test]
 fn radiation_changes_neither_the_trajectory_nor_the_convective_heating() {
     // Radiative heating is a diagnostic: no state of the flight depends on it. At a tight
-    // tolerance both runs converge to the same trajectory (they differ only in the steps the
+    // tolerance (1e-12) both runs converge to the same trajectory (they differ only in the steps the
     // extra state asks for).
     for v in BUILTIN_NAMES {
-        let none = fly(v, RadiativeModel::None, 1e-10);
+        let none = fly(v, RadiativeModel::None, 1e-12);
         for m in RADIATIVE {
-            let r = fly(v, m, 1e-10);
-            assert!(rel(r.g_max_entry, none.g_max_entry) < 1e-8, "{v} {m}");
-            assert!(
-                rel(r.heat_load_convective_j_cm2, none.heat_load_j_cm2) < 1e-8,
-                "{v} {m}"
-            );
-            assert!(
-                rel(r.peak_convective_w_cm2, none.peak_heat_rate_w_cm2) < 1e-8,
-                "{v} {m}"
-            );
+            let r = fly(v, m, 1e-12);
             let lon = |x: &CaseResult| x.splash_longitude_deg.unwrap();
-            // Measured up to 1.3e-7° (1.4 cm at splashdown); g and the heating to 5e-9.
-            assert!((lon(&r) - lon(&none)).abs() < 3e-7, "{v} {m}");
+            // Measured at rtol 1e-12: g to 1e-10, the heating to 1.4e-11 (at 1e-10 the step
+            // sequences alone move the peak g by up to 3e-8).
+            assert!(rel(r.g_max_entry, none.g_max_entry) < 1e-9, "{v} {m}");
+            assert!(
+                rel(r.heat_load_convective_j_cm2, none.heat_load_j_cm2) < 1e-10,
+                "{v} {m}"
+            );
+            assert!(
+                rel(r.peak_convective_w_cm2, none.peak_heat_rate_w_cm2) < 1e-10,
+                "{v} {m}"
+            );
+            // Measured up to 2.5e-8° (3 mm at splashdown).
+            assert!((lon(&r) - lon(&none)).abs() < 1e-7, "{v} {m}");
             // The total is the sum of its parts, and radiation adds to both peak and load.
             let sum = r.heat_load_convective_j_cm2 + r.heat_load_radiative_j_cm2;
             assert!(rel(r.heat_load_j_cm2, sum) < 1e-14, "{v} {m}");
