@@ -106,12 +106,26 @@ pub fn fly_batches<S: BatchSink>(
     sink: &S,
 ) -> Result<Flown, RunError<S::Error>> {
     let todo: u64 = batches.iter().map(|(_, r)| r.end - r.start).sum();
-    let progress = Progress::observed(todo, watch.quiet, watch.observer.clone());
-    let computed = AtomicU64::new(0);
-    let failed = AtomicU64::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()?;
+    // The laws cost very differently (a predictor-corrector case 10x an Apollo one), and the
+    // threads take the batches in no fixed order: the ETA weighs each law's cases left by
+    // its own mean cost (each case counted as it lands, not when its batch is written: a
+    // batch of guided cases is many seconds of work in flight), and is unknown ("?") until
+    // each law has some cases done.
+    let per_law = exp.cases_per_law().max(1);
+    let laws = spec.guidance.law.len().max(1);
+    let mut left = vec![0u64; laws];
+    for (_, r) in batches {
+        for (l, n) in left.iter_mut().enumerate() {
+            let (lo, hi) = (l as u64 * per_law, (l as u64 + 1) * per_law);
+            *n += r.end.min(hi).saturating_sub(r.start.max(lo));
+        }
+    }
+    let progress = Progress::observed(todo, watch.quiet, watch.observer.clone()).with_costs(&left);
+    let computed = AtomicU64::new(0);
+    let failed = AtomicU64::new(0);
     let result: Result<(), RunError<S::Error>> = pool.install(|| {
         batches.par_iter().try_for_each(|(b, range)| {
             let interrupted = || RunError::Interrupted {
@@ -122,7 +136,8 @@ pub fn fly_batches<S: BatchSink>(
                 return Err(interrupted());
             }
             let (rows, histories) =
-                fly_batch(exp, spec, range.clone(), &watch.cancel).ok_or_else(interrupted)?;
+                fly_batch(exp, spec, range.clone(), &watch.cancel, Some(&progress))
+                    .ok_or_else(interrupted)?;
             sink.batch(FlownBatch {
                 batch: *b,
                 rows: &rows,
@@ -149,12 +164,14 @@ pub fn fly_batches<S: BatchSink>(
 }
 
 /// Flies the cases `range` in parallel: their rows, and the histories the spec keeps (None:
-/// `cancel` was set before every case had flown).
+/// `cancel` was set before every case had flown). Each case's law and time go to `progress`
+/// as it lands, for the ETA.
 pub fn fly_batch(
     exp: &Expansion<'_>,
     spec: &CampaignSpec,
     range: Range<u64>,
     cancel: &Cancel,
+    progress: Option<&Progress>,
 ) -> Option<(Vec<CaseRow>, Vec<History>)> {
     let t = spec.output.trajectories.as_ref();
     let every = t.map_or(0, |t| t.every);
@@ -163,12 +180,15 @@ pub fn fly_batch(
     // in one pass: 1 % of a batch's time, where a short-circuiting collect cost 2 %), the
     // few recorded histories into another. A cancel is looked at before each case: once it
     // is set, the cases left are skipped.
+    // Each case is timed (two clock reads, ~0.1 % of an unguided case) for the ETA.
+    let per_law = exp.cases_per_law().max(1);
     let (rows, histories): (Vec<Option<CaseRow>>, Vec<Option<Vec<TrajectorySample>>>) = range
         .into_par_iter()
         .map(|case_id| {
             if cancel.is_cancelled() {
                 return (None, None);
             }
+            let t0 = std::time::Instant::now();
             let (row, h) = fly_case(
                 exp,
                 spec,
@@ -176,6 +196,9 @@ pub fn fly_batch(
                 every > 0 && case_id % every == 0,
                 interval,
             );
+            if let Some(p) = progress {
+                p.case_flown((case_id / per_law) as usize, t0.elapsed());
+            }
             (Some(row), h)
         })
         .unzip();
@@ -337,11 +360,11 @@ mod tests {
         let spec = spec(GRID);
         let exp = Expansion::new(&spec);
         let cancel = Cancel::default();
-        let (rows, _) = fly_batch(&exp, &spec, 0..50, &cancel).expect("not cancelled");
+        let (rows, _) = fly_batch(&exp, &spec, 0..50, &cancel, None).expect("not cancelled");
         let ids: Vec<u64> = rows.iter().map(|r| r.input.case_id).collect();
         assert_eq!(ids, (0..50).collect::<Vec<_>>());
         cancel.cancel();
-        assert!(fly_batch(&exp, &spec, 0..50, &cancel).is_none());
+        assert!(fly_batch(&exp, &spec, 0..50, &cancel, None).is_none());
     }
 
     #[test]

@@ -58,9 +58,18 @@ const SLOPE_AGE: u32 = 8;
 const NEAR_TRIAL_RAD: f64 = 0.05;
 const NEAR_TRIAL_PEAK: f64 = 0.85;
 
-/// Above this speed a plan is made every `REPLAN_EVERY` cycles (see `steer`).
+/// Above this speed a plan is made every `REPLAN_EVERY` cycles, below it every
+/// `REPLAN_EVERY_SLOW`, and while a skip lies ahead every `REPLAN_EVERY_SKIP` (see `steer`).
+/// Every 2nd cycle below 5 km/s: 15 % fewer instructions to 3,000 km with the footprint
+/// unchanged (median 0.62 km either way on 300 dispersed cases; p95 1.04 against 1.06 km).
+/// Every 2nd with a skip ahead (it was every cycle): 33 % fewer to 8,000 km, 400 dispersed
+/// cases each to 8,000 and 11,000 km from 30° S on a 300° heading within sampling noise
+/// (median 0.63 / 0.65 km against 0.61 / 0.67; 83 % against 80 % within 5 km at 11,000 km,
+/// the edge of reach). Every 4th there breaks long skips (a first dip decides the skip).
 const REPLAN_HOLD_SPEED_M_S: f64 = 5_000.0;
 const REPLAN_EVERY: u32 = 4;
+const REPLAN_EVERY_SLOW: u32 = 2;
+const REPLAN_EVERY_SKIP: u32 = 2;
 
 /// Predictions of a cycle whose peak loads are remembered for the limiter.
 const TRIALS: usize = 8;
@@ -908,15 +917,21 @@ impl<D: DensityModel> PredictorCorrector<'_, D> {
         self.active_before = true;
         let sign = self.lateral.sign;
         self.update_lateral(t, y);
-        // Between re-plans, fast and far from the end, the last plan's profile is flown as
-        // planned (its σ at the present energy): the range error changes little from one
-        // cycle to the next up there. Never while a skip lies ahead (its first dip decides
-        // the skip), a reversal starts, or the limiter holds the command.
+        // Between re-plans the last plan's profile is flown as planned (its σ at the present
+        // energy): the range error changes little from one cycle to the next, least when
+        // fast and far from the end; every other cycle at most while a skip lies ahead (its
+        // first dip decides the skip). Never while a reversal starts or the limiter holds
+        // the command.
         let e = 0.5 * y[V] * y[V] - self.planet.mu_m3_s2 / (self.planet.radius_m + y[H]);
+        let every = if self.coast_ahead {
+            REPLAN_EVERY_SKIP
+        } else if y[V] > REPLAN_HOLD_SPEED_M_S {
+            REPLAN_EVERY
+        } else {
+            REPLAN_EVERY_SLOW
+        };
         let hold = was_active
-            && y[V] > REPLAN_HOLD_SPEED_M_S
-            && self.since_plan + 1 < REPLAN_EVERY
-            && !self.coast_ahead
+            && self.since_plan + 1 < every
             && self.lateral.sign == sign
             && self.plan_limited.is_none();
         if hold {

@@ -467,6 +467,33 @@ fn campaigns_shipped_are_valid_and_smoke_is_small() {
         }
     }
     let _ = Duration::from_secs(0);
+    // Every file of campaigns/ is a valid campaign spec, or a valid mission spec.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let campaign = reentry::campaign::spec::load_spec(&p);
+            let mission = reentry::mission::spec::load_mission_spec(&p);
+            assert!(
+                campaign.is_ok() || mission.is_ok(),
+                "{}: {:?} / {:?}",
+                p.display(),
+                campaign.err(),
+                mission.err()
+            );
+            n += 1;
+        }
+    }
+    assert!(n >= 20, "{n} specs in campaigns/");
+    // The guided speed benchmark is what it says: 100,000 cases, both laws.
+    let spec =
+        reentry::campaign::spec::load_spec(&dir.join("guided-100k.toml")).expect("guided-100k");
+    assert_eq!(
+        reentry::campaign::expand::Expansion::new(&spec).total_cases(),
+        100_000
+    );
+    assert_eq!(spec.guidance.law.len(), 2);
 }
 
 #[test]
