@@ -131,6 +131,13 @@ impl<D: DensityModel> Model<'_, D> {
     /// the Earth-relative velocity, lift across it banked by σ (σ > 0 turns right).
     #[inline(always)]
     fn accel(&self, t: f64, r: &V3, v: &V3) -> V3 {
+        let rho = self.air.density(dot(r, r).sqrt() - self.planet.radius_m);
+        self.accel_in(t, r, v, rho)
+    }
+
+    /// [`Self::accel`] in air of density `rho` (the caller's lookup at `r`).
+    #[inline(always)]
+    fn accel_in(&self, t: f64, r: &V3, v: &V3, rho: f64) -> V3 {
         let p = &self.planet;
         let rr = dot(r, r);
         let rn = rr.sqrt();
@@ -139,7 +146,6 @@ impl<D: DensityModel> Model<'_, D> {
         let w = p.omega_rad_s;
         let vv = dot(v, v);
         let speed = vv.sqrt();
-        let rho = self.air.density(rn - p.radius_m);
         let q_over_m = 0.5 * rho * vv / self.mass_kg;
         let drag = q_over_m * self.drag_area(t) / speed.max(1e-9);
         // −g r̂ − 2 ω×v − ω×(ω×r), ω along z.
@@ -172,9 +178,17 @@ impl<D: DensityModel> Model<'_, D> {
 
     /// One RK4 step of `dt` from `(t, s)`.
     pub fn step(&self, t: f64, s: &Cart, dt: f64) -> Cart {
+        let rho = self.air.density(s.radius() - self.planet.radius_m);
+        self.step_in(t, s, dt, rho)
+    }
+
+    /// [`Self::step`] with the density at `s` given (a caller that looked it up already
+    /// saves one of the step's four lookups).
+    #[inline]
+    pub fn step_in(&self, t: f64, s: &Cart, dt: f64, rho: f64) -> Cart {
         let h2 = 0.5 * dt;
         let add = |x: &V3, k: &V3, f: f64| -> V3 { std::array::from_fn(|i| x[i] + f * k[i]) };
-        let a1 = self.accel(t, &s.r, &s.v);
+        let a1 = self.accel_in(t, &s.r, &s.v, rho);
         let (r2, v2) = (add(&s.r, &s.v, h2), add(&s.v, &a1, h2));
         let a2 = self.accel(t + h2, &r2, &v2);
         let (r3, v3) = (add(&s.r, &v2, h2), add(&s.v, &a2, h2));

@@ -380,13 +380,14 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             cos_bank: 1.0,
             sin_bank: 0.0,
         };
+        // The gap to Mach 1, and the density, from one lookup.
         let mach_gap = |c: &Cart| {
-            let (_, a) = self.air.density_and_sound_speed(c.radius() - re);
-            c.speed() - v.drogue.deploy_mach * a
+            let (rho, a) = air.density_and_sound_speed(c.radius() - re);
+            (c.speed() - v.drogue.deploy_mach * a, rho)
         };
-        // Hypersonic flight under the profile, to Mach 1 (the gap to it carried from step
-        // to step).
-        let mut gap = mach_gap(&c);
+        // Hypersonic flight under the profile, to Mach 1 (the gap to it and the density
+        // carried from the end of one step to the start of the next).
+        let (mut gap, mut rho_here) = mach_gap(&c);
         loop {
             let speed = c.speed();
             let h = c.radius() - re;
@@ -397,7 +398,7 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             } else {
                 ((e0 - e) / span).clamp(0.0, 1.0)
             };
-            let rho = air.density(h);
+            let rho = rho_here;
             let aero = 0.5 * rho * speed * speed * lift_drag;
             let (ratio, which) = self.path_ratio(aero, rho, speed);
             let falling = c.radial_speed() < 0.0;
@@ -463,21 +464,21 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             };
             (model.sin_bank, model.cos_bank) = crate::physics::trig::sin_cos(sigma);
             let g0 = gap;
-            let next = model.step(t, &c, dt);
+            let next = model.step_in(t, &c, dt, rho);
             if !next.is_finite() {
                 return None;
             }
-            let g1 = mach_gap(&next);
+            let (g1, rho1) = mach_gap(&next);
             if g1 <= 0.0 && g0 > 0.0 {
                 // Mach 1 within the step: flown to the crossing.
                 let f = (g0 / (g0 - g1)).clamp(0.0, 1.0);
-                c = model.step(t, &c, f * dt);
+                c = model.step_in(t, &c, f * dt, rho);
                 t += f * dt;
                 break;
             }
             c = next;
             t += dt;
-            gap = g1;
+            (gap, rho_here) = (g1, rho1);
             let h = c.radius() - re;
             if t >= t_end || h > 1.0e6 {
                 return Some(Predicted::Escaped);

@@ -34,19 +34,9 @@ const C4: f64 = -2.755_731_435_139_066_3e-7;
 const C5: f64 = 2.087_572_321_298_175e-9;
 const C6: f64 = -1.135_964_755_778_819_5e-11;
 
-/// (sin x, cos x).
+/// The polynomials on [−π/4, π/4]: (sin r, cos r).
 #[inline(always)]
-pub fn sin_cos(x: f64) -> (f64, f64) {
-    // One comparison that sends NaN to libm too (an `is_nan` costs two instructions more).
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    if !(x.abs() < REDUCE_MAX) {
-        return x.sin_cos();
-    }
-    // n = round(2x/π) by the 1.5·2⁵² trick: its low bits are n's, two's complement.
-    let shifted = x * std::f64::consts::FRAC_2_PI + ROUND;
-    let q = shifted.to_bits();
-    let n = shifted - ROUND;
-    let r = (x - n * PIO2_HI) - n * PIO2_LO;
+fn kernels(r: f64) -> (f64, f64) {
     let z = r * r;
     let w = z * z;
     let sr = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
@@ -55,6 +45,28 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let hz = 0.5 * z;
     let one_minus = 1.0 - hz;
     let c = one_minus + (((1.0 - one_minus) - hz) + z * cr);
+    (s, c)
+}
+
+/// (sin x, cos x).
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    let ax = x.abs();
+    // Within [−π/4, π/4] (the flight-path angle and the latitude nearly always, the
+    // heading often) no reduction: the kernels alone.
+    if ax <= std::f64::consts::FRAC_PI_4 {
+        return kernels(x);
+    }
+    // One comparison that sends NaN to libm too (an `is_nan` costs two instructions more).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !(ax < REDUCE_MAX) {
+        return x.sin_cos();
+    }
+    // n = round(2x/π) by the 1.5·2⁵² trick: its low bits are n's, two's complement.
+    let shifted = x * std::f64::consts::FRAC_2_PI + ROUND;
+    let q = shifted.to_bits();
+    let n = shifted - ROUND;
+    let (s, c) = kernels((x - n * PIO2_HI) - n * PIO2_LO);
     // Quadrant n mod 4: (s, c), (c, −s), (−s, −c), (−c, s).
     let swap = q & 1 == 1;
     let (a, b) = if swap { (c, s) } else { (s, c) };
