@@ -4,9 +4,9 @@ campaign keeps what it wrote and resumes to the run an uninterrupted command lin
 
 Each case runs in a child interpreter whose timer thread sends SIGINT to its own process
 2 s into the call and measures the delay to the exception. Each call is sized to take
-10 s or more uninterrupted on a 2-core machine even if guided cases become several times
-cheaper than today's (7.5 ms a predictor-corrector case to 3,000 km): a call that ends before
-the signal fails the test as "make it longer" rather than passing vacuously."""
+about 10 s or more uninterrupted on a 2-core machine (3 ms a predictor-corrector case to
+3,000 km): a call that ends before the signal fails the test as "make it longer" rather
+than passing vacuously."""
 
 from __future__ import annotations
 
@@ -56,9 +56,9 @@ def interrupted(work: str, tmp_path: Path) -> dict:
     return out
 
 
-# 6,000 guided rows: about 22 s on two cores (7.5 ms a case), and no slice boundary to poll at.
+# 12,000 guided rows: about 18 s on two cores (3 ms a case), and no slice boundary to poll at.
 GUIDED_ROWS = """
-reentry.fly_many({"gamma_deg": np.full(6000, -6.13)}, vehicle="truncated-sphere",
+reentry.fly_many({"gamma_deg": np.full(12000, -6.13)}, vehicle="truncated-sphere",
                  alpha_deg=-20, guidance="predictor-corrector", target_downrange_km=3000)
 """
 
@@ -70,10 +70,10 @@ reentry.fly_many({"target_downrange_km": np.linspace(2000.0, 4000.0, 1000)},
                  guidance="terminal-point")
 """
 
-# One guided case 3,000 times: about 22 s on one core.
+# One guided case 6,000 times: about 18 s on one core.
 REPEAT = """
 reentry.fly("truncated-sphere", -20, -6.13, guidance="predictor-corrector",
-            target_downrange_km=3000, repeat=3000)
+            target_downrange_km=3000, repeat=6000)
 """
 
 
@@ -85,7 +85,7 @@ def test_fly_answers_ctrl_c(work, tmp_path):
     assert out["delay_s"] < ANSWER_S, out
 
 
-# Guided campaigns: two batches of 1,000 predictor-corrector cases (about 7.5 s each on a
+# Guided campaigns: two batches of 3,000 predictor-corrector cases (about 9 s each on a
 # core, both in flight at 2 s), and 1,000 terminal-point targets whose references take about 27 s.
 GUIDED_SPEC = """
 name = "py-guided-long"
@@ -94,7 +94,7 @@ vehicles = ["truncated-sphere"]
 
 [design]
 kind = "monte-carlo"
-samples = 2000
+samples = 6000
 
 [factors]
 alpha_deg = -20.0
@@ -109,7 +109,7 @@ density_scale_pct = { distribution = "normal", sd = 5.0 }
 gamma_deg = { distribution = "normal", sd = 0.05 }
 
 [output]
-batch_size = 1000
+batch_size = 3000
 """
 
 REFERENCE_SPEC = """
@@ -153,7 +153,7 @@ def test_run_of_long_guided_batches_answers_ctrl_c_and_resumes(tmp_path):
     whole = tmp_path / "cli"
     cli("run", str(spec), "--output", str(whole), "--quiet")
     mine, theirs = reentry.read(out), reentry.read(whole)
-    assert mine.num_rows == 2000
+    assert mine.num_rows == 6000
     assert mine.replace_schema_metadata(None).equals(theirs.replace_schema_metadata(None))
 
 
