@@ -180,7 +180,7 @@ pub fn fly_batch(
     // in one pass: 1 % of a batch's time, where a short-circuiting collect cost 2 %), the
     // few recorded histories into another. A cancel is looked at before each case: once it
     // is set, the cases left are skipped.
-    // Each case is timed (two clock reads, ~0.1 % of an unguided case) for the ETA.
+    // Each case is timed for the ETA (two clock reads: tens of ns against tens of µs).
     let per_law = exp.cases_per_law().max(1);
     let (rows, histories): (Vec<Option<CaseRow>>, Vec<Option<Vec<TrajectorySample>>>) = range
         .into_par_iter()
