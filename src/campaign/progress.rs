@@ -121,11 +121,12 @@ impl Progress {
                     "cost_eta",
                     move |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
                         let eta = bar_eta.lock().ok().and_then(|e| *e);
-                        let _ = write!(
-                            w,
-                            "{}",
-                            fmt_duration(eta.unwrap_or_else(|| s.eta().as_secs_f64()))
-                        );
+                        // Nothing done yet: unknown, not indicatif's 0 s.
+                        let by_cases = || match s.pos() {
+                            0 => f64::NAN,
+                            _ => s.eta().as_secs_f64(),
+                        };
+                        let _ = write!(w, "{}", fmt_duration(eta.unwrap_or_else(by_cases)));
                     },
                 )
                 // indicatif's own {per_sec} prints "12,295.9902/s"; a whole number reads better.
@@ -157,6 +158,10 @@ impl Progress {
     /// [`Progress::case_flown`] as it lands.
     pub fn with_costs(mut self, left: &[u64]) -> Self {
         self.costs = Some(Costs::new(left));
+        if let Ok(mut e) = self.eta_s.lock() {
+            // Unknown until cases have landed.
+            *e = Some(f64::NAN);
+        }
         self
     }
 
