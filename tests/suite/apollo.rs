@@ -394,17 +394,13 @@ fn the_stress_campaign() {
     let spec =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns/apollo-stress.toml");
     let out = crate::common::scratch("apollo", "stress");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_reentry"))
-        .args(["run", "--quiet", "--output"])
-        .arg(&out)
-        .arg(&spec)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    crate::common::run_ok([
+        "run".as_ref(),
+        "--quiet".as_ref(),
+        "--output".as_ref(),
+        out.as_os_str(),
+        spec.as_os_str(),
+    ]);
     let rows = campaign_misses(&out);
     assert_eq!(rows.len(), 300);
     let mut miss: Vec<f64> = rows.iter().map(|r| r.0).collect();

@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use arrow_array::RecordBatch;
@@ -48,24 +48,7 @@ fn write_spec(dir: &Path, text: &str) -> PathBuf {
     p
 }
 
-fn reentry(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .unwrap()
-}
-
-fn run_ok(args: &[&str]) -> Output {
-    let o = reentry(args);
-    assert!(
-        o.status.success(),
-        "reentry {args:?} failed: {}\n{}",
-        String::from_utf8_lossy(&o.stderr),
-        String::from_utf8_lossy(&o.stdout)
-    );
-    o
-}
+use crate::common::{reentry, run_ok};
 
 /// All rows of a table directory, keyed by (case_id, ordinal of the row within its case), as
 /// one-row batches (schema metadata dropped: it carries the spec path).
@@ -135,7 +118,7 @@ fn bit_identical_whatever_threads_batch_size_and_shards() {
     let out = |n: &str| root.join(n);
     let o1 = out("t1");
     let o2 = out("t2");
-    run_ok(&[
+    run_ok([
         "run",
         spec,
         "--output",
@@ -144,7 +127,7 @@ fn bit_identical_whatever_threads_batch_size_and_shards() {
         "1",
         "--quiet",
     ]);
-    run_ok(&[
+    run_ok([
         "run",
         spec,
         "--output",
@@ -171,7 +154,7 @@ fn bit_identical_whatever_threads_batch_size_and_shards() {
     std::fs::create_dir_all(&other).unwrap();
     let spec7 = write_spec(&other, &spec_text(150, 7));
     let o7 = out("b7");
-    run_ok(&[
+    run_ok([
         "run",
         spec7.to_str().unwrap(),
         "--output",
@@ -183,7 +166,7 @@ fn bit_identical_whatever_threads_batch_size_and_shards() {
     // Three shards into one directory: the union is the whole.
     let os = out("shards");
     for i in 0..3 {
-        let o = run_ok(&[
+        let o = run_ok([
             "run",
             spec,
             "--output",
@@ -227,7 +210,7 @@ fn survives_sigkill_at_random_moments() {
     let spec = spec.to_str().unwrap();
     let reference = root.join("reference");
     let t0 = Instant::now();
-    run_ok(&[
+    run_ok([
         "run",
         spec,
         "--output",
@@ -284,7 +267,7 @@ fn survives_sigkill_at_random_moments() {
     // bounded below; what matters is that runs died mid-campaign and the resume repaired them.
     assert!(kills >= 2, "only {kills} runs were killed mid-way");
     assert!(partial_after_kill, "no kill left the campaign unfinished");
-    let o = run_ok(&["run", spec, "--output", killed.to_str().unwrap(), "--quiet"]);
+    let o = run_ok(["run", spec, "--output", killed.to_str().unwrap(), "--quiet"]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("complete    every batch"));
     assert_same_rows(&reference.join("cases"), &killed.join("cases"));
     assert_same_rows(
@@ -305,7 +288,7 @@ fn resume_runs_only_what_is_missing_and_repairs_corrupt_parts() {
     let spec = spec.to_str().unwrap();
     let out = root.join("out");
     let o = out.to_str().unwrap();
-    run_ok(&["run", spec, "--output", o, "--quiet"]);
+    run_ok(["run", spec, "--output", o, "--quiet"]);
     let parts = part_files(&out.join("cases"));
     let before = rows(&out.join("cases"));
     assert!(before.keys().all(|&(_, n)| n == 0), "one row per case");
@@ -313,12 +296,12 @@ fn resume_runs_only_what_is_missing_and_repairs_corrupt_parts() {
     let bytes = std::fs::read(&parts[2]).unwrap();
     std::fs::write(&parts[2], &bytes[..bytes.len() / 2]).unwrap();
     std::fs::remove_file(&parts[5]).unwrap();
-    let r = run_ok(&["run", spec, "--output", o, "--quiet"]);
+    let r = run_ok(["run", spec, "--output", o, "--quiet"]);
     let text = String::from_utf8_lossy(&r.stdout);
     assert!(text.contains("40 computed now, 160 already done"), "{text}");
     assert_eq!(rows(&out.join("cases")), before);
     // Nothing left to do: a third run computes nothing.
-    let r = run_ok(&["run", spec, "--output", o, "--quiet"]);
+    let r = run_ok(["run", spec, "--output", o, "--quiet"]);
     assert!(String::from_utf8_lossy(&r.stdout).contains("0 computed now, 200 already done"));
 }
 
@@ -329,10 +312,10 @@ fn a_changed_spec_is_refused_and_fresh_starts_over() {
     let s = spec.to_str().unwrap();
     let out = root.join("out");
     let o = out.to_str().unwrap();
-    run_ok(&["run", s, "--output", o, "--quiet"]);
+    run_ok(["run", s, "--output", o, "--quiet"]);
     let before = std::fs::read(part_files(&out.join("cases"))[0].clone()).unwrap();
     std::fs::write(&spec, spec_text(20, 10).replace("seed = 99", "seed = 100")).unwrap();
-    let r = reentry(&["run", s, "--output", o, "--quiet"]);
+    let r = reentry(["run", s, "--output", o, "--quiet"]);
     assert_eq!(r.status.code(), Some(2));
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(
@@ -346,9 +329,9 @@ fn a_changed_spec_is_refused_and_fresh_starts_over() {
     );
     // A comment is not a change.
     std::fs::write(&spec, format!("# a comment\n{}", spec_text(20, 10))).unwrap();
-    run_ok(&["run", s, "--output", o, "--quiet"]);
+    run_ok(["run", s, "--output", o, "--quiet"]);
     std::fs::write(&spec, spec_text(20, 10).replace("seed = 99", "seed = 100")).unwrap();
-    run_ok(&["run", s, "--output", o, "--quiet", "--fresh"]);
+    run_ok(["run", s, "--output", o, "--quiet", "--fresh"]);
     assert_ne!(
         std::fs::read(part_files(&out.join("cases"))[0].clone()).unwrap(),
         before
@@ -371,7 +354,7 @@ fn two_runs_cannot_write_one_directory() {
     // And through the binary: a second run on a locked directory exits non-zero, touching nothing.
     let spec = write_spec(&root, &spec_text(10, 5));
     let _hold = OutputLock::acquire(&root.join("out"), Shard::WHOLE);
-    let r = reentry(&[
+    let r = reentry([
         "run",
         spec.to_str().unwrap(),
         "--output",
@@ -416,7 +399,7 @@ fn bad_flags_exit_2_with_a_message() {
 
 #[test]
 fn validate_prints_the_plan() {
-    let o = run_ok(&[
+    let o = run_ok([
         "validate",
         concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -442,7 +425,7 @@ fn validate_prints_the_plan() {
         "{text}"
     );
     // A terminal-point campaign's estimate counts its distinct references (two targets: two).
-    let o = run_ok(&[
+    let o = run_ok([
         "validate",
         concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -505,7 +488,7 @@ fn best_trajectories_are_the_best_survivable_cases() {
     let spec = write_spec(&root, &text);
     let out = root.join("out");
     // Two shards: only the one that completes the campaign writes best.parquet.
-    run_ok(&[
+    run_ok([
         "run",
         spec.to_str().unwrap(),
         "--output",
@@ -515,7 +498,7 @@ fn best_trajectories_are_the_best_survivable_cases() {
         "--quiet",
     ]);
     assert!(!out.join("trajectories/best.parquet").exists());
-    run_ok(&[
+    run_ok([
         "run",
         spec.to_str().unwrap(),
         "--output",
@@ -605,7 +588,7 @@ fn a_campaign_case_flown_again_is_the_stored_case() {
     let dir = scratch("refly");
     let spec = write_spec(&dir, REFLY_SPEC);
     let out = dir.join("out");
-    run_ok(&[
+    run_ok([
         "run",
         spec.to_str().unwrap(),
         "--output",
@@ -617,7 +600,7 @@ fn a_campaign_case_flown_again_is_the_stored_case() {
         let own = dir.join(format!("case-{id}"));
         std::fs::create_dir_all(&own).unwrap();
         let traj = own.join("history.parquet");
-        let o = run_ok(&[
+        let o = run_ok([
             "case",
             "--from",
             out.to_str().unwrap(),

@@ -276,17 +276,13 @@ fn run_and_report(spec: &str, name: &str) -> (std::path::PathBuf, serde_json::Va
         .join(spec);
     let out = crate::common::scratch("guidance", name);
     let bin = env!("CARGO_BIN_EXE_reentry");
-    let run = std::process::Command::new(bin)
-        .args(["run", "--quiet", "--output"])
-        .arg(&out)
-        .arg(&spec)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    crate::common::run_ok([
+        "run".as_ref(),
+        "--quiet".as_ref(),
+        "--output".as_ref(),
+        out.as_os_str(),
+        spec.as_os_str(),
+    ]);
     let report = std::process::Command::new(bin)
         .args(["report", "--json"])
         .arg(&out)
@@ -923,17 +919,13 @@ fn a_reach_map_says_which_targets_the_vehicle_reaches() {
     let spec = dir.join("reach.toml");
     std::fs::write(&spec, text).unwrap();
     let out = dir.join("out");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_reentry"))
-        .args(["run", "--quiet", "--output"])
-        .arg(&out)
-        .arg(&spec)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    crate::common::run_ok([
+        "run".as_ref(),
+        "--quiet".as_ref(),
+        "--output".as_ref(),
+        out.as_os_str(),
+        spec.as_os_str(),
+    ]);
     let mut n = 0;
     for part in std::fs::read_dir(out.join("cases")).unwrap() {
         let t = Table::read(&part.unwrap().path()).unwrap();

@@ -66,3 +66,34 @@ pub fn haversine_km(lat_deg: f64, lon_deg: f64, t: &reentry::guidance::Target) -
     let s = ((p2 - p1) / 2.0).sin().powi(2) + p1.cos() * p2.cos() * ((l2 - l1) / 2.0).sin().powi(2);
     2.0 * reentry::physics::constants::EARTH_RADIUS_M / 1e3 * s.sqrt().asin()
 }
+
+/// Runs the `reentry` binary with `args`, stdin closed: its output.
+pub fn reentry<I, S>(args: I) -> std::process::Output
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
+    std::process::Command::new(env!("CARGO_BIN_EXE_reentry"))
+        .args(args)
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap()
+}
+
+/// As [`reentry`], failing the test (with the command, its stderr and stdout) unless it
+/// succeeds.
+pub fn run_ok<I, S>(args: I) -> std::process::Output
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
+    let args: Vec<std::ffi::OsString> = args.into_iter().map(|a| a.as_ref().into()).collect();
+    let o = reentry(&args);
+    assert!(
+        o.status.success(),
+        "reentry {args:?} failed: {}\n{}",
+        String::from_utf8_lossy(&o.stderr),
+        String::from_utf8_lossy(&o.stdout)
+    );
+    o
+}
