@@ -22,6 +22,7 @@ use crate::integrate::{
     AdaptiveSettings, DormandPrince54, IntegrationError, OdeSystem, Propagator, State, Stats,
 };
 use crate::physics::density::DensityModel;
+use crate::physics::trig::sin_cos;
 
 /// Seconds after full inflation before the switch is considered (several drag time constants).
 pub const SETTLE_S: f64 = 3.0;
@@ -51,33 +52,62 @@ pub fn quasi_steady_velocity<D: DensityModel>(
     h: f64,
     lat: f64,
 ) -> (f64, f64, f64) {
+    let (v, east, north, _) = quasi_steady(dyn_, t, h, sin_cos(lat));
+    (v, east, north)
+}
+
+/// [`quasi_steady_velocity`] from the latitude's (sin, cos), with the density at `h`.
+#[inline]
+fn quasi_steady<D: DensityModel>(
+    dyn_: &EntryDynamics<'_, D>,
+    t: f64,
+    h: f64,
+    (sf, cf): (f64, f64),
+) -> (f64, f64, f64, f64) {
     let p = &dyn_.planet;
     let r = p.radius_m + h;
     let w = p.omega_rad_s;
-    let (sf, cf) = lat.sin_cos();
     let g = p.mu_m3_s2 / (r * r) - w * w * r * cf * cf;
-    let rho = dyn_.density.density(h);
+    let (above, below) = (dyn_.density.density(h + 1.0), dyn_.density.density(h - 1.0));
+    let dlnrho = ln_ratio(above, below) / 2.0;
+    // ρ(h) as the geometric mean of its neighbours, one lookup fewer: exact where ln ρ is
+    // linear over the 2 m, within ½ (d² ln ρ/dh²)·(1 m)² ≈ 1e-10 relative elsewhere, and
+    // within a metre of a layer's kink off by at most half its slope jump times 1 m (< 1e-5).
+    let rho = (above * below).sqrt();
     let cda = dyn_.aero.drag_area_m2(t);
     let vt = (2.0 * dyn_.mass_kg * g / (rho * cda)).sqrt();
-    let dlnrho = (dyn_.density.density(h + 1.0) / dyn_.density.density(h - 1.0)).ln() / 2.0;
     let v = vt * (1.0 - vt * vt * dlnrho / (4.0 * g));
     let tau = v / g;
     let east = 2.0 * w * v * cf * tau;
     let north = -w * w * r * sf * cf * tau;
-    (v, east, north)
+    (v, east, north, rho)
+}
+
+/// ln(a / b) for positive a, b. Over the 2 m span above the ratio is within 1e-3 of 1, where
+/// ln(a/b) = 2 artanh(x), x = (a − b)/(a + b), and four terms of the series are exact to
+/// rounding (the first left out is below 1e-24 of the sum); that saves a libm `ln` per
+/// right-hand side.
+#[inline]
+fn ln_ratio(a: f64, b: f64) -> f64 {
+    let x = (a - b) / (a + b);
+    if x.abs() < 1e-3 {
+        let x2 = x * x;
+        2.0 * x * (1.0 + x2 * (1.0 / 3.0 + x2 * (1.0 / 5.0 + x2 * (1.0 / 7.0))))
+    } else {
+        ((a - b) / b).ln_1p()
+    }
 }
 
 impl<D: DensityModel> OdeSystem<N> for QuasiSteady<'_, '_, D> {
     fn rhs(&self, s: f64, y: &State<N>) -> State<N> {
         let h = self.h0 - s;
-        let lat = y[2];
-        let (v, ve, vn) = quasi_steady_velocity(self.dyn_, self.t_ref, h, lat);
+        let (sf, cf) = sin_cos(y[2]);
+        let (v, ve, vn, rho) = quasi_steady(self.dyn_, self.t_ref, h, (sf, cf));
         let r = self.dyn_.planet.radius_m + h;
-        let rho = self.dyn_.density.density(h);
         let speed = (v * v + ve * ve + vn * vn).sqrt();
         // Radiation is nil at these speeds (every correlation's floor is ~9 km/s).
         let qdot = self.dyn_.convective_rate(rho, speed);
-        State::<N>::from([1.0 / v, ve / (r * lat.cos() * v), vn / (r * v), qdot / v])
+        State::<N>::from([1.0 / v, ve / (r * cf * v), vn / (r * v), qdot / v])
     }
 }
 
@@ -204,4 +234,34 @@ pub fn descend<D: DensityModel>(
         landed: true,
         stats: prop.stats(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ln_ratio;
+
+    #[test]
+    fn ln_ratio_is_ln_to_rounding() {
+        // Near 1 (the series) and beyond its switch (libm), against ln_1p of the exact
+        // difference (Sterbenz: a − b is exact for b/2 ≤ a ≤ 2b); ln(a/b) itself would
+        // carry the quotient's rounding, 4e-13 relative at these ratios.
+        for r in [
+            1.0f64,
+            1.0 + 1e-12,
+            1.000_285,
+            0.999_7,
+            1.001_9,
+            1.002_1,
+            0.5,
+            1.9,
+        ] {
+            let (a, b) = (2.5e-3 * r, 2.5e-3);
+            let exact = ((a - b) / b).ln_1p();
+            assert!(
+                (ln_ratio(a, b) - exact).abs() <= 4.0 * f64::EPSILON * exact.abs().max(1e-300),
+                "r = {r}: {} against {exact}",
+                ln_ratio(a, b)
+            );
+        }
+    }
 }
