@@ -100,6 +100,12 @@ fn check_group(model: &str, s: &AirState, csv: &Csv, row: usize, prefix: &str, t
     for i in 0..4 {
         let name = format!("{prefix}_{}", names[i]);
         if !csv.header.contains(&name) {
+            // The one column the sources do not publish: pyatmos gives no speed of sound. Any
+            // other missing column is a broken reference file, not a check to skip.
+            assert_eq!(
+                name, "pyatmos_a_ms",
+                "column {name} is missing from the reference CSV"
+            );
             continue;
         }
         if let Some(want) = csv.get(row, &name) {

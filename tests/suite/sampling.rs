@@ -689,7 +689,7 @@ fn scrambled_sobol_means_are_one_half() {
 }
 
 #[test]
-#[should_panic]
+#[should_panic(expected = "Sobol' dimension")]
 fn sobol_rejects_too_many_dimensions() {
     sobol_point(0, MAX_DIM);
 }

@@ -244,7 +244,8 @@ proptest! {
                     ),
                     "latitude_deg" => (i.entry_latitude_deg, 0.0),
                     "longitude_deg" => (i.entry_longitude_deg, 0.0),
-                    _ => continue, // mass_kg is checked as flown below
+                    "mass_kg" => continue, // checked as flown below
+                    other => panic!("factor {other} is not checked here: add it"),
                 };
                 let (lo, hi) = exp.factor_range(pos);
                 let slack = 4.0 * f64::EPSILON * rounding;
@@ -261,7 +262,8 @@ proptest! {
                     "parachute_cd_pct" => i.d_parachute_cd_pct,
                     "gamma_deg" => i.d_gamma_deg,
                     "velocity_m_s" => i.d_velocity_m_s,
-                    _ => i.d_heading_deg,
+                    "heading_deg" => i.d_heading_deg,
+                    other => panic!("dispersion {other} is not checked here: add it"),
                 };
                 let (lo, hi) = support(d);
                 let slack = if *name == "density_scale_pct" { 1e-12 * (1.0 + hi.abs()) * 100.0 } else { 0.0 };
