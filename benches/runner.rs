@@ -53,10 +53,7 @@ fn benches(c: &mut Criterion) {
         threads: Some(1),
         shard: Shard::WHOLE,
         fresh: true,
-        watch: Watch {
-            quiet: true,
-            ..Watch::default()
-        },
+        watch: Watch::default(),
     };
     g.bench_function("runner_to_parquet", |b| {
         b.iter(|| black_box(run(&spec, &opts).unwrap()))

@@ -5,9 +5,10 @@
 //!   by every layer;
 //! - [`physics`]: atmosphere, aerodynamics, heating, vehicles, great-circle geometry (pure
 //!   functions of state);
-//! - [`dynamics`]: equations of motion built from the physics;
 //! - [`integrate`]: propagators with dense output, event location, and the one driver that
-//!   flies every flight ([`integrate::driver`]: events, control updates, sinks);
+//!   flies every flight ([`integrate::driver`]: events, control updates, sinks); generic over
+//!   the system, so it knows no physics;
+//! - [`dynamics`]: equations of motion built from the physics, as [`integrate::OdeSystem`]s;
 //! - [`kernel`]: one entry case, phase by phase, to its results, its bank commanded by a
 //!   guidance law through [`kernel::control::BankControl`] when it is guided;
 //! - [`guidance`]: closed-loop bank guidance (the predictor-corrector), with its onboard
@@ -17,15 +18,20 @@
 //!   its options ([`campaign::single`]: `reentry case` and the Python module's `fly` and
 //!   `fly_many`, assembled and flown as campaign cases are);
 //! - [`store`]: the output directories: atomic, journalled, verified parts and their readers;
-//! - [`output`]: reports and figures from a verified store;
-//! - [`cli`]: the `reentry` command; beside it, outside this crate, `python/` (the Python
-//!   module, PyO3 bindings over the same layers).
+//! - [`output`]: reports and figures from a verified store.
+//!
+//! Over the library, outside it: the `reentry` command (the binary, `src/main.rs` and
+//! `src/cli/`, the only user of clap, anyhow and indicatif; built with the default `cli`
+//! feature) and `python/` (the Python module, PyO3 bindings over the same layers). The order
+//! is enforced by `tests/suite/layers.rs`.
 //!
 //! Errors: one typed error per layer, each with an `exit_code()` (`SpecError` for campaign and
 //! mission specs alike, `CaseError` for one case's options, `MissionError`, the
 //! runner's `RunError`, the integrators' `IntegrationError`, `StoreError`, `OutputError`). Their messages are whole (what was being
-//! done, then why), so printing one never loses its cause. `anyhow` is used only in [`cli`],
-//! which maps an error to its code in one place (`cli::exit_code`).
+//! done, then why), so printing one never loses its cause. The messages name no front-end's
+//! options: where the user can do something about an error, the error says what as data
+//! ([`store::error::Remedy`]) and each front-end words it. `anyhow` is used only by the
+//! command line, which maps an error to its code in one place (`cli::exit_code`).
 
 // First: the macro it defines is used by the modules below.
 #[macro_use]
@@ -34,7 +40,6 @@ pub mod named;
 pub mod exit;
 
 pub mod campaign;
-pub mod cli;
 pub mod dynamics;
 pub mod guidance;
 pub mod integrate;

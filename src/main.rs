@@ -1,3 +1,9 @@
+//! The `reentry` command: the one user of clap, anyhow and indicatif. Everything it runs is
+//! the `reentry` library's; this crate reads arguments, shows progress, prints results and
+//! maps errors to exit codes.
+
+mod cli;
+
 fn main() {
     // Stop quietly when the reader of our output goes away (`reentry validate spec | head`), as
     // Unix tools do, instead of panicking in println!. Nothing is lost by it: results go to
@@ -7,5 +13,5 @@ fn main() {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    std::process::exit(reentry::cli::main());
+    std::process::exit(cli::main());
 }

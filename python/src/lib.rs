@@ -19,7 +19,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyList, PyTuple};
 
 use reentry::campaign::expand::{ExpandedCase, Expansion};
-use reentry::campaign::progress::{Cancel, Observer};
+use reentry::campaign::progress::{Cancel, Observer, Report};
 use reentry::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
 use reentry::campaign::runner::Watch;
 use reentry::campaign::shard::Shard;
@@ -30,7 +30,7 @@ use reentry::campaign::spec::{load_spec, CampaignSpec, SpecError};
 use reentry::output::error::OutputError;
 use reentry::output::report::build_report;
 use reentry::store::cases::CasesTable;
-use reentry::store::error::StoreError;
+use reentry::store::error::{Remedy, StoreError};
 use reentry::store::parquet::cases_batch;
 use reentry::store::run::{run as run_campaign, RunOptions};
 use reentry::store::schema::{
@@ -299,11 +299,39 @@ fn store_error(e: &StoreError, dir: &Path) -> PyErr {
     if let StoreError::Interrupted { .. } = e {
         return PyKeyboardInterrupt::new_err(e.to_string());
     }
-    campaign_error(e.to_string(), dir, e.exit_code())
+    campaign_error(with_remedy(e.to_string(), e.remedy()), dir, e.exit_code())
 }
 
 fn output_error(e: &OutputError, dir: &Path) -> PyErr {
-    campaign_error(e.to_string(), dir, e.exit_code())
+    campaign_error(with_remedy(e.to_string(), e.remedy()), dir, e.exit_code())
+}
+
+/// The message with what to do about it, in this module's keywords (the library's messages
+/// name no front-end's options).
+fn with_remedy(message: String, remedy: Option<Remedy>) -> String {
+    let Some(r) = remedy else {
+        return message;
+    };
+    let what = match r {
+        Remedy::Rerun {
+            dir,
+            mission: false,
+        } => format!(
+            "rerun reentry.run(spec, output={:?}) to repair it",
+            dir.display().to_string()
+        ),
+        Remedy::Rerun { dir, mission: true } => {
+            format!("rerun `reentry mission SPEC --output {}`", dir.display())
+        }
+        Remedy::FreshOrElsewhere => {
+            "run again with fresh=True to discard them, or choose another output".into()
+        }
+        Remedy::WaitOrElsewhere => "wait for it to finish or choose another output".into(),
+        Remedy::StatusOrAllowIncomplete { .. } => {
+            "pass allow_incomplete=True to read the verified parts only".into()
+        }
+    };
+    format!("{message}; {what}")
 }
 
 /// Why [`watched`] stopped its work early.
@@ -1040,10 +1068,15 @@ struct Counter {
 }
 
 impl Observer for Counter {
-    fn update(&self, done: u64, total: u64, failed: u64) {
-        self.done.store(done, Ordering::Relaxed);
-        self.total.store(total, Ordering::Relaxed);
-        self.failed.store(failed, Ordering::Relaxed);
+    fn update(&self, r: &Report) {
+        self.done.store(r.done, Ordering::Relaxed);
+        self.total.store(r.total, Ordering::Relaxed);
+        self.failed.store(r.failed, Ordering::Relaxed);
+    }
+
+    /// On stderr, where Python prints its own warnings.
+    fn warning(&self, message: &str) {
+        eprintln!("warning: {message}");
     }
 }
 
@@ -1100,7 +1133,6 @@ fn run(
         shard: Shard::WHOLE,
         fresh,
         watch: Watch {
-            quiet: true,
             observer: Some(counter.clone()),
             cancel: cancel.clone(),
         },

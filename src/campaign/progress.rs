@@ -1,21 +1,31 @@
-//! Progress of a long run: an indicatif bar on a terminal, plain periodic log lines otherwise
-//! (a batch scheduler's log file cannot show a bar).
+//! Progress of a long run, counted by the engine and handed to an [`Observer`] (the command
+//! line's bar or log lines, a notebook's progress bar); the library itself prints nothing.
 
-use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+/// A run's progress after a batch: cases done and failed out of `total` in this run (cases
+/// already stored excluded), and the time left (None: not known yet).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Report {
+    pub done: u64,
+    pub total: u64,
+    pub failed: u64,
+    pub elapsed_s: f64,
+    pub eta_s: Option<f64>,
+}
 
-/// Seconds between two log lines when stderr is not a terminal.
-const LOG_INTERVAL: Duration = Duration::from_secs(10);
-
-/// Watches a run in place of the bar and log lines (e.g. a notebook's progress bar): told
-/// after each batch the cases done and failed out of `total`. (A run is stopped through its
-/// [`Cancel`].)
+/// Watches a run: told after each batch how far it is, and of what it repaired on the way. (A
+/// run is stopped through its [`Cancel`].)
 pub trait Observer: Send + Sync {
-    fn update(&self, done: u64, total: u64, failed: u64);
+    /// The run starts flying: `total` cases to do (those already stored excluded).
+    fn start(&self, _total: u64) {}
+    fn update(&self, report: &Report);
+    /// Something the run repaired and went on past (a damaged batch moved aside and redone).
+    fn warning(&self, _message: &str) {}
+    /// The run has ended, finished or not.
+    fn finish(&self) {}
 }
 
 /// A request to stop, shared by whoever may make it (Ctrl-C in Python, a broken progress
@@ -41,15 +51,12 @@ pub struct Progress {
     /// classes cost differently and finish in no fixed order (a guided case costs 10–100×
     /// an unguided or Apollo one).
     costs: Option<Costs>,
-    /// The latest ETA from `costs`, s (NaN: not known yet), for the bar and the log lines.
-    eta_s: Arc<Mutex<Option<f64>>>,
     observer: Option<Arc<dyn Observer>>,
     done: AtomicU64,
     failed: AtomicU64,
     start: Instant,
-    bar: Option<ProgressBar>,
-    last_log: Mutex<Instant>,
-    quiet: bool,
+    /// Serialises the observer's updates, so that they arrive in order of `done`.
+    report: Mutex<()>,
 }
 
 /// Per class: the cases to do at the start, and the cases flown since and their time (ns),
@@ -99,58 +106,20 @@ fn eta_s(classes: impl Iterator<Item = (u64, u64, f64)>, elapsed_s: f64) -> Opti
 }
 
 impl Progress {
-    /// `total` cases to do in this run (already finished ones excluded).
-    pub fn new(total: u64, quiet: bool) -> Self {
-        Self::observed(total, quiet, None)
-    }
-
-    /// As [`Progress::new`], reporting to `observer` (if any) instead of stderr.
-    pub fn observed(total: u64, quiet: bool, observer: Option<Arc<dyn Observer>>) -> Self {
-        let draw = !quiet && observer.is_none();
-        let eta_s: Arc<Mutex<Option<f64>>> = Arc::default();
-        let bar_eta = eta_s.clone();
-        let bar = (draw && std::io::stderr().is_terminal()).then(|| {
-            let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-            b.set_style(
-                ProgressStyle::with_template(
-                    "{bar:40.cyan/blue} {pos}/{len} cases  {rate}  ETA {cost_eta}  {msg}",
-                )
-                .expect("valid template")
-                // The cost-weighted ETA once there is one, else indicatif's (by cases).
-                .with_key(
-                    "cost_eta",
-                    move |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                        let eta = bar_eta.lock().ok().and_then(|e| *e);
-                        // Nothing done yet: unknown, not indicatif's 0 s.
-                        let by_cases = || match s.pos() {
-                            0 => f64::NAN,
-                            _ => s.eta().as_secs_f64(),
-                        };
-                        let _ = write!(w, "{}", fmt_duration(eta.unwrap_or_else(by_cases)));
-                    },
-                )
-                // indicatif's own {per_sec} prints "12,295.9902/s"; a whole number reads better.
-                .with_key(
-                    "rate",
-                    |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                        let _ = write!(w, "{:.0} cases/s", s.per_sec());
-                    },
-                ),
-            );
-            b.set_message("failed 0");
-            b
-        });
+    /// `total` cases to do in this run (already finished ones excluded), reported to
+    /// `observer` (None: counted only).
+    pub fn new(total: u64, observer: Option<Arc<dyn Observer>>) -> Self {
+        if let Some(o) = &observer {
+            o.start(total);
+        }
         Self {
             total,
             costs: None,
-            eta_s,
-            quiet: quiet || observer.is_some(),
             observer,
             done: AtomicU64::new(0),
             failed: AtomicU64::new(0),
             start: Instant::now(),
-            bar,
-            last_log: Mutex::new(Instant::now()),
+            report: Mutex::new(()),
         }
     }
 
@@ -158,10 +127,6 @@ impl Progress {
     /// [`Progress::case_flown`] as it lands.
     pub fn with_costs(mut self, left: &[u64]) -> Self {
         self.costs = Some(Costs::new(left));
-        if let Ok(mut e) = self.eta_s.lock() {
-            // Unknown until cases have landed.
-            *e = Some(f64::NAN);
-        }
         self
     }
 
@@ -175,69 +140,52 @@ impl Progress {
         }
     }
 
-    /// Records a finished batch of `n` cases of which `failed` failed.
+    /// Records a finished batch of `n` cases of which `failed` failed, and tells the observer.
     pub fn add(&self, n: u64, failed: u64) {
-        if let Some(c) = &self.costs {
-            let eta = eta_s(c.classes(), self.start.elapsed().as_secs_f64());
-            if let Ok(mut e) = self.eta_s.lock() {
-                *e = Some(eta.unwrap_or(f64::NAN));
-            }
-        }
+        let Some(o) = &self.observer else {
+            self.done.fetch_add(n, Ordering::Relaxed);
+            self.failed.fetch_add(failed, Ordering::Relaxed);
+            return;
+        };
+        let _order = self.report.lock().unwrap_or_else(|e| e.into_inner());
         let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
         let f = self.failed.fetch_add(failed, Ordering::Relaxed) + failed;
+        o.update(&self.report_at(done, f));
+    }
+
+    /// The report for `done` cases of which `failed` failed, now.
+    fn report_at(&self, done: u64, failed: u64) -> Report {
+        let elapsed_s = self.start.elapsed().as_secs_f64();
+        let eta_s = match &self.costs {
+            Some(c) => eta_s(c.classes(), elapsed_s),
+            // Without costs, by cases: the cases left at the rate cases have been done.
+            None => (done > 0)
+                .then(|| elapsed_s * (self.total - done.min(self.total)) as f64 / done as f64),
+        };
+        Report {
+            done,
+            total: self.total,
+            failed,
+            elapsed_s,
+            eta_s,
+        }
+    }
+
+    /// Tells the observer of something repaired on the way.
+    pub fn warning(&self, message: &str) {
         if let Some(o) = &self.observer {
-            o.update(done, self.total, f);
-            return;
-        }
-        if let Some(b) = &self.bar {
-            b.inc(n);
-            if failed > 0 {
-                b.set_message(format!("failed {f}"));
-            }
-            return;
-        }
-        if self.quiet {
-            return;
-        }
-        let mut last = self.last_log.lock().expect("progress lock");
-        if last.elapsed() >= LOG_INTERVAL || done == self.total {
-            *last = Instant::now();
-            let el = self.start.elapsed().as_secs_f64();
-            let rate = done as f64 / el.max(1e-9);
-            let by_cases = (self.total - done) as f64 / rate.max(1e-9);
-            let eta = self.eta_s.lock().ok().and_then(|e| *e).unwrap_or(by_cases);
-            eprintln!(
-                "progress: {done}/{} cases ({:.1} %), {rate:.0} cases/s, ETA {}, failed {f}",
-                self.total,
-                100.0 * done as f64 / self.total.max(1) as f64,
-                fmt_duration(eta)
-            );
+            o.warning(message);
         }
     }
 
     pub fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
+        if let Some(o) = &self.observer {
+            o.finish();
         }
     }
 
     pub fn elapsed(&self) -> Duration {
         self.start.elapsed()
-    }
-}
-
-/// `1h02m03s`, `4m05s`, `6.1s`.
-pub fn fmt_duration(s: f64) -> String {
-    if !s.is_finite() {
-        return "?".into();
-    }
-    let t = s.round() as u64;
-    if t >= 3600 {
-        format!("{}h{:02}m{:02}s", t / 3600, (t / 60) % 60, t % 60)
-    } else if t >= 60 {
-        format!("{}m{:02}s", t / 60, t % 60)
-    } else {
-        format!("{s:.1}s")
     }
 }
 
@@ -268,7 +216,7 @@ mod tests {
     /// Cases reported one by one land on their class.
     #[test]
     fn cases_are_counted_as_they_land() {
-        let p = Progress::new(30, true).with_costs(&[20, 10]);
+        let p = Progress::new(30, None).with_costs(&[20, 10]);
         for _ in 0..4 {
             p.case_flown(0, Duration::from_millis(1));
         }

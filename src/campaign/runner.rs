@@ -77,9 +77,7 @@ pub struct Flown {
 /// How to show a run's progress.
 #[derive(Clone, Default)]
 pub struct Watch {
-    /// No progress output.
-    pub quiet: bool,
-    /// Report to this instead of stderr.
+    /// Told of progress and warnings (None: the run is silent).
     pub observer: Option<std::sync::Arc<dyn Observer>>,
     /// Stops the run between cases once cancelled: a batch not flown whole is not handed over.
     pub cancel: Cancel,
@@ -88,7 +86,6 @@ pub struct Watch {
 impl std::fmt::Debug for Watch {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Watch")
-            .field("quiet", &self.quiet)
             .field("observer", &self.observer.is_some())
             .field("cancel", &self.cancel.is_cancelled())
             .finish()
@@ -123,7 +120,7 @@ pub fn fly_batches<S: BatchSink>(
             *n += r.end.min(hi).saturating_sub(r.start.max(lo));
         }
     }
-    let progress = Progress::observed(todo, watch.quiet, watch.observer.clone()).with_costs(&left);
+    let progress = Progress::new(todo, watch.observer.clone()).with_costs(&left);
     let computed = AtomicU64::new(0);
     let failed = AtomicU64::new(0);
     let result: Result<(), RunError<S::Error>> = pool.install(|| {
@@ -339,10 +336,7 @@ mod tests {
         let spec = spec(GRID);
         let exp = Expansion::new(&spec);
         let batches: Vec<(u64, Range<u64>)> = (0..8).map(|b| (b, b * 50..(b + 1) * 50)).collect();
-        let watch = Watch {
-            quiet: true,
-            ..Watch::default()
-        };
+        let watch = Watch::default();
         let sink = CancelAtFirst {
             cancel: watch.cancel.clone(),
             got: Mutex::new(Vec::new()),

@@ -59,8 +59,8 @@ impl CaseError {
 }
 
 /// The options of one case by name (snake case), in the order `reentry case` lists its
-/// flags, then the dispersions a campaign draws (which `reentry case` does not take): the
-/// Python module's keywords, and what `reentry case --from` excludes.
+/// flags, the dispersions a campaign draws last: the Python module's keywords, and what
+/// `reentry case --from` excludes.
 pub const OPTION_KEYS: [&str; 44] = [
     "vehicle",
     "alpha_deg",
@@ -108,8 +108,8 @@ pub const OPTION_KEYS: [&str; 44] = [
     "density_perturbation",
 ];
 
-/// How many of [`OPTION_KEYS`] are flags of `reentry case` (the first ones).
-pub const FLAG_OPTIONS: usize = 35;
+/// How many of [`OPTION_KEYS`] are flags of `reentry case`: all of them.
+pub const FLAG_OPTIONS: usize = 44;
 
 /// Every option of one case, in edge units, as `reentry case` takes them.
 #[derive(Clone, Debug, PartialEq)]

@@ -3,11 +3,12 @@
 use clap::{Args, ValueEnum};
 
 use super::{usage, EXIT_OK};
-use crate::campaign::row::CaseRow;
-use crate::campaign::single::{row_json, CaseOptions, Naming, FLAG_OPTIONS, OPTION_KEYS};
-use crate::guidance::GuidanceLaw;
-use crate::kernel::{EntryInterface, KernelSettings, TrajectorySample};
-use crate::physics::heating::{RadiativeModel, SUTTON_GRAVES_K_EARTH};
+use reentry::campaign::expand::Draws;
+use reentry::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
+use reentry::campaign::single::{row_json, CaseOptions, Naming, FLAG_OPTIONS, OPTION_KEYS};
+use reentry::guidance::GuidanceLaw;
+use reentry::kernel::{EntryInterface, KernelSettings, TrajectorySample};
+use reentry::physics::heating::{RadiativeModel, SUTTON_GRAVES_K_EARTH};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum IntegratorName {
@@ -152,6 +153,39 @@ pub struct CaseArgs {
     /// Custom vehicle: nose radius, m.
     #[arg(long)]
     nose_radius_m: Option<f64>,
+    /// Dispersion: whole-profile density factor (default 1, in (0, 11]).
+    #[arg(long, default_value_t = 1.0)]
+    density_scale: f64,
+    /// Dispersion: entry mass, % of the nominal (default 0).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    d_mass_pct: f64,
+    /// Dispersion: drag coefficient, % (default 0).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    d_cd_pct: f64,
+    /// Dispersion: lift coefficient, % (default 0).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    d_cl_pct: f64,
+    /// Dispersion: flight-path angle added to --gamma-deg, degrees (default 0).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    d_gamma_deg: f64,
+    /// Dispersion: entry speed added to --velocity-m-s, m/s (default 0).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    d_velocity_m_s: f64,
+    /// Dispersion: heading added to --heading-deg, degrees (default 0).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    d_heading_deg: f64,
+    /// Dispersion: both parachutes' drag coefficients, % (default 0).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    d_parachute_cd_pct: f64,
+    /// Dispersion: the ln-density perturbation at the profile's 76 nodes (every 2 km from 0 to
+    /// 150 km, comma-separated, as a campaign's `density_perturbation` column stores it).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "X0,X1,…"
+    )]
+    density_perturbation: Option<Vec<f64>>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -175,9 +209,9 @@ pub(super) const CASE_FLAGS: [&str; FLAG_OPTIONS + 1] = {
 };
 
 impl CaseArgs {
-    fn options(&self) -> CaseOptions {
+    fn options(&self) -> anyhow::Result<CaseOptions> {
         let a = self;
-        CaseOptions {
+        let mut o = CaseOptions {
             velocity_m_s: a.velocity_m_s,
             altitude_m: a.altitude_m,
             heading_deg: a.heading_deg,
@@ -214,12 +248,39 @@ impl CaseArgs {
             cl: a.cl,
             area_m2: a.area_m2,
             nose_radius_m: a.nose_radius_m,
+            draws: Draws {
+                density_scale: a.density_scale,
+                d_mass_pct: a.d_mass_pct,
+                d_cd_pct: a.d_cd_pct,
+                d_cl_pct: a.d_cl_pct,
+                d_gamma_deg: a.d_gamma_deg,
+                d_velocity_m_s: a.d_velocity_m_s,
+                d_heading_deg: a.d_heading_deg,
+                d_parachute_cd_pct: a.d_parachute_cd_pct,
+                density_perturbation: None,
+            },
             ..CaseOptions::new(
                 a.vehicle.clone().unwrap_or_default(),
                 a.alpha_deg.unwrap_or(f64::NAN),
                 a.gamma_deg.unwrap_or(f64::NAN),
             )
+        };
+        if let Some(p) = &a.density_perturbation {
+            // f32, as the campaign's column stores it, so a row's draws fly again exactly.
+            let nodes: [f32; DENSITY_PROFILE_NODES] = p
+                .iter()
+                .map(|&x| x as f32)
+                .collect::<Vec<_>>()
+                .try_into()
+                .map_err(|v: Vec<f32>| {
+                    usage(format!(
+                        "--density-perturbation: {} values given, the profile has {DENSITY_PROFILE_NODES} nodes",
+                        v.len()
+                    ))
+                })?;
+            o.draws.density_perturbation = Some(nodes);
         }
+        Ok(o)
     }
 }
 
@@ -229,7 +290,7 @@ fn trajectory_target(a: &CaseArgs) -> anyhow::Result<Option<(std::path::PathBuf,
     let Some(path) = &a.trajectory else {
         return Ok(None);
     };
-    let interval = crate::kernel::check_interval(a.trajectory_interval_s.unwrap_or(1.0))
+    let interval = reentry::kernel::check_interval(a.trajectory_interval_s.unwrap_or(1.0))
         .map_err(|m| usage(format!("--trajectory-interval-s: {m}")))?;
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
     if name.is_empty() || name.starts_with('.') {
@@ -277,9 +338,9 @@ fn write_trajectory(
         .expect("checked by trajectory_target");
     let metadata = vec![(
         "reentry.tool_version".to_string(),
-        crate::store::TOOL_VERSION.to_string(),
+        reentry::store::TOOL_VERSION.to_string(),
     )];
-    crate::store::parquet::write_trajectories_part(dir, name, &rows, &metadata)?;
+    reentry::store::parquet::write_trajectories_part(dir, name, &rows, &metadata)?;
     Ok(())
 }
 
@@ -294,7 +355,7 @@ pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
         return refly(dir, id, history.as_ref(), a.json);
     }
     let case = a
-        .options()
+        .options()?
         .prepare(Naming::Flag)
         .map_err(|e| usage(e.message))?;
     if a.repeat == 0 {
@@ -353,7 +414,7 @@ fn refly(
     json: bool,
 ) -> anyhow::Result<i32> {
     let interval = history.map_or(f64::INFINITY, |h| h.1);
-    let r = crate::store::refly::refly(dir, case_id, interval)?;
+    let r = reentry::store::refly::refly(dir, case_id, interval)?;
     if let Some((path, _)) = history {
         write_trajectory(path, case_id, &r.vehicle, &r.samples)?;
         eprintln!(

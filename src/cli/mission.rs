@@ -7,14 +7,14 @@ use std::time::Instant;
 use clap::Args;
 
 use super::{usage, EXIT_OK};
-use crate::mission::flight::BurnKind;
-use crate::mission::spec::load_mission_spec;
-use crate::mission::{case_gamma_deg, run_mission};
-use crate::output::plot::plot_mission;
-use crate::store::mission::{prepare, write_mission};
+use reentry::mission::flight::BurnKind;
+use reentry::mission::spec::load_mission_spec;
+use reentry::mission::{case_gamma_deg, run_mission};
+use reentry::output::plot::plot_mission;
+use reentry::store::mission::{prepare, write_mission};
 
 /// The mission ran to its end but did not land (missed the Earth, hit the Moon, skipped out, …).
-pub const EXIT_NOT_LANDED: i32 = crate::exit::NOT_ALL_SUCCEEDED;
+pub const EXIT_NOT_LANDED: i32 = reentry::exit::NOT_ALL_SUCCEEDED;
 
 #[derive(Args, Debug)]
 pub struct MissionArgs {
@@ -48,7 +48,7 @@ pub fn run(a: MissionArgs) -> anyhow::Result<i32> {
     // Refuse another spec's directory before flying; hold the lock to the end.
     prepare(&dir, &spec, a.fresh)?;
     let _lock =
-        crate::store::lock::OutputLock::acquire(&dir, crate::campaign::shard::Shard::WHOLE)?;
+        reentry::store::lock::OutputLock::acquire(&dir, reentry::campaign::shard::Shard::WHOLE)?;
     let o = run_mission(&spec, &mut |s| {
         if !quiet {
             eprintln!("{s}");
@@ -195,14 +195,14 @@ pub fn run(a: MissionArgs) -> anyhow::Result<i32> {
         started.elapsed().as_secs_f64(),
         o.wall_s
     );
-    Ok(if o.status == crate::kernel::Status::Landed.as_str() {
+    Ok(if o.status == reentry::kernel::Status::Landed.as_str() {
         EXIT_OK
     } else {
         EXIT_NOT_LANDED
     })
 }
 
-fn spec_distance_km(o: &crate::mission::MissionOutcome) -> f64 {
+fn spec_distance_km(o: &reentry::mission::MissionOutcome) -> f64 {
     // R_EM from v_M = √(μ_E / R_EM) of the epoch's conic.
-    crate::physics::constants::EARTH_MU_M3_S2 / o.conic_at_epoch.moon_speed_m_s.powi(2) / 1e3
+    reentry::physics::constants::EARTH_MU_M3_S2 / o.conic_at_epoch.moon_speed_m_s.powi(2) / 1e3
 }

@@ -4,6 +4,7 @@
 mod case;
 mod mission;
 mod plot;
+mod progress;
 mod report;
 mod run;
 mod status;
@@ -14,7 +15,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 /// failure (I/O, …), 2 bad input (a flag, a spec, a directory that is not what the command
 /// needs, a lock held), 3 the work completed but some cases failed (or, for `mission`, did
 /// not land), 4 (`status`) the campaign is incomplete.
-pub use crate::exit::{FAILURE as EXIT_FAILURE, OK as EXIT_OK, USAGE as EXIT_USAGE};
+pub use reentry::exit::{FAILURE as EXIT_FAILURE, OK as EXIT_OK, USAGE as EXIT_USAGE};
 
 /// A problem with what the user gave us (exit code 2), as opposed to a failure while working.
 #[derive(Debug, thiserror::Error)]
@@ -34,7 +35,7 @@ pub enum FormatArg {
     Svg,
 }
 
-impl From<FormatArg> for crate::output::plot::Format {
+impl From<FormatArg> for reentry::output::plot::Format {
     fn from(f: FormatArg) -> Self {
         match f {
             FormatArg::Png => Self::Png,
@@ -93,10 +94,46 @@ pub fn main() -> i32 {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            match remedy(&err) {
+                Some(r) => eprintln!("error: {err:#}; {r}"),
+                None => eprintln!("error: {err:#}"),
+            }
             exit_code(&err)
         }
     }
+}
+
+/// What to do about an error, in this command line's flags (the library's messages name none).
+fn remedy(err: &anyhow::Error) -> Option<String> {
+    use reentry::store::error::Remedy;
+    let r = err.chain().find_map(|c| {
+        c.downcast_ref::<reentry::store::StoreError>()
+            .and_then(|e| e.remedy())
+            .or_else(|| {
+                c.downcast_ref::<reentry::output::OutputError>()
+                    .and_then(|e| e.remedy())
+            })
+    })?;
+    Some(match r {
+        Remedy::Rerun { dir, mission } => {
+            let command = if mission { "mission" } else { "run SPEC" };
+            let dir = dir.display();
+            if mission {
+                format!("rerun `reentry {command} SPEC --output {dir}`")
+            } else {
+                format!("rerun `reentry {command} --output {dir}` to repair it")
+            }
+        }
+        Remedy::FreshOrElsewhere => {
+            "rerun with --fresh to discard them, or choose another --output".into()
+        }
+        Remedy::WaitOrElsewhere => "wait for it to finish or choose another --output".into(),
+        Remedy::StatusOrAllowIncomplete { dir } => format!(
+            "`reentry status {}` names what is missing; pass --allow-incomplete to summarise \
+             the verified parts only",
+            dir.display()
+        ),
+    })
 }
 
 /// The documented exit code of an error, from the typed error at its root.
@@ -105,16 +142,16 @@ fn exit_code(err: &anyhow::Error) -> i32 {
         if cause.is::<UsageError>() {
             return EXIT_USAGE;
         }
-        if let Some(e) = cause.downcast_ref::<crate::campaign::spec::SpecError>() {
+        if let Some(e) = cause.downcast_ref::<reentry::campaign::spec::SpecError>() {
             return e.exit_code();
         }
-        if let Some(e) = cause.downcast_ref::<crate::output::OutputError>() {
+        if let Some(e) = cause.downcast_ref::<reentry::output::OutputError>() {
             return e.exit_code();
         }
-        if let Some(e) = cause.downcast_ref::<crate::store::StoreError>() {
+        if let Some(e) = cause.downcast_ref::<reentry::store::StoreError>() {
             return e.exit_code();
         }
-        if let Some(e) = cause.downcast_ref::<crate::mission::MissionError>() {
+        if let Some(e) = cause.downcast_ref::<reentry::mission::MissionError>() {
             return e.exit_code();
         }
     }
@@ -125,7 +162,7 @@ fn exit_code(err: &anyhow::Error) -> i32 {
 mod tests {
     use clap::CommandFactory;
 
-    use crate::integrate::{AdaptiveSettings, DEFAULT_RK4_DT_S};
+    use reentry::integrate::{AdaptiveSettings, DEFAULT_RK4_DT_S};
 
     /// `--from` excludes exactly the flags that describe a case: every one of them is a flag
     /// of `reentry case`, and every flag of `reentry case` is one of them, or one that

@@ -5,7 +5,7 @@ use std::time::Instant;
 use clap::Args;
 
 use super::{FormatArg, EXIT_OK};
-use crate::output::plot::{plot_campaign, Written};
+use reentry::output::plot::{plot_campaign, Written};
 
 #[derive(Args, Debug)]
 pub struct PlotArgs {
@@ -26,11 +26,11 @@ pub fn run(a: PlotArgs) -> anyhow::Result<i32> {
     let format = a.format.into();
     let start = Instant::now();
     // A mission directory (`reentry mission`) gets Figs. 6, 7 and 11 instead.
-    if crate::store::mission::is_mission_dir(&a.dir) {
-        crate::store::mission::verify(&a.dir)?;
+    if reentry::store::mission::is_mission_dir(&a.dir) {
+        reentry::store::mission::verify(&a.dir)?;
         let out = a.out.clone().unwrap_or_else(|| a.dir.join("figures"));
 
-        let written = crate::output::plot::plot_mission(&a.dir, &out, format)?;
+        let written = reentry::output::plot::plot_mission(&a.dir, &out, format)?;
         print_written(&written, start);
         return Ok(EXIT_OK);
     }

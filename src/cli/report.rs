@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::output::report::build_report;
+use reentry::output::report::build_report;
 
 use super::EXIT_OK;
 

@@ -4,25 +4,25 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use super::progress::{fmt_duration, Shown};
 use super::{usage, EXIT_OK};
-use crate::campaign::expand::Expansion;
-use crate::campaign::progress::fmt_duration;
-use crate::campaign::runner::Watch;
-use crate::campaign::shard::Shard;
-use crate::campaign::spec::{load_spec, CampaignSpec, Design, Factor, TargetSpec};
-use crate::integrate::IntegratorChoice;
-use crate::kernel::Status;
-use crate::output::guidance_report::{miss_table, TargetSummary};
-use crate::output::report::build_report;
-use crate::store::run::{self as runner, RunOptions, RunSummary};
-use crate::store::status::Verdict;
+use reentry::campaign::expand::Expansion;
+use reentry::campaign::runner::Watch;
+use reentry::campaign::shard::Shard;
+use reentry::campaign::spec::{load_spec, CampaignSpec, Design, Factor, TargetSpec};
+use reentry::integrate::IntegratorChoice;
+use reentry::kernel::Status;
+use reentry::output::guidance_report::{miss_table, TargetSummary};
+use reentry::output::report::build_report;
+use reentry::store::run::{self as runner, RunOptions, RunSummary};
+use reentry::store::status::Verdict;
 
 /// Most worker threads: far beyond any core count, a guard against a typo that would spend
 /// the run starting threads.
 pub const MAX_THREADS: usize = 1024;
 
 /// Some cases ended `failed` (every case has its row; the campaign itself completed).
-pub const EXIT_CASES_FAILED: i32 = crate::exit::NOT_ALL_SUCCEEDED;
+pub const EXIT_CASES_FAILED: i32 = reentry::exit::NOT_ALL_SUCCEEDED;
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
@@ -62,7 +62,7 @@ fn load(path: &std::path::Path) -> anyhow::Result<CampaignSpec> {
 pub fn validate(a: ValidateArgs) -> anyhow::Result<i32> {
     let spec = load(&a.spec)?;
     print_plan(&spec);
-    print_estimate(&crate::campaign::estimate::estimate(&spec), cores());
+    print_estimate(&reentry::campaign::estimate::estimate(&spec), cores());
     Ok(EXIT_OK)
 }
 
@@ -106,7 +106,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         shard,
         fresh: a.fresh,
         watch: Watch {
-            quiet: a.quiet,
+            observer: Some(std::sync::Arc::new(Shown::new(a.quiet))),
             ..Watch::default()
         },
     };
@@ -257,7 +257,7 @@ fn print_summary(s: &RunSummary, threads: usize, misses: &Misses) {
 }
 
 fn describe_factor(f: &Factor) -> String {
-    use crate::campaign::spec::Distribution as D;
+    use reentry::campaign::spec::Distribution as D;
     match f {
         Factor::Fixed(v) => format!("fixed {v}"),
         Factor::Values(v) => format!("{} values", v.len()),
@@ -272,7 +272,7 @@ fn describe_factor(f: &Factor) -> String {
 
 /// What `validate` prints: the plan of the campaign, before anything runs.
 /// The run time `validate` measured on the campaign's own cases.
-fn print_estimate(e: &crate::campaign::estimate::Estimate, threads: usize) {
+fn print_estimate(e: &reentry::campaign::estimate::Estimate, threads: usize) {
     let ms = |s: f64| {
         if s >= 0.1 {
             format!("{s:.2} s")
@@ -349,7 +349,7 @@ pub fn print_plan(spec: &CampaignSpec) {
     let d = &spec.dispersions;
     if d.any() {
         println!("dispersions");
-        let show = |name: &str, x: &Option<crate::campaign::spec::Distribution>| {
+        let show = |name: &str, x: &Option<reentry::campaign::spec::Distribution>| {
             if let Some(x) = x {
                 println!(
                     "  {:<18} {}",

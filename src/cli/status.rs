@@ -7,11 +7,13 @@ use clap::Args;
 
 use super::run::EXIT_CASES_FAILED;
 use super::EXIT_OK;
-use crate::kernel::Status;
-use crate::store::status::{inspect, CampaignStatus, CaseRange, ProblemKind, SplitSource, Verdict};
+use reentry::kernel::Status;
+use reentry::store::status::{
+    inspect, CampaignStatus, CaseRange, ProblemKind, SplitSource, Verdict,
+};
 
 /// Some batches of the campaign are missing or damaged, or files are out of place: rerun.
-pub const EXIT_INCOMPLETE: i32 = crate::exit::INCOMPLETE;
+pub const EXIT_INCOMPLETE: i32 = reentry::exit::INCOMPLETE;
 
 /// Most items of a list printed in full (the JSON output has them all).
 const SHOW_RANGES: usize = 10;

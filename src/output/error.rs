@@ -41,6 +41,15 @@ impl OutputError {
         }
     }
 
+    /// What the user can do about it (the store's remedy, when the store refused).
+    pub fn remedy(&self) -> Option<crate::store::error::Remedy> {
+        match self {
+            OutputError::Store(e) => e.remedy(),
+            OutputError::Context { inner, .. } => inner.remedy(),
+            _ => None,
+        }
+    }
+
     pub fn io(what: &'static str, path: &Path, error: std::io::Error) -> Self {
         OutputError::Io {
             what,

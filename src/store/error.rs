@@ -22,16 +22,13 @@ pub enum StoreError {
         what: &'static str,
         hint: String,
     },
-    #[error("{path} is damaged ({why}) and no part holds a spec to rebuild it from; rerun `reentry run SPEC --output {dir}` to repair it")]
+    #[error("{path} is damaged ({why}) and no part holds a spec to rebuild it from")]
     IdentityLost {
         path: PathBuf,
         dir: PathBuf,
         why: String,
     },
-    #[error(
-        "{dir} holds the results of a different spec (hash {found}, this spec {expected}); \
-         rerun with --fresh to discard them, or choose another --output"
-    )]
+    #[error("{dir} holds the results of a different spec (hash {found}, this spec {expected})")]
     SpecChanged {
         dir: PathBuf,
         found: String,
@@ -39,22 +36,25 @@ pub enum StoreError {
     },
     #[error(
         "{dir} was written by reentry {found} (this is {expected}); results of two versions \
-         must not be mixed: use --fresh, or choose another --output"
+         must not be mixed"
     )]
     VersionChanged {
         dir: PathBuf,
         found: String,
         expected: String,
     },
-    #[error("{dir} is in use by another reentry run ({what}); wait for it to finish or choose another --output")]
+    #[error("{dir} is in use by another reentry run ({what})")]
     Locked { dir: PathBuf, what: String },
-    #[error("{dir} is not a complete campaign ({what}); `reentry status {dir}` names what is missing; pass --allow-incomplete to summarise the verified parts only")]
+    #[error("{dir} is not a complete campaign ({what})")]
     Incomplete { dir: PathBuf, what: String },
     /// A request the directory cannot answer (e.g. a split into more shards than batches).
     #[error("{0}")]
     BadRequest(String),
     #[error("{dir} is damaged: {what}")]
     Damaged { dir: PathBuf, what: String },
+    /// A mission directory whose recorded files do not verify.
+    #[error("{dir} is damaged: {what}")]
+    MissionDamaged { dir: PathBuf, what: String },
     #[error("{what} {path}: {error}")]
     Io {
         what: &'static str,
@@ -86,7 +86,44 @@ pub enum StoreError {
     },
 }
 
+/// What the user can do about a [`StoreError`]; each front-end words it in its own terms (the
+/// command line's flags, Python's keywords), so the library's messages name neither.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Remedy {
+    /// Run the campaign (or mission) into `dir` again: it rebuilds what is damaged.
+    Rerun { dir: PathBuf, mission: bool },
+    /// Start the directory over (discarding what it holds) or write elsewhere.
+    FreshOrElsewhere,
+    /// Wait for the other run, or write elsewhere.
+    WaitOrElsewhere,
+    /// See what is missing with `status`, or summarise the verified parts only.
+    StatusOrAllowIncomplete { dir: PathBuf },
+}
+
 impl StoreError {
+    /// What the user can do about it, if the condition has a remedy.
+    pub fn remedy(&self) -> Option<Remedy> {
+        match self {
+            StoreError::Context { inner, .. } => inner.remedy(),
+            StoreError::IdentityLost { dir, .. } => Some(Remedy::Rerun {
+                dir: dir.clone(),
+                mission: false,
+            }),
+            StoreError::SpecChanged { .. } | StoreError::VersionChanged { .. } => {
+                Some(Remedy::FreshOrElsewhere)
+            }
+            StoreError::Locked { .. } => Some(Remedy::WaitOrElsewhere),
+            StoreError::Incomplete { dir, .. } => {
+                Some(Remedy::StatusOrAllowIncomplete { dir: dir.clone() })
+            }
+            StoreError::MissionDamaged { dir, .. } => Some(Remedy::Rerun {
+                dir: dir.clone(),
+                mission: true,
+            }),
+            _ => None,
+        }
+    }
+
     /// The documented exit code of the condition.
     pub fn exit_code(&self) -> i32 {
         match self {

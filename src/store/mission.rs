@@ -610,13 +610,9 @@ pub fn verify(dir: &Path) -> Result<MissionIdentity, StoreError> {
     if bad.is_empty() {
         Ok(id)
     } else {
-        Err(StoreError::Damaged {
+        Err(StoreError::MissionDamaged {
             dir: dir.to_path_buf(),
-            what: format!(
-                "{}; rerun `reentry mission SPEC --output {}`",
-                bad.join("; "),
-                dir.display()
-            ),
+            what: bad.join("; "),
         })
     }
 }

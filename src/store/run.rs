@@ -126,9 +126,12 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
         remove_temps(&manifests_dir(dir), |_| true)?;
         remove_temps(dir, |name| name == "campaign.json")?;
     }
-    for r in &repairs {
-        eprintln!("warning: {r}");
-    }
+    let warn = |r: &String| {
+        if let Some(o) = &opts.watch.observer {
+            o.warning(r);
+        }
+    };
+    repairs.iter().for_each(warn);
 
     let pending: Vec<(u64, std::ops::Range<u64>)> = (0..id.batch_count)
         .filter(|&b| owned(b) && !verified.contains_key(&b))
@@ -150,9 +153,7 @@ pub fn run(spec: &CampaignSpec, opts: &RunOptions) -> Result<RunSummary> {
         &opts.watch.cancel,
         &mut moved,
     );
-    for r in &moved {
-        eprintln!("warning: {r}");
-    }
+    moved.iter().for_each(warn);
     let Some(reused) = prepared? else {
         return Err(StoreError::Interrupted {
             done: 0,

@@ -609,10 +609,7 @@ fn stored_references_are_reused_bit_for_bit() {
         threads: Some(2),
         shard: Shard::WHOLE,
         fresh: false,
-        watch: reentry::campaign::runner::Watch {
-            quiet: true,
-            ..Default::default()
-        },
+        watch: reentry::campaign::runner::Watch::default(),
     };
     let summary = run(&spec, &opts).unwrap();
     let used = summary.references.expect("a terminal-point campaign");

@@ -528,3 +528,103 @@ fn a_case_writes_its_time_history() {
     let (code, err) = code_and_err(&["case", "--from", s(&dir), "--case-id", "0"]);
     assert_eq!(code, Some(2), "{err}");
 }
+
+/// `reentry case` takes every dispersion a campaign draws, applied as the campaign applies it:
+/// a 5 % lift dispersion flies the vehicle whose C_L is 1.05 times the nominal, a flight-path
+/// dispersion the entry at the summed angle (each sum computed here, so the two flights are
+/// the same numbers and the results must be identical).
+#[test]
+fn case_takes_the_dispersions_and_applies_them_as_campaigns_do() {
+    let vehicle = |cl: f64| {
+        vec![
+            "--vehicle".to_string(),
+            "custom".into(),
+            "--cd".into(),
+            "1.2".into(),
+            "--cl".into(),
+            format!("{cl:?}"),
+            "--area-m2".into(),
+            "19.6".into(),
+            "--nose-radius-m".into(),
+            "5".into(),
+            "--alpha-deg".into(),
+            "0".into(),
+            "--heading-deg".into(),
+            "37".into(),
+            "--latitude-deg".into(),
+            "20".into(),
+            "--bank-deg".into(),
+            "60".into(),
+        ]
+    };
+    let fly = |mut args: Vec<String>, extra: &[&str]| {
+        args.extend(extra.iter().map(|s| s.to_string()));
+        args.insert(0, "case".into());
+        args.push("--json".into());
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = reentry(&args);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        serde_json::from_slice::<Value>(&o.stdout).unwrap()
+    };
+    let same = |a: &Value, b: &Value| {
+        for k in [
+            "g_max_entry",
+            "heat_load_j_cm2",
+            "splash_latitude_deg",
+            "splash_longitude_deg",
+        ] {
+            assert!(a[k].is_f64(), "{k}: {}", a[k]);
+            assert_eq!(a[k], b[k], "{k}");
+        }
+    };
+    let dispersed = fly(vehicle(0.3), &["--gamma-deg", "-6.5", "--d-cl-pct", "5"]);
+    let scaled = fly(vehicle(0.3 * (1.0 + 5.0 / 100.0)), &["--gamma-deg", "-6.5"]);
+    same(&dispersed, &scaled);
+    let nominal = fly(vehicle(0.3), &["--gamma-deg", "-6.5"]);
+    assert_ne!(
+        nominal["splash_longitude_deg"],
+        dispersed["splash_longitude_deg"]
+    );
+    let gamma = format!("{:?}", -6.4 + -0.1);
+    let by_d = fly(
+        vehicle(0.3),
+        &["--gamma-deg", "-6.4", "--d-gamma-deg", "-0.1"],
+    );
+    let summed = fly(vehicle(0.3), &["--gamma-deg", &gamma]);
+    same(&by_d, &summed);
+    // Refused at the edge with the flag's own name and range.
+    let (code, err) = code_and_err(&[
+        "case",
+        "--vehicle",
+        "truncated-sphere",
+        "--alpha-deg",
+        "-3.5",
+        "--gamma-deg",
+        "-6.1",
+        "--d-cd-pct",
+        "-100",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--d-cd-pct -100: must be in (-100,"), "{err}");
+    let (code, err) = code_and_err(&[
+        "case",
+        "--vehicle",
+        "truncated-sphere",
+        "--alpha-deg",
+        "-3.5",
+        "--gamma-deg",
+        "-6.1",
+        "--density-perturbation",
+        "0.1,0.2",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("2 values given, the profile has 76 nodes"),
+        "{err}"
+    );
+}

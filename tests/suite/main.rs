@@ -15,6 +15,7 @@ mod guidance;
 mod heating;
 mod interop;
 mod kernel;
+mod layers;
 mod lunar;
 mod mission_spec_errors;
 mod output;

@@ -1,0 +1,167 @@
+//! The layer order that `src/lib.rs` states, enforced: no module of the library names a module
+//! of a layer below it in that list (`crate::x` paths, in `use` or inline), and the library
+//! names none of the command line's crates. Read from the sources, so a new upward import
+//! fails here rather than in review.
+
+use std::path::Path;
+
+/// The layers of `src/lib.rs`, top (depended on by all) first; modules of one layer may use
+/// each other.
+const LAYERS: &[&[&str]] = &[
+    &["named", "exit"],
+    &["physics"],
+    &["integrate"],
+    &["dynamics"],
+    &["kernel"],
+    &["guidance"],
+    &["campaign", "mission"],
+    &["store"],
+    &["output"],
+];
+
+fn rank(module: &str) -> Option<usize> {
+    LAYERS.iter().position(|l| l.contains(&module))
+}
+
+fn sources(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            sources(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// Every `crate::NAME` in the code of `text` (comments left out).
+fn crate_paths(text: &str) -> Vec<(usize, String)> {
+    let mut found = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let code = line.split("//").next().unwrap_or("");
+        let mut rest = code;
+        while let Some(i) = rest.find("crate::") {
+            let tail = &rest[i + "crate::".len()..];
+            let name: String = tail
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_')
+                .collect();
+            // `use crate::{a, b}` is not used in src/; a `{` here would need parsing.
+            assert!(
+                !name.is_empty(),
+                "line {}: `crate::{{…}}` is not read by this test",
+                n + 1
+            );
+            found.push((n + 1, name));
+            rest = tail;
+        }
+    }
+    found
+}
+
+#[test]
+fn no_module_imports_a_layer_below_it() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    sources(&src, &mut files);
+    let mut checked = 0;
+    let mut wrong = Vec::new();
+    for f in &files {
+        let rel = f.strip_prefix(&src).unwrap();
+        let top = rel.iter().next().unwrap().to_string_lossy();
+        let module = top.trim_end_matches(".rs");
+        // The command line is the binary's (src/main.rs, src/cli/), not the library's.
+        if module == "main" || module == "cli" || module == "lib" {
+            continue;
+        }
+        let own = rank(module).unwrap_or_else(|| {
+            panic!("src/{module} is in no layer of src/lib.rs: add it there and here")
+        });
+        let text = std::fs::read_to_string(f).unwrap();
+        for (line, name) in crate_paths(&text) {
+            checked += 1;
+            match rank(&name) {
+                Some(r) if r <= own => {}
+                Some(_) => wrong.push(format!(
+                    "src/{}:{line}: {module} uses crate::{name}",
+                    rel.display()
+                )),
+                None => wrong.push(format!(
+                    "src/{}:{line}: crate::{name} is in no layer",
+                    rel.display()
+                )),
+            }
+        }
+        for dep in ["clap::", "anyhow::", "indicatif::"] {
+            let uses = text
+                .lines()
+                .any(|l| l.split("//").next().unwrap_or("").contains(dep));
+            if uses {
+                wrong.push(format!("src/{}: the library uses {dep}", rel.display()));
+            }
+        }
+    }
+    assert!(
+        checked > 250,
+        "only {checked} crate paths found: is the scan broken?"
+    );
+    assert!(
+        wrong.is_empty(),
+        "imports against the layer order:\n{}",
+        wrong.join("\n")
+    );
+}
+
+/// Each layer module of `src/lib.rs` is one this test knows, and the reverse.
+#[test]
+fn the_layers_here_are_those_of_lib_rs() {
+    let lib =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
+    let mut declared: Vec<&str> = lib
+        .lines()
+        .filter_map(|l| l.strip_prefix("pub mod "))
+        .map(|m| m.trim_end_matches(';'))
+        .collect();
+    declared.sort_unstable();
+    let mut here: Vec<&str> = LAYERS.iter().flat_map(|l| l.iter().copied()).collect();
+    here.sort_unstable();
+    assert_eq!(declared, here);
+}
+
+/// The Python extension builds the library without the command line: its manifest takes
+/// `reentry` without default features, and clap, anyhow and indicatif are optional
+/// dependencies that only the `cli` feature (the binary's) turns on.
+#[test]
+fn the_extension_depends_on_no_command_line_crate() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let manifest: toml::Table =
+        toml::from_str(&std::fs::read_to_string(root.join("Cargo.toml")).unwrap()).unwrap();
+    let deps = manifest["dependencies"].as_table().unwrap();
+    for dep in ["clap", "anyhow", "indicatif"] {
+        assert_eq!(
+            deps[dep].get("optional").and_then(|o| o.as_bool()),
+            Some(true),
+            "{dep} must be optional"
+        );
+    }
+    let features = manifest["features"].as_table().unwrap();
+    let on: Vec<&str> = features
+        .iter()
+        .filter(|(name, _)| *name != "cli" && *name != "default")
+        .flat_map(|(_, v)| v.as_array().unwrap().iter().filter_map(|x| x.as_str()))
+        .collect();
+    assert!(
+        on.iter().all(|f| !["clap", "anyhow", "indicatif"]
+            .iter()
+            .any(|d| f.contains(d))),
+        "only the cli feature may enable the command line's crates: {on:?}"
+    );
+    let python: toml::Table =
+        toml::from_str(&std::fs::read_to_string(root.join("python/Cargo.toml")).unwrap()).unwrap();
+    let engine = &python["dependencies"]["reentry"];
+    assert_eq!(
+        engine.get("default-features").and_then(|d| d.as_bool()),
+        Some(false)
+    );
+    assert!(engine.get("features").is_none(), "{engine:?}");
+}
