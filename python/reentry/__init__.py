@@ -72,9 +72,13 @@ def fly(
             ``guidance`` (``"none"``, ``"predictor-corrector"``, ``"apollo"``,
             ``"terminal-point"``),
             ``target_downrange_km``, ``target_crossrange_km`` (km), ``target_latitude_deg``,
-            ``target_longitude_deg`` (deg), ``guidance_cycle_s`` (s), ``final_bank_deg`` (deg),
-            ``g_limiter_fraction``, ``bank_rate_deg_s`` (deg/s), ``bank_accel_deg_s2``
-            (deg/s²), ``g_limit`` (g), ``cd``, ``cl``, ``area_m2`` (m²), ``nose_radius_m`` (m),
+            ``target_longitude_deg`` (deg), the guidance settings of a spec's ``[guidance]``
+            (``guidance_cycle_s`` (s; the spec's ``cycle_s``), ``activation_g`` (g),
+            ``final_bank_deg`` (deg), ``end_speed_m_s`` (m/s), ``predictor_step_s`` (s),
+            ``max_predictions``, ``deadband_high_deg``, ``deadband_low_deg`` (deg),
+            ``estimator_gain``, ``g_limiter_fraction``, ``bank_rate_deg_s`` (deg/s),
+            ``bank_accel_deg_s2`` (deg/s²), ``min_bank_deg`` (deg), ``heat_rate_limit_w_cm2``
+            (W/cm²), ``q_limit_pa`` (Pa)), ``g_limit`` (g), ``cd``, ``cl``, ``area_m2`` (m²), ``nose_radius_m`` (m),
             ``repeat`` (fly this many times and add the median wall time per trajectory;
             Ctrl-C stops the repeats);
             and the dispersions a campaign draws: ``density_scale`` (factor),

@@ -43,14 +43,22 @@ def fly(
     target_crossrange_km: Optional[float] = None,  # km right of that track
     target_latitude_deg: Optional[float] = None,  # deg
     target_longitude_deg: Optional[float] = None,  # deg
+    # The guidance settings (the spec's [guidance] keys; reentry::guidance::options).
     guidance_cycle_s: Optional[float] = None,  # s (default 1)
+    activation_g: Optional[float] = None,  # g, sensed load at which guidance starts (default 0.05)
     final_bank_deg: Optional[float] = None,  # deg (default 50)
+    end_speed_m_s: Optional[float] = None,  # m/s, end of the guidance profile (default 800)
+    predictor_step_s: Optional[float] = None,  # s, the predictor's longest step (default 8)
+    max_predictions: Optional[int] = None,  # predictions a cycle at most (default 4)
+    deadband_high_deg: Optional[float] = None,  # deg, crossrange deadband at 11 km/s (default 0.8)
+    deadband_low_deg: Optional[float] = None,  # deg, at the end speed (default 0.005)
+    estimator_gain: Optional[float] = None,  # density estimator's gain (default 0.1; 0: off)
     g_limiter_fraction: Optional[float] = None,  # share of g_limit (default 0.95; 0: off)
+    bank_rate_deg_s: Optional[float] = None,  # deg/s (default 20)
+    bank_accel_deg_s2: Optional[float] = None,  # deg/s² (default 10)
     min_bank_deg: Optional[float] = None,  # deg, the lateral reserve (default 15)
     heat_rate_limit_w_cm2: Optional[float] = None,  # W/cm², path limit (default none)
     q_limit_pa: Optional[float] = None,  # Pa, dynamic-pressure limit (default none)
-    bank_rate_deg_s: Optional[float] = None,  # deg/s (default 20)
-    bank_accel_deg_s2: Optional[float] = None,  # deg/s² (default 10)
     g_limit: float = 9.0,  # g, survivability limit on the entry load
     cd: Optional[float] = None,  # custom vehicle: drag coefficient
     cl: Optional[float] = None,  # custom vehicle: lift coefficient

@@ -119,6 +119,11 @@ fn suggestion(key: &str, known: &[&str]) -> String {
 
 /// Sets option `key` of `o` to `v`.
 fn set_option(o: &mut CaseOptions, key: &str, v: Value) -> Result<(), Refused> {
+    // The guidance settings, from their table (reentry::guidance::options).
+    if let Some(slot) = o.guidance_setting_mut(key) {
+        *slot = opt_num(key, v)?;
+        return Ok(());
+    }
     let d = &mut o.draws;
     match key {
         "vehicle" => o.vehicle = string(key, v)?,
@@ -143,14 +148,6 @@ fn set_option(o: &mut CaseOptions, key: &str, v: Value) -> Result<(), Refused> {
         "target_crossrange_km" => o.target_crossrange_km = opt_num(key, v)?,
         "target_latitude_deg" => o.target_latitude_deg = opt_num(key, v)?,
         "target_longitude_deg" => o.target_longitude_deg = opt_num(key, v)?,
-        "guidance_cycle_s" => o.guidance_cycle_s = opt_num(key, v)?,
-        "final_bank_deg" => o.final_bank_deg = opt_num(key, v)?,
-        "g_limiter_fraction" => o.g_limiter_fraction = opt_num(key, v)?,
-        "min_bank_deg" => o.min_bank_deg = opt_num(key, v)?,
-        "heat_rate_limit_w_cm2" => o.heat_rate_limit_w_cm2 = opt_num(key, v)?,
-        "q_limit_pa" => o.q_limit_pa = opt_num(key, v)?,
-        "bank_rate_deg_s" => o.bank_rate_deg_s = opt_num(key, v)?,
-        "bank_accel_deg_s2" => o.bank_accel_deg_s2 = opt_num(key, v)?,
         "g_limit" => o.g_limit = num(key, v)?,
         "cd" => o.cd = opt_num(key, v)?,
         "cl" => o.cl = opt_num(key, v)?,

@@ -11,6 +11,7 @@ use super::spec::{
     MAX_MASS_KG, MAX_RK4_DT_S, MAX_VELOCITY_M_S,
 };
 use crate::dynamics::entry::Planet;
+use crate::guidance::options::{by_case_key, deadbands_crossed, SETTINGS};
 use crate::guidance::terminal_point::ReferenceError;
 use crate::guidance::{
     GuidanceLaw, GuidanceSettings, Law, ReferenceInputs, TerminalPointReference,
@@ -61,55 +62,71 @@ impl CaseError {
 /// The options of one case by name (snake case), in the order `reentry case` lists its
 /// flags, the dispersions a campaign draws last: the Python module's keywords, and what
 /// `reentry case --from` excludes.
-pub const OPTION_KEYS: [&str; 44] = [
-    "vehicle",
-    "alpha_deg",
-    "gamma_deg",
-    "velocity_m_s",
-    "altitude_m",
-    "heading_deg",
-    "latitude_deg",
-    "longitude_deg",
-    "mass_kg",
-    "bank_deg",
-    "integrator",
-    "dt_s",
-    "rtol",
-    "full_descent",
-    "no_rotation",
-    "heating_k",
-    "radiative",
-    "guidance",
-    "target_downrange_km",
-    "target_crossrange_km",
-    "target_latitude_deg",
-    "target_longitude_deg",
-    "guidance_cycle_s",
-    "final_bank_deg",
-    "g_limiter_fraction",
-    "bank_rate_deg_s",
-    "bank_accel_deg_s2",
-    "min_bank_deg",
-    "heat_rate_limit_w_cm2",
-    "q_limit_pa",
-    "g_limit",
-    "cd",
-    "cl",
-    "area_m2",
-    "nose_radius_m",
-    "density_scale",
-    "d_mass_pct",
-    "d_cd_pct",
-    "d_cl_pct",
-    "d_gamma_deg",
-    "d_velocity_m_s",
-    "d_heading_deg",
-    "d_parachute_cd_pct",
-    "density_perturbation",
-];
+pub const OPTION_KEYS: [&str; 51] = {
+    const BEFORE: [&str; 22] = [
+        "vehicle",
+        "alpha_deg",
+        "gamma_deg",
+        "velocity_m_s",
+        "altitude_m",
+        "heading_deg",
+        "latitude_deg",
+        "longitude_deg",
+        "mass_kg",
+        "bank_deg",
+        "integrator",
+        "dt_s",
+        "rtol",
+        "full_descent",
+        "no_rotation",
+        "heating_k",
+        "radiative",
+        "guidance",
+        "target_downrange_km",
+        "target_crossrange_km",
+        "target_latitude_deg",
+        "target_longitude_deg",
+    ];
+    const AFTER: [&str; 14] = [
+        "g_limit",
+        "cd",
+        "cl",
+        "area_m2",
+        "nose_radius_m",
+        "density_scale",
+        "d_mass_pct",
+        "d_cd_pct",
+        "d_cl_pct",
+        "d_gamma_deg",
+        "d_velocity_m_s",
+        "d_heading_deg",
+        "d_parachute_cd_pct",
+        "density_perturbation",
+    ];
+    // BEFORE, then the guidance settings of the table, then AFTER.
+    let mut keys = [""; 51];
+    let mut i = 0;
+    while i < BEFORE.len() {
+        keys[i] = BEFORE[i];
+        i += 1;
+    }
+    let mut j = 0;
+    while j < SETTINGS.len() {
+        keys[i] = SETTINGS[j].case_key;
+        i += 1;
+        j += 1;
+    }
+    let mut k = 0;
+    while k < AFTER.len() {
+        keys[i] = AFTER[k];
+        i += 1;
+        k += 1;
+    }
+    keys
+};
 
 /// How many of [`OPTION_KEYS`] are flags of `reentry case`: all of them.
-pub const FLAG_OPTIONS: usize = 44;
+pub const FLAG_OPTIONS: usize = OPTION_KEYS.len();
 
 /// Every option of one case, in edge units, as `reentry case` takes them.
 #[derive(Clone, Debug, PartialEq)]
@@ -139,17 +156,8 @@ pub struct CaseOptions {
     pub target_crossrange_km: Option<f64>,
     pub target_latitude_deg: Option<f64>,
     pub target_longitude_deg: Option<f64>,
-    pub guidance_cycle_s: Option<f64>,
-    pub final_bank_deg: Option<f64>,
-    pub g_limiter_fraction: Option<f64>,
-    pub bank_rate_deg_s: Option<f64>,
-    pub bank_accel_deg_s2: Option<f64>,
-    /// The predictor-corrector's lateral reserve, deg (default 15).
-    pub min_bank_deg: Option<f64>,
-    /// Path limits of the predictor-corrector: stagnation heat rate, W/cm², and dynamic
-    /// pressure, Pa (none by default).
-    pub heat_rate_limit_w_cm2: Option<f64>,
-    pub q_limit_pa: Option<f64>,
+    /// The guidance settings given, by their place in [`SETTINGS`] (None: the default).
+    pub guidance_settings: [Option<f64>; SETTINGS.len()],
     pub g_limit: f64,
     pub cd: Option<f64>,
     pub cl: Option<f64>,
@@ -189,14 +197,7 @@ impl CaseOptions {
             target_crossrange_km: None,
             target_latitude_deg: None,
             target_longitude_deg: None,
-            guidance_cycle_s: None,
-            final_bank_deg: None,
-            g_limiter_fraction: None,
-            bank_rate_deg_s: None,
-            bank_accel_deg_s2: None,
-            min_bank_deg: None,
-            heat_rate_limit_w_cm2: None,
-            q_limit_pa: None,
+            guidance_settings: [None; SETTINGS.len()],
             g_limit: KernelSettings::default().g_limit,
             cd: None,
             cl: None,
@@ -205,6 +206,11 @@ impl CaseOptions {
             draws: Draws::default(),
             ids: CaseIds::default(),
         }
+    }
+
+    /// The guidance setting whose case option is `case_key` (None: no such setting).
+    pub fn guidance_setting_mut(&mut self, case_key: &str) -> Option<&mut Option<f64>> {
+        by_case_key(case_key).map(|i| &mut self.guidance_settings[i])
     }
 }
 
@@ -624,20 +630,17 @@ impl Checker {
 
     /// The guidance of `o` and its target, checked (None: unguided).
     fn guidance(&self, o: &CaseOptions) -> Result<Option<(GuidanceSetup, TargetSpec)>, CaseError> {
-        let given: [(&'static str, bool); 12] = [
+        let targets = [
             ("target_downrange_km", o.target_downrange_km.is_some()),
             ("target_crossrange_km", o.target_crossrange_km.is_some()),
             ("target_latitude_deg", o.target_latitude_deg.is_some()),
             ("target_longitude_deg", o.target_longitude_deg.is_some()),
-            ("guidance_cycle_s", o.guidance_cycle_s.is_some()),
-            ("final_bank_deg", o.final_bank_deg.is_some()),
-            ("g_limiter_fraction", o.g_limiter_fraction.is_some()),
-            ("bank_rate_deg_s", o.bank_rate_deg_s.is_some()),
-            ("bank_accel_deg_s2", o.bank_accel_deg_s2.is_some()),
-            ("min_bank_deg", o.min_bank_deg.is_some()),
-            ("heat_rate_limit_w_cm2", o.heat_rate_limit_w_cm2.is_some()),
-            ("q_limit_pa", o.q_limit_pa.is_some()),
         ];
+        let settings_given = SETTINGS
+            .iter()
+            .zip(&o.guidance_settings)
+            .map(|(s, v)| (s.case_key, v.is_some()));
+        let mut given = targets.into_iter().chain(settings_given);
         let law: GuidanceLaw = o.guidance.parse().map_err(|e| {
             self.err(
                 "guidance",
@@ -645,7 +648,7 @@ impl Checker {
             )
         })?;
         if law == GuidanceLaw::None {
-            if let Some((key, _)) = given.iter().find(|(_, g)| *g) {
+            if let Some((key, _)) = given.find(|(_, g)| *g) {
                 return Err(self.err(
                     key,
                     format!(
@@ -767,102 +770,40 @@ impl Checker {
             }
         };
         let mut settings = GuidanceSettings::default();
-        if let Some(c) = o.guidance_cycle_s {
-            if !(c.is_finite() && (0.1..=60.0).contains(&c)) {
-                return Err(self.err(
-                    "guidance_cycle_s",
-                    format!(
-                        "{} {}: must be in [0.1, 60] s",
-                        self.n("guidance_cycle_s"),
-                        num(c)
-                    ),
-                ));
-            }
-            settings.cycle_s = c;
-        }
-        if let Some(b) = o.final_bank_deg {
-            if !(b.is_finite() && (0.0..=180.0).contains(&b)) {
-                return Err(self.err(
-                    "final_bank_deg",
-                    format!(
-                        "{} {}: must be in [0, 180] deg",
-                        self.n("final_bank_deg"),
-                        num(b)
-                    ),
-                ));
-            }
-            settings.final_bank_rad = b.to_radians();
-        }
-        if let Some(f) = o.g_limiter_fraction {
-            if !(f.is_finite() && (0.0..=1.0).contains(&f)) {
-                return Err(self.err(
-                    "g_limiter_fraction",
-                    format!(
-                        "{} {}: must be in [0, 1]",
-                        self.n("g_limiter_fraction"),
-                        num(f)
-                    ),
-                ));
-            }
-            settings.g_limiter_fraction = f;
-        }
-        // The spec's ranges (campaign::spec, `[guidance]`).
-        for (key, given, lo, hi, unit) in [
-            ("min_bank_deg", o.min_bank_deg, 0.0, 45.0, "deg"),
-            (
-                "heat_rate_limit_w_cm2",
-                o.heat_rate_limit_w_cm2,
-                1.0,
-                1e5,
-                "W/cm2",
-            ),
-            ("q_limit_pa", o.q_limit_pa, 100.0, 1e7, "Pa"),
-        ] {
-            let Some(v) = given else { continue };
-            if !(v.is_finite() && (lo..=hi).contains(&v)) {
-                return Err(self.err(
-                    key,
-                    format!(
-                        "{} {}: must be in [{}, {}] {unit}",
-                        self.n(key),
-                        num(v),
-                        num(lo),
-                        num(hi)
-                    ),
-                ));
-            }
-            match key {
-                "min_bank_deg" => settings.min_bank_rad = v.to_radians(),
-                "heat_rate_limit_w_cm2" => {
-                    settings.heat_rate_limit_w_m2 = v * crate::physics::heating::J_M2_PER_J_CM2
-                }
-                _ => settings.dynamic_pressure_limit_pa = v,
-            }
-        }
         let mut limits = ActuatorLimits::default();
-        for (key, given, max, to) in [
-            (
-                "bank_rate_deg_s",
-                o.bank_rate_deg_s,
-                360.0,
-                &mut limits.rate_rad_s,
-            ),
-            (
-                "bank_accel_deg_s2",
-                o.bank_accel_deg_s2,
-                3600.0,
-                &mut limits.accel_rad_s2,
-            ),
-        ] {
-            if let Some(v) = given {
-                if !(v.is_finite() && (0.1..=max).contains(&v)) {
-                    return Err(self.err(
-                        key,
-                        format!("{} {}: must be in [0.1, {max}]", self.n(key), num(v)),
-                    ));
-                }
-                *to = v.to_radians();
+        for (setting, value) in SETTINGS.iter().zip(&o.guidance_settings) {
+            let Some(v) = *value else { continue };
+            if !setting.contains(v) {
+                let whole = if setting.integer {
+                    "a whole number "
+                } else {
+                    ""
+                };
+                return Err(self.err(
+                    setting.case_key,
+                    format!(
+                        "{} {}: must be {whole}in [{}, {}]{}",
+                        self.n(setting.case_key),
+                        num(v),
+                        num(setting.lo),
+                        num(setting.hi),
+                        setting.unit
+                    ),
+                ));
             }
+            setting.apply(&mut settings, &mut limits, v);
+        }
+        if let Some((low, high)) = deadbands_crossed(&settings) {
+            return Err(self.err(
+                "deadband_low_deg",
+                format!(
+                    "{} {}: the deadband at the end speed must not be wider than {} ({} deg)",
+                    self.n("deadband_low_deg"),
+                    num(low),
+                    self.n("deadband_high_deg"),
+                    num(high)
+                ),
+            ));
         }
         Ok(Some((
             GuidanceSetup {

@@ -6,6 +6,7 @@ use super::{usage, EXIT_OK};
 use reentry::campaign::expand::Draws;
 use reentry::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
 use reentry::campaign::single::{row_json, CaseOptions, Naming, FLAG_OPTIONS, OPTION_KEYS};
+use reentry::guidance::options::SETTINGS;
 use reentry::guidance::GuidanceLaw;
 use reentry::kernel::{EntryInterface, KernelSettings, TrajectorySample};
 use reentry::physics::heating::{RadiativeModel, SUTTON_GRAVES_K_EARTH};
@@ -111,33 +112,9 @@ pub struct CaseArgs {
     /// Target longitude, deg.
     #[arg(long, allow_hyphen_values = true)]
     target_longitude_deg: Option<f64>,
-    /// Guidance cycle, s (default 1).
-    #[arg(long)]
-    guidance_cycle_s: Option<f64>,
-    /// Bank magnitude at the end of the guidance profile, deg (default 50).
-    #[arg(long)]
-    final_bank_deg: Option<f64>,
-    /// Share of --g-limit the load limiter holds the predicted peak to (default 0.95; 0: off).
-    #[arg(long)]
-    g_limiter_fraction: Option<f64>,
-    /// Bank actuator's rate limit, deg/s (default 20; with --guidance).
-    #[arg(long)]
-    bank_rate_deg_s: Option<f64>,
-    /// Bank actuator's acceleration limit, deg/s² (default 10; with --guidance).
-    #[arg(long)]
-    bank_accel_deg_s2: Option<f64>,
-    /// The predictor-corrector's lateral reserve: its bank stays this far from full lift up
-    /// and down unless the range needs it, deg (default 15; with --guidance).
-    #[arg(long)]
-    min_bank_deg: Option<f64>,
-    /// Path limit of the predictor-corrector: the predicted stagnation heat rate is held
-    /// below this, W/cm² (default none; with --guidance).
-    #[arg(long)]
-    heat_rate_limit_w_cm2: Option<f64>,
-    /// Path limit of the predictor-corrector: the predicted dynamic pressure is held below
-    /// this, Pa (default none; with --guidance).
-    #[arg(long)]
-    q_limit_pa: Option<f64>,
+    /// The guidance settings (guidance::options), one flag each.
+    #[command(flatten)]
+    guidance_settings: GuidanceFlags,
     /// Survivability limit on the entry load, g.
     #[arg(long, default_value_t = KernelSettings::default().g_limit)]
     g_limit: f64,
@@ -195,6 +172,49 @@ pub struct CaseArgs {
     repeat: u32,
 }
 
+/// The guidance settings' flags, one per row of the settings table: the flag is the case
+/// option in kebab case, its help the table's doc.
+#[derive(Debug)]
+pub struct GuidanceFlags([Option<f64>; SETTINGS.len()]);
+
+impl clap::FromArgMatches for GuidanceFlags {
+    fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let mut values = [None; SETTINGS.len()];
+        for (v, s) in values.iter_mut().zip(&SETTINGS) {
+            *v = m.get_one::<f64>(s.case_key).copied();
+        }
+        Ok(Self(values))
+    }
+
+    fn update_from_arg_matches(&mut self, m: &clap::ArgMatches) -> Result<(), clap::Error> {
+        *self = Self::from_arg_matches(m)?;
+        Ok(())
+    }
+}
+
+impl clap::Args for GuidanceFlags {
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        SETTINGS.iter().fold(cmd, |cmd, s| {
+            // clap takes a flag's name as &'static str (without its `string` feature): the
+            // fifteen names are made once, at start-up, as are their value names.
+            let long: &'static str = Box::leak(s.case_key.replace('_', "-").into_boxed_str());
+            let value: &'static str = Box::leak(s.case_key.to_uppercase().into_boxed_str());
+            cmd.arg(
+                clap::Arg::new(s.case_key)
+                    .long(long)
+                    .value_name(value)
+                    .value_parser(clap::value_parser!(f64))
+                    .allow_hyphen_values(true)
+                    .help(format!("{} (with --guidance)", s.doc)),
+            )
+        })
+    }
+
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_args(cmd)
+    }
+}
+
 /// The flags that describe a case (the library's case options that are flags, and
 /// --repeat); --from takes the case from a campaign instead.
 pub(super) const CASE_FLAGS: [&str; FLAG_OPTIONS + 1] = {
@@ -235,14 +255,7 @@ impl CaseArgs {
             target_crossrange_km: a.target_crossrange_km,
             target_latitude_deg: a.target_latitude_deg,
             target_longitude_deg: a.target_longitude_deg,
-            guidance_cycle_s: a.guidance_cycle_s,
-            final_bank_deg: a.final_bank_deg,
-            g_limiter_fraction: a.g_limiter_fraction,
-            bank_rate_deg_s: a.bank_rate_deg_s,
-            bank_accel_deg_s2: a.bank_accel_deg_s2,
-            min_bank_deg: a.min_bank_deg,
-            heat_rate_limit_w_cm2: a.heat_rate_limit_w_cm2,
-            q_limit_pa: a.q_limit_pa,
+            guidance_settings: a.guidance_settings.0,
             g_limit: a.g_limit,
             cd: a.cd,
             cl: a.cl,

@@ -27,6 +27,7 @@ pub mod canopy;
 mod fly;
 mod lateral;
 pub mod onboard;
+pub mod options;
 pub mod predictor_corrector;
 mod target;
 pub mod terminal_point;

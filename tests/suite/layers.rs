@@ -165,3 +165,52 @@ fn the_extension_depends_on_no_command_line_crate() {
     );
     assert!(engine.get("features").is_none(), "{engine:?}");
 }
+
+/// Each guidance setting of the one table (`guidance::options`) is a spec key, a case option
+/// (the Python keywords and `reentry case` flags are those), a flag in `reentry case --help`,
+/// and a row of the docs' table with the same range.
+#[test]
+fn every_guidance_setting_is_in_every_front_end_and_the_docs() {
+    use reentry::campaign::single::OPTION_KEYS;
+    use reentry::guidance::options::SETTINGS;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let docs = std::fs::read_to_string(root.join("docs/guidance.md")).unwrap();
+    let help = crate::common::run_ok(["case", "--help"]);
+    let help = String::from_utf8_lossy(&help.stdout);
+    let fmt = |x: f64| format!("{x}");
+    for s in &SETTINGS {
+        assert!(
+            OPTION_KEYS.contains(&s.case_key),
+            "{} is no case option",
+            s.case_key
+        );
+        let flag = format!("--{} ", s.case_key.replace('_', "-"));
+        assert!(help.contains(&flag), "{flag}is not in reentry case --help");
+        let row = docs
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{}` |", s.key)))
+            .unwrap_or_else(|| panic!("docs/guidance.md has no row for {}", s.key));
+        let range = format!("| {}–{} |", fmt(s.lo), fmt(s.hi));
+        assert!(
+            row.contains(&range),
+            "{}: the docs say {row}, the table {range}",
+            s.key
+        );
+        // The spec takes the key: a value past the range is refused naming it.
+        let spec = format!(
+            "name = \"t\"\nseed = 1\nvehicles = [\"truncated-sphere\"]\n[design]\nkind = \"grid\"\n[factors]\nalpha_deg = -20.0\ngamma_deg = -6.13\n\
+             [guidance]\nlaw = \"predictor-corrector\"\ntarget = {{ downrange_km = 3000.0 }}\n{} = {}\n",
+            s.key,
+            if s.integer { format!("{}", s.hi as i64 + 1) } else { fmt(s.hi * 2.0 + 1.0) }
+        );
+        let dir = crate::common::scratch("layers", s.key);
+        let path = dir.join("spec.toml");
+        std::fs::write(&path, spec).unwrap();
+        let e = reentry::campaign::spec::load_spec(&path).unwrap_err();
+        assert_eq!(
+            e.field.as_deref(),
+            Some(format!("guidance.{}", s.key).as_str()),
+            "{e}"
+        );
+    }
+}

@@ -37,10 +37,10 @@ use super::vehicle::{VehicleDef, VehicleError};
 use crate::campaign::sampling::dist::support;
 use crate::campaign::sampling::gauss_markov::{DEFAULT_CORRELATION_KM, DEFAULT_SIGMA_PCT};
 use crate::campaign::sampling::sobol::MAX_POINTS as MAX_SOBOL_POINTS;
+use crate::guidance::options::{deadbands_crossed, SETTINGS};
 use crate::guidance::GuidanceLaw;
 use crate::integrate::{AdaptiveSettings, IntegratorChoice};
 use crate::kernel::{Descent, KernelSettings};
-use crate::physics::heating::J_M2_PER_J_CM2;
 use crate::physics::heating::{ConvectiveModel, RadiativeModel};
 use crate::physics::vehicle::{builtin, Vehicle, BUILTIN_NAMES};
 
@@ -1987,106 +1987,39 @@ impl Check<'_> {
         };
         g.target = Some(self.target(t.target.as_ref(), &target_factors)?);
         let s = &mut g.settings;
-        let deg = |v: f64| v.to_radians();
-        for (key, value, domain, unit) in [
-            ("cycle_s", t.cycle_s, Domain::Between(0.1, 60.0), " s"),
-            (
-                "activation_g",
-                t.activation_g,
-                Domain::Between(0.001, 1.0),
-                " g",
-            ),
-            (
-                "final_bank_deg",
-                t.final_bank_deg,
-                Domain::Between(0.0, 180.0),
-                " deg",
-            ),
-            (
-                "end_speed_m_s",
-                t.end_speed_m_s,
-                Domain::Between(100.0, 5000.0),
-                " m/s",
-            ),
-            (
-                "predictor_step_s",
-                t.predictor_step_s,
-                Domain::Between(0.05, 30.0),
-                " s",
-            ),
-            (
-                "deadband_high_deg",
-                t.deadband_high_deg,
-                Domain::Between(0.0, 30.0),
-                " deg",
-            ),
-            (
-                "deadband_low_deg",
-                t.deadband_low_deg,
-                Domain::Between(0.0, 30.0),
-                " deg",
-            ),
-            (
-                "estimator_gain",
-                t.estimator_gain,
-                Domain::Between(0.0, 1.0),
-                "",
-            ),
-            (
-                "g_limiter_fraction",
-                t.g_limiter_fraction,
-                Domain::Between(0.0, 1.0),
-                "",
-            ),
-            (
-                "bank_rate_deg_s",
-                t.bank_rate_deg_s,
-                Domain::Between(0.1, 360.0),
-                " deg/s",
-            ),
-            (
-                "bank_accel_deg_s2",
-                t.bank_accel_deg_s2,
-                Domain::Between(0.1, 3600.0),
-                " deg/s²",
-            ),
-            (
-                "min_bank_deg",
-                t.min_bank_deg,
-                Domain::Between(0.0, 45.0),
-                " deg",
-            ),
-            (
-                "heat_rate_limit_w_cm2",
-                t.heat_rate_limit_w_cm2,
-                Domain::Between(1.0, 100_000.0),
-                " W/cm²",
-            ),
-            (
-                "q_limit_pa",
-                t.q_limit_pa,
-                Domain::Between(100.0, 10_000_000.0),
-                " Pa",
-            ),
-        ] {
-            let Some(v) = value else { continue };
-            let v = self.number_in(&format!("guidance.{key}"), v, domain, unit)?;
+        // The settings table (guidance::options): one domain and unit per setting, shared with
+        // the case options; the integer one (max_predictions) is read below.
+        let given = |key: &str| -> Option<f64> {
             match key {
-                "cycle_s" => s.cycle_s = v,
-                "activation_g" => s.activation_g = v,
-                "final_bank_deg" => s.final_bank_rad = deg(v),
-                "end_speed_m_s" => s.end_speed_m_s = v,
-                "predictor_step_s" => s.predictor_step_s = v,
-                "deadband_high_deg" => s.deadband_high_rad = deg(v),
-                "deadband_low_deg" => s.deadband_low_rad = deg(v),
-                "estimator_gain" => s.estimator_gain = v,
-                "g_limiter_fraction" => s.g_limiter_fraction = v,
-                "bank_rate_deg_s" => g.limits.rate_rad_s = deg(v),
-                "min_bank_deg" => s.min_bank_rad = deg(v),
-                "heat_rate_limit_w_cm2" => s.heat_rate_limit_w_m2 = v * J_M2_PER_J_CM2,
-                "q_limit_pa" => s.dynamic_pressure_limit_pa = v,
-                _ => g.limits.accel_rad_s2 = deg(v),
+                "cycle_s" => t.cycle_s,
+                "activation_g" => t.activation_g,
+                "final_bank_deg" => t.final_bank_deg,
+                "end_speed_m_s" => t.end_speed_m_s,
+                "predictor_step_s" => t.predictor_step_s,
+                "deadband_high_deg" => t.deadband_high_deg,
+                "deadband_low_deg" => t.deadband_low_deg,
+                "estimator_gain" => t.estimator_gain,
+                "g_limiter_fraction" => t.g_limiter_fraction,
+                "bank_rate_deg_s" => t.bank_rate_deg_s,
+                "bank_accel_deg_s2" => t.bank_accel_deg_s2,
+                "min_bank_deg" => t.min_bank_deg,
+                "heat_rate_limit_w_cm2" => t.heat_rate_limit_w_cm2,
+                "q_limit_pa" => t.q_limit_pa,
+                _ => None,
             }
+        };
+        for setting in SETTINGS.iter().filter(|x| !x.integer) {
+            let Some(v) = given(setting.key) else {
+                continue;
+            };
+            let field = format!("guidance.{}", setting.key);
+            let v = self.number_in(
+                &field,
+                v,
+                Domain::Between(setting.lo, setting.hi),
+                setting.unit,
+            )?;
+            setting.apply(s, &mut g.limits, v);
         }
         if let Some(m) = t.max_predictions {
             let m = self.at_least("guidance.max_predictions", m, 1)?;
@@ -2098,7 +2031,7 @@ impl Check<'_> {
             }
             s.max_predictions = m as u32;
         }
-        if s.deadband_low_rad > s.deadband_high_rad {
+        if let Some((low, high)) = deadbands_crossed(s) {
             let field = if t.deadband_low_deg.is_some() {
                 "guidance.deadband_low_deg"
             } else {
@@ -2109,8 +2042,8 @@ impl Check<'_> {
                 format!(
                     "the deadband at the end speed ({} deg) must not be wider than the one at \
                      entry speed, deadband_high_deg ({} deg)",
-                    show(s.deadband_low_rad.to_degrees()),
-                    show(s.deadband_high_rad.to_degrees())
+                    show(low),
+                    show(high)
                 ),
             ));
         }
