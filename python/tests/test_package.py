@@ -40,6 +40,13 @@ CASES = [
     dict(vehicle="sphere-cone-60", alpha_deg=-20, gamma_deg=-6.13, guidance="predictor-corrector",
          target_latitude_deg=1, target_longitude_deg=25, guidance_cycle_s=2, final_bank_deg=60,
          g_limiter_fraction=0.9, bank_accel_deg_s2=5),
+    # Every guidance setting of the spec, and the dispersions, as keywords and as flags.
+    dict(vehicle="truncated-sphere", alpha_deg=-20, gamma_deg=-6.13, heading_deg=37,
+         latitude_deg=20, guidance="predictor-corrector", target_downrange_km=3000,
+         activation_g=0.1, end_speed_m_s=1000, predictor_step_s=4, max_predictions=6,
+         deadband_high_deg=1, deadband_low_deg=0.01, estimator_gain=0.2, min_bank_deg=10,
+         q_limit_pa=30000, density_scale=1.1, d_cl_pct=5, d_cd_pct=-2, d_mass_pct=1,
+         d_gamma_deg=-0.05, d_velocity_m_s=10, d_heading_deg=0.5, d_parachute_cd_pct=3),
 ]
 
 
