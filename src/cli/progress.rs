@@ -66,6 +66,8 @@ impl Observer for Shown {
             b.set_length(total);
             b.reset_elapsed();
         }
+        // The first log line after LOG_INTERVAL (a short run logs only its last).
+        *self.last_log.lock().unwrap_or_else(|e| e.into_inner()) = Some(Instant::now());
     }
 
     fn update(&self, r: &Report) {
