@@ -628,6 +628,121 @@ impl Checker {
         Ok(())
     }
 
+    /// The target of a guided case, checked: along the entry track or a point, not both.
+    fn target(&self, o: &CaseOptions) -> Result<TargetSpec, CaseError> {
+        Ok(
+            match (
+                o.target_downrange_km,
+                o.target_latitude_deg,
+                o.target_longitude_deg,
+            ) {
+                (Some(r), None, None) => {
+                    if !(r.is_finite() && r > 0.0 && r <= 20_000.0) {
+                        return Err(self.err(
+                            "target_downrange_km",
+                            format!(
+                                "{} {}: must be in (0, 20000] km",
+                                self.n("target_downrange_km"),
+                                num(r)
+                            ),
+                        ));
+                    }
+                    let c = o.target_crossrange_km.unwrap_or(0.0);
+                    if !(c.is_finite() && c.abs() <= 5_000.0) {
+                        return Err(self.err(
+                            "target_crossrange_km",
+                            format!(
+                                "{} {}: must be within ±5000 km",
+                                self.n("target_crossrange_km"),
+                                num(c)
+                            ),
+                        ));
+                    }
+                    TargetSpec::AlongTrack {
+                        downrange_km: Some(r),
+                        crossrange_km: c,
+                    }
+                }
+                (None, Some(lat), Some(lon)) => {
+                    if o.target_crossrange_km.is_some() {
+                        return Err(self.err(
+                            "target_crossrange_km",
+                            format!(
+                                "{}: applies with {} only",
+                                self.n("target_crossrange_km"),
+                                self.n("target_downrange_km")
+                            ),
+                        ));
+                    }
+                    if !(lat.is_finite() && lat.abs() <= 90.0 && lon.is_finite()) {
+                        return Err(self.err(
+                            "target_latitude_deg",
+                            format!(
+                                "{} {} {} {}: need |lat| ≤ 90 and a finite longitude",
+                                self.n("target_latitude_deg"),
+                                num(lat),
+                                self.n("target_longitude_deg"),
+                                num(lon)
+                            ),
+                        ));
+                    }
+                    TargetSpec::Geographic {
+                        latitude_deg: lat,
+                        longitude_deg: lon,
+                    }
+                }
+                (Some(_), lat, lon) if lat.is_some() || lon.is_some() => {
+                    let other = if lat.is_some() {
+                        "target_latitude_deg"
+                    } else {
+                        "target_longitude_deg"
+                    };
+                    return Err(self.err(
+                        other,
+                        format!(
+                            "{} and {} are two targets: give {} R [{} C], or {} and {}, not both",
+                            self.n("target_downrange_km"),
+                            self.n(other),
+                            self.n("target_downrange_km"),
+                            self.n("target_crossrange_km"),
+                            self.n("target_latitude_deg"),
+                            self.n("target_longitude_deg")
+                        ),
+                    ));
+                }
+                (None, Some(_), None) | (None, None, Some(_)) => {
+                    let (given, missing) = if o.target_latitude_deg.is_some() {
+                        ("target_latitude_deg", "target_longitude_deg")
+                    } else {
+                        ("target_longitude_deg", "target_latitude_deg")
+                    };
+                    return Err(self.err(
+                        missing,
+                        format!(
+                            "{} needs {} too (a target point is a latitude and a longitude)",
+                            self.n(given),
+                            self.n(missing)
+                        ),
+                    ));
+                }
+                _ => {
+                    return Err(self.err(
+                        "guidance",
+                        format!(
+                            "{} {} needs a target: {} R [{} C], or {} and {}",
+                            self.n("guidance"),
+                            o.guidance,
+                            self.n("target_downrange_km"),
+                            self.n("target_crossrange_km"),
+                            self.n("target_latitude_deg"),
+                            self.n("target_longitude_deg")
+                        ),
+                    ))
+                }
+            },
+        )
+    }
+
     /// The guidance of `o` and its target, checked (None: unguided).
     fn guidance(&self, o: &CaseOptions) -> Result<Option<(GuidanceSetup, TargetSpec)>, CaseError> {
         let targets = [
@@ -660,115 +775,7 @@ impl Checker {
             }
             return Ok(None);
         }
-        let target = match (
-            o.target_downrange_km,
-            o.target_latitude_deg,
-            o.target_longitude_deg,
-        ) {
-            (Some(r), None, None) => {
-                if !(r.is_finite() && r > 0.0 && r <= 20_000.0) {
-                    return Err(self.err(
-                        "target_downrange_km",
-                        format!(
-                            "{} {}: must be in (0, 20000] km",
-                            self.n("target_downrange_km"),
-                            num(r)
-                        ),
-                    ));
-                }
-                let c = o.target_crossrange_km.unwrap_or(0.0);
-                if !(c.is_finite() && c.abs() <= 5_000.0) {
-                    return Err(self.err(
-                        "target_crossrange_km",
-                        format!(
-                            "{} {}: must be within ±5000 km",
-                            self.n("target_crossrange_km"),
-                            num(c)
-                        ),
-                    ));
-                }
-                TargetSpec::AlongTrack {
-                    downrange_km: Some(r),
-                    crossrange_km: c,
-                }
-            }
-            (None, Some(lat), Some(lon)) => {
-                if o.target_crossrange_km.is_some() {
-                    return Err(self.err(
-                        "target_crossrange_km",
-                        format!(
-                            "{}: applies with {} only",
-                            self.n("target_crossrange_km"),
-                            self.n("target_downrange_km")
-                        ),
-                    ));
-                }
-                if !(lat.is_finite() && lat.abs() <= 90.0 && lon.is_finite()) {
-                    return Err(self.err(
-                        "target_latitude_deg",
-                        format!(
-                            "{} {} {} {}: need |lat| ≤ 90 and a finite longitude",
-                            self.n("target_latitude_deg"),
-                            num(lat),
-                            self.n("target_longitude_deg"),
-                            num(lon)
-                        ),
-                    ));
-                }
-                TargetSpec::Geographic {
-                    latitude_deg: lat,
-                    longitude_deg: lon,
-                }
-            }
-            (Some(_), lat, lon) if lat.is_some() || lon.is_some() => {
-                let other = if lat.is_some() {
-                    "target_latitude_deg"
-                } else {
-                    "target_longitude_deg"
-                };
-                return Err(self.err(
-                    other,
-                    format!(
-                        "{} and {} are two targets: give {} R [{} C], or {} and {}, not both",
-                        self.n("target_downrange_km"),
-                        self.n(other),
-                        self.n("target_downrange_km"),
-                        self.n("target_crossrange_km"),
-                        self.n("target_latitude_deg"),
-                        self.n("target_longitude_deg")
-                    ),
-                ));
-            }
-            (None, Some(_), None) | (None, None, Some(_)) => {
-                let (given, missing) = if o.target_latitude_deg.is_some() {
-                    ("target_latitude_deg", "target_longitude_deg")
-                } else {
-                    ("target_longitude_deg", "target_latitude_deg")
-                };
-                return Err(self.err(
-                    missing,
-                    format!(
-                        "{} needs {} too (a target point is a latitude and a longitude)",
-                        self.n(given),
-                        self.n(missing)
-                    ),
-                ));
-            }
-            _ => {
-                return Err(self.err(
-                    "guidance",
-                    format!(
-                        "{} {} needs a target: {} R [{} C], or {} and {}",
-                        self.n("guidance"),
-                        o.guidance,
-                        self.n("target_downrange_km"),
-                        self.n("target_crossrange_km"),
-                        self.n("target_latitude_deg"),
-                        self.n("target_longitude_deg")
-                    ),
-                ))
-            }
-        };
+        let target = self.target(o)?;
         let mut settings = GuidanceSettings::default();
         let mut limits = ActuatorLimits::default();
         for (setting, value) in SETTINGS.iter().zip(&o.guidance_settings) {
