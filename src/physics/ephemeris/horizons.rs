@@ -79,13 +79,91 @@ pub fn parse_horizons(text: &str, name: &str) -> Result<HermiteTable, HorizonsEr
         .map(|k| soe + 1 + k)
         .ok_or_else(|| fmt(lines.len(), "`$$SOE` without a closing `$$EOE`".into()))?;
 
-    // Header.
+    let Header {
+        km_per_unit,
+        seconds_per_time_unit,
+        ecliptic,
+        scale: header_scale,
+        columns,
+    } = header(&lines[..soe])?;
+    let body = &lines[soe + 1..eoe];
+    let records = if body.iter().any(|l| l.contains(',')) {
+        csv_records(body, soe, columns, header_scale)?
+    } else {
+        text_records(body, soe, header_scale)?
+    };
+    if records.len() < 2 {
+        return Err(fmt(
+            eoe + 1,
+            format!(
+                "{} records between $$SOE and $$EOE; at least 2 are needed",
+                records.len()
+            ),
+        ));
+    }
+
+    // `nan` and `inf` parse as numbers: refuse them here, before any arithmetic or time-scale
+    // conversion sees them.
+    for r in &records {
+        let values = std::iter::once(r.jd).chain(r.pos.iter().chain(&r.vel).flatten().copied());
+        if values.clone().any(|v| !v.is_finite()) {
+            return Err(fmt(
+                r.line,
+                "a record holds a value that is not a finite number".into(),
+            ));
+        }
+    }
+    let has_vel = records.iter().all(|r| r.vel.iter().all(Option::is_some));
+    let rot = if ecliptic {
+        // Ecliptic of J2000 → equator: rotate the frame by −ε about x.
+        r1(-HORIZONS_OBLIQUITY)
+    } else {
+        nalgebra::Matrix3::identity()
+    };
+    let mut times = Vec::with_capacity(records.len());
+    let mut pos = Vec::with_capacity(records.len());
+    let mut vel = Vec::with_capacity(records.len());
+    for r in &records {
+        let p = match r.pos {
+            [Some(x), Some(y), Some(z)] => Vector3::new(x, y, z),
+            _ => return Err(fmt(r.line, "record without all of X, Y and Z".to_string())),
+        };
+        times.push(match r.scale {
+            Scale::Tdb => (r.jd - J2000_JD) * SECONDS_PER_DAY,
+            Scale::Ut => tdb_seconds_of_jd_utc(r.jd),
+        });
+        pos.push(rot * p * (km_per_unit * 1e3));
+        if has_vel {
+            let v = Vector3::new(r.vel[0].unwrap(), r.vel[1].unwrap(), r.vel[2].unwrap());
+            vel.push(rot * v * (km_per_unit * 1e3 / seconds_per_time_unit));
+        }
+    }
+    Ok(HermiteTable::new(
+        times,
+        pos,
+        has_vel.then_some(vel),
+        format!("Horizons table {name} ({} records)", records.len()),
+    )?)
+}
+
+/// What the header above `$$SOE` says: units, plane, the time scale of the epochs and, for
+/// a CSV table, its columns.
+struct Header {
+    km_per_unit: f64,
+    seconds_per_time_unit: f64,
+    ecliptic: bool,
+    scale: Option<Scale>,
+    columns: Option<Vec<String>>,
+}
+
+fn header(lines: &[&str]) -> Result<Header, HorizonsError> {
+    let fmt = |line: usize, message: String| HorizonsError::Format { line, message };
     let mut km_per_unit = 1.0;
     let mut seconds_per_time_unit = 1.0;
     let mut ecliptic = false;
     let mut header_scale: Option<Scale> = None;
     let mut columns: Option<Vec<String>> = None;
-    for (i, raw) in lines[..soe].iter().enumerate() {
+    for (i, raw) in lines.iter().enumerate() {
         let l = raw.trim();
         let value = |key: &str| {
             l.strip_prefix(key)
@@ -140,151 +218,123 @@ pub fn parse_horizons(text: &str, name: &str) -> Result<HermiteTable, HorizonsEr
         }
     }
 
-    let body = &lines[soe + 1..eoe];
-    let csv = body.iter().any(|l| l.contains(','));
+    Ok(Header {
+        km_per_unit,
+        seconds_per_time_unit,
+        ecliptic,
+        scale: header_scale,
+        columns,
+    })
+}
+
+/// The records of a CSV table (`CSV_FORMAT = YES`), body lines after `$$SOE` at line `soe`.
+fn csv_records(
+    body: &[&str],
+    soe: usize,
+    columns: Option<Vec<String>>,
+    header_scale: Option<Scale>,
+) -> Result<Vec<Record>, HorizonsError> {
+    let fmt = |line: usize, message: String| HorizonsError::Format { line, message };
     let mut records: Vec<Record> = Vec::new();
-    if csv {
-        let cols = columns.unwrap_or_else(|| {
-            ["JDTDB", "CALENDAR DATE", "X", "Y", "Z", "VX", "VY", "VZ"]
-                .map(String::from)
-                .to_vec()
-        });
-        let find = |n: &str| cols.iter().position(|c| c == n);
-        let jd_col = cols.iter().position(|c| c.starts_with("JD")).unwrap_or(0);
-        let pos_cols = [find("X"), find("Y"), find("Z")];
-        let vel_cols = [find("VX"), find("VY"), find("VZ")];
-        if pos_cols.iter().any(Option::is_none) {
-            return Err(fmt(soe, "the CSV header names no X, Y, Z columns".into()));
+    let cols = columns.unwrap_or_else(|| {
+        ["JDTDB", "CALENDAR DATE", "X", "Y", "Z", "VX", "VY", "VZ"]
+            .map(String::from)
+            .to_vec()
+    });
+    let find = |n: &str| cols.iter().position(|c| c == n);
+    let jd_col = cols.iter().position(|c| c.starts_with("JD")).unwrap_or(0);
+    let pos_cols = [find("X"), find("Y"), find("Z")];
+    let vel_cols = [find("VX"), find("VY"), find("VZ")];
+    if pos_cols.iter().any(Option::is_none) {
+        return Err(fmt(soe, "the CSV header names no X, Y, Z columns".into()));
+    }
+    for (k, raw) in body.iter().enumerate() {
+        let line = soe + 2 + k;
+        if raw.trim().is_empty() {
+            continue;
         }
-        for (k, raw) in body.iter().enumerate() {
-            let line = soe + 2 + k;
-            if raw.trim().is_empty() {
-                continue;
+        let fields: Vec<&str> = raw.split(',').map(str::trim).collect();
+        let num = |c: usize, what: &str| -> Result<f64, HorizonsError> {
+            let f = fields
+                .get(c)
+                .ok_or_else(|| fmt(line, format!("missing {what} field")))?;
+            f.parse::<f64>()
+                .map_err(|_| fmt(line, format!("{what} {f:?} is not a number")))
+        };
+        let mut rec = Record {
+            jd: num(jd_col, "Julian day")?,
+            scale: header_scale.unwrap_or(Scale::Tdb),
+            pos: [None; 3],
+            vel: [None; 3],
+            line,
+        };
+        for a in 0..3 {
+            rec.pos[a] = Some(num(pos_cols[a].unwrap(), ["X", "Y", "Z"][a])?);
+            if let Some(c) = vel_cols[a] {
+                rec.vel[a] = Some(num(c, ["VX", "VY", "VZ"][a])?);
             }
-            let fields: Vec<&str> = raw.split(',').map(str::trim).collect();
-            let num = |c: usize, what: &str| -> Result<f64, HorizonsError> {
-                let f = fields
-                    .get(c)
-                    .ok_or_else(|| fmt(line, format!("missing {what} field")))?;
-                f.parse::<f64>()
-                    .map_err(|_| fmt(line, format!("{what} {f:?} is not a number")))
+        }
+        records.push(rec);
+    }
+    Ok(records)
+}
+
+/// The records of a text table: an epoch line, then `KEY = value` lines.
+fn text_records(
+    body: &[&str],
+    soe: usize,
+    header_scale: Option<Scale>,
+) -> Result<Vec<Record>, HorizonsError> {
+    let fmt = |line: usize, message: String| HorizonsError::Format { line, message };
+    let mut records: Vec<Record> = Vec::new();
+    for (k, raw) in body.iter().enumerate() {
+        let line = soe + 2 + k;
+        let l = raw.trim();
+        if l.is_empty() {
+            continue;
+        }
+        if l.starts_with(|c: char| c.is_ascii_digit()) {
+            let first = l.split_whitespace().next().unwrap_or("");
+            let jd: f64 = first
+                .parse()
+                .map_err(|_| fmt(line, format!("Julian day {first:?} is not a number")))?;
+            let scale = if l.ends_with("UT") || l.contains(" UT ") || l.ends_with("UTC") {
+                Scale::Ut
+            } else if l.contains("TDB") {
+                Scale::Tdb
+            } else {
+                header_scale.unwrap_or(Scale::Tdb)
             };
-            let mut rec = Record {
-                jd: num(jd_col, "Julian day")?,
-                scale: header_scale.unwrap_or(Scale::Tdb),
+            records.push(Record {
+                jd,
+                scale,
                 pos: [None; 3],
                 vel: [None; 3],
                 line,
+            });
+            continue;
+        }
+        let rec = records
+            .last_mut()
+            .ok_or_else(|| fmt(line, "values before the first epoch line".into()))?;
+        for (key, value) in key_values(l) {
+            let slot = match key {
+                "X" => &mut rec.pos[0],
+                "Y" => &mut rec.pos[1],
+                "Z" => &mut rec.pos[2],
+                "VX" => &mut rec.vel[0],
+                "VY" => &mut rec.vel[1],
+                "VZ" => &mut rec.vel[2],
+                _ => continue,
             };
-            for a in 0..3 {
-                rec.pos[a] = Some(num(pos_cols[a].unwrap(), ["X", "Y", "Z"][a])?);
-                if let Some(c) = vel_cols[a] {
-                    rec.vel[a] = Some(num(c, ["VX", "VY", "VZ"][a])?);
-                }
-            }
-            records.push(rec);
-        }
-    } else {
-        for (k, raw) in body.iter().enumerate() {
-            let line = soe + 2 + k;
-            let l = raw.trim();
-            if l.is_empty() {
-                continue;
-            }
-            if l.starts_with(|c: char| c.is_ascii_digit()) {
-                let first = l.split_whitespace().next().unwrap_or("");
-                let jd: f64 = first
+            *slot = Some(
+                value
                     .parse()
-                    .map_err(|_| fmt(line, format!("Julian day {first:?} is not a number")))?;
-                let scale = if l.ends_with("UT") || l.contains(" UT ") || l.ends_with("UTC") {
-                    Scale::Ut
-                } else if l.contains("TDB") {
-                    Scale::Tdb
-                } else {
-                    header_scale.unwrap_or(Scale::Tdb)
-                };
-                records.push(Record {
-                    jd,
-                    scale,
-                    pos: [None; 3],
-                    vel: [None; 3],
-                    line,
-                });
-                continue;
-            }
-            let rec = records
-                .last_mut()
-                .ok_or_else(|| fmt(line, "values before the first epoch line".into()))?;
-            for (key, value) in key_values(l) {
-                let slot = match key {
-                    "X" => &mut rec.pos[0],
-                    "Y" => &mut rec.pos[1],
-                    "Z" => &mut rec.pos[2],
-                    "VX" => &mut rec.vel[0],
-                    "VY" => &mut rec.vel[1],
-                    "VZ" => &mut rec.vel[2],
-                    _ => continue,
-                };
-                *slot = Some(
-                    value
-                        .parse()
-                        .map_err(|_| fmt(line, format!("{key} = {value:?} is not a number")))?,
-                );
-            }
+                    .map_err(|_| fmt(line, format!("{key} = {value:?} is not a number")))?,
+            );
         }
     }
-    if records.len() < 2 {
-        return Err(fmt(
-            eoe + 1,
-            format!(
-                "{} records between $$SOE and $$EOE; at least 2 are needed",
-                records.len()
-            ),
-        ));
-    }
-
-    // `nan` and `inf` parse as numbers: refuse them here, before any arithmetic or time-scale
-    // conversion sees them.
-    for r in &records {
-        let values = std::iter::once(r.jd).chain(r.pos.iter().chain(&r.vel).flatten().copied());
-        if values.clone().any(|v| !v.is_finite()) {
-            return Err(fmt(
-                r.line,
-                "a record holds a value that is not a finite number".into(),
-            ));
-        }
-    }
-    let has_vel = records.iter().all(|r| r.vel.iter().all(Option::is_some));
-    let rot = if ecliptic {
-        // Ecliptic of J2000 → equator: rotate the frame by −ε about x.
-        r1(-HORIZONS_OBLIQUITY)
-    } else {
-        nalgebra::Matrix3::identity()
-    };
-    let mut times = Vec::with_capacity(records.len());
-    let mut pos = Vec::with_capacity(records.len());
-    let mut vel = Vec::with_capacity(records.len());
-    for r in &records {
-        let p = match r.pos {
-            [Some(x), Some(y), Some(z)] => Vector3::new(x, y, z),
-            _ => return Err(fmt(r.line, "record without all of X, Y and Z".to_string())),
-        };
-        times.push(match r.scale {
-            Scale::Tdb => (r.jd - J2000_JD) * SECONDS_PER_DAY,
-            Scale::Ut => tdb_seconds_of_jd_utc(r.jd),
-        });
-        pos.push(rot * p * (km_per_unit * 1e3));
-        if has_vel {
-            let v = Vector3::new(r.vel[0].unwrap(), r.vel[1].unwrap(), r.vel[2].unwrap());
-            vel.push(rot * v * (km_per_unit * 1e3 / seconds_per_time_unit));
-        }
-    }
-    Ok(HermiteTable::new(
-        times,
-        pos,
-        has_vel.then_some(vel),
-        format!("Horizons table {name} ({} records)", records.len()),
-    )?)
+    Ok(records)
 }
 
 /// `KEY = value` pairs of a Horizons text line (`X =-4.8E+04 Y = 3.2E+05 Z = 1.7E+05`).
