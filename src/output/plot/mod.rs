@@ -314,20 +314,7 @@ impl CampaignData {
             }
             Ok(())
         })?;
-        // Groups in order: vehicle, downrange, crossrange, label, law.
-        let mut order: Vec<usize> = (0..keys.len()).collect();
-        order.sort_by(|&i, &j| {
-            let (a, b) = (&keys[i], &keys[j]);
-            a.0.cmp(&b.0)
-                .then(a.1.total_cmp(&b.1))
-                .then(a.2.total_cmp(&b.2))
-                .then(a.3.cmp(&b.3))
-                .then(a.4.cmp(&b.4))
-        });
-        let mut rank = vec![0u16; keys.len()];
-        for (new, &old) in order.iter().enumerate() {
-            rank[old] = new.min(usize::from(u16::MAX)) as u16;
-        }
+        let (order, rank) = group_order(&keys);
         for p in vehicles.iter_mut().flat_map(|v| v.points.iter_mut()) {
             p.group = rank[usize::from(p.group)];
         }
@@ -347,51 +334,16 @@ impl CampaignData {
         vehicles.retain(|v| !v.points.is_empty());
         tracks.retain(|t| t.target.is_some() && !t.time_s.is_empty());
         let grid = table.is_grid();
-        let levels = |name: FactorName| -> Vec<f64> {
-            let mut l: Vec<f64> = match table.spec.as_ref().and_then(|s| {
-                s.factors
-                    .iter()
-                    .find(|(n, _)| *n == name)
-                    .map(|(_, f)| f.clone())
-            }) {
-                Some(Factor::Grid { start, stop, count }) => (0..count)
-                    .map(|i| {
-                        if count == 1 {
-                            start
-                        } else {
-                            start + (stop - start) * i as f64 / (count - 1) as f64
-                        }
-                    })
-                    .collect(),
-                Some(Factor::Values(v)) => v,
-                Some(Factor::Fixed(v)) => vec![v],
-                _ => Vec::new(),
-            };
-            l.sort_by(f64::total_cmp);
-            l.dedup();
-            l
-        };
+        let spec = table.spec.as_ref();
         let (alpha_levels, gamma_levels) = if grid {
-            (levels(FactorName::AlphaDeg), levels(FactorName::GammaDeg))
+            (
+                factor_levels(spec, FactorName::AlphaDeg),
+                factor_levels(spec, FactorName::GammaDeg),
+            )
         } else {
             (Vec::new(), Vec::new())
         };
-        let entry_velocity_m_s = table.spec.as_ref().and_then(|s| {
-            let varied = s
-                .factors
-                .iter()
-                .any(|(n, f)| *n == FactorName::VelocityMS && !matches!(f, Factor::Fixed(_)))
-                || s.dispersions.velocity_m_s.is_some();
-            (!varied).then_some(
-                s.factors
-                    .iter()
-                    .find_map(|(n, f)| match (n, f) {
-                        (FactorName::VelocityMS, Factor::Fixed(v)) => Some(*v),
-                        _ => None,
-                    })
-                    .unwrap_or(s.entry.velocity_m_s),
-            )
-        });
+        let entry_velocity_m_s = spec.and_then(fixed_entry_velocity);
         Ok(Self {
             name: table.campaign_name(),
             g_limit,
@@ -531,6 +483,71 @@ fn label_groups(groups: &mut [Group]) {
 
 fn groups_guided(g: &Group) -> bool {
     g.target.is_some()
+}
+
+/// The levels of a design factor, sorted and distinct (empty: not a grid or list factor).
+fn factor_levels(spec: Option<&crate::campaign::spec::CampaignSpec>, name: FactorName) -> Vec<f64> {
+    let mut l: Vec<f64> = match spec.and_then(|s| {
+        s.factors
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, f)| f.clone())
+    }) {
+        Some(Factor::Grid { start, stop, count }) => (0..count)
+            .map(|i| {
+                if count == 1 {
+                    start
+                } else {
+                    start + (stop - start) * i as f64 / (count - 1) as f64
+                }
+            })
+            .collect(),
+        Some(Factor::Values(v)) => v,
+        Some(Factor::Fixed(v)) => vec![v],
+        _ => Vec::new(),
+    };
+    l.sort_by(f64::total_cmp);
+    l.dedup();
+    l
+}
+
+/// The entry speed every case flies, when no factor or dispersion varies it.
+fn fixed_entry_velocity(s: &crate::campaign::spec::CampaignSpec) -> Option<f64> {
+    let varied = s
+        .factors
+        .iter()
+        .any(|(n, f)| *n == FactorName::VelocityMS && !matches!(f, Factor::Fixed(_)))
+        || s.dispersions.velocity_m_s.is_some();
+    (!varied).then_some(
+        s.factors
+            .iter()
+            .find_map(|(n, f)| match (n, f) {
+                (FactorName::VelocityMS, Factor::Fixed(v)) => Some(*v),
+                _ => None,
+            })
+            .unwrap_or(s.entry.velocity_m_s),
+    )
+}
+
+/// Groups in order (vehicle, downrange, crossrange, label, law): the old indices in the new
+/// order, and each old index's new rank.
+fn group_order(
+    keys: &[(u16, f64, f64, String, crate::guidance::GuidanceLaw)],
+) -> (Vec<usize>, Vec<u16>) {
+    let mut order: Vec<usize> = (0..keys.len()).collect();
+    order.sort_by(|&i, &j| {
+        let (a, b) = (&keys[i], &keys[j]);
+        a.0.cmp(&b.0)
+            .then(a.1.total_cmp(&b.1))
+            .then(a.2.total_cmp(&b.2))
+            .then(a.3.cmp(&b.3))
+            .then(a.4.cmp(&b.4))
+    });
+    let mut rank = vec![0u16; keys.len()];
+    for (new, &old) in order.iter().enumerate() {
+        rank[old] = new.min(usize::from(u16::MAX)) as u16;
+    }
+    (order, rank)
 }
 
 /// The spec keys of the design factors besides α, γ and the target that vary between
