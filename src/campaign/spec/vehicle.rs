@@ -438,89 +438,7 @@ impl VehicleDef {
             .map(|b| ShapeFields::of_shape(&b.shape))
             .unwrap_or_default());
 
-        let shape = match kind {
-            ShapeKind::SphereCone => {
-                let half = require(fields.half_angle_deg, "half_angle_deg", kind)?;
-                if !(half.is_finite() && half > 0.0 && half < 90.0) {
-                    return Err(invalid(
-                        "half_angle_deg",
-                        half,
-                        "between 0 and 90 degrees, both excluded",
-                    ));
-                }
-                let r_n = check_positive(
-                    "nose_radius_m",
-                    require(fields.nose_radius_m, "nose_radius_m", kind)?,
-                    MAX_LENGTH_M,
-                    " m",
-                )?;
-                let r_b = check_positive(
-                    "base_radius_m",
-                    require(fields.base_radius_m, "base_radius_m", kind)?,
-                    MAX_LENGTH_M,
-                    " m",
-                )?;
-                if r_n > r_b {
-                    return Err(invalid(
-                        "nose_radius_m",
-                        r_n,
-                        format!("at most base_radius_m = {r_b} m for a sphere cone"),
-                    ));
-                }
-                Shape::SphereCone {
-                    half_angle_rad: half.to_radians(),
-                    nose_radius_m: r_n,
-                    base_radius_m: r_b,
-                }
-            }
-            ShapeKind::TruncatedSphere => {
-                let lat = require(fields.base_latitude_deg, "base_latitude_deg", kind)?;
-                if !(lat.is_finite() && lat > 0.0 && lat <= 90.0) {
-                    return Err(invalid(
-                        "base_latitude_deg",
-                        lat,
-                        "greater than 0 and at most 90 degrees",
-                    ));
-                }
-                let r_b = check_positive(
-                    "base_radius_m",
-                    require(fields.base_radius_m, "base_radius_m", kind)?,
-                    MAX_LENGTH_M,
-                    " m",
-                )?;
-                Shape::TruncatedSphere {
-                    base_latitude_rad: lat.to_radians(),
-                    base_radius_m: r_b,
-                }
-            }
-            ShapeKind::Custom => {
-                let c_d = check_positive(
-                    "c_d",
-                    require(fields.c_d, "c_d", kind)?,
-                    MAX_COEFFICIENT,
-                    "",
-                )?;
-                let c_l = check_finite("c_l", fields.c_l.unwrap_or(0.0))?;
-                let area_m2 = check_positive(
-                    "area_m2",
-                    require(fields.area_m2, "area_m2", kind)?,
-                    MAX_AREA_M2,
-                    " m²",
-                )?;
-                let nose_radius_m = check_positive(
-                    "nose_radius_m",
-                    require(fields.nose_radius_m, "nose_radius_m", kind)?,
-                    MAX_LENGTH_M,
-                    " m",
-                )?;
-                Shape::Custom {
-                    c_d,
-                    c_l,
-                    area_m2,
-                    nose_radius_m,
-                }
-            }
-        };
+        let shape = shape_of(kind, &fields)?;
 
         let mass_kg = match (self.mass_kg, &base) {
             (Some(m), _) => check_positive("mass_kg", m, f64::MAX, " kg")?,
@@ -558,6 +476,93 @@ impl VehicleDef {
             parachutes,
         })
     }
+}
+
+/// The shape of `kind` from its fields (the user's over the base's), each checked.
+fn shape_of(kind: ShapeKind, fields: &ShapeFields) -> Result<Shape, VehicleError> {
+    Ok(match kind {
+        ShapeKind::SphereCone => {
+            let half = require(fields.half_angle_deg, "half_angle_deg", kind)?;
+            if !(half.is_finite() && half > 0.0 && half < 90.0) {
+                return Err(invalid(
+                    "half_angle_deg",
+                    half,
+                    "between 0 and 90 degrees, both excluded",
+                ));
+            }
+            let r_n = check_positive(
+                "nose_radius_m",
+                require(fields.nose_radius_m, "nose_radius_m", kind)?,
+                MAX_LENGTH_M,
+                " m",
+            )?;
+            let r_b = check_positive(
+                "base_radius_m",
+                require(fields.base_radius_m, "base_radius_m", kind)?,
+                MAX_LENGTH_M,
+                " m",
+            )?;
+            if r_n > r_b {
+                return Err(invalid(
+                    "nose_radius_m",
+                    r_n,
+                    format!("at most base_radius_m = {r_b} m for a sphere cone"),
+                ));
+            }
+            Shape::SphereCone {
+                half_angle_rad: half.to_radians(),
+                nose_radius_m: r_n,
+                base_radius_m: r_b,
+            }
+        }
+        ShapeKind::TruncatedSphere => {
+            let lat = require(fields.base_latitude_deg, "base_latitude_deg", kind)?;
+            if !(lat.is_finite() && lat > 0.0 && lat <= 90.0) {
+                return Err(invalid(
+                    "base_latitude_deg",
+                    lat,
+                    "greater than 0 and at most 90 degrees",
+                ));
+            }
+            let r_b = check_positive(
+                "base_radius_m",
+                require(fields.base_radius_m, "base_radius_m", kind)?,
+                MAX_LENGTH_M,
+                " m",
+            )?;
+            Shape::TruncatedSphere {
+                base_latitude_rad: lat.to_radians(),
+                base_radius_m: r_b,
+            }
+        }
+        ShapeKind::Custom => {
+            let c_d = check_positive(
+                "c_d",
+                require(fields.c_d, "c_d", kind)?,
+                MAX_COEFFICIENT,
+                "",
+            )?;
+            let c_l = check_finite("c_l", fields.c_l.unwrap_or(0.0))?;
+            let area_m2 = check_positive(
+                "area_m2",
+                require(fields.area_m2, "area_m2", kind)?,
+                MAX_AREA_M2,
+                " m²",
+            )?;
+            let nose_radius_m = check_positive(
+                "nose_radius_m",
+                require(fields.nose_radius_m, "nose_radius_m", kind)?,
+                MAX_LENGTH_M,
+                " m",
+            )?;
+            Shape::Custom {
+                c_d,
+                c_l,
+                area_m2,
+                nose_radius_m,
+            }
+        }
+    })
 }
 
 impl ParachutesDef {
