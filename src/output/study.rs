@@ -241,7 +241,26 @@ fn classify(spec: &CampaignSpec) -> Result<PaperStudy, String> {
         }
     }
 
-    // The entry, the attitude and the mass.
+    entry_variations(spec, &mut variations)?;
+    physics_variations(spec, &mut variations)?;
+    let random = drawn(spec, &mut variations);
+    if flown_point {
+        return Ok(PaperStudy::FlownEntry { variations });
+    }
+    if random {
+        return Err(
+            "it draws dispersions over a design that varies α and γ: a case's TPS then mixes \
+             its design point with its draw, so the lowest is the luckiest draw, not the \
+             map's minimum"
+                .into(),
+        );
+    }
+    Ok(PaperStudy::Map { variations })
+}
+
+/// The entry, the attitude and the mass against the paper's: an error where the study is not
+/// the paper's, a variation where it varies it.
+fn entry_variations(spec: &CampaignSpec, variations: &mut Vec<String>) -> Result<(), String> {
     let value = |name: FactorName| fixed_value(spec, name).flatten();
     let Some(altitude_km) = value(FactorName::AltitudeKm) else {
         return Err("it varies the entry altitude; the paper enters at 120 km".into());
@@ -289,7 +308,11 @@ fn classify(spec: &CampaignSpec) -> Result<PaperStudy, String> {
         }
     }
 
-    // Physics and the criterion.
+    Ok(())
+}
+
+/// The physics and the criterion against the paper's.
+fn physics_variations(spec: &CampaignSpec, variations: &mut Vec<String>) -> Result<(), String> {
     let k = &spec.kernel;
     if k.g_limit != paper::G_LIMIT {
         return Err(format!(
@@ -307,7 +330,11 @@ fn classify(spec: &CampaignSpec) -> Result<PaperStudy, String> {
         variations.push(format!("radiative heating {}", k.heating.radiative));
     }
 
-    // Dispersions.
+    Ok(())
+}
+
+/// Whether the cases draw dispersions (a fixed density scale is a variation, not a draw).
+fn drawn(spec: &CampaignSpec, variations: &mut Vec<String>) -> bool {
     let d = &spec.dispersions;
     let mut random = d.any();
     if let Some(s) = &d.density_scale_pct {
@@ -324,18 +351,7 @@ fn classify(spec: &CampaignSpec) -> Result<PaperStudy, String> {
             }
         }
     }
-    if flown_point {
-        return Ok(PaperStudy::FlownEntry { variations });
-    }
-    if random {
-        return Err(
-            "it draws dispersions over a design that varies α and γ: a case's TPS then mixes \
-             its design point with its draw, so the lowest is the luckiest draw, not the \
-             map's minimum"
-                .into(),
-        );
-    }
-    Ok(PaperStudy::Map { variations })
+    random
 }
 
 #[cfg(test)]
