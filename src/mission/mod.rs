@@ -538,37 +538,48 @@ pub fn run_mission(
         ));
     }
     if flight.status == FlightStatus::EntryInterface {
-        let epoch = spec.epoch.plus_seconds(flight.t);
-        let ei = handover::entry_interface(
-            &position(&flight.y),
-            &velocity(&flight.y),
-            epoch,
-            spec.earth_orientation,
-        );
-        progress(&format!(
-            "entry interface {}: V {:.1} m/s, γ {:.3}°, ψ {:.2}°, lat {:.3}°, lon {:.3}°; stack {:.1} kg → crew module {:.2} kg",
-            epoch.to_calendar_string(),
-            ei.velocity_m_s,
-            ei.gamma_rad.to_degrees(),
-            ei.heading_rad.to_degrees(),
-            ei.latitude_rad.to_degrees(),
-            ei.longitude_rad.to_degrees(),
-            flight.y[MASS],
-            spec.entry_mass_kg
-        ));
-        let mut rec = TrajectoryRecorder::new(spec.entry_interval_s);
-        let (r, guidance) = fly_entry(spec, &ei, &mut rec);
-        outcome.entry_guidance = guidance;
-        outcome.status = r.status.as_str().to_string();
-        outcome.message = r.message.as_ref().map(|m| m.to_string());
-        outcome.entry_epoch = Some(epoch);
-        outcome.entry = Some(ei);
-        outcome.entry_inertial_speed_m_s = Some(velocity(&flight.y).norm());
-        outcome.entry_result = Some(r);
-        outcome.entry_samples = rec.into_samples();
+        fly_the_entry(spec, &flight, &mut outcome, progress);
     }
     outcome.wall_s = started.elapsed().as_secs_f64();
     Ok(outcome)
+}
+
+/// The entry from the interface `flight` reached, flown on the entry kernel: its hand-over
+/// state and results into `outcome`.
+fn fly_the_entry(
+    spec: &MissionSpec,
+    flight: &FlightEnd,
+    outcome: &mut MissionOutcome,
+    progress: &mut dyn FnMut(&str),
+) {
+    let epoch = spec.epoch.plus_seconds(flight.t);
+    let ei = handover::entry_interface(
+        &position(&flight.y),
+        &velocity(&flight.y),
+        epoch,
+        spec.earth_orientation,
+    );
+    progress(&format!(
+        "entry interface {}: V {:.1} m/s, γ {:.3}°, ψ {:.2}°, lat {:.3}°, lon {:.3}°; stack {:.1} kg → crew module {:.2} kg",
+        epoch.to_calendar_string(),
+        ei.velocity_m_s,
+        ei.gamma_rad.to_degrees(),
+        ei.heading_rad.to_degrees(),
+        ei.latitude_rad.to_degrees(),
+        ei.longitude_rad.to_degrees(),
+        flight.y[MASS],
+        spec.entry_mass_kg
+    ));
+    let mut rec = TrajectoryRecorder::new(spec.entry_interval_s);
+    let (r, guidance) = fly_entry(spec, &ei, &mut rec);
+    outcome.entry_guidance = guidance;
+    outcome.status = r.status.as_str().to_string();
+    outcome.message = r.message.as_ref().map(|m| m.to_string());
+    outcome.entry_epoch = Some(epoch);
+    outcome.entry = Some(ei);
+    outcome.entry_inertial_speed_m_s = Some(velocity(&flight.y).norm());
+    outcome.entry_result = Some(r);
+    outcome.entry_samples = rec.into_samples();
 }
 
 /// A sweep case's γ at the entry interface in degrees (None: did not reach it).
