@@ -119,6 +119,32 @@ pub fn run(a: MissionArgs) -> anyhow::Result<i32> {
             gs.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
         );
     }
+    print_entry(&spec, &o);
+    println!(
+        "status                {}{}",
+        o.status,
+        o.message
+            .as_ref()
+            .map(|m| format!(" ({m})"))
+            .unwrap_or_default()
+    );
+    for f in files.iter().chain(figures.iter()) {
+        println!("wrote                 {}", f.display());
+    }
+    println!(
+        "wall                  {:.2} s (flight {:.2} s)",
+        started.elapsed().as_secs_f64(),
+        o.wall_s
+    );
+    Ok(if o.status == reentry::kernel::Status::Landed.as_str() {
+        EXIT_OK
+    } else {
+        EXIT_NOT_LANDED
+    })
+}
+
+/// The entry interface, the entry flight and its guidance, as `run` prints them.
+fn print_entry(spec: &reentry::mission::spec::MissionSpec, o: &reentry::mission::MissionOutcome) {
     match (&o.entry, o.entry_epoch) {
         (Some(e), Some(ep)) => println!(
             "entry interface       {} UTC (t = {:.3} h): h {:.1} km, V {:.1} m/s, γ {:.3}°, ψ {:.2}°, lat {:.3}°, lon {:.3}°",
@@ -179,27 +205,6 @@ pub fn run(a: MissionArgs) -> anyhow::Result<i32> {
             g.guidance_predictions
         );
     }
-    println!(
-        "status                {}{}",
-        o.status,
-        o.message
-            .as_ref()
-            .map(|m| format!(" ({m})"))
-            .unwrap_or_default()
-    );
-    for f in files.iter().chain(figures.iter()) {
-        println!("wrote                 {}", f.display());
-    }
-    println!(
-        "wall                  {:.2} s (flight {:.2} s)",
-        started.elapsed().as_secs_f64(),
-        o.wall_s
-    );
-    Ok(if o.status == reentry::kernel::Status::Landed.as_str() {
-        EXIT_OK
-    } else {
-        EXIT_NOT_LANDED
-    })
 }
 
 fn spec_distance_km(o: &reentry::mission::MissionOutcome) -> f64 {
