@@ -423,20 +423,9 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
             // the bounds of the air and of the vacuum.
             let drag = 0.5 * rho * speed * speed * cd / v.mass_kg;
             let dt = if aero < coast {
-                // A near-Keplerian arc, in long steps, but none falling more than a few
-                // scale heights into the air below it.
-                let rdot = c.radial_speed();
-                if rdot >= 0.0 {
-                    MAX_COAST_STEP_S
-                } else {
-                    ((h - AIR_TOP_M).max(COAST_CLIMB_M) / -rdot).clamp(1.0, MAX_COAST_STEP_S)
-                }
+                coast_step_s(&c, h)
             } else {
-                // 1/20 of the energy to shed, and no more than half a scale height of
-                // altitude (the density the step samples changes by e^(Δh/H)).
-                let by_energy = ENERGY_STEP * span / (drag * speed).max(1e-9);
-                let by_height = ALTITUDE_STEP_M / c.radial_speed().abs().max(1e-9);
-                by_energy.min(by_height).clamp(0.25, s.predictor_step_s)
+                air_step_s(&c, span, drag * speed, s.predictor_step_s)
             };
             let sigma = if aero < coast {
                 // Out of the sensible atmosphere (a skip's arc, or before entry) the flight
@@ -444,23 +433,8 @@ impl<'a, D: DensityModel> PredictorCorrector<'a, D> {
                 bank.bank_rad = bank.command_rad;
                 bank.rate_rad_s = 0.0;
                 bank.command_rad
-            } else if bank.slewing() {
-                // The mean bank over the step, ticked as the actuator ticks.
-                let ticks = (dt / self.limits.tick_s).round().max(1.0) as usize;
-                let tick = dt / ticks as f64;
-                let mut sum = 0.0;
-                for k in 0..ticks {
-                    if !bank.slewing() {
-                        // Settled: the ticks left hold it.
-                        sum += (ticks - k) as f64 * bank.bank_rad;
-                        break;
-                    }
-                    bank.tick(tick);
-                    sum += bank.bank_rad;
-                }
-                sum / ticks as f64
             } else {
-                bank.command_rad
+                mean_bank(&mut bank, dt, self.limits.tick_s)
             };
             (model.sin_bank, model.cos_bank) = crate::physics::trig::sin_cos(sigma);
             let g0 = gap;
@@ -974,6 +948,51 @@ impl<D: DensityModel> PredictorCorrector<'_, D> {
         0.5 * s.end_speed_m_s * s.end_speed_m_s
             - self.planet.mu_m3_s2 / (self.planet.radius_m + 20_000.0)
     }
+}
+
+/// The predictor's step on a near-Keplerian arc at altitude `h`: long, but none falling more
+/// than a few scale heights into the air below it. (This and the two below are always
+/// inlined: called out of line they cost 3 % of a guided case's instructions.)
+#[inline(always)]
+fn coast_step_s(c: &Cart, h: f64) -> f64 {
+    let rdot = c.radial_speed();
+    if rdot >= 0.0 {
+        MAX_COAST_STEP_S
+    } else {
+        ((h - AIR_TOP_M).max(COAST_CLIMB_M) / -rdot).clamp(1.0, MAX_COAST_STEP_S)
+    }
+}
+
+/// The predictor's step in the air: 1/20 of the energy `span` to shed at the present drag
+/// power, and no more than half a scale height of altitude (the density the step samples
+/// changes by e^(Δh/H)), within [0.25 s, `max_s`].
+#[inline(always)]
+fn air_step_s(c: &Cart, span: f64, drag_power: f64, max_s: f64) -> f64 {
+    let by_energy = ENERGY_STEP * span / drag_power.max(1e-9);
+    let by_height = ALTITUDE_STEP_M / c.radial_speed().abs().max(1e-9);
+    by_energy.min(by_height).clamp(0.25, max_s)
+}
+
+/// The mean bank over a step of `dt`, the actuator ticked as it ticks (every `tick_s`), and
+/// left where the step ends.
+#[inline(always)]
+fn mean_bank(bank: &mut Actuator, dt: f64, tick_s: f64) -> f64 {
+    if !bank.slewing() {
+        return bank.command_rad;
+    }
+    let ticks = (dt / tick_s).round().max(1.0) as usize;
+    let tick = dt / ticks as f64;
+    let mut sum = 0.0;
+    for k in 0..ticks {
+        if !bank.slewing() {
+            // Settled: the ticks left hold it.
+            sum += (ticks - k) as f64 * bank.bank_rad;
+            break;
+        }
+        bank.tick(tick);
+        sum += bank.bank_rad;
+    }
+    sum / ticks as f64
 }
 
 #[cfg(test)]

@@ -214,3 +214,58 @@ fn every_guidance_setting_is_in_every_front_end_and_the_docs() {
         );
     }
 }
+
+/// No function in `src/` is longer than 150 lines (signature to closing brace, as rustfmt lays
+/// it out): a longer one is split into named steps.
+#[test]
+fn no_function_is_longer_than_150_lines() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    sources(&src, &mut files);
+    let mut long = Vec::new();
+    let mut seen = 0;
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, l) in lines.iter().enumerate() {
+            let code = l.trim_start();
+            let indent = l.len() - code.len();
+            let is_fn = [
+                "fn ",
+                "pub fn ",
+                "pub(crate) fn ",
+                "pub(super) fn ",
+                "const fn ",
+                "pub const fn ",
+            ]
+            .iter()
+            .any(|p| code.starts_with(p));
+            if !is_fn || code.ends_with(';') {
+                continue;
+            }
+            // rustfmt closes the body at the signature's indent.
+            let close = format!("{}}}", " ".repeat(indent));
+            let Some(end) = lines[i + 1..].iter().position(|x| x.trim_end() == close) else {
+                continue;
+            };
+            seen += 1;
+            if end + 2 > 150 {
+                long.push(format!(
+                    "{}:{} ({} lines)",
+                    f.strip_prefix(&src).unwrap().display(),
+                    i + 1,
+                    end + 2
+                ));
+            }
+        }
+    }
+    assert!(
+        seen > 1000,
+        "only {seen} functions found: is the scan broken?"
+    );
+    assert!(
+        long.is_empty(),
+        "functions over 150 lines:\n{}",
+        long.join("\n")
+    );
+}

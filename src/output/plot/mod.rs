@@ -250,7 +250,7 @@ impl CampaignData {
                     None => {
                         keys.push(key);
                         first_met.push(Group {
-                            vehicle: name.clone(),
+                            vehicle: name.to_string(),
                             law,
                             target: target.clone(),
                             label: String::new(),
@@ -265,23 +265,7 @@ impl CampaignData {
                     }
                     let target = target.clone().unwrap_or_default();
                     if several_laws && g.miss_km.is_some() {
-                        let at = law_groups.iter().position(|x| {
-                            x.vehicle == *name && x.target == target && x.law == g.law
-                        });
-                        let at = at.unwrap_or_else(|| {
-                            law_groups.push(laws::LawGroup {
-                                vehicle: name.clone(),
-                                target: target.clone(),
-                                law: g.law,
-                                ..Default::default()
-                            });
-                            law_groups.len() - 1
-                        });
-                        let lg = &mut law_groups[at];
-                        lg.miss_km.push(g.miss_km.unwrap_or(0.0) as f32);
-                        lg.g_max_entry.push(r.g_max_entry as f32);
-                        lg.heat_load_j_cm2.push(r.heat_load_j_cm2 as f32);
-                        lg.tps_fraction_pct.push(r.tps_fraction_pct as f32);
+                        add_to_law_group(&mut law_groups, name, &target, g, r);
                     }
                     if let (Some(d), Some(c)) = (g.miss_downrange_km, g.miss_crossrange_km) {
                         miss_points[group].push((c as f32, d as f32));
@@ -483,6 +467,33 @@ fn label_groups(groups: &mut [Group]) {
 
 fn groups_guided(g: &Group) -> bool {
     g.target.is_some()
+}
+
+/// A guided row into its law's group (vehicle, target, law) for the law-comparison figures.
+fn add_to_law_group(
+    law_groups: &mut Vec<laws::LawGroup>,
+    name: &str,
+    target: &str,
+    g: &crate::store::cases::GuidedRecord,
+    r: &CaseRecord,
+) {
+    let at = law_groups
+        .iter()
+        .position(|x| x.vehicle == *name && x.target == target && x.law == g.law);
+    let at = at.unwrap_or_else(|| {
+        law_groups.push(laws::LawGroup {
+            vehicle: name.to_string(),
+            target: target.to_string(),
+            law: g.law,
+            ..Default::default()
+        });
+        law_groups.len() - 1
+    });
+    let lg = &mut law_groups[at];
+    lg.miss_km.push(g.miss_km.unwrap_or(0.0) as f32);
+    lg.g_max_entry.push(r.g_max_entry as f32);
+    lg.heat_load_j_cm2.push(r.heat_load_j_cm2 as f32);
+    lg.tps_fraction_pct.push(r.tps_fraction_pct as f32);
 }
 
 /// The levels of a design factor, sorted and distinct (empty: not a grid or list factor).
