@@ -109,7 +109,7 @@ impl<'a> Expansion<'a> {
 
     /// As [`Expansion::references`], unless `cancel` is set while they are built (None, and
     /// nothing kept).
-    pub fn references_unless(&self, cancel: &Cancel) -> Option<&References> {
+    pub(crate) fn references_unless(&self, cancel: &Cancel) -> Option<&References> {
         if let Some(r) = self.references.get() {
             return Some(r);
         }
@@ -120,12 +120,12 @@ impl<'a> Expansion<'a> {
     /// Gives the expansion its references, computed before (read back from a store), so
     /// that [`Expansion::references`] does not compute them again. False when it already
     /// has them.
-    pub fn provide_references(&self, refs: References) -> bool {
+    pub(crate) fn provide_references(&self, refs: References) -> bool {
         self.references.set(refs).is_ok()
     }
 
     /// How many distinct terminal-point references the design points need (counted, not computed).
-    pub fn references_needed(&self) -> u64 {
+    pub(crate) fn references_needed(&self) -> u64 {
         super::references::count_references(self)
     }
 

@@ -125,13 +125,13 @@ impl Progress {
 
     /// The ETA weighted by cost: `left[k]` cases of class `k` to do, each reported by
     /// [`Progress::case_flown`] as it lands.
-    pub fn with_costs(mut self, left: &[u64]) -> Self {
+    pub(crate) fn with_costs(mut self, left: &[u64]) -> Self {
         self.costs = Some(Costs::new(left));
         self
     }
 
     /// A case of class `class` flown in `took` (two relaxed atomic adds).
-    pub fn case_flown(&self, class: usize, took: Duration) {
+    pub(crate) fn case_flown(&self, class: usize, took: Duration) {
         if let Some(c) = &self.costs {
             if let (Some(d), Some(n)) = (c.done.get(class), c.ns.get(class)) {
                 d.fetch_add(1, Ordering::Relaxed);

@@ -81,7 +81,7 @@ impl References {
     /// [`References::build`], then written and read back), one per distinct reference in
     /// order with the (vehicle index, design index) of its first design point. None when they
     /// are not this campaign's: another count, or other design points.
-    pub fn from_stored(
+    pub(crate) fn from_stored(
         spec: &CampaignSpec,
         exp: &Expansion<'_>,
         stored: Vec<(u16, u64, ReferenceTable)>,
@@ -141,7 +141,7 @@ impl References {
 }
 
 /// A reference, or why it could not be computed.
-pub type ReferenceTable = Result<TerminalPointReference, ReferenceError>;
+pub(crate) type ReferenceTable = Result<TerminalPointReference, ReferenceError>;
 
 /// What [`shared_references`] gives: (index of its first case, table) per reference, and
 /// the reference of each case.
@@ -162,7 +162,7 @@ pub fn shared_references(
 }
 
 /// How many distinct references `exp`'s design points need (nothing is computed).
-pub fn count_references(exp: &Expansion<'_>) -> u64 {
+pub(crate) fn count_references(exp: &Expansion<'_>) -> u64 {
     let cases: Vec<ExpandedCase> = (0..exp.cases_per_law())
         .into_par_iter()
         .map(|id| exp.case(id))
@@ -173,7 +173,7 @@ pub fn count_references(exp: &Expansion<'_>) -> u64 {
 
 /// The reference of the one case `x` of `spec` (it depends on `x`'s design point alone: the
 /// table a campaign shares among that point's cases).
-pub fn reference_of_case(spec: &CampaignSpec, x: &ExpandedCase) -> ReferenceTable {
+pub(crate) fn reference_of_case(spec: &CampaignSpec, x: &ExpandedCase) -> ReferenceTable {
     let planet = Planet::earth(spec.kernel.rotating_earth);
     let one = std::slice::from_ref(x);
     let mut t = compute_references(

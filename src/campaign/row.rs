@@ -7,7 +7,7 @@ use crate::kernel::CaseResult;
 
 /// Grid of the density perturbation profile: nodes every `DENSITY_PROFILE_STEP_KM` from 0 km.
 pub const DENSITY_PROFILE_NODES: usize = 76;
-pub const DENSITY_PROFILE_STEP_KM: f64 = 2.0;
+pub(crate) const DENSITY_PROFILE_STEP_KM: f64 = 2.0;
 
 /// A case's inputs, edge units as in the column names.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -163,7 +163,7 @@ pub fn fly_batches<S: BatchSink>(
 /// Flies the cases `range` in parallel: their rows, and the histories the spec keeps (None:
 /// `cancel` was set before every case had flown). Each case's law and time go to `progress`
 /// as it lands, for the ETA.
-pub fn fly_batch(
+pub(crate) fn fly_batch(
     exp: &Expansion<'_>,
     spec: &CampaignSpec,
     range: Range<u64>,

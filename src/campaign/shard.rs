@@ -18,7 +18,7 @@ pub struct Shard {
 impl Shard {
     pub const WHOLE: Shard = Shard { index: 0, count: 1 };
 
-    pub fn owns_batch(&self, batch: u64) -> bool {
+    pub(crate) fn owns_batch(&self, batch: u64) -> bool {
         batch % self.count == self.index
     }
 

@@ -88,7 +88,7 @@ impl BankProfile {
 
     /// The time the profile runs out with the bank still moving (∞: it settles within it).
     #[inline]
-    pub fn end_s(&self) -> f64 {
+    pub(crate) fn end_s(&self) -> f64 {
         self.end_s
     }
 
@@ -116,7 +116,7 @@ impl BankProfile {
     }
 
     /// σ and its rate at `t`.
-    pub fn angle_and_rate(&self, t: f64) -> (f64, f64) {
+    pub(crate) fn angle_and_rate(&self, t: f64) -> (f64, f64) {
         if t >= self.settled_s || self.n == 0 {
             return (self.angle[self.n], 0.0);
         }
@@ -131,7 +131,7 @@ impl BankProfile {
 
     /// (cos σ, sin σ) at `t`: the settled bank's without any trigonometry.
     #[inline(always)]
-    pub fn cos_sin(&self, t: f64) -> (f64, f64) {
+    pub(crate) fn cos_sin(&self, t: f64) -> (f64, f64) {
         if t >= self.settled_s {
             return (self.cos_end, self.sin_end);
         }

@@ -16,9 +16,9 @@ use crate::physics::ephemeris::MoonEphemeris;
 use crate::physics::gravity::EarthMoonGravity;
 
 pub const N: usize = 7;
-pub const MASS: usize = 6;
+pub(crate) const MASS: usize = 6;
 
-pub type CislunarState = State<N>;
+pub(crate) type CislunarState = State<N>;
 
 /// Position of a state.
 #[inline]
@@ -65,13 +65,13 @@ pub struct Thrust {
 
 impl Thrust {
     /// Propellant flow, kg/s (positive).
-    pub fn mass_flow_kg_s(&self) -> f64 {
+    pub(crate) fn mass_flow_kg_s(&self) -> f64 {
         self.force_n / (self.isp_s * G0_M_S2)
     }
 
     /// Burn time that gives the ideal (rocket-equation) velocity change `dv` from mass `m0`:
     /// t = (m0 / ṁ) (1 − exp(−Δv / (Isp g0))).
-    pub fn duration_for_dv(&self, m0: f64, dv: f64) -> f64 {
+    pub(crate) fn duration_for_dv(&self, m0: f64, dv: f64) -> f64 {
         let ve = self.isp_s * G0_M_S2;
         m0 / self.mass_flow_kg_s() * (1.0 - (-dv.abs() / ve).exp())
     }
@@ -89,7 +89,12 @@ pub struct CislunarDynamics<'a, E: MoonEphemeris + ?Sized> {
 impl<E: MoonEphemeris + ?Sized> CislunarDynamics<'_, E> {
     /// Unit thrust direction at `(t, y)`.
     #[inline]
-    pub fn thrust_direction(&self, steering: &Steering, t: f64, y: &CislunarState) -> Vector3<f64> {
+    pub(crate) fn thrust_direction(
+        &self,
+        steering: &Steering,
+        t: f64,
+        y: &CislunarState,
+    ) -> Vector3<f64> {
         match *steering {
             Steering::Inertial(u) => u,
             Steering::Velocity { relative_to, sign } => {
@@ -105,7 +110,7 @@ impl<E: MoonEphemeris + ?Sized> CislunarDynamics<'_, E> {
 
     /// The Moon's geocentric position at mission time `t`.
     #[inline]
-    pub fn moon_position(&self, t: f64) -> Vector3<f64> {
+    pub(crate) fn moon_position(&self, t: f64) -> Vector3<f64> {
         self.moon.position(self.epoch_tdb_s + t)
     }
 }

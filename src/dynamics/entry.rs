@@ -26,9 +26,9 @@ pub const H: usize = 3;
 pub const LON: usize = 4;
 pub const LAT: usize = 5;
 /// Convective heat load, J/m².
-pub const HEAT: usize = 6;
+pub(crate) const HEAT: usize = 6;
 /// Radiative heat load, J/m² (identically zero without a radiative model).
-pub const HEAT_RAD: usize = 7;
+pub(crate) const HEAT_RAD: usize = 7;
 
 pub type EntryState = State<N>;
 
@@ -103,7 +103,7 @@ pub struct EntryDynamics<'a, D: DensityModel> {
 
 /// What the kernel watches along a trajectory, from one atmosphere lookup.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Observables {
+pub(crate) struct Observables {
     pub mach: f64,
     /// √(L² + D²)/(m g0), g.
     pub load_factor: f64,
@@ -119,7 +119,7 @@ pub struct Observables {
 impl<D: DensityModel> EntryDynamics<'_, D> {
     /// Mach number, load factor and heat rate at `(t, y)`.
     #[inline]
-    pub fn observe(&self, t: f64, y: &EntryState) -> Observables {
+    pub(crate) fn observe(&self, t: f64, y: &EntryState) -> Observables {
         let (rho, a) = self.density.density_and_sound_speed(y[H]);
         let v = y[V];
         let q = 0.5 * rho * v * v;
@@ -139,13 +139,13 @@ impl<D: DensityModel> EntryDynamics<'_, D> {
 
     /// Convective stagnation heat rate at density `rho` and speed `v`, W/m² (Eq. 14).
     #[inline]
-    pub fn convective_rate(&self, rho: f64, v: f64) -> f64 {
+    pub(crate) fn convective_rate(&self, rho: f64, v: f64) -> f64 {
         self.heat_coeff * rho.sqrt() * v * v * v
     }
 
     /// Aerodynamic load factor √(L² + D²) / (m g0), in g.
     #[inline]
-    pub fn load_factor(&self, t: f64, y: &EntryState) -> f64 {
+    pub(crate) fn load_factor(&self, t: f64, y: &EntryState) -> f64 {
         let rho = self.density.density(y[H]);
         let q = 0.5 * rho * y[V] * y[V];
         let cd = self.aero.drag_area_m2(t);
@@ -155,7 +155,7 @@ impl<D: DensityModel> EntryDynamics<'_, D> {
 
     /// Stagnation heat rates (convective, radiative), W/m².
     #[inline]
-    pub fn heat_rates(&self, y: &EntryState) -> (f64, f64) {
+    pub(crate) fn heat_rates(&self, y: &EntryState) -> (f64, f64) {
         let rho = self.density.density(y[H]);
         let v = y[V];
         (

@@ -73,7 +73,7 @@ const HS: f64 = 28_500.0 * FT;
 const RE: f64 = 21_202_900.0 * FT;
 
 /// The cycle, s: the accelerometers are read every 2 s.
-pub const CYCLE_S: f64 = 2.0;
+pub(crate) const CYCLE_S: f64 = 2.0;
 /// 500SEC: the time to go before the first estimate (nominal entry time), s.
 const T_GO_INITIAL_S: f64 = 500.0;
 /// KTETA = 1000 2π/(16384 163.84): the time to go before the final phase, 1,000 s per radian.
@@ -84,7 +84,7 @@ const VMIN: f64 = 0.5 * VSAT;
 const G05: f64 = 0.05 * GS;
 
 /// LODPAD: the final phase reference's vertical L/D, as loaded for the lunar returns.
-pub const LODPAD: f64 = 0.18;
+pub(crate) const LODPAD: f64 = 0.18;
 /// COS15 = .965: L/DCMINR = LAD COS15, the 15° lateral reserve.
 const COS15: f64 = 0.965;
 /// LATSLOPE = 1/12TH: KLAT = LATSLOPE LAD / 2 = LAD/24, rad of crossrange per (V/VS)².
@@ -270,7 +270,7 @@ pub const REFERENCE: [ReferencePoint; 13] = reference_table();
 
 /// The reference at `v`, linear between the table's points (GRAD); beyond its last point the
 /// last interval is extended (the listing's top point, 35,000 ft/s, is there "for safety").
-pub fn reference_at(v: f64) -> ReferencePoint {
+pub(crate) fn reference_at(v: f64) -> ReferencePoint {
     let t = &REFERENCE;
     let mut j = 11;
     while j > 0 && t[j].velocity_m_s > v {
@@ -563,17 +563,6 @@ impl<'a, D: DensityModel> Apollo<'a, D> {
     /// Whether the law has flown phase `m`.
     pub fn flew(&self, m: Mode) -> bool {
         self.flown & m.bit() != 0
-    }
-
-    /// The sensed L/D of the last cycle above 0.05 g (L/DCALC; NaN before).
-    pub fn sensed_lift_drag(&self) -> f64 {
-        self.ld_calc
-    }
-
-    /// The final phase's last predicted range error (DNRNGERR), rad (positive: long; NaN
-    /// before the final phase).
-    pub fn range_error_rad(&self) -> f64 {
-        self.dnrngerr
     }
 
     /// Position and velocity (inertial, or Earth-relative once RELVELSW is set) in the

@@ -25,7 +25,7 @@ pub const CONVERGED_M: f64 = 2_000.0;
 
 /// The onboard vehicle under its canopies, as [`super::onboard::fly_tail`] flies it: the
 /// flight computer's nominal vehicle in its atmosphere `air`.
-pub fn onboard_tail<'a, D: DensityModel>(
+pub(crate) fn onboard_tail<'a, D: DensityModel>(
     vehicle: &EntryVehicle,
     planet: Planet,
     air: &'a D,
@@ -93,7 +93,7 @@ pub fn verdict(last: Correction, predicted_miss_m: Option<f64>) -> GuidanceStatu
 }
 
 /// The predicted miss at drogue deploy, m, of a capsule at `(t, y)` for `target`.
-pub fn predicted_miss_m<D: DensityModel>(
+pub(crate) fn predicted_miss_m<D: DensityModel>(
     vehicle: &EntryVehicle,
     planet: Planet,
     air: &D,

@@ -56,7 +56,7 @@ impl Lateral {
     /// a vacuum arc keeps, while the Earth turns under it); below, the instantaneous one.
     /// Apollo's flight program did the same (TARGETNG: the target vector advanced by the Earth's
     /// rate over the time to go, LATANG = RT · UNI, relative velocity below VMIN).
-    pub fn update_predicted(
+    pub(crate) fn update_predicted(
         &mut self,
         s: &GuidanceSettings,
         target: &Target,

@@ -25,16 +25,16 @@ pub const MAX_AIR_STEP_S: f64 = 8.0;
 pub const MAX_COAST_STEP_S: f64 = 20.0;
 /// Out of the air, falling toward it, a step ends at most this far below [`AIR_TOP_M`], m,
 /// so that the arc meets the air within a step or two.
-pub const COAST_CLIMB_M: f64 = 3_000.0;
+pub(crate) const COAST_CLIMB_M: f64 = 3_000.0;
 /// Where the air the predictions care about starts, m.
-pub const AIR_TOP_M: f64 = 130_000.0;
+pub(crate) const AIR_TOP_M: f64 = 130_000.0;
 /// In the air, the most a step may climb or fall, m: half a scale height.
-pub const ALTITUDE_STEP_M: f64 = 3_500.0;
+pub(crate) const ALTITUDE_STEP_M: f64 = 3_500.0;
 /// Share of the energy to shed that one step in the air may remove.
-pub const ENERGY_STEP: f64 = 1.0 / 20.0;
+pub(crate) const ENERGY_STEP: f64 = 1.0 / 20.0;
 /// Steps under the canopies, in drag time constants V/D (0.6 and 1.0 land within 5 m of each
 /// other; 1.3 is 90 m off, near RK4's stability limit).
-pub const TAIL_STEP_TAUS: f64 = 1.0;
+pub(crate) const TAIL_STEP_TAUS: f64 = 1.0;
 
 type V3 = [f64; 3];
 
@@ -62,7 +62,7 @@ pub struct Cart {
 
 impl Cart {
     /// The kernel's state (V, γ, ψ, h, longitude, latitude) in these coordinates.
-    pub fn from_state(y: &EntryState, planet: &Planet) -> Self {
+    pub(crate) fn from_state(y: &EntryState, planet: &Planet) -> Self {
         let (sf, cf) = y[LAT].sin_cos();
         let (sl, cl) = y[LON].sin_cos();
         let up = [cf * cl, cf * sl, sf];
@@ -87,12 +87,12 @@ impl Cart {
     }
 
     /// The radial velocity ṙ (positive climbing), m/s.
-    pub fn radial_speed(&self) -> f64 {
+    pub(crate) fn radial_speed(&self) -> f64 {
         dot(&self.r, &self.v) / self.radius()
     }
 
     /// Latitude and longitude, rad.
-    pub fn lat_lon(&self) -> (f64, f64) {
+    pub(crate) fn lat_lon(&self) -> (f64, f64) {
         let r = self.radius();
         (
             (self.r[2] / r).clamp(-1.0, 1.0).asin(),
@@ -185,7 +185,7 @@ impl<D: DensityModel> Model<'_, D> {
     /// [`Self::step`] with the density at `s` given (a caller that looked it up already
     /// saves one of the step's four lookups).
     #[inline]
-    pub fn step_in(&self, t: f64, s: &Cart, dt: f64, rho: f64) -> Cart {
+    pub(crate) fn step_in(&self, t: f64, s: &Cart, dt: f64, rho: f64) -> Cart {
         let h2 = 0.5 * dt;
         let add = |x: &V3, k: &V3, f: f64| -> V3 { std::array::from_fn(|i| x[i] + f * k[i]) };
         let a1 = self.accel_in(t, &s.r, &s.v, rho);
@@ -211,7 +211,7 @@ impl<D: DensityModel> Model<'_, D> {
 }
 
 /// The onboard vehicle under its canopies: what [`fly_tail`] needs.
-pub struct Tail<'a, D> {
+pub(crate) struct Tail<'a, D> {
     pub planet: Planet,
     pub air: &'a D,
     pub mass_kg: f64,
@@ -228,7 +228,11 @@ pub struct Tail<'a, D> {
 /// descent after it (a few hundred metres of drift) is left out. Steps of
 /// [`TAIL_STEP_TAUS`] drag time constants. Returns (latitude, longitude, time) at the end;
 /// None when the flight does not end finite.
-pub fn fly_tail<D: DensityModel>(k: &Tail<'_, D>, t: f64, s: &Cart) -> Option<(f64, f64, f64)> {
+pub(crate) fn fly_tail<D: DensityModel>(
+    k: &Tail<'_, D>,
+    t: f64,
+    s: &Cart,
+) -> Option<(f64, f64, f64)> {
     let (end, t) = fly_tail_to(k, t, s)?;
     let (lat, lon) = end.lat_lon();
     Some((lat, lon, t))
@@ -321,7 +325,7 @@ fn fly_tail_to<D: DensityModel>(k: &Tail<'_, D>, t: f64, s: &Cart) -> Option<(Ca
 /// own (up, the Earth-relative horizontal velocity, across it), so heading, latitude and
 /// longitude do not enter the key: they only rotate the frame.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct TailMemo {
+pub(crate) struct TailMemo {
     /// (altitude, flight-path angle, speed, density gain) it was flown from.
     key: Option<[f64; 4]>,
     along_m: f64,
@@ -350,10 +354,10 @@ fn tail_frame(s: &Cart) -> Option<(V3, V3, V3)> {
 }
 
 impl TailMemo {
-    pub const ALTITUDE_M: f64 = 50.0;
-    pub const GAMMA_RAD: f64 = 0.2 * std::f64::consts::PI / 180.0;
-    pub const SPEED_M_S: f64 = 1.0;
-    pub const GAIN: f64 = 2e-3;
+    pub(crate) const ALTITUDE_M: f64 = 50.0;
+    pub(crate) const GAMMA_RAD: f64 = 0.2 * std::f64::consts::PI / 180.0;
+    pub(crate) const SPEED_M_S: f64 = 1.0;
+    pub(crate) const GAIN: f64 = 2e-3;
 
     /// (latitude, longitude, time) at the tail's end from `(t, s)` at drogue deploy, as
     /// [`fly_tail`] gives it: its remembered displacement when the state matches, else

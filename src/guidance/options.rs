@@ -199,7 +199,7 @@ pub const SETTINGS: [Setting; 15] = [
 
 /// The cross-setting rule: the deadband at the end speed is not wider than at entry speed.
 /// None when it holds; else the two widths, deg.
-pub fn deadbands_crossed(s: &GuidanceSettings) -> Option<(f64, f64)> {
+pub(crate) fn deadbands_crossed(s: &GuidanceSettings) -> Option<(f64, f64)> {
     (s.deadband_low_rad > s.deadband_high_rad).then(|| {
         (
             s.deadband_low_rad.to_degrees(),
@@ -209,7 +209,7 @@ pub fn deadbands_crossed(s: &GuidanceSettings) -> Option<(f64, f64)> {
 }
 
 /// The setting whose case option is `case_key`.
-pub fn by_case_key(case_key: &str) -> Option<usize> {
+pub(crate) fn by_case_key(case_key: &str) -> Option<usize> {
     SETTINGS.iter().position(|s| s.case_key == case_key)
 }
 

@@ -51,11 +51,11 @@ use super::predictor_corrector::{GuidanceSettings, GuidanceStatus, Target};
 /// Apollo's overcontrol gain K3 in (L/D)_c = (L/D)_ref + K (R_togo − R_p)/F3: the correction
 /// asked for is four times what the linear prediction says closes the error, so that it is
 /// closed early in the remaining flight (Moseley, final phase).
-pub const OVERCONTROL_GAIN: f64 = 4.0;
+pub(crate) const OVERCONTROL_GAIN: f64 = 4.0;
 
 /// Below this sensed load, g, a capsule past its pull-out is in its Kepler arc (Apollo's Q7,
 /// 6 ft/s² = 0.19 g).
-pub const KEPLER_G: f64 = 0.2;
+pub(crate) const KEPLER_G: f64 = 0.2;
 
 /// The upcontrol phase brings γ to the wanted exit angle with this time constant, s.
 const UPCONTROL_TAU_S: f64 = 20.0;
@@ -524,7 +524,7 @@ impl TerminalPointReference {
     }
 
     /// The top of the table: the reference's velocity peak, m/s.
-    pub fn top_speed(&self) -> f64 {
+    pub(crate) fn top_speed(&self) -> f64 {
         self.rows[self.rows.len() - 1].velocity_m_s
     }
 }
@@ -548,7 +548,7 @@ fn lerp_row(a: &ReferenceRow, b: &ReferenceRow, v: f64) -> ReferenceRow {
 /// The range angle of a vacuum arc leaving radius `r` at speed `v` and flight-path angle
 /// `gamma` and coming back to the same radius: Φ = 2 atan(ν sin γ cos γ / (1 − ν cos² γ)),
 /// ν = v² r / μ (a conic's symmetric arc); π past escape.
-pub fn kepler_range_angle(v: f64, r: f64, gamma: f64, mu: f64) -> f64 {
+pub(crate) fn kepler_range_angle(v: f64, r: f64, gamma: f64, mu: f64) -> f64 {
     let nu = v * v * r / mu;
     let (s, c) = gamma.sin_cos();
     let phi = 2.0 * (nu * s * c).atan2(1.0 - nu * c * c);
@@ -560,7 +560,7 @@ pub fn kepler_range_angle(v: f64, r: f64, gamma: f64, mu: f64) -> f64 {
 }
 
 /// The flight time of that arc, s, by Kepler's equation on its ellipse (infinite past escape).
-pub fn kepler_arc_time(v: f64, r: f64, gamma: f64, mu: f64) -> f64 {
+pub(crate) fn kepler_arc_time(v: f64, r: f64, gamma: f64, mu: f64) -> f64 {
     use std::f64::consts::PI;
     let a = 1.0 / (2.0 / r - v * v / mu);
     if a.is_nan() || a <= 0.0 {

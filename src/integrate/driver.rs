@@ -124,7 +124,7 @@ pub fn propagate<const N: usize, F: Flight<N>, P: Propagator<N>>(
 
 /// The earliest of the events considered on one step.
 #[derive(Clone, Copy, Debug)]
-pub struct Earliest<E>(Option<(f64, E)>);
+pub(crate) struct Earliest<E>(Option<(f64, E)>);
 
 impl<E: Copy> Default for Earliest<E> {
     fn default() -> Self {
@@ -135,7 +135,7 @@ impl<E: Copy> Default for Earliest<E> {
 impl<E: Copy> Earliest<E> {
     /// Keeps `(t, event)` if it comes before what is kept (the first considered wins a tie).
     #[inline]
-    pub fn consider(&mut self, t: f64, event: E) {
+    pub(crate) fn consider(&mut self, t: f64, event: E) {
         if self.0.is_none_or(|(tb, _)| t < tb) {
             self.0 = Some((t, event));
         }
@@ -197,7 +197,7 @@ impl<T, S: Sink<T> + ?Sized> Sink<T> for &mut S {
 /// must end (samples are built only for a sink that wants them). A sink that ends or fails
 /// the flight leaves its reason in `verdict`, for the flight to stop on.
 #[inline]
-pub fn offer<T, S: Sink<T>>(
+pub(crate) fn offer<T, S: Sink<T>>(
     sink: &mut S,
     verdict: &mut Option<String>,
     what: &str,

@@ -76,7 +76,7 @@ pub fn locate_zero<G: FnMut(f64) -> f64>(
 
 /// Maximum of `f` over `[a, b]` by golden-section search to `t_tol`; returns `(t, f(t))`.
 /// Meant for a bracket known to hold a single interior maximum.
-pub fn maximize<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64, t_tol: f64) -> (f64, f64) {
+pub(crate) fn maximize<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64, t_tol: f64) -> (f64, f64) {
     const INV_PHI: f64 = 0.618_033_988_749_894_8;
     let (mut a, mut b) = (a, b);
     let mut x1 = b - INV_PHI * (b - a);
@@ -110,7 +110,12 @@ pub fn maximize<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64, t_tol: f64) -> (
 /// steps converge superlinearly: about 8 evaluations where golden section needs about 25 for
 /// the same bracket. It falls back on golden steps where the parabola is not trusted, so it
 /// is never much worse. Meant, like [`maximize`], for a bracket holding one maximum.
-pub fn maximize_smooth<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64, t_tol: f64) -> (f64, f64) {
+pub(crate) fn maximize_smooth<F: FnMut(f64) -> f64>(
+    mut f: F,
+    a: f64,
+    b: f64,
+    t_tol: f64,
+) -> (f64, f64) {
     // Written as a minimization of -f, as Brent states it.
     const GOLD: f64 = 0.381_966_011_250_105_1; // (3 − √5) / 2
     let (mut a, mut b) = (a.min(b), a.max(b));

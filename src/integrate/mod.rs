@@ -96,7 +96,7 @@ impl<const N: usize> Step<N> {
 
     /// The continuous extension at time `t` (meant for t in [t0, t1]).
     #[inline]
-    pub fn eval(&self, t: f64) -> State<N> {
+    pub(crate) fn eval(&self, t: f64) -> State<N> {
         let th = (t - self.t0) / self.h;
         let th1 = 1.0 - th;
         let dy = self.y1 - self.y0;
@@ -105,7 +105,7 @@ impl<const N: usize> Step<N> {
 
     /// One component of the continuous extension at `t` (cheaper than [`Step::eval`]).
     #[inline]
-    pub fn eval_component(&self, t: f64, i: usize) -> f64 {
+    pub(crate) fn eval_component(&self, t: f64, i: usize) -> f64 {
         let th = (t - self.t0) / self.h;
         let th1 = 1.0 - th;
         let dy = self.y1[i] - self.y0[i];

@@ -61,7 +61,7 @@ pub struct Chute {
 }
 
 impl Chute {
-    pub fn from_stage(stage: &ParachuteStage, cd_scale: f64) -> Self {
+    pub(crate) fn from_stage(stage: &ParachuteStage, cd_scale: f64) -> Self {
         Self {
             cd_area_m2: stage.c_d * cd_scale * stage.area_m2,
             deploy_mach: stage.deploy_mach,

@@ -47,7 +47,7 @@ impl<T: BankControl + ?Sized> BankControl for &mut T {
 }
 
 /// No guidance: the case flies its constant bank (the paper's open-loop entry).
-pub struct NoControl;
+pub(crate) struct NoControl;
 
 impl BankControl for NoControl {
     #[inline(always)]
@@ -105,7 +105,7 @@ impl Actuator {
     }
 
     /// Whether the bank still has to move.
-    pub fn slewing(&self) -> bool {
+    pub(crate) fn slewing(&self) -> bool {
         self.rate_rad_s != 0.0 || self.bank_rad != self.command_rad
     }
 

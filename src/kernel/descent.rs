@@ -46,7 +46,7 @@ struct QuasiSteady<'a, 'b, D: DensityModel> {
 
 /// Quasi-steady descent speed and horizontal drift (east, north) at altitude `h`, latitude
 /// `lat`, in m/s.
-pub fn quasi_steady_velocity<D: DensityModel>(
+pub(crate) fn quasi_steady_velocity<D: DensityModel>(
     dyn_: &EntryDynamics<'_, D>,
     t: f64,
     h: f64,
@@ -141,7 +141,7 @@ pub struct Splash {
 /// comes first (the flight-time limit holds under the mains as in the full integration).
 /// `on_sample` receives (t, state) after each accepted step and at the times a time history
 /// wants in between (the first is `wanted_s`; each call returns the next, infinite for none).
-pub fn descend<D: DensityModel>(
+pub(crate) fn descend<D: DensityModel>(
     dyn_: &EntryDynamics<'_, D>,
     t: f64,
     y: &EntryState,

@@ -20,7 +20,7 @@ const NEAR_PEAK: f64 = 0.95;
 const SLOPE_PROBE: f64 = 1e-2;
 
 #[derive(Clone, Copy, Debug)]
-pub struct PeakTracker {
+pub(crate) struct PeakTracker {
     pub value: f64,
     pub time_s: f64,
     rising: bool,
@@ -38,7 +38,7 @@ impl Default for PeakTracker {
 
 impl PeakTracker {
     /// A new phase starts: the quantity may jump, so forget the trend.
-    pub fn begin_phase(&mut self) {
+    pub(crate) fn begin_phase(&mut self) {
         self.rising = false;
     }
 
@@ -52,7 +52,7 @@ impl PeakTracker {
     /// Observes the part `[step.t0, t_end]` of `step`, whose quantity values at the ends are
     /// `(v0, v1)`; `prev` is the step before it in the same phase. `f` evaluates the quantity
     /// on a state; `kinks_m` are the altitudes (ascending) where its slope may jump.
-    pub fn observe<F: Fn(f64, &crate::integrate::State<N>) -> f64>(
+    pub(crate) fn observe<F: Fn(f64, &crate::integrate::State<N>) -> f64>(
         &mut self,
         prev: Option<&Step<N>>,
         step: &Step<N>,

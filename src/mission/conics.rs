@@ -25,7 +25,7 @@ use crate::physics::gravity::{MOON_MU_M3_S2, MOON_RADIUS_M};
 
 /// Mean Earth–Moon distance used for the patched conics when no other is given, m (the
 /// semi-major axis of the lunar orbit, 384,400 km).
-pub const MEAN_EARTH_MOON_DISTANCE_M: f64 = 384_400e3;
+pub(crate) const MEAN_EARTH_MOON_DISTANCE_M: f64 = 384_400e3;
 
 /// Inputs of the patched-conic estimate.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -114,7 +114,7 @@ pub fn eq3_burn_time_s(dv_m_s: f64, mass_kg: f64, thrust_n: f64) -> f64 {
 /// Moon's orbit normal, so it is polar, and its velocity is always perpendicular to the
 /// Earth–Moon line: a burn along it is tangent to that line, as the paper intends.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LunarOrbitFrame {
+pub(crate) struct LunarOrbitFrame {
     pub h: Vector3<f64>,
     pub e1: Vector3<f64>,
     pub e2: Vector3<f64>,

@@ -23,9 +23,9 @@ const EVENT_TIME_TOL_S: f64 = 1e-6;
 /// Radius of the Moon's sphere of influence, m (Laplace: a (m_M/m_E)^(2/5) ≈ 66,100 km).
 /// Perigee passages are only counted outside it (inside, the Earth distance oscillates with
 /// the lunar orbit).
-pub const MOON_SOI_M: f64 = 66.1e6;
+pub(crate) const MOON_SOI_M: f64 = 66.1e6;
 /// The Fig. 6 mark: 100,000 km from the Earth's surface.
-pub const FIG6_ALTITUDE_M: f64 = 1.0e8;
+pub(crate) const FIG6_ALTITUDE_M: f64 = 1.0e8;
 
 /// Everything a flight shares with every other flight of the mission.
 pub struct Environment<'a> {

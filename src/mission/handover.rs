@@ -28,7 +28,7 @@ pub fn entry_interface(
 }
 
 /// V, γ, ψ, h, φ, θ of an Earth-fixed position and Earth-relative velocity.
-pub fn earth_fixed_to_entry(rf: &Vector3<f64>, vf: &Vector3<f64>) -> EntryInterface {
+pub(crate) fn earth_fixed_to_entry(rf: &Vector3<f64>, vf: &Vector3<f64>) -> EntryInterface {
     let r = rf.norm();
     let lat = (rf.z / r).asin();
     let lon = rf.y.atan2(rf.x);

@@ -119,7 +119,10 @@ pub fn environment<'a>(spec: &MissionSpec, moon: &'a HermiteTable) -> Environmen
 
 /// The patched conics of a spec (with the mean Earth–Moon distance, and with the Moon's
 /// distance at the epoch).
-pub fn patched_conics(spec: &MissionSpec, env: &Environment<'_>) -> (PatchedConic, PatchedConic) {
+pub(crate) fn patched_conics(
+    spec: &MissionSpec,
+    env: &Environment<'_>,
+) -> (PatchedConic, PatchedConic) {
     let inputs = PatchedConicInputs {
         moon_mu: spec.moon_mu,
         lunar_orbit_altitude_m: spec.lunar_orbit_altitude_m,
@@ -136,7 +139,7 @@ pub fn patched_conics(spec: &MissionSpec, env: &Environment<'_>) -> (PatchedConi
 /// The escape setup for argument of latitude `u` of the burn's midpoint: the initial state at
 /// the epoch (on the orbit at `u`, so that after the whole revolutions it is back there) and
 /// the escape burn, ignited half its ideal duration before the midpoint.
-pub fn escape_setup(
+pub(crate) fn escape_setup(
     spec: &MissionSpec,
     env: &Environment<'_>,
     conic: &PatchedConic,
@@ -175,7 +178,7 @@ pub struct PhasePoint {
 }
 
 /// Vacuum perigee altitude for escape phase `u`.
-pub fn perigee_for_phase(
+pub(crate) fn perigee_for_phase(
     spec: &MissionSpec,
     env: &Environment<'_>,
     conic: &PatchedConic,
@@ -388,7 +391,7 @@ pub fn fly_entry(
 }
 
 /// The correction burn plan with ΔV `dv` ignited at `t_ign`.
-pub fn correction_at(spec: &MissionSpec, t_ign: f64, dv: f64) -> BurnPlan {
+pub(crate) fn correction_at(spec: &MissionSpec, t_ign: f64, dv: f64) -> BurnPlan {
     BurnPlan {
         kind: BurnKind::Correction,
         trigger: Trigger::Time(t_ign),

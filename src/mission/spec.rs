@@ -23,7 +23,7 @@ use crate::physics::vehicle::BUILTIN_NAMES;
 
 /// A number, or a word naming how the number is found.
 #[derive(Clone, Debug, PartialEq)]
-pub enum NumberOr {
+pub(crate) enum NumberOr {
     Number(f64),
     Word(String),
 }
@@ -307,31 +307,31 @@ impl Vocabulary for MissionWords {
 }
 
 /// OMS engine thrust, N (Section V.F).
-pub const OMS_THRUST_N: f64 = 26_689.3;
+pub(crate) const OMS_THRUST_N: f64 = 26_689.3;
 /// OMS engine specific impulse, s: about 316 s published for the AJ10-190 (OMS-E).
-pub const OMS_ISP_S: f64 = 316.0;
+pub(crate) const OMS_ISP_S: f64 = 316.0;
 /// Auxiliary engine thrust, N (Section V.F).
-pub const AUXILIARY_THRUST_N: f64 = 444.822;
+pub(crate) const AUXILIARY_THRUST_N: f64 = 444.822;
 /// Auxiliary engine specific impulse, s: about 309 s published for the R-4D-11 class.
-pub const AUXILIARY_ISP_S: f64 = 309.0;
+pub(crate) const AUXILIARY_ISP_S: f64 = 309.0;
 
 /// Most nodes of the Moon's table (`ephemeris.table_step_h` over the mission's span plus a day
 /// each side): 1e6 nodes are 56 MB, a table step of 36 s over a year.
-pub const MAX_EPHEMERIS_NODES: f64 = 1e6;
+pub(crate) const MAX_EPHEMERIS_NODES: f64 = 1e6;
 /// Longest mission (`integrator.max_days`): a lunar return takes 3 to 6 days.
-pub const MAX_MISSION_DAYS: f64 = 365.0;
+pub(crate) const MAX_MISSION_DAYS: f64 = 365.0;
 /// Most phases the escape search flies (360° / `escape.search_step_deg`); each is a full
 /// flight to perigee, and the scan only brackets the root that is then refined.
-pub const MAX_ESCAPE_SEARCH_POINTS: f64 = 3600.0;
+pub(crate) const MAX_ESCAPE_SEARCH_POINTS: f64 = 3600.0;
 /// Most samples of one cislunar flight's time history (`integrator.max_days` /
 /// `output.sample_interval_s`).
-pub const MAX_FLIGHT_SAMPLES: f64 = 1e6;
+pub(crate) const MAX_FLIGHT_SAMPLES: f64 = 1e6;
 /// The step budget of one cislunar flight (`mission::environment` sets the integrator's
 /// `max_steps` to it): `integrator.max_step_s` must let `max_days` fit in it.
-pub const MAX_FLIGHT_STEPS: f64 = 2e6;
+pub(crate) const MAX_FLIGHT_STEPS: f64 = 2e6;
 /// Largest `ephemeris.table_step_h`: the Moon moves 13° a day, too far for the cubic
 /// interpolation between nodes to follow.
-pub const MAX_TABLE_STEP_H: f64 = 24.0;
+pub(crate) const MAX_TABLE_STEP_H: f64 = 24.0;
 
 /// Reads ([`read_spec_file`]: a regular UTF-8 file of at most 1 MiB) and checks a mission
 /// spec.

@@ -54,7 +54,7 @@ pub struct SweepOutcome {
 }
 
 /// Flies one correction ΔV from the ignition state to the entry interface.
-pub fn fly_correction(
+pub(crate) fn fly_correction(
     spec: &MissionSpec,
     env: &Environment<'_>,
     t_ign: f64,
@@ -91,14 +91,14 @@ pub fn fly_correction(
 }
 
 /// The sweep's ΔV values, evenly spaced from min to max.
-pub fn sweep_values(s: &SweepSpec) -> Vec<f64> {
+pub(crate) fn sweep_values(s: &SweepSpec) -> Vec<f64> {
     (0..s.count)
         .map(|k| s.dv_min_m_s + (s.dv_max_m_s - s.dv_min_m_s) * k as f64 / (s.count - 1) as f64)
         .collect()
 }
 
 /// Runs the sweep in parallel.
-pub fn run_sweep(
+pub(crate) fn run_sweep(
     spec: &MissionSpec,
     env: &Environment<'_>,
     t_ign: f64,
@@ -126,7 +126,7 @@ pub fn run_sweep(
 
 /// γ at the entry interface, or for a case that misses the Earth the continuous extension
 /// (h_p − h_EI) / R_E (see the module docs), rad.
-pub fn extended_gamma(spec: &MissionSpec, c: &SweepCase) -> Option<f64> {
+pub(crate) fn extended_gamma(spec: &MissionSpec, c: &SweepCase) -> Option<f64> {
     match (c.entry, c.miss_perigee_altitude_m) {
         (Some(e), _) => Some(e.gamma_rad),
         (None, Some(hp)) => Some((hp - spec.entry_altitude_m) / EARTH_RADIUS_M),
@@ -135,7 +135,7 @@ pub fn extended_gamma(spec: &MissionSpec, c: &SweepCase) -> Option<f64> {
 }
 
 /// The correction ΔV for the spec's target γ, bracketed by neighbouring sweep cases.
-pub fn target_gamma(
+pub(crate) fn target_gamma(
     spec: &MissionSpec,
     env: &Environment<'_>,
     t_ign: f64,

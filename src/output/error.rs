@@ -58,7 +58,7 @@ impl OutputError {
         }
     }
 
-    pub fn context(self, what: impl Into<String>) -> Self {
+    pub(crate) fn context(self, what: impl Into<String>) -> Self {
         OutputError::Context {
             what: what.into(),
             inner: Box::new(self),

@@ -54,7 +54,7 @@ pub struct TargetSummary {
 
 /// Accumulates the guided cases of a scan.
 #[derive(Default)]
-pub struct GuidanceAcc {
+pub(crate) struct GuidanceAcc {
     groups: BTreeMap<(u16, String, GuidanceLaw), Group>,
 }
 

@@ -42,34 +42,34 @@ use crate::physics::vehicle::builtin;
 /// The paper's headline results (Section VI.B), printed beside ours.
 pub mod paper {
     /// Best survivable TPS mass fraction of the truncated sphere (Fig. 10), %.
-    pub const BEST_TRUNCATED_SPHERE_TPS_PCT: f64 = 14.65;
+    pub(crate) const BEST_TRUNCATED_SPHERE_TPS_PCT: f64 = 14.65;
     /// The vehicles from best (lowest best TPS) to worst.
-    pub const RANKING: [&str; 3] = ["truncated-sphere", "sphere-cone-60", "sphere-cone-45"];
+    pub(crate) const RANKING: [&str; 3] = ["truncated-sphere", "sphere-cone-60", "sphere-cone-45"];
     /// The entry flown after the selection ("moved 0.1 degree into the safe region").
-    pub const FLOWN_ALPHA_DEG: f64 = -3.52;
-    pub const FLOWN_GAMMA_DEG: f64 = -6.13;
+    pub(crate) const FLOWN_ALPHA_DEG: f64 = -3.52;
+    pub(crate) const FLOWN_GAMMA_DEG: f64 = -6.13;
     /// TPS mass fraction of the flown entry, %.
-    pub const FLOWN_TPS_PCT: f64 = 15.19;
+    pub(crate) const FLOWN_TPS_PCT: f64 = 15.19;
     /// Splashdown of the flown entry.
-    pub const FLOWN_SPLASH_LATITUDE_DEG: f64 = 5.74;
-    pub const FLOWN_SPLASH_LONGITUDE_DEG: f64 = 148.44;
+    pub(crate) const FLOWN_SPLASH_LATITUDE_DEG: f64 = 5.74;
+    pub(crate) const FLOWN_SPLASH_LONGITUDE_DEG: f64 = 148.44;
     /// The vehicle the paper flew.
-    pub const FLOWN_VEHICLE: &str = "truncated-sphere";
+    pub(crate) const FLOWN_VEHICLE: &str = "truncated-sphere";
     /// The entry interface of the study: 120 km, 11 km/s (Section VI.A).
-    pub const ENTRY_ALTITUDE_M: f64 = 120_000.0;
-    pub const ENTRY_VELOCITY_M_S: f64 = 11_000.0;
+    pub(crate) const ENTRY_ALTITUDE_M: f64 = 120_000.0;
+    pub(crate) const ENTRY_VELOCITY_M_S: f64 = 11_000.0;
     /// The survivability criterion on the peak entry load, g.
-    pub const G_LIMIT: f64 = 9.0;
+    pub(crate) const G_LIMIT: f64 = 9.0;
 }
 
 /// Half a step of the 40-level α grid over −10..0°: a case this near in α is at the flown
 /// entry as far as the paper's grid can tell.
-pub const NEAR_ALPHA_DEG: f64 = 0.5 * 10.0 / 39.0;
+pub(crate) const NEAR_ALPHA_DEG: f64 = 0.5 * 10.0 / 39.0;
 /// Half a step of the 40-level γ grid over −7.5..−5.5°.
-pub const NEAR_GAMMA_DEG: f64 = 0.5 * 2.0 / 39.0;
+pub(crate) const NEAR_GAMMA_DEG: f64 = 0.5 * 2.0 / 39.0;
 /// Entry speeds the comparison accepts: the paper's 11 km/s ± this (the sensitivity
 /// studies fly 10.8 to 11.2 km/s), m/s.
-pub const SPEED_RANGE_M_S: f64 = 200.0;
+pub(crate) const SPEED_RANGE_M_S: f64 = 200.0;
 /// A density-scale dispersion narrower than this (percentage points, its support's width)
 /// is a fixed scale (`sensitivity-density-*.toml` write ±10 % as 0.002 points wide).
 pub const FIXED_SCALE_WIDTH_PCT: f64 = 0.01;
@@ -109,7 +109,7 @@ impl PaperStudy {
 
     /// The title prefix of a map of the paper's figure `fig`: "Fig. 10, reproduced" for the
     /// paper's own study, "Fig. 10, varied (entry 10.80 km/s)" for a variation, None otherwise.
-    pub fn figure_prefix(&self, fig: &str) -> Option<String> {
+    pub(crate) fn figure_prefix(&self, fig: &str) -> Option<String> {
         match self {
             PaperStudy::Map { variations } if variations.is_empty() => {
                 Some(format!("{fig}, reproduced"))

@@ -8,4 +8,4 @@ pub const EARTH_MU_M3_S2: f64 = 3.986_004_418e14;
 /// Earth's rotation rate, rad/s.
 pub const EARTH_OMEGA_RAD_S: f64 = 7.292_115_9e-5;
 /// Standard gravity, m/s², the unit of the load factor (9 G limit).
-pub const G0_M_S2: f64 = 9.806_65;
+pub(crate) const G0_M_S2: f64 = 9.806_65;

@@ -1,7 +1,7 @@
 //! Great-circle geometry on the sphere: downranges, targets and misses (angles in radians).
 
 /// Central angle between two points (haversine, well-conditioned for short arcs).
-pub fn central_angle(lat1: f64, lon1: f64, lat2: f64, lon2: f64) -> f64 {
+pub(crate) fn central_angle(lat1: f64, lon1: f64, lat2: f64, lon2: f64) -> f64 {
     let s_lat = ((lat2 - lat1) / 2.0).sin();
     let s_lon = ((lon2 - lon1) / 2.0).sin();
     let a = s_lat * s_lat + lat1.cos() * lat2.cos() * s_lon * s_lon;
@@ -9,7 +9,7 @@ pub fn central_angle(lat1: f64, lon1: f64, lat2: f64, lon2: f64) -> f64 {
 }
 
 /// Initial bearing (clockwise from north) of the great circle from point 1 to point 2.
-pub fn bearing(lat1: f64, lon1: f64, lat2: f64, lon2: f64) -> f64 {
+pub(crate) fn bearing(lat1: f64, lon1: f64, lat2: f64, lon2: f64) -> f64 {
     let dlon = lon2 - lon1;
     let y = dlon.sin() * lat2.cos();
     let x = lat1.cos() * lat2.sin() - lat1.sin() * lat2.cos() * dlon.cos();
@@ -27,7 +27,7 @@ pub fn destination(lat: f64, lon: f64, bearing: f64, angle: f64) -> (f64, f64) {
 
 /// Where `p` lies against the great circle from `a` toward `b`: (along-track angle from `a`,
 /// cross-track angle, positive to the right of the track).
-pub fn along_cross(a: (f64, f64), b: (f64, f64), p: (f64, f64)) -> (f64, f64) {
+pub(crate) fn along_cross(a: (f64, f64), b: (f64, f64), p: (f64, f64)) -> (f64, f64) {
     let d_ap = central_angle(a.0, a.1, p.0, p.1);
     let dtheta = bearing(a.0, a.1, p.0, p.1) - bearing(a.0, a.1, b.0, b.1);
     let xt = (d_ap.sin() * dtheta.sin()).clamp(-1.0, 1.0).asin();
@@ -36,7 +36,7 @@ pub fn along_cross(a: (f64, f64), b: (f64, f64), p: (f64, f64)) -> (f64, f64) {
 }
 
 /// An angle wrapped into (−π, π].
-pub fn wrap_pi(x: f64) -> f64 {
+pub(crate) fn wrap_pi(x: f64) -> f64 {
     let w = (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
     if w == -std::f64::consts::PI {
         std::f64::consts::PI

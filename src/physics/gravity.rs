@@ -23,15 +23,15 @@ use nalgebra::Vector3;
 use super::constants::{EARTH_MU_M3_S2, EARTH_RADIUS_M};
 
 /// Earth's J2 (Section IV.A.1).
-pub const EARTH_J2: f64 = 1.08263e-3;
+pub(crate) const EARTH_J2: f64 = 1.08263e-3;
 /// The Moon's gravitational parameter, m³/s² (Section IV.A.1).
-pub const MOON_MU_M3_S2: f64 = 4.9028e12;
+pub(crate) const MOON_MU_M3_S2: f64 = 4.9028e12;
 /// The Moon's mean radius, m.
 pub const MOON_RADIUS_M: f64 = 1_737_400.0;
 
 /// Point-mass acceleration towards the origin, −μ r/|r|³.
 #[inline]
-pub fn point_mass(mu: f64, r: &Vector3<f64>) -> Vector3<f64> {
+pub(crate) fn point_mass(mu: f64, r: &Vector3<f64>) -> Vector3<f64> {
     let r2 = r.norm_squared();
     let r1 = r2.sqrt();
     r * (-mu / (r2 * r1))
@@ -39,7 +39,7 @@ pub fn point_mass(mu: f64, r: &Vector3<f64>) -> Vector3<f64> {
 
 /// The J2 perturbation of Eq. 4 (without the central term).
 #[inline]
-pub fn j2(mu: f64, j2: f64, radius_m: f64, r: &Vector3<f64>) -> Vector3<f64> {
+pub(crate) fn j2(mu: f64, j2: f64, radius_m: f64, r: &Vector3<f64>) -> Vector3<f64> {
     let r2 = r.norm_squared();
     let rn = r2.sqrt();
     let zr2 = r.z * r.z / r2;

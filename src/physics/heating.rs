@@ -18,7 +18,7 @@ pub fn sutton_graves_w_m2(k: f64, density_kg_m3: f64, nose_radius_m: f64, speed_
 /// TPS mass fraction in percent from the heat load in J/cm² (Eq. 15, the historical
 /// correlation of the paper's Fig. 2).
 #[inline]
-pub fn tps_mass_fraction_pct(heat_load_j_cm2: f64) -> f64 {
+pub(crate) fn tps_mass_fraction_pct(heat_load_j_cm2: f64) -> f64 {
     0.091 * heat_load_j_cm2.max(0.0).powf(0.51575)
 }
 
@@ -59,7 +59,7 @@ pub struct HeatingModels {
 }
 
 impl HeatingModels {
-    pub fn is_default(&self) -> bool {
+    pub(crate) fn is_default(&self) -> bool {
         *self == Self::default()
     }
 }
@@ -72,7 +72,7 @@ const TS_C: f64 = 4.736e4;
 /// Tauber–Sutton's density exponent b.
 const TS_B: f64 = 1.22;
 /// Tauber–Sutton's Table 2 for Earth: f(V), W/cm², against V in m/s, 9–16 km/s.
-pub const TAUBER_SUTTON_F_EARTH: [(f64, f64); 19] = [
+pub(crate) const TAUBER_SUTTON_F_EARTH: [(f64, f64); 19] = [
     (9_000.0, 1.5),
     (9_250.0, 4.3),
     (9_500.0, 9.7),
@@ -223,7 +223,7 @@ impl Radiative {
     /// The nose-radius exponent's law ln a = c + k_V ln V + k_ρ ln ρ and its bound, as
     /// (c, k_V, k_ρ, ln a_max), for the correlations where a varies: where the law reaches the
     /// bound the rate has a kink (its slope jumps), which the integrator steps to.
-    pub fn exponent_law(&self) -> Option<(f64, f64, f64, f64)> {
+    pub(crate) fn exponent_law(&self) -> Option<(f64, f64, f64, f64)> {
         match self.model {
             RadiativeModel::TauberSutton => Some((1.072e6f64.ln(), -1.88, -0.325, self.ln_a_max)),
             RadiativeModel::BrandisJohnston => {
@@ -234,7 +234,7 @@ impl Radiative {
     }
 
     /// The speed below which the rate is zero, m/s.
-    pub fn floor_m_s(&self) -> f64 {
+    pub(crate) fn floor_m_s(&self) -> f64 {
         match self.model {
             RadiativeModel::None => f64::INFINITY,
             RadiativeModel::TauberSutton => TS_V_ZERO_M_S,
@@ -245,7 +245,7 @@ impl Radiative {
 
     /// Speeds (ascending, m/s) where the rate's slope or value jumps: the nodes of a tabulated
     /// f(V), and where a correlation starts from zero.
-    pub fn kinks_m_s(&self) -> &'static [f64] {
+    pub(crate) fn kinks_m_s(&self) -> &'static [f64] {
         match self.model {
             RadiativeModel::None => &[],
             RadiativeModel::TauberSutton => &TS_KINKS_M_S,

@@ -16,13 +16,6 @@
 //! interface), so the entry mass is [`crew_module_wet_mass_kg`]; `total_kg` is the stack before
 //! separation.
 
-/// Printed result of Eq. 18, crew module dry mass (kg).
-pub const PAPER_CM_DRY_KG: f64 = 9048.6;
-/// Printed result of Eq. 19, crew module wet mass (kg).
-pub const PAPER_CM_WET_KG: f64 = 9229.57;
-/// Printed result of Eq. 20, crew module plus service module (kg).
-pub const PAPER_TOTAL_KG: f64 = 23053.8;
-
 /// Orion's mass as used in Eq. 18 (kg). DERIVED: the paper does not print it.
 ///
 /// Eq. 18 solved for m_Orion with the printed dry mass:

@@ -23,9 +23,9 @@ pub const J2000_JD: f64 = 2_451_545.0;
 /// Seconds per day.
 pub const SECONDS_PER_DAY: f64 = 86_400.0;
 /// Days per Julian century.
-pub const DAYS_PER_CENTURY: f64 = 36_525.0;
+pub(crate) const DAYS_PER_CENTURY: f64 = 36_525.0;
 /// Radians per arcsecond.
-pub const ARCSEC: f64 = std::f64::consts::PI / (180.0 * 3600.0);
+pub(crate) const ARCSEC: f64 = std::f64::consts::PI / (180.0 * 3600.0);
 /// Years an epoch may lie in: from 1972, when UTC took its leap seconds (before it, `hifitime`
 /// takes UTC for TAI, 10 s off by 1971), to 2100; past the last leap second `hifitime` knows
 /// of, none is added (the IERS announces them six months ahead).
@@ -99,17 +99,17 @@ impl Epoch {
     }
 
     /// The instant `dt_s` SI seconds later.
-    pub fn plus_seconds(self, dt_s: f64) -> Self {
+    pub(crate) fn plus_seconds(self, dt_s: f64) -> Self {
         Self(self.0 + hifitime::Unit::Second * dt_s)
     }
 
     /// UTC Julian day.
-    pub fn jd_utc(self) -> f64 {
+    pub(crate) fn jd_utc(self) -> f64 {
         self.0.to_jde_utc_days()
     }
 
     /// UT1 Julian day (UT1 ≈ UTC: |UT1 − UTC| < 0.9 s by the definition of UTC).
-    pub fn jd_ut1(self) -> f64 {
+    pub(crate) fn jd_ut1(self) -> f64 {
         self.jd_utc()
     }
 
@@ -129,7 +129,7 @@ impl Epoch {
     }
 
     /// Julian centuries of TT since J2000.0.
-    pub fn tt_centuries(self) -> f64 {
+    pub(crate) fn tt_centuries(self) -> f64 {
         self.0.to_tt_centuries_j2k()
     }
 
@@ -142,7 +142,7 @@ impl Epoch {
 }
 
 /// TDB seconds since J2000.0 of a UTC Julian day (tables given in UT, e.g. by Horizons).
-pub fn tdb_seconds_of_jd_utc(jd_utc: f64) -> f64 {
+pub(crate) fn tdb_seconds_of_jd_utc(jd_utc: f64) -> f64 {
     if !jd_utc.is_finite() {
         // hifitime panics on a non-finite duration; the callers refuse these first.
         return f64::NAN;
@@ -153,22 +153,17 @@ pub fn tdb_seconds_of_jd_utc(jd_utc: f64) -> f64 {
 /// Earth rotation angle, rad in [0, 2π) (IERS Conventions, Eq. 5.15):
 /// θ = 2π (0.7790572732640 + 1.00273781191135448 · (JD_UT1 − 2451545.0)).
 /// The day count is split into whole and fractional days to keep the precision.
-pub fn earth_rotation_angle(jd_ut1: f64) -> f64 {
+pub(crate) fn earth_rotation_angle(jd_ut1: f64) -> f64 {
     let du = jd_ut1 - J2000_JD;
     let turns = du.fract() + 0.779_057_273_264_0 + 0.002_737_811_911_354_48 * du;
     turns.rem_euclid(1.0) * std::f64::consts::TAU
 }
 
-/// Rate of the Earth rotation angle, rad/s (2π · 1.00273781191135448 per UT1 day).
-#[allow(clippy::excessive_precision)] // the published constant, as published
-pub const EARTH_ROTATION_ANGLE_RATE_RAD_S: f64 =
-    std::f64::consts::TAU * 1.002_737_811_911_354_48 / SECONDS_PER_DAY;
-
 /// The celestial intermediate pole in the GCRS and the CIO locator, rad: (X, Y, s) at `t` Julian
 /// centuries of TT since J2000. Polynomial part of IAU 2006/2000A (IERS Conventions 2010,
 /// Eq. 5.16) plus the nutation terms of the four largest IAU 1980 nutation terms (Meeus
 /// Table 22.A), X ≈ Δψ sin ε0 and Y ≈ Δε; accuracy about 1″.
-pub fn cip_xys(t: f64) -> (f64, f64, f64) {
+pub(crate) fn cip_xys(t: f64) -> (f64, f64, f64) {
     let (dpsi, deps) = nutation_leading(t);
     let eps0 = 84_381.406 * ARCSEC;
     let x_arcsec = -0.016_617 + 2_004.191_898 * t - 0.429_782_9 * t * t - 0.198_618_34 * t * t * t;
@@ -181,7 +176,7 @@ pub fn cip_xys(t: f64) -> (f64, f64, f64) {
 
 /// Nutation in longitude and obliquity, rad, from the four largest terms of the IAU 1980
 /// series (Meeus Table 22.A; coefficients in 0.0001″): good to about 0.5″.
-pub fn nutation_leading(t: f64) -> (f64, f64) {
+pub(crate) fn nutation_leading(t: f64) -> (f64, f64) {
     let deg = std::f64::consts::PI / 180.0;
     // Meeus ch. 22 fundamental arguments, degrees.
     let d = (297.850_36 + 445_267.111_480 * t) * deg;
@@ -203,7 +198,7 @@ pub fn nutation_leading(t: f64) -> (f64, f64) {
 }
 
 /// Rotation of the frame about axis 3 by `a` (a vector's components in the rotated frame).
-pub fn r3(a: f64) -> Matrix3<f64> {
+pub(crate) fn r3(a: f64) -> Matrix3<f64> {
     let (s, c) = a.sin_cos();
     Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
 }
@@ -230,7 +225,7 @@ pub fn precession_matrix(t: f64) -> Matrix3<f64> {
 }
 
 /// Mean obliquity of the ecliptic, rad (IAU 1980; Meeus Eq. 22.2), `t` centuries of TT.
-pub fn mean_obliquity(t: f64) -> f64 {
+pub(crate) fn mean_obliquity(t: f64) -> f64 {
     (84_381.448 - 46.8150 * t - 0.000_59 * t * t + 0.001_813 * t * t * t) * ARCSEC
 }
 
@@ -274,7 +269,7 @@ pub fn gcrs_to_itrs(epoch: Epoch, model: EarthOrientation) -> Matrix3<f64> {
 
 /// Earth-fixed position and Earth-relative velocity from GCRS position and velocity, with the
 /// Earth rotating at `omega_rad_s` about the Earth-fixed z axis: v_rel = M v − ω × (M r).
-pub fn to_earth_fixed(
+pub(crate) fn to_earth_fixed(
     m: &Matrix3<f64>,
     r: &Vector3<f64>,
     v: &Vector3<f64>,

@@ -11,34 +11,34 @@ use crate::physics::aero::{self, AeroCoefficients};
 use crate::physics::mass;
 
 /// Classical Newtonian stagnation pressure coefficient, the default C_p,max.
-pub const DEFAULT_CP_MAX: f64 = 2.0;
+pub(crate) const DEFAULT_CP_MAX: f64 = 2.0;
 
 /// Total volume of the Orion Crew Module from the paper's solid model (m³, Section V.A).
-pub const ORION_VOLUME_M3: f64 = 30.89;
+pub(crate) const ORION_VOLUME_M3: f64 = 30.89;
 /// Orion's published habitable volume, 316 ft³ (m³, Section V.A).
-pub const ORION_HABITABLE_VOLUME_M3: f64 = 8.95;
+pub(crate) const ORION_HABITABLE_VOLUME_M3: f64 = 8.95;
 /// Orion's maximum diameter (m, Fig. 3), the length scaled to size the truncated sphere.
-pub const ORION_DIAMETER_M: f64 = 5.03;
+pub(crate) const ORION_DIAMETER_M: f64 = 5.03;
 /// Base latitude μ_b of the truncated sphere (degrees, Table 1).
-pub const TRUNCATED_SPHERE_BASE_LATITUDE_DEG: f64 = 24.55;
+pub(crate) const TRUNCATED_SPHERE_BASE_LATITUDE_DEG: f64 = 24.55;
 
 /// Names accepted by [`builtin`], in the paper's order from least to most blunt.
 pub const BUILTIN_NAMES: [&str; 3] = ["sphere-cone-45", "sphere-cone-60", "truncated-sphere"];
 
 /// Eq. 16: volume of the two-person vehicle, V_Orion − V_hab / 2 = 26.415 m³ (printed rounded
 /// as 26.42 m³; the unrounded value is used).
-pub fn final_volume_m3() -> f64 {
+pub(crate) fn final_volume_m3() -> f64 {
     ORION_VOLUME_M3 - 0.5 * ORION_HABITABLE_VOLUME_M3
 }
 
 /// Linear scale factor from Orion to the two-person truncated sphere,
 /// (V_final / V_Orion)^(1/3) ≈ 0.94917 (the same shape at a smaller volume).
-pub fn truncated_sphere_scale() -> f64 {
+pub(crate) fn truncated_sphere_scale() -> f64 {
     (final_volume_m3() / ORION_VOLUME_M3).cbrt()
 }
 
 /// Base radius of the built-in truncated sphere, 5.03 m · (V_final / V_Orion)^(1/3) / 2 ≈ 2.3872 m.
-pub fn truncated_sphere_base_radius_m() -> f64 {
+pub(crate) fn truncated_sphere_base_radius_m() -> f64 {
     0.5 * ORION_DIAMETER_M * truncated_sphere_scale()
 }
 

@@ -35,13 +35,13 @@ use crate::kernel::{KernelSettings, Status};
 pub const CHUNK_ROWS: usize = 65_536;
 
 /// Metadata key holding the campaign spec's text in every part.
-pub const SPEC_KEY: &str = "reentry.spec";
+pub(crate) const SPEC_KEY: &str = "reentry.spec";
 /// Metadata key holding the spec's path (as given to `reentry run`).
-pub const SPEC_PATH_KEY: &str = "reentry.spec_path";
+pub(crate) const SPEC_PATH_KEY: &str = "reentry.spec_path";
 /// Metadata key holding the spec hash.
-pub const SPEC_HASH_KEY: &str = "reentry.spec_hash";
+pub(crate) const SPEC_HASH_KEY: &str = "reentry.spec_hash";
 /// Metadata key holding the campaign name.
-pub const CAMPAIGN_KEY: &str = "reentry.campaign";
+pub(crate) const CAMPAIGN_KEY: &str = "reentry.campaign";
 
 /// The columns every scan reads.
 const BASE_COLUMNS: [&str; 11] = [
@@ -212,7 +212,7 @@ pub fn scan_part(
 }
 
 /// Calls `f` with the `case_id` column of the part at `path`, chunk by chunk.
-pub fn scan_case_ids(path: &Path, mut f: impl FnMut(&[u64]) -> Result<()>) -> Result<()> {
+pub(crate) fn scan_case_ids(path: &Path, mut f: impl FnMut(&[u64]) -> Result<()>) -> Result<()> {
     let mut read = || -> Result<()> {
         let file = fsio::open_regular(path)
             .map_err(|e| StoreError::io("opening", path, e))?
@@ -429,19 +429,19 @@ impl CasesTable {
 
     /// True for a full-factorial grid design (figures then treat the design values as
     /// levels); false for sampling designs or when the spec is unknown.
-    pub fn is_grid(&self) -> bool {
+    pub(crate) fn is_grid(&self) -> bool {
         self.spec.as_ref().is_some_and(|s| s.design == Design::Grid)
     }
 
     /// True when cases are drawn at random: a sampling design, or any dispersion.
-    pub fn is_dispersed(&self) -> bool {
+    pub(crate) fn is_dispersed(&self) -> bool {
         self.spec
             .as_ref()
             .is_none_or(|s| s.design != Design::Grid || s.dispersions.any())
     }
 
     /// The campaign's name.
-    pub fn campaign_name(&self) -> String {
+    pub(crate) fn campaign_name(&self) -> String {
         self.identity.name.clone()
     }
 

@@ -53,7 +53,7 @@ impl Table {
     }
 
     /// A Boolean column, nulls as `None`.
-    pub fn opt_bools(&self, name: &str) -> Result<Vec<Option<bool>>> {
+    pub(crate) fn opt_bools(&self, name: &str) -> Result<Vec<Option<bool>>> {
         let mut out = Vec::new();
         for b in &self.batches {
             let a = column(b, name)?;
@@ -69,7 +69,7 @@ impl Table {
     }
 
     /// A plain Utf8 column, nulls as `None`.
-    pub fn opt_strings(&self, name: &str) -> Result<Vec<Option<String>>> {
+    pub(crate) fn opt_strings(&self, name: &str) -> Result<Vec<Option<String>>> {
         let mut out = Vec::new();
         for b in &self.batches {
             let a = column(b, name)?;
@@ -82,7 +82,7 @@ impl Table {
     }
 
     /// The first value of a Float64 column (a summary table's one row), if any and not null.
-    pub fn first_f64(&self, name: &str) -> Result<Option<f64>> {
+    pub(crate) fn first_f64(&self, name: &str) -> Result<Option<f64>> {
         Ok(self.f64s(name)?.first().copied().flatten())
     }
 }

@@ -140,7 +140,7 @@ impl StoreError {
     }
 
     /// The message of the innermost error, without what the store was doing.
-    pub fn root_cause(&self) -> String {
+    pub(crate) fn root_cause(&self) -> String {
         match self {
             StoreError::Context { inner, .. } => inner.root_cause(),
             e => e.to_string(),
@@ -168,18 +168,10 @@ pub type Result<T, E = StoreError> = std::result::Result<T, E>;
 /// Says what the store was doing when an error happened, as `anyhow`'s `context` does, but
 /// into the typed [`StoreError`].
 pub trait Context<T> {
-    fn context(self, what: impl Into<String>) -> Result<T>;
     fn with_context<S: Into<String>>(self, what: impl FnOnce() -> S) -> Result<T>;
 }
 
 impl<T, E: Into<StoreError>> Context<T> for std::result::Result<T, E> {
-    fn context(self, what: impl Into<String>) -> Result<T> {
-        self.map_err(|e| StoreError::Context {
-            what: what.into(),
-            inner: Box::new(e.into()),
-        })
-    }
-
     fn with_context<S: Into<String>>(self, what: impl FnOnce() -> S) -> Result<T> {
         self.map_err(|e| StoreError::Context {
             what: what().into(),

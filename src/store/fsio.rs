@@ -33,11 +33,11 @@ pub struct Digest {
 mod hex_u64 {
     use serde::{Deserialize, Deserializer, Serializer};
 
-    pub fn serialize<S: Serializer>(v: &u64, s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(v: &u64, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_str(&format!("{v:016x}"))
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
         let s = String::deserialize(d)?;
         if s.len() != 16 {
             return Err(serde::de::Error::custom("expected 16 hex digits"));
@@ -47,7 +47,7 @@ mod hex_u64 {
 }
 
 /// XXH3-64 of `bytes`.
-pub fn hash_bytes(bytes: &[u8]) -> u64 {
+pub(crate) fn hash_bytes(bytes: &[u8]) -> u64 {
     XxHash3_64::oneshot(bytes)
 }
 
@@ -72,10 +72,6 @@ impl<W: Write> DigestWriter<W> {
             bytes: self.bytes,
             xxh3: self.hasher.finish(),
         }
-    }
-
-    pub fn get_ref(&self) -> &W {
-        &self.inner
     }
 }
 
@@ -139,7 +135,7 @@ pub fn write_atomically(
 }
 
 /// Writes `bytes` to `path` atomically.
-pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> StoreResult<Digest> {
+pub(crate) fn write_file_atomically(path: &Path, bytes: &[u8]) -> StoreResult<Digest> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let name = path
         .file_name()
@@ -153,14 +149,14 @@ pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> StoreResult<Digest> {
 }
 
 /// Whether `name` is a temporary file of [`write_atomically`] for the final name `final_name`.
-pub fn is_temp_of(name: &str, final_name: &str) -> bool {
+pub(crate) fn is_temp_of(name: &str, final_name: &str) -> bool {
     name.strip_prefix('.')
         .and_then(|n| n.strip_prefix(final_name))
         .is_some_and(|rest| rest.starts_with(".tmp-"))
 }
 
 /// The final name a temporary file of [`write_atomically`] stands for, if it is one.
-pub fn temp_target(name: &str) -> Option<&str> {
+pub(crate) fn temp_target(name: &str) -> Option<&str> {
     let rest = name.strip_prefix('.')?;
     let i = rest.find(".tmp-")?;
     Some(&rest[..i])
@@ -191,7 +187,7 @@ fn nonce() -> u64 {
 }
 
 /// Makes a rename in `dir` durable.
-pub fn sync_dir(dir: &Path) -> io::Result<()> {
+pub(crate) fn sync_dir(dir: &Path) -> io::Result<()> {
     #[cfg(unix)]
     {
         File::open(dir)?.sync_all()
@@ -222,7 +218,7 @@ impl Drop for RemoveOnDrop {
 
 /// What a path names, without following a symlink.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
+pub(crate) enum Kind {
     Missing,
     File,
     Dir,
@@ -270,7 +266,7 @@ impl Kind {
 /// Opens `path` for reading only if it is a regular file: a symlink is not followed and a FIFO
 /// does not block the open. `Ok(None)` if it does not exist; an error of kind `InvalidData`
 /// (with [`Kind::describe`]) if it is something else.
-pub fn open_regular(path: &Path) -> io::Result<Option<File>> {
+pub(crate) fn open_regular(path: &Path) -> io::Result<Option<File>> {
     let mut opts = OpenOptions::new();
     opts.read(true);
     #[cfg(unix)]
@@ -299,7 +295,7 @@ pub fn open_regular(path: &Path) -> io::Result<Option<File>> {
 }
 
 /// Reads a small regular file whole, refusing one larger than `limit` bytes.
-pub fn read_small(path: &Path, limit: u64) -> io::Result<Option<Vec<u8>>> {
+pub(crate) fn read_small(path: &Path, limit: u64) -> io::Result<Option<Vec<u8>>> {
     let Some(file) = open_regular(path)? else {
         return Ok(None);
     };
@@ -316,7 +312,7 @@ pub fn read_small(path: &Path, limit: u64) -> io::Result<Option<Vec<u8>>> {
 
 /// `value` as pretty JSON with a field `checksum` (XXH3-64 of its compact JSON) added, so an
 /// edit by hand is recognised when read back with [`from_checksummed_json`].
-pub fn checksummed_json<T: Serialize>(value: &T) -> String {
+pub(crate) fn checksummed_json<T: Serialize>(value: &T) -> String {
     let compact = serde_json::to_vec(value).expect("a store record serialises");
     let mut v = serde_json::to_value(value).expect("a store record serialises");
     if let Some(m) = v.as_object_mut() {
@@ -329,7 +325,7 @@ pub fn checksummed_json<T: Serialize>(value: &T) -> String {
 }
 
 /// Parses what [`checksummed_json`] wrote, refusing it if the checksum does not match.
-pub fn from_checksummed_json<T: Serialize + serde::de::DeserializeOwned>(
+pub(crate) fn from_checksummed_json<T: Serialize + serde::de::DeserializeOwned>(
     bytes: &[u8],
 ) -> Result<T, String> {
     let mut v: serde_json::Value = serde_json::from_slice(bytes).map_err(|e| e.to_string())?;
@@ -347,7 +343,7 @@ pub fn from_checksummed_json<T: Serialize + serde::de::DeserializeOwned>(
 }
 
 /// Digest of an open file's bytes from its start, read in 1 MiB chunks.
-pub fn digest_file(mut file: &File) -> io::Result<Digest> {
+pub(crate) fn digest_file(mut file: &File) -> io::Result<Digest> {
     use std::io::Seek;
     file.seek(io::SeekFrom::Start(0))?;
     let mut hasher = XxHash3_64::with_seed(0);

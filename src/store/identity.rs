@@ -38,7 +38,7 @@ pub struct CampaignIdentity {
 
 /// Why `campaign.json` cannot be trusted.
 #[derive(Clone, Debug, PartialEq)]
-pub enum IdentityProblem {
+pub(crate) enum IdentityProblem {
     Missing,
     /// Written by another version of reentry (its version).
     OtherVersion(String),
@@ -72,7 +72,7 @@ impl CampaignIdentity {
     }
 
     /// Case ids of batch `b`; empty for a batch the campaign does not have.
-    pub fn batch_range(&self, b: u64) -> std::ops::Range<u64> {
+    pub(crate) fn batch_range(&self, b: u64) -> std::ops::Range<u64> {
         if b >= self.batch_count {
             return 0..0;
         }
@@ -81,7 +81,7 @@ impl CampaignIdentity {
     }
 
     /// Rows batch `b` holds.
-    pub fn batch_rows(&self, b: u64) -> u64 {
+    pub(crate) fn batch_rows(&self, b: u64) -> u64 {
         let r = self.batch_range(b);
         r.end - r.start
     }
@@ -91,7 +91,7 @@ impl CampaignIdentity {
     }
 
     /// Whether batch `b` has a trajectories part (some case id of it is a multiple of `every`).
-    pub fn batch_has_trajectories(&self, b: u64) -> bool {
+    pub(crate) fn batch_has_trajectories(&self, b: u64) -> bool {
         let k = self.trajectories_every;
         let r = self.batch_range(b);
         k > 0 && !r.is_empty() && r.start.div_ceil(k).saturating_mul(k) < r.end
@@ -146,12 +146,14 @@ impl CampaignIdentity {
     }
 }
 
-pub fn identity_path(dir: &Path) -> PathBuf {
+pub(crate) fn identity_path(dir: &Path) -> PathBuf {
     dir.join("campaign.json")
 }
 
 /// Reads and checks `DIR/campaign.json`.
-pub fn read_identity(dir: &Path) -> std::io::Result<Result<CampaignIdentity, IdentityProblem>> {
+pub(crate) fn read_identity(
+    dir: &Path,
+) -> std::io::Result<Result<CampaignIdentity, IdentityProblem>> {
     let p = identity_path(dir);
     let bytes = match fsio::read_small(&p, MAX_IDENTITY_BYTES) {
         Ok(Some(b)) => b,
@@ -183,7 +185,7 @@ pub fn read_identity(dir: &Path) -> std::io::Result<Result<CampaignIdentity, Ide
     Ok(Ok(id))
 }
 
-pub fn write_identity(dir: &Path, id: &CampaignIdentity) -> super::error::Result<()> {
+pub(crate) fn write_identity(dir: &Path, id: &CampaignIdentity) -> super::error::Result<()> {
     fsio::write_file_atomically(&identity_path(dir), id.to_json().as_bytes())?;
     Ok(())
 }

@@ -25,15 +25,15 @@ const MAX_LINE: usize = 4096;
 /// best-trajectories.json lists one case per vehicle.
 const MAX_BEST_RECORD_BYTES: u64 = 4 << 20;
 
-pub fn cases_dir(dir: &Path) -> PathBuf {
+pub(crate) fn cases_dir(dir: &Path) -> PathBuf {
     dir.join("cases")
 }
 
-pub fn trajectories_dir(dir: &Path) -> PathBuf {
+pub(crate) fn trajectories_dir(dir: &Path) -> PathBuf {
     dir.join("trajectories")
 }
 
-pub fn manifests_dir(dir: &Path) -> PathBuf {
+pub(crate) fn manifests_dir(dir: &Path) -> PathBuf {
     dir.join("manifests")
 }
 
@@ -43,7 +43,7 @@ pub fn batch_file_name(b: u64) -> String {
 
 /// Parses a batch number back from a part file name (`batch-NNNNNNNN.parquet`, 8 or more
 /// digits).
-pub fn batch_of_file(name: &str) -> Option<u64> {
+pub(crate) fn batch_of_file(name: &str) -> Option<u64> {
     let digits = name.strip_prefix("batch-")?.strip_suffix(".parquet")?;
     if digits.len() < 8 || !digits.bytes().all(|c| c.is_ascii_digit()) {
         return None;
@@ -74,7 +74,7 @@ struct JournalHeader {
 
 const JOURNAL_TAG: &str = "reentry batch journal";
 
-pub fn journal_path(dir: &Path, shard: Shard) -> PathBuf {
+pub(crate) fn journal_path(dir: &Path, shard: Shard) -> PathBuf {
     manifests_dir(dir).join(format!(
         "shard-{:04}-of-{:04}.jsonl",
         shard.index, shard.count
@@ -82,7 +82,7 @@ pub fn journal_path(dir: &Path, shard: Shard) -> PathBuf {
 }
 
 /// Parses `shard-IIII-of-NNNN.jsonl`.
-pub fn journal_shard(name: &str) -> Option<(u64, u64)> {
+pub(crate) fn journal_shard(name: &str) -> Option<(u64, u64)> {
     let (i, n) = name
         .strip_prefix("shard-")?
         .strip_suffix(".jsonl")?
@@ -92,7 +92,7 @@ pub fn journal_shard(name: &str) -> Option<(u64, u64)> {
 }
 
 /// The open journal of one shard.
-pub struct Journal {
+pub(crate) struct Journal {
     file: File,
     path: PathBuf,
 }
@@ -276,7 +276,7 @@ impl Journals {
 /// Reads every journal of `dir` written for `id`'s spec. Journals of another spec, symlinks,
 /// FIFOs and unreadable files are listed as problems and not read; torn, overlong or foreign
 /// lines are skipped.
-pub fn read_journals(dir: &Path, id: &CampaignIdentity) -> Result<Journals> {
+pub(crate) fn read_journals(dir: &Path, id: &CampaignIdentity) -> Result<Journals> {
     let mut out = Journals::default();
     let md = manifests_dir(dir);
     let Ok(entries) = fs::read_dir(&md) else {
@@ -359,18 +359,18 @@ pub fn read_journals(dir: &Path, id: &CampaignIdentity) -> Result<Journals> {
 
 /// What `trajectories/best.parquet` holds: the best survivable case of each vehicle.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct BestRecord {
+pub(crate) struct BestRecord {
     pub spec_hash: String,
     /// In vehicle order; empty when no case was survivable (then there is no file).
     pub case_ids: Vec<u64>,
     pub file: Option<Digest>,
 }
 
-pub fn best_record_path(dir: &Path) -> PathBuf {
+pub(crate) fn best_record_path(dir: &Path) -> PathBuf {
     manifests_dir(dir).join("best-trajectories.json")
 }
 
-pub fn read_best_record(dir: &Path) -> std::result::Result<Option<BestRecord>, String> {
+pub(crate) fn read_best_record(dir: &Path) -> std::result::Result<Option<BestRecord>, String> {
     let p = best_record_path(dir);
     match fsio::read_small(&p, MAX_BEST_RECORD_BYTES) {
         Ok(None) => Ok(None),
@@ -381,7 +381,7 @@ pub fn read_best_record(dir: &Path) -> std::result::Result<Option<BestRecord>, S
     }
 }
 
-pub fn write_best_record(dir: &Path, rec: &BestRecord) -> Result<()> {
+pub(crate) fn write_best_record(dir: &Path, rec: &BestRecord) -> Result<()> {
     let md = manifests_dir(dir);
     fs::create_dir_all(&md).map_err(|e| StoreError::io("creating", &md, e))?;
     let text = serde_json::to_string_pretty(rec).expect("a best record serialises") + "\n";

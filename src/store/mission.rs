@@ -134,7 +134,7 @@ pub fn write_table(
 }
 
 /// Columns of the one-row summary, in order (see `docs/lunar-return.md` for units).
-pub const SUMMARY_COLUMNS: &[&str] = &[
+pub(crate) const SUMMARY_COLUMNS: &[&str] = &[
     "name",
     "status",
     "message",
@@ -192,7 +192,7 @@ fn metadata(spec: &MissionSpec, outcome: &MissionOutcome) -> Vec<(String, String
 }
 
 /// The summary row's columns.
-pub fn summary_columns(spec: &MissionSpec, o: &MissionOutcome) -> Vec<Column> {
+pub(crate) fn summary_columns(spec: &MissionSpec, o: &MissionOutcome) -> Vec<Column> {
     let burn = |k: BurnKind| o.flight.burns.iter().find(|b| b.kind == k);
     let esc = burn(BurnKind::Escape);
     let cor = burn(BurnKind::Correction);
@@ -281,7 +281,7 @@ pub fn summary_columns(spec: &MissionSpec, o: &MissionOutcome) -> Vec<Column> {
 }
 
 /// The cislunar time history's columns.
-pub fn cislunar_columns(samples: &[CisSample]) -> Vec<Column> {
+pub(crate) fn cislunar_columns(samples: &[CisSample]) -> Vec<Column> {
     let f = |n: &'static str, g: &dyn Fn(&CisSample) -> f64| {
         Column::F64(n, samples.iter().map(|s| Some(g(s))).collect())
     };
@@ -317,7 +317,7 @@ pub fn cislunar_columns(samples: &[CisSample]) -> Vec<Column> {
 }
 
 /// The sweep table's columns.
-pub fn sweep_columns(spec: &MissionSpec, o: &MissionOutcome) -> Vec<Column> {
+pub(crate) fn sweep_columns(spec: &MissionSpec, o: &MissionOutcome) -> Vec<Column> {
     let cases = o.sweep.as_ref().map_or(&[][..], |s| &s.cases[..]);
     let f = |n: &'static str, g: &dyn Fn(&crate::mission::sweep::SweepCase) -> Option<f64>| {
         Column::F64(n, cases.iter().map(g).collect())
@@ -483,7 +483,7 @@ impl MissionIdentity {
     }
 }
 
-pub fn mission_identity_path(dir: &Path) -> PathBuf {
+pub(crate) fn mission_identity_path(dir: &Path) -> PathBuf {
     dir.join("mission.json")
 }
 
@@ -496,7 +496,7 @@ fn relative(dir: &Path, p: &Path) -> String {
 
 /// What the mission spec means, independent of comments, layout, key order, its name and
 /// description: the hash of its TOML tree re-serialised in canonical (sorted) order.
-pub fn mission_spec_hash(spec: &MissionSpec) -> String {
+pub(crate) fn mission_spec_hash(spec: &MissionSpec) -> String {
     let canonical = match spec.text.parse::<toml::Table>() {
         Ok(mut t) => {
             t.remove("name");

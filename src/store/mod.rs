@@ -53,7 +53,7 @@ use crate::campaign::row::{DENSITY_PROFILE_NODES, DENSITY_PROFILE_STEP_KM};
 use crate::campaign::spec::CampaignSpec;
 
 /// The identity a spec gives its output directory.
-pub fn identity_for(spec: &CampaignSpec) -> CampaignIdentity {
+pub(crate) fn identity_for(spec: &CampaignSpec) -> CampaignIdentity {
     let exp = Expansion::new(spec);
     let t = spec.output.trajectories.as_ref();
     let mut id = CampaignIdentity::new(

@@ -132,33 +132,8 @@ pub fn cases_batch(
     cases_batch_with_schema(&schema, rows, &vehicles, density_profile)
 }
 
-/// The `cases` rows as the bytes of a Parquet file with [`cases_schema`] (no campaign
-/// metadata, not compressed: the bytes are read once, in memory, e.g. by Python).
-pub fn cases_parquet_bytes(
-    rows: &[CaseRow],
-    vehicle_names: &[String],
-    density_profile: bool,
-) -> Result<Vec<u8>> {
-    let vehicles = vehicle_dictionary_values(vehicle_names)?;
-    for row in rows {
-        check_vehicle_index(row.input.case_id, row.input.vehicle_index, vehicles.len())?;
-    }
-    let metadata = table_metadata(CASES_TABLE, &[])?;
-    let schema = Arc::new(cases_schema(density_profile).with_metadata(metadata.clone()));
-    let props = properties(&metadata)
-        .into_builder()
-        .set_compression(Compression::UNCOMPRESSED)
-        .build();
-    let mut writer = ArrowWriter::try_new(Vec::new(), schema.clone(), Some(props))?;
-    for chunk in rows.chunks(MAX_ROW_GROUP_ROWS) {
-        let batch = cases_batch_with_schema(&schema, chunk, &vehicles, density_profile)?;
-        writer.write(&batch)?;
-    }
-    Ok(writer.into_inner()?)
-}
-
 /// One row of `trajectories`: `(case_id, vehicle name, sample)`.
-pub type TrajectoryRow<'a> = (u64, &'a str, TrajectorySample);
+pub(crate) type TrajectoryRow<'a> = (u64, &'a str, TrajectorySample);
 
 /// Writes one finished `trajectories` part atomically (see the module docs), one row per
 /// element of `samples`, in the order given (normally case by case, time-ordered within a

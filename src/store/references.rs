@@ -41,12 +41,12 @@ use crate::guidance::TerminalPointReference;
 /// File name of the terminal-point references of a campaign, in its output directory.
 pub const REFERENCE_FILE: &str = "guidance-reference.parquet";
 /// Table name of [`REFERENCE_FILE`].
-pub const REFERENCE_TABLE: &str = "guidance_reference";
+pub(crate) const REFERENCE_TABLE: &str = "guidance_reference";
 /// The record is a few hundred bytes; anything much larger is not ours.
 const MAX_RECORD_BYTES: u64 = 1 << 16;
 
 /// The per-velocity columns of [`REFERENCE_FILE`], in SI units (the law flies them as read).
-pub const REFERENCE_ROW_COLUMNS: [&str; 9] = [
+pub(crate) const REFERENCE_ROW_COLUMNS: [&str; 9] = [
     "velocity_m_s",
     "time_s",
     "altitude_m",
@@ -66,11 +66,11 @@ pub struct ReferenceRecord {
     pub file: Digest,
 }
 
-pub fn reference_path(dir: &Path) -> PathBuf {
+pub(crate) fn reference_path(dir: &Path) -> PathBuf {
     dir.join(REFERENCE_FILE)
 }
 
-pub fn record_path(dir: &Path) -> PathBuf {
+pub(crate) fn record_path(dir: &Path) -> PathBuf {
     manifests_dir(dir).join("guidance-reference.json")
 }
 

@@ -134,7 +134,7 @@ pub const CASES_TABLE: &str = "cases";
 pub const TRAJECTORIES_TABLE: &str = "trajectories";
 
 /// Name of the optional density-profile column of `cases`.
-pub const DENSITY_PERTURBATION: &str = "density_perturbation";
+pub(crate) const DENSITY_PERTURBATION: &str = "density_perturbation";
 
 /// Key of `status` in the `cases.status` dictionary, whose values are [`Status::NAMES`].
 pub const fn status_key(status: Status) -> i32 {
@@ -163,14 +163,14 @@ pub type ResultF64 = fn(&CaseResult) -> f64;
 /// Reads one nullable Float64 result column of `cases` from a row's results.
 pub type ResultOptF64 = fn(&CaseResult) -> Option<f64>;
 /// Reads one nullable Float64 column of `cases` from a whole row.
-pub type RowOptF64 = fn(&CaseRow) -> Option<f64>;
+pub(crate) type RowOptF64 = fn(&CaseRow) -> Option<f64>;
 /// Reads one Float64 column of `trajectories` from a sample.
-pub type SampleF64 = fn(&TrajectorySample) -> f64;
+pub(crate) type SampleF64 = fn(&TrajectorySample) -> f64;
 
 /// `cases` input columns that are non-null Float64, in table order (after `design_index`),
 /// each with the field it is read from. The schema and the writer are both built from
 /// this table, so a name cannot drift from its value.
-pub const CASES_INPUT_F64: [(&str, InputF64); 21] = [
+pub(crate) const CASES_INPUT_F64: [(&str, InputF64); 21] = [
     ("alpha_deg", |i| i.alpha_deg),
     ("gamma_deg", |i| i.gamma_deg),
     ("bank_deg", |i| i.bank_deg),
@@ -197,11 +197,11 @@ pub const CASES_INPUT_F64: [(&str, InputF64); 21] = [
 ];
 
 /// `cases` Float64 result columns between `message` and `survivable`.
-pub const CASES_LOAD_F64: [(&str, ResultF64); 2] =
+pub(crate) const CASES_LOAD_F64: [(&str, ResultF64); 2] =
     [("g_max_entry", |r| r.g_max_entry), ("g_max", |r| r.g_max)];
 
 /// `cases` Float64 result columns between `survivable` and the event columns.
-pub const CASES_PEAK_F64: [(&str, ResultF64); 5] = [
+pub(crate) const CASES_PEAK_F64: [(&str, ResultF64); 5] = [
     ("peak_heat_rate_w_cm2", |r| r.peak_heat_rate_w_cm2),
     ("heat_load_j_cm2", |r| r.heat_load_j_cm2),
     ("tps_fraction_pct", |r| r.tps_fraction_pct),
@@ -210,7 +210,7 @@ pub const CASES_PEAK_F64: [(&str, ResultF64); 5] = [
 ];
 
 /// `cases` Float64 heating columns after `rhs_evals` (schema version 2).
-pub const CASES_HEATING_F64: [(&str, ResultF64); 4] = [
+pub(crate) const CASES_HEATING_F64: [(&str, ResultF64); 4] = [
     ("peak_convective_w_cm2", |r| r.peak_convective_w_cm2),
     ("peak_radiative_w_cm2", |r| r.peak_radiative_w_cm2),
     ("heat_load_convective_j_cm2", |r| {
@@ -220,7 +220,7 @@ pub const CASES_HEATING_F64: [(&str, ResultF64); 4] = [
 ];
 
 /// `cases` nullable Float64 event columns (null: the event did not happen).
-pub const CASES_EVENT_F64: [(&str, ResultOptF64); 9] = [
+pub(crate) const CASES_EVENT_F64: [(&str, ResultOptF64); 9] = [
     ("drogue_time_s", |r| r.drogue_time_s),
     ("drogue_altitude_m", |r| r.drogue_altitude_m),
     ("main_time_s", |r| r.main_time_s),
@@ -233,7 +233,7 @@ pub const CASES_EVENT_F64: [(&str, ResultOptF64); 9] = [
 ];
 
 /// `cases` nullable Float64 target columns after `guidance_law` (schema version 3).
-pub const CASES_TARGET_F64: [(&str, RowOptF64); 4] = [
+pub(crate) const CASES_TARGET_F64: [(&str, RowOptF64); 4] = [
     ("target_downrange_km", |r| r.input.target_downrange_km),
     ("target_crossrange_km", |r| r.input.target_crossrange_km),
     ("target_latitude_deg", |r| {
@@ -245,7 +245,7 @@ pub const CASES_TARGET_F64: [(&str, RowOptF64); 4] = [
 ];
 
 /// `cases` nullable Float64 miss columns after the target's.
-pub const CASES_MISS_F64: [(&str, RowOptF64); 3] = [
+pub(crate) const CASES_MISS_F64: [(&str, RowOptF64); 3] = [
     ("miss_km", |r| r.guidance.and_then(|g| g.miss_km)),
     ("miss_downrange_km", |r| {
         r.guidance.and_then(|g| g.miss_downrange_km)
@@ -256,7 +256,7 @@ pub const CASES_MISS_F64: [(&str, RowOptF64); 3] = [
 ];
 
 /// `cases` nullable Float64 columns of the path limiter, after `guidance_predictions`.
-pub const CASES_LIMITED_F64: [(&str, RowOptF64); 3] = [
+pub(crate) const CASES_LIMITED_F64: [(&str, RowOptF64); 3] = [
     ("limited_load_s", |r| r.guidance.map(|g| g.limited_load_s)),
     ("limited_heat_rate_s", |r| {
         r.guidance.map(|g| g.limited_heat_rate_s)
@@ -267,7 +267,7 @@ pub const CASES_LIMITED_F64: [(&str, RowOptF64); 3] = [
 ];
 
 /// `trajectories` Float64 columns after `phase`, in table order.
-pub const TRAJECTORY_F64: [(&str, SampleF64); 13] = [
+pub(crate) const TRAJECTORY_F64: [(&str, SampleF64); 13] = [
     ("altitude_m", |s| s.altitude_m),
     ("velocity_m_s", |s| s.velocity_m_s),
     ("gamma_deg", |s| s.gamma_deg),
@@ -305,7 +305,7 @@ pub fn dictionary_utf8() -> DataType {
 }
 
 /// `FixedSizeList<Float32 (non-null), 76>`: the type of `density_perturbation`.
-pub fn density_perturbation_type() -> DataType {
+pub(crate) fn density_perturbation_type() -> DataType {
     DataType::FixedSizeList(
         Arc::new(Field::new_list_field(DataType::Float32, false)),
         DENSITY_PROFILE_NODES as i32,

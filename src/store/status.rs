@@ -62,7 +62,7 @@ pub struct StatusCounts {
 }
 
 impl StatusCounts {
-    pub fn from_array(a: [u64; 4]) -> Self {
+    pub(crate) fn from_array(a: [u64; 4]) -> Self {
         Self {
             landed: a[0],
             skip_out: a[1],
@@ -146,7 +146,7 @@ impl ProblemKind {
     }
 
     /// Whether the directory cannot be complete while the problem stands.
-    pub fn blocks_completion(self) -> bool {
+    pub(crate) fn blocks_completion(self) -> bool {
         !matches!(self, ProblemKind::ForeignJournal | ProblemKind::TempFile)
     }
 
@@ -280,7 +280,7 @@ impl CampaignStatus {
 
     /// The time-history parts (`trajectories/batch-N.parquet`) of the verified batches that
     /// keep any, in batch order: verified with their batch.
-    pub fn verified_trajectory_parts(&self) -> Vec<PathBuf> {
+    pub(crate) fn verified_trajectory_parts(&self) -> Vec<PathBuf> {
         let dir = trajectories_dir(&self.dir);
         self.verified
             .iter()
@@ -318,7 +318,10 @@ impl CampaignStatus {
 
 /// The identity of `dir`: campaign.json, or, when that is damaged, the one the spec stored in
 /// the parts implies (with the damage in `problems`).
-pub fn campaign_identity(dir: &Path, problems: &mut Vec<Problem>) -> Result<CampaignIdentity> {
+pub(crate) fn campaign_identity(
+    dir: &Path,
+    problems: &mut Vec<Problem>,
+) -> Result<CampaignIdentity> {
     match fsio::Kind::at(dir)? {
         fsio::Kind::Missing => return Err(StoreError::NoDirectory(dir.to_path_buf())),
         fsio::Kind::Dir => {}

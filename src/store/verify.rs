@@ -90,7 +90,7 @@ impl Tally {
         }
     }
 
-    pub fn merge(&mut self, o: &Tally) {
+    pub(crate) fn merge(&mut self, o: &Tally) {
         self.rows += o.rows;
         for (a, b) in self.status_counts.iter_mut().zip(o.status_counts) {
             *a += b;
@@ -144,7 +144,7 @@ pub enum Damage {
 
 impl Damage {
     /// Whether the damage lies in the cases part itself (rather than in its trajectories).
-    pub fn in_cases_part(&self) -> bool {
+    pub(crate) fn in_cases_part(&self) -> bool {
         !matches!(self, Damage::Missing | Damage::Trajectories(_))
     }
 }
@@ -170,7 +170,7 @@ impl std::fmt::Display for Damage {
 }
 
 /// Verifies batch `b` of the campaign `id` in `dir` against the journal records of that batch.
-pub fn verify_batch(
+pub(crate) fn verify_batch(
     dir: &Path,
     id: &CampaignIdentity,
     b: u64,

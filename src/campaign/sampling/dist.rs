@@ -449,7 +449,7 @@ fn limit(x: f64, lo: f64, hi: f64) -> f64 {
 /// The point a fraction `t` ∈ [0, 1] of the way from `lo` to `hi` (lo < hi), inside [lo, hi]
 /// and finite for any finite bounds: `lo + t (hi − lo)`, or `(1 − t) lo + t hi` where hi − lo
 /// would overflow (bounds of opposite signs, so neither term can).
-pub fn lerp(lo: f64, hi: f64, t: f64) -> f64 {
+pub(crate) fn lerp(lo: f64, hi: f64, t: f64) -> f64 {
     let width = hi - lo;
     let x = if width.is_finite() {
         lo + t * width

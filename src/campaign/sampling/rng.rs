@@ -73,7 +73,7 @@ pub const fn hash(seed: u64, key: u64, purpose: u64, dim: u64) -> u64 {
 
 /// The top 53 bits of `bits` as a double in [0, 1): multiples of 2^-53, never 1.0.
 #[inline]
-pub fn bits_to_unit(bits: u64) -> f64 {
+pub(crate) fn bits_to_unit(bits: u64) -> f64 {
     (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 

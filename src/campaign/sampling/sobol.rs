@@ -28,7 +28,7 @@ use super::rng;
 pub const MAX_DIM: usize = 32;
 
 /// Number of points available per dimension (32-bit resolution).
-pub const MAX_POINTS: u64 = 1 << 32;
+pub(crate) const MAX_POINTS: u64 = 1 << 32;
 
 /// Joe & Kuo, new-joe-kuo-6.21201, dimensions 2..=32: (s, a, m_1..m_s), where s is the
 /// degree of the primitive polynomial, a encodes its inner coefficients and m_i are
@@ -116,7 +116,7 @@ const INV_2_53: f64 = 1.0 / (1u64 << 53) as f64;
 /// # Panics
 /// If `dim >= MAX_DIM` or `index >= MAX_POINTS`.
 #[inline]
-pub fn sobol_bits(index: u64, dim: usize) -> u32 {
+pub(crate) fn sobol_bits(index: u64, dim: usize) -> u32 {
     assert!(dim < MAX_DIM, "Sobol' dimension {dim} >= {MAX_DIM}");
     assert!(index < MAX_POINTS, "Sobol' index {index} >= 2^32");
     let v = &DIRECTIONS[dim];
@@ -143,7 +143,7 @@ pub fn sobol_point(index: u64, dim: usize) -> f64 {
 /// (from the most significant) is input digit j flipped by a keyed function of
 /// digits 1..j−1. A bijection of u32 for every key.
 #[inline]
-pub fn owen_scramble(x: u32, key: u64) -> u32 {
+pub(crate) fn owen_scramble(x: u32, key: u64) -> u32 {
     let add = key as u32;
     let mul = ((key >> 32) as u32) | 1;
     // Reversed, "depends only on the digits before" becomes "depends only on lower

@@ -151,7 +151,7 @@ impl<'t> Document<'t> {
 
     /// The document as the serde structs `T` (shape and types). Unknown keys, wrong types and
     /// the checks of `T`'s own `Deserialize` are reported with the field they concern.
-    pub fn deserialize<T: DeserializeOwned>(&self) -> Result<T, SpecError> {
+    pub(crate) fn deserialize<T: DeserializeOwned>(&self) -> Result<T, SpecError> {
         T::deserialize(ValueDeserializer::from(self.root.clone())).map_err(|e| self.serde_error(&e))
     }
 
@@ -199,7 +199,7 @@ impl<'t> Document<'t> {
 
     /// An error about `field` as a key (a key that does not apply, or is given twice), at the
     /// key.
-    pub fn at_key(&self, field: &str, message: impl Into<String>) -> SpecError {
+    pub(crate) fn at_key(&self, field: &str, message: impl Into<String>) -> SpecError {
         self.err(self.key_span(field), field, message)
     }
 
@@ -210,7 +210,7 @@ impl<'t> Document<'t> {
     }
 
     /// The line of `field`'s key (1 if it is not written).
-    pub fn line_of(&self, field: &str) -> usize {
+    pub(crate) fn line_of(&self, field: &str) -> usize {
         let span = self.lookup(field).map_or(0..0, |(key, _)| key);
         line_column(self.text, span.start).0
     }
@@ -249,7 +249,7 @@ impl<'t> Document<'t> {
     /// Refuses every key of the table `table` that is not in `allowed`: the check for the
     /// tables whose keys depend on a value in them (a distribution's keys on its kind). `hint`
     /// advises on a refused key before the vocabulary does.
-    pub fn check_keys(
+    pub(crate) fn check_keys(
         &self,
         table: &str,
         allowed: &[&str],
@@ -404,7 +404,7 @@ impl<'t> Document<'t> {
 
     /// The span of `field`'s key (of an array element: the element), or, if it is not written,
     /// of the nearest written table around it.
-    pub fn key_span(&self, field: &str) -> Range<usize> {
+    pub(crate) fn key_span(&self, field: &str) -> Range<usize> {
         match self.lookup(field) {
             Some((key, _)) => key,
             None => self.value_span(field),
@@ -413,7 +413,7 @@ impl<'t> Document<'t> {
 
     /// The span of `field`'s value, or of the nearest written table around it (the whole
     /// document at worst).
-    pub fn value_span(&self, field: &str) -> Range<usize> {
+    pub(crate) fn value_span(&self, field: &str) -> Range<usize> {
         let mut f = field;
         loop {
             if f.is_empty() {

@@ -78,10 +78,10 @@ pub use crate::campaign::sampling::dist::Z_MAX;
 // Upper bounds of a vehicle's numbers: far beyond any entry vehicle, tight enough that forces,
 // heat rates and ballistic coefficients stay finite whatever the rest of the case.
 /// Longest length (nose or base radius), m: the largest entry vehicles are ~10 m across.
-pub const MAX_LENGTH_M: f64 = 100.0;
+pub(crate) const MAX_LENGTH_M: f64 = 100.0;
 /// Largest area (reference or canopy), m²: Orion's three mains total 1,401 m².
-pub const MAX_AREA_M2: f64 = 1e5;
+pub(crate) const MAX_AREA_M2: f64 = 1e5;
 /// Largest |aerodynamic coefficient|: Newtonian flow gives C_D ≤ 2 (a flat plate, C_p,max 2).
-pub const MAX_COEFFICIENT: f64 = 10.0;
+pub(crate) const MAX_COEFFICIENT: f64 = 10.0;
 /// Highest parachute deploy Mach number.
-pub const MAX_DEPLOY_MACH: f64 = 10.0;
+pub(crate) const MAX_DEPLOY_MACH: f64 = 10.0;

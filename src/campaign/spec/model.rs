@@ -107,7 +107,7 @@ impl FactorName {
         }
     }
 
-    pub fn from_key(key: &str) -> Option<Self> {
+    pub(crate) fn from_key(key: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|f| f.key() == key)
     }
 }
@@ -322,7 +322,7 @@ pub struct GuidanceSpec {
 }
 
 impl GuidanceSpec {
-    pub fn is_default(&self) -> bool {
+    pub(crate) fn is_default(&self) -> bool {
         *self == GuidanceSpec::default()
     }
 

@@ -20,7 +20,7 @@ use super::vehicle::VehicleDef;
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCampaign {
+pub(crate) struct RawCampaign {
     pub name: Option<String>,
     pub description: Option<String>,
     pub seed: Option<i128>,
@@ -49,7 +49,7 @@ pub struct RawCampaign {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawEntry {
+pub(crate) struct RawEntry {
     pub altitude_km: Option<f64>,
     pub velocity_m_s: Option<f64>,
     pub heading_deg: Option<f64>,
@@ -60,7 +60,7 @@ pub struct RawEntry {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawDesign {
+pub(crate) struct RawDesign {
     pub kind: Option<String>,
     pub samples: Option<i128>,
 }
@@ -68,7 +68,7 @@ pub struct RawDesign {
 /// `[factors]`, in [`FactorName::ALL`](super::FactorName::ALL) order.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawFactors {
+pub(crate) struct RawFactors {
     pub alpha_deg: Option<RawFactor>,
     pub gamma_deg: Option<RawFactor>,
     pub bank_deg: Option<RawFactor>,
@@ -83,12 +83,12 @@ pub struct RawFactors {
 }
 
 /// The words for a factor's forms, in messages.
-pub const FACTOR_FORMS: &str = "a number (fixed), a list of numbers, a grid range { start, \
+pub(crate) const FACTOR_FORMS: &str = "a number (fixed), a list of numbers, a grid range { start, \
                                 stop, count } or a distribution { distribution = \"...\", ... }";
 
 /// One factor: a fixed value, a list of values, or a table (a grid range or a distribution).
 #[derive(Debug)]
-pub enum RawFactor {
+pub(crate) enum RawFactor {
     Fixed(f64),
     List(Vec<f64>),
     Table(RawDistribution),
@@ -136,7 +136,7 @@ impl<'de> Deserialize<'de> for RawFactor {
 /// A distribution table, or (in `[factors]`) a grid range: every key either may have; the
 /// validation pass refuses those that do not belong to the table's kind.
 #[derive(Debug, Default, Deserialize)]
-pub struct RawDistribution {
+pub(crate) struct RawDistribution {
     pub distribution: Option<String>,
     pub mean: Option<f64>,
     pub sd: Option<f64>,
@@ -149,7 +149,7 @@ pub struct RawDistribution {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawDispersions {
+pub(crate) struct RawDispersions {
     #[serde(default, deserialize_with = "table")]
     pub density_scale_pct: Option<RawDistribution>,
     pub density_profile: Option<RawProfile>,
@@ -170,12 +170,13 @@ pub struct RawDispersions {
 }
 
 /// The words for `density_profile`'s forms, in messages.
-pub const PROFILE_FORMS: &str = "true (the default profile), false, or a table { sigma_pct = \
+pub(crate) const PROFILE_FORMS: &str =
+    "true (the default profile), false, or a table { sigma_pct = \
                                  [[km, %], ...], correlation_km = ... }";
 
 /// `density_profile`: `true`, `false` or a table.
 #[derive(Debug)]
-pub enum RawProfile {
+pub(crate) enum RawProfile {
     Flag(bool),
     Table(RawProfileTable),
 }
@@ -202,14 +203,14 @@ impl<'de> Deserialize<'de> for RawProfile {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawProfileTable {
+pub(crate) struct RawProfileTable {
     pub sigma_pct: Option<Vec<Vec<f64>>>,
     pub correlation_km: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawIntegrator {
+pub(crate) struct RawIntegrator {
     pub method: Option<String>,
     pub rtol: Option<f64>,
     pub dt_s: Option<f64>,
@@ -217,7 +218,7 @@ pub struct RawIntegrator {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawLimits {
+pub(crate) struct RawLimits {
     pub g_limit: Option<f64>,
     pub max_time_s: Option<f64>,
     pub skip_out_altitude_km: Option<f64>,
@@ -225,7 +226,7 @@ pub struct RawLimits {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawPhysics {
+pub(crate) struct RawPhysics {
     pub rotating_earth: Option<bool>,
     pub heating_k: Option<f64>,
     pub descent: Option<String>,
@@ -235,7 +236,7 @@ pub struct RawPhysics {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawHeating {
+pub(crate) struct RawHeating {
     pub convective: Option<String>,
     pub radiative: Option<String>,
 }
@@ -275,7 +276,7 @@ pub struct RawTarget {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawOutput {
+pub(crate) struct RawOutput {
     pub batch_size: Option<i128>,
     #[serde(default, deserialize_with = "table")]
     pub trajectories: Option<RawTrajectories>,
@@ -283,7 +284,7 @@ pub struct RawOutput {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawTrajectories {
+pub(crate) struct RawTrajectories {
     pub every: Option<i128>,
     pub best: Option<bool>,
     pub interval_s: Option<f64>,

@@ -156,7 +156,7 @@ pub(crate) fn best_split(mut v: Vec<(f64, bool)>) -> Option<f64> {
 }
 
 /// The corridor figure.
-pub struct CorridorFigure<'a> {
+pub(crate) struct CorridorFigure<'a> {
     data: &'a CampaignData,
 }
 

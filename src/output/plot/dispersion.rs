@@ -10,7 +10,7 @@ use plotters::prelude::*;
 
 /// A histogrammed quantity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Quantity {
+pub(crate) enum Quantity {
     HeatLoad,
     GMaxEntry,
     Tps,
@@ -61,7 +61,7 @@ impl Quantity {
 }
 
 /// Histograms of one quantity, one panel per vehicle, over the landed cases.
-pub struct HistogramFigure<'a> {
+pub(crate) struct HistogramFigure<'a> {
     data: &'a CampaignData,
     q: Quantity,
 }
@@ -441,7 +441,7 @@ fn km(x: f64) -> String {
 }
 
 /// Splashdown points and their 1σ, 2σ, 3σ ellipses, every group on one map.
-pub struct SplashFigure<'a> {
+pub(crate) struct SplashFigure<'a> {
     data: &'a CampaignData,
     splash: Splash,
 }

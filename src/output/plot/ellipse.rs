@@ -103,7 +103,7 @@ impl DispersionEllipse {
     }
 
     /// Squared Mahalanobis distance of a point from the mean (None if Σ is singular).
-    pub fn mahalanobis2(&self, lat: f64, lon: f64) -> Option<f64> {
+    pub(crate) fn mahalanobis2(&self, lat: f64, lon: f64) -> Option<f64> {
         let (x, y) = self.to_local(lat, lon);
         let det = self.cov_ee * self.cov_nn - self.cov_en * self.cov_en;
         if det <= 0.0 || !det.is_finite() {
@@ -113,7 +113,7 @@ impl DispersionEllipse {
     }
 
     /// Fractions of `points` within Mahalanobis distance 1, 2 and 3.
-    pub fn fractions_inside(&self, points: &[(f64, f64)]) -> Option<[f64; 3]> {
+    pub(crate) fn fractions_inside(&self, points: &[(f64, f64)]) -> Option<[f64; 3]> {
         let mut inside = [0usize; 3];
         for &(lat, lon) in points {
             let d2 = self.mahalanobis2(lat, lon)?;
@@ -129,7 +129,7 @@ impl DispersionEllipse {
     }
 
     /// The k-σ ellipse as `n` (latitude, longitude) points (closed).
-    pub fn outline(&self, k: f64, n: usize) -> Vec<(f64, f64)> {
+    pub(crate) fn outline(&self, k: f64, n: usize) -> Vec<(f64, f64)> {
         let (s1, s2, th) = self.axes();
         (0..=n)
             .map(|i| {

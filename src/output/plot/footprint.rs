@@ -99,7 +99,7 @@ fn miss_distances(points: &[(f32, f32)]) -> Vec<f64> {
     miss
 }
 
-pub struct FootprintFigure<'a> {
+pub(crate) struct FootprintFigure<'a> {
     data: &'a CampaignData,
 }
 
@@ -298,7 +298,7 @@ impl Figure for FootprintFigure<'_> {
 }
 
 /// Histograms of the miss distance, one panel per vehicle and target.
-pub struct MissHistogram<'a> {
+pub(crate) struct MissHistogram<'a> {
     data: &'a CampaignData,
 }
 

@@ -18,7 +18,7 @@ use crate::physics::geo::along_cross;
 use crate::store::columns::Table;
 
 /// Guided time histories read for the figures at most (the lowest case ids stored).
-pub const MAX_TRACKS: usize = 12;
+pub(crate) const MAX_TRACKS: usize = 12;
 
 /// A climb of more than this after the first pull-out, km, with the load below
 /// [`SKIP_LOAD_G`] at its top, is a skip (the kernel's `skip_apogee_km` in the samples).
@@ -65,7 +65,7 @@ impl Track {
     /// Each sample in the approach frame of the case's target: (along, across) km, along
     /// the great circle from the first sample (the entry interface) toward the target, and
     /// across it (positive right). None without a target.
-    pub fn along_cross_km(&self) -> Option<Vec<(f64, f64)>> {
+    pub(crate) fn along_cross_km(&self) -> Option<Vec<(f64, f64)>> {
         let (tla, tlo) = self.target?;
         let a = (
             self.latitude_deg.first()?.to_radians(),
@@ -86,7 +86,7 @@ impl Track {
     }
 
     /// The target in the approach frame: (along, 0) km.
-    pub fn target_along_km(&self) -> Option<f64> {
+    pub(crate) fn target_along_km(&self) -> Option<f64> {
         let (tla, tlo) = self.target?;
         let a = (
             self.latitude_deg.first()?.to_radians(),
@@ -99,7 +99,7 @@ impl Track {
 
 /// The time histories in `parts` (verified trajectory parts, in batch order), split by case,
 /// for at most [`MAX_TRACKS`] cases.
-pub fn read_tracks(parts: &[PathBuf]) -> Result<Vec<Track>> {
+pub(crate) fn read_tracks(parts: &[PathBuf]) -> Result<Vec<Track>> {
     let mut tracks: Vec<Track> = Vec::new();
     for part in parts {
         let t = Table::read(part)?;
@@ -167,7 +167,7 @@ fn two_panels<DB: DrawingBackend>(
 
 /// The bank commanded against the bank flown, and the altitude, of one guided case (a skip
 /// when one is stored, else the first).
-pub struct BankFigure<'a> {
+pub(crate) struct BankFigure<'a> {
     track: &'a Track,
     campaign: String,
 }
@@ -275,7 +275,7 @@ impl Figure for BankFigure<'_> {
 
 /// The ground tracks and altitude profiles of the stored guided skip entries, with their
 /// targets.
-pub struct GroundTrackFigure<'a> {
+pub(crate) struct GroundTrackFigure<'a> {
     tracks: Vec<&'a Track>,
     campaign: String,
 }

@@ -29,7 +29,7 @@ const PANELS: [(&str, &str); 4] = [
     ("TPS mass fraction", "TPS fraction (%)"),
 ];
 
-pub struct LawsFigure<'a> {
+pub(crate) struct LawsFigure<'a> {
     data: &'a CampaignData,
 }
 

@@ -79,7 +79,7 @@ fn best_line(v: &VehicleData, compact: bool) -> String {
 /// Where a panel drew its plotting area and its callout, in pixels of the panel's area
 /// (x0, y0, x1, y1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PanelRects {
+pub(crate) struct PanelRects {
     pub plot: (i32, i32, i32, i32),
     pub callout: (i32, i32, i32, i32),
 }
@@ -272,7 +272,7 @@ fn counts_line(v: &VehicleData, g_limit: f64) -> String {
 }
 
 /// Figs. 8–10 for one vehicle.
-pub struct VehicleMap<'a> {
+pub(crate) struct VehicleMap<'a> {
     data: &'a CampaignData,
     index: usize,
 }
@@ -354,7 +354,7 @@ impl Figure for VehicleMap<'_> {
 }
 
 /// All vehicles side by side, one colour scale.
-pub struct CombinedMap<'a> {
+pub(crate) struct CombinedMap<'a> {
     data: &'a CampaignData,
 }
 

@@ -351,13 +351,13 @@ impl CampaignData {
 
     /// Whether the campaign is the paper's α–γ study (or a variation): its maps are then
     /// the paper's Figs. 8–10 and show the paper's flown entry.
-    pub fn is_paper_map(&self) -> bool {
+    pub(crate) fn is_paper_map(&self) -> bool {
         matches!(self.study, crate::output::study::PaperStudy::Map { .. })
     }
 
     /// The (α, γ) axis ranges shared by every map of the campaign: the cases' extent, padded
     /// by half a grid step (or 2 %).
-    pub fn axis_ranges(&self) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    pub(crate) fn axis_ranges(&self) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
         let mut a = (f64::INFINITY, f64::NEG_INFINITY);
         let mut g = (f64::INFINITY, f64::NEG_INFINITY);
         for p in self.vehicles.iter().flat_map(|v| &v.points) {
@@ -387,7 +387,7 @@ impl CampaignData {
 
     /// False when every case has the same design α and γ: the maps and the corridor would
     /// be a single point, so they are not drawn.
-    pub fn varies_alpha_or_gamma(&self) -> bool {
+    pub(crate) fn varies_alpha_or_gamma(&self) -> bool {
         let mut points = self.vehicles.iter().flat_map(|v| &v.points);
         let Some(first) = points.next() else {
             return false;

@@ -10,37 +10,37 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::PlotResult;
 
 /// The embedded font's family (registered by `ensure_fonts`).
-pub const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 
-pub const TITLE_PX: u32 = 30;
-pub const SUBTITLE_PX: u32 = 19;
-pub const AXIS_DESC_PX: u32 = 23;
-pub const TICK_PX: u32 = 19;
-pub const LEGEND_PX: u32 = 18;
-pub const NOTE_PX: u32 = 17;
+pub(crate) const TITLE_PX: u32 = 30;
+pub(crate) const SUBTITLE_PX: u32 = 19;
+pub(crate) const AXIS_DESC_PX: u32 = 23;
+pub(crate) const TICK_PX: u32 = 19;
+pub(crate) const LEGEND_PX: u32 = 18;
+pub(crate) const NOTE_PX: u32 = 17;
 
 pub fn font(px: u32) -> TextStyle<'static> {
     (FAMILY, px).into_font().color(&BLACK)
 }
 
-pub fn bold(px: u32) -> TextStyle<'static> {
+pub(crate) fn bold(px: u32) -> TextStyle<'static> {
     (FAMILY, px, FontStyle::Bold).into_font().color(&BLACK)
 }
 
-pub const GREY: RGBColor = RGBColor(140, 140, 140);
-pub const LIGHT_GREY: RGBColor = RGBColor(225, 225, 225);
+pub(crate) const GREY: RGBColor = RGBColor(140, 140, 140);
+pub(crate) const LIGHT_GREY: RGBColor = RGBColor(225, 225, 225);
 /// Marks the best survivable case.
-pub const BEST: RGBColor = RGBColor(220, 20, 60);
+pub(crate) const BEST: RGBColor = RGBColor(220, 20, 60);
 /// Marks the paper's flown entry.
-pub const PAPER: RGBColor = RGBColor(255, 0, 255);
+pub(crate) const PAPER: RGBColor = RGBColor(255, 0, 255);
 /// Time-limit and failed cases.
-pub const OTHER: RGBColor = RGBColor(230, 0, 0);
+pub(crate) const OTHER: RGBColor = RGBColor(230, 0, 0);
 
 /// Eight colours told apart on white, from each other and from the black and greys the
 /// figures use for targets, means and rings: Okabe–Ito's seven (yellow darkened to olive,
 /// which white would swallow) and Tol's indigo. The colour-vision-deficiency-safe part is the
 /// first seven.
-pub const PALETTE: [RGBColor; 8] = [
+pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -62,7 +62,7 @@ pub enum Shape {
 
 /// A line's dash pattern: (dash, gap) pixels, None for solid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Dash(pub Option<(u32, u32)>);
+pub(crate) struct Dash(pub Option<(u32, u32)>);
 
 const SHAPES: [Shape; 4] = [
     Shape::Circle,
@@ -79,13 +79,13 @@ const DASHES: [Dash; 4] = [
 
 /// Groups a figure can tell apart: every colour with every shape (points) and every dash
 /// (lines). A figure with more groups draws the rest in [`GREY`] as one "more" entry.
-pub const DISTINCT_GROUPS: usize = PALETTE.len() * SHAPES.len();
+pub(crate) const DISTINCT_GROUPS: usize = PALETTE.len() * SHAPES.len();
 
 /// How group `i` of a figure is drawn: a colour, a point shape and a line dash, the colour
 /// cycling fastest, so the first eight groups differ by colour alone and no two of the first
 /// [`DISTINCT_GROUPS`] look the same.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct GroupStyle {
+pub(crate) struct GroupStyle {
     pub colour: RGBColor,
     pub shape: Shape,
     pub dash: Dash,
@@ -108,7 +108,7 @@ pub fn group_style(i: usize) -> GroupStyle {
 
 impl Shape {
     /// The outline of a marker of radius `r` pixels about (0, 0) (none for a circle).
-    pub fn vertices(self, r: i32) -> Vec<(i32, i32)> {
+    pub(crate) fn vertices(self, r: i32) -> Vec<(i32, i32)> {
         match self {
             Shape::Circle => Vec::new(),
             Shape::Triangle => vec![(0, -r - 1), (r + 1, r), (-r - 1, r)],
@@ -119,7 +119,7 @@ impl Shape {
 }
 
 /// Draws `points` (chart coordinates) as filled markers of `shape`, radius `r` pixels.
-pub fn draw_points<DB: DrawingBackend>(
+pub(crate) fn draw_points<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     points: impl IntoIterator<Item = (f64, f64)>,
     shape: Shape,
@@ -144,7 +144,7 @@ pub fn draw_points<DB: DrawingBackend>(
 }
 
 /// Draws a line through `points` (chart coordinates) with `dash`.
-pub fn draw_line<DB: DrawingBackend>(
+pub(crate) fn draw_line<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     points: Vec<(f64, f64)>,
     dash: Dash,
@@ -160,7 +160,7 @@ pub fn draw_line<DB: DrawingBackend>(
 }
 
 /// How a built-in vehicle is called in titles.
-pub fn display_name(vehicle: &str) -> String {
+pub(crate) fn display_name(vehicle: &str) -> String {
     match vehicle {
         "sphere-cone-45" => "45° sphere-cone".into(),
         "sphere-cone-60" => "60° sphere-cone".into(),
@@ -170,7 +170,7 @@ pub fn display_name(vehicle: &str) -> String {
 }
 
 /// The paper's figure of a built-in vehicle's α–γ map.
-pub fn paper_figure(vehicle: &str) -> Option<u32> {
+pub(crate) fn paper_figure(vehicle: &str) -> Option<u32> {
     match vehicle {
         "sphere-cone-45" => Some(8),
         "sphere-cone-60" => Some(9),
@@ -192,7 +192,7 @@ pub fn signed(v: f64, decimals: usize) -> String {
 /// A continuous colour scale for TPS mass fraction: viridis, without its darkest end (which
 /// would be hard to tell from the black of the cases over the g limit).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ColourScale {
+pub(crate) struct ColourScale {
     pub lo: f64,
     pub hi: f64,
 }
@@ -221,7 +221,7 @@ impl ColourScale {
 }
 
 /// 1, 2 or 5 times a power of ten, at least `x`.
-pub fn nice_step(x: f64) -> f64 {
+pub(crate) fn nice_step(x: f64) -> f64 {
     if x <= 0.0 || !x.is_finite() {
         return 1.0;
     }
@@ -236,7 +236,7 @@ pub fn nice_step(x: f64) -> f64 {
 
 /// The font at `px` pixels, or smaller (down to 11) if `text` would not fit in `width` pixels:
 /// a line too long for its figure is set smaller rather than cut at the edges.
-pub fn fitting(text: &str, px: u32, width: i32) -> TextStyle<'static> {
+pub(crate) fn fitting(text: &str, px: u32, width: i32) -> TextStyle<'static> {
     let mut px = px;
     while px > 11 && measure(text, &font(px)) > width {
         px -= 1;
@@ -245,7 +245,7 @@ pub fn fitting(text: &str, px: u32, width: i32) -> TextStyle<'static> {
 }
 
 /// The height [`draw_title`] uses with 0, 1, 2, 3 subtitle lines.
-pub const TITLE_HEAD_PX: [i32; 4] = [
+pub(crate) const TITLE_HEAD_PX: [i32; 4] = [
     12 + TITLE_PX as i32 + 14,
     12 + TITLE_PX as i32 + 14 + (SUBTITLE_PX as i32 + 7),
     12 + TITLE_PX as i32 + 14 + 2 * (SUBTITLE_PX as i32 + 7),
@@ -253,7 +253,7 @@ pub const TITLE_HEAD_PX: [i32; 4] = [
 ];
 
 /// Title (bold) and subtitle lines centred at the top of `area`; returns the height used.
-pub fn draw_title<DB: DrawingBackend>(
+pub(crate) fn draw_title<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     subtitles: &[String],
@@ -287,7 +287,7 @@ pub fn draw_title<DB: DrawingBackend>(
 
 /// A text box with a white background and a thin border, its top-left corner at `at`
 /// (pixels of `area`), one line per element of `lines`.
-pub fn draw_text_box<DB: DrawingBackend>(
+pub(crate) fn draw_text_box<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     at: (i32, i32),
     lines: &[String],
@@ -318,7 +318,7 @@ pub fn draw_text_box<DB: DrawingBackend>(
 }
 
 /// Size in pixels of [`draw_text_box`]'s box.
-pub fn text_box_size<DB: DrawingBackend>(
+pub(crate) fn text_box_size<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     lines: &[String],
     style: &TextStyle<'_>,
@@ -334,7 +334,7 @@ pub fn text_box_size<DB: DrawingBackend>(
 
 /// A legend marker.
 #[derive(Clone, Copy, Debug)]
-pub enum Marker {
+pub(crate) enum Marker {
     Filled(RGBColor),
     Hollow(RGBColor),
     Ring(RGBColor),
@@ -351,7 +351,7 @@ pub enum Marker {
 }
 
 /// Draws a legend marker centred at `c` (pixels).
-pub fn draw_marker<DB: DrawingBackend>(
+pub(crate) fn draw_marker<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     c: (i32, i32),
     m: Marker,
@@ -439,7 +439,7 @@ pub fn draw_marker<DB: DrawingBackend>(
 }
 
 /// An "×" of half-size `r` pixels.
-pub fn draw_cross<DB: DrawingBackend>(
+pub(crate) fn draw_cross<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     c: (i32, i32),
     r: i32,
@@ -468,12 +468,12 @@ pub fn measure(text: &str, style: &TextStyle<'_>) -> i32 {
 const LEGEND_MARKER_W: i32 = 44;
 const LEGEND_GAP: i32 = 30;
 /// Height of one legend row, and the strip's padding above and below its rows.
-pub const LEGEND_ROW_PX: i32 = LEGEND_PX as i32 + 14;
+pub(crate) const LEGEND_ROW_PX: i32 = LEGEND_PX as i32 + 14;
 const LEGEND_PAD_PX: i32 = 2;
 
 /// A legend's layout on a strip: the rows of entry indices, and the column width of the
 /// first `aligned` rows when those are set in aligned columns (the rest are centred rows).
-pub struct LegendLayout {
+pub(crate) struct LegendLayout {
     pub rows: Vec<Vec<usize>>,
     pub column_px: Option<i32>,
     pub aligned: usize,
@@ -483,7 +483,7 @@ pub struct LegendLayout {
 /// fits; else the entries in aligned columns as wide as the widest, as many as fit, filled
 /// row by row, except the trailing short ones (the key to line styles and markers, at most
 /// half a column wide), which follow in centred rows.
-pub fn legend_layout(width: u32, entries: &[(Marker, String)]) -> LegendLayout {
+pub(crate) fn legend_layout(width: u32, entries: &[(Marker, String)]) -> LegendLayout {
     let widths = legend_widths(entries);
     let room = width as i32 - 20;
     let total: i32 = widths.iter().sum::<i32>() + LEGEND_GAP * (widths.len() as i32 - 1);
@@ -534,18 +534,18 @@ fn legend_widths(entries: &[(Marker, String)]) -> Vec<i32> {
 }
 
 /// The rows (entry indices) a legend of `entries` takes on a strip `width` pixels wide.
-pub fn legend_rows(width: u32, entries: &[(Marker, String)]) -> Vec<Vec<usize>> {
+pub(crate) fn legend_rows(width: u32, entries: &[(Marker, String)]) -> Vec<Vec<usize>> {
     legend_layout(width, entries).rows
 }
 
 /// The height a legend strip of `entries` needs on a figure `width` pixels wide.
-pub fn legend_height(width: u32, entries: &[(Marker, String)]) -> u32 {
+pub(crate) fn legend_height(width: u32, entries: &[(Marker, String)]) -> u32 {
     (legend_rows(width, entries).len() as i32 * LEGEND_ROW_PX + 2 * LEGEND_PAD_PX) as u32
 }
 
 /// A row of legend entries centred in `area` (a strip), wrapping onto more rows when they do
 /// not fit ([`legend_rows`]; size the strip with [`legend_height`]).
-pub fn draw_legend_strip<DB: DrawingBackend>(
+pub(crate) fn draw_legend_strip<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[(Marker, String)],
 ) -> Result<()> {
@@ -588,7 +588,7 @@ pub fn draw_legend_strip<DB: DrawingBackend>(
 
 /// A vertical colour bar for `scale` in `area`, its bar spanning pixels `top..bottom` of
 /// the area (to line up with a neighbouring plot), labelled `label`.
-pub fn draw_colour_bar<DB: DrawingBackend>(
+pub(crate) fn draw_colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     scale: ColourScale,
     label: &str,
@@ -647,7 +647,7 @@ pub fn draw_colour_bar<DB: DrawingBackend>(
 /// Ranges `x`, `y` widened (never narrowed) about their centres so that a length spans as
 /// many pixels along x as along y on a plot area of `plot_px` (width, height) pixels, one unit
 /// of x being `x_unit` units of y: circles then look like circles.
-pub fn equal_scales(
+pub(crate) fn equal_scales(
     x: (f64, f64),
     y: (f64, f64),
     x_unit: f64,
@@ -667,7 +667,7 @@ pub fn equal_scales(
 
 /// Longitude and latitude ranges on [`equal_scales`] in kilometres at the map's
 /// mid-latitude (ellipses then look like ellipses), latitude kept within ±90°.
-pub fn equal_km_scales(
+pub(crate) fn equal_km_scales(
     lon: (f64, f64),
     lat: (f64, f64),
     plot_px: (f64, f64),
@@ -681,7 +681,7 @@ pub fn equal_km_scales(
 
 /// Tick decimals for an axis spanning `span` units with about nine ticks: as many as the
 /// tick step needs (a step of 2 gets none, 0.05 two).
-pub fn tick_decimals(span: f64) -> usize {
+pub(crate) fn tick_decimals(span: f64) -> usize {
     let step = nice_step((span / 9.0).max(1e-12));
     if step >= 1.0 {
         0
@@ -690,16 +690,16 @@ pub fn tick_decimals(span: f64) -> usize {
     }
 }
 
-pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Layout of one panel: its title strip, margins and label areas, in pixels.
-pub const PANEL_TITLE_PX: u32 = 36;
-pub const MARGIN_PX: u32 = 14;
-pub const X_LABEL_PX: u32 = 62;
-pub const Y_LABEL_PX: u32 = 92;
+pub(crate) const PANEL_TITLE_PX: u32 = 36;
+pub(crate) const MARGIN_PX: u32 = 14;
+pub(crate) const X_LABEL_PX: u32 = 62;
+pub(crate) const Y_LABEL_PX: u32 = 92;
 
 /// Pixels of the plotting area of a panel drawn on an area of `dim`.
-pub fn plot_px(dim: (u32, u32)) -> (f64, f64) {
+pub(crate) fn plot_px(dim: (u32, u32)) -> (f64, f64) {
     (
         f64::from(dim.0.saturating_sub(2 * MARGIN_PX + Y_LABEL_PX).max(1)),
         f64::from(
@@ -751,7 +751,7 @@ pub fn panel<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
-pub fn signed_ticks(span: f64) -> impl Fn(f64) -> String {
+pub(crate) fn signed_ticks(span: f64) -> impl Fn(f64) -> String {
     let d = tick_decimals(span);
     move |v| signed(v, d)
 }

@@ -64,7 +64,7 @@ pub const R0: f64 = 6_356_766.0;
 /// Ratio of specific heats used for the speed of sound.
 pub const GAMMA: f64 = 1.4;
 /// Specific gas constant of air `R*/M0`, J/(kg·K).
-pub const R_AIR: f64 = R_STAR / M0;
+pub(crate) const R_AIR: f64 = R_STAR / M0;
 /// Bottom of the composite blend between the 1976 and 1962 standards, m.
 pub const BLEND_START_M: f64 = 75_000.0;
 /// Top of the blend; the exact 1962 standard applies from here up, m.
@@ -89,7 +89,7 @@ pub struct AirState {
 
 impl AirState {
     /// State from temperature and density, with `p = ρ R T` and `a = sqrt(γ R T)`.
-    pub fn from_temperature_density(temperature_k: f64, density_kg_m3: f64) -> Self {
+    pub(crate) fn from_temperature_density(temperature_k: f64, density_kg_m3: f64) -> Self {
         Self {
             temperature_k,
             pressure_pa: density_kg_m3 * R_AIR * temperature_k,

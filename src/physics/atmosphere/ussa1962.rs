@@ -60,9 +60,9 @@ const GEOMETRIC: [(f64, f64); 13] = [
 /// Index of the 79 km′ layer in the layer list.
 const ANCHOR: usize = 7;
 /// Temperature of the 79 km′ … 90 km layer, K.
-pub const T_ANCHOR_K: f64 = 180.65;
+pub(crate) const T_ANCHOR_K: f64 = 180.65;
 /// Published pressure at 79 km′ (79.994 km), Pa.
-pub const P_ANCHOR_PA: f64 = 1.0377;
+pub(crate) const P_ANCHOR_PA: f64 = 1.0377;
 
 pub(super) fn layers() -> &'static [Layer] {
     static LAYERS: OnceLock<Vec<Layer>> = OnceLock::new();

@@ -24,9 +24,9 @@ const BASES: [(f64, f64); 8] = [
 ];
 
 /// Sea-level temperature, K.
-pub const T0_K: f64 = 288.15;
+pub(crate) const T0_K: f64 = 288.15;
 /// Sea-level pressure, Pa.
-pub const P0_PA: f64 = 101_325.0;
+pub(crate) const P0_PA: f64 = 101_325.0;
 /// Top of validity (84.852 km′), geometric m.
 pub const TOP_M: f64 = 86_000.0;
 

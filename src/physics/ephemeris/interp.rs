@@ -163,7 +163,7 @@ impl HermiteTable {
 
     /// Interpolated state at `t` (beyond the ends the end polynomials are extended).
     #[inline]
-    pub fn eval(&self, t: f64) -> EphemerisState {
+    pub(crate) fn eval(&self, t: f64) -> EphemerisState {
         let i = self.interval(t);
         let (t0, t1) = (self.times[i], self.times[i + 1]);
         let h = t1 - t0;

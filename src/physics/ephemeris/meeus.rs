@@ -157,7 +157,7 @@ const LATITUDE: [(i8, i8, i8, i8, i32); 60] = [
 
 /// Geocentric ecliptic coordinates of date: (λ, β, Δ) in rad, rad, m, at `t` Julian centuries
 /// of TDB since J2000.
-pub fn ecliptic_of_date(t: f64) -> (f64, f64, f64) {
+pub(crate) fn ecliptic_of_date(t: f64) -> (f64, f64, f64) {
     let deg = std::f64::consts::PI / 180.0;
     let t2 = t * t;
     let t3 = t2 * t;
@@ -219,7 +219,7 @@ pub fn ecliptic_of_date(t: f64) -> (f64, f64, f64) {
 
 /// Geocentric position of the Moon, ICRF (J2000 equatorial) axes, m, at `tdb_s` TDB seconds
 /// since J2000.
-pub fn moon_position(tdb_s: f64) -> Vector3<f64> {
+pub(crate) fn moon_position(tdb_s: f64) -> Vector3<f64> {
     let t = tdb_s / SECONDS_PER_DAY / DAYS_PER_CENTURY;
     let (lambda, beta, dist) = ecliptic_of_date(t);
     let (sl, cl) = lambda.sin_cos();
