@@ -18,7 +18,7 @@ use pyo3::exceptions::{
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyList, PyTuple};
 
-use reentry::campaign::expand::{ExpandedCase, Expansion};
+use reentry::campaign::expand::{ExpandedCase, Expansion, DRAW_OPTIONS};
 use reentry::campaign::progress::{Cancel, Observer, Report};
 use reentry::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
 use reentry::campaign::runner::Watch;
@@ -124,6 +124,11 @@ fn set_option(o: &mut CaseOptions, key: &str, v: Value) -> Result<(), Refused> {
         *slot = opt_num(key, v)?;
         return Ok(());
     }
+    // The scalar dispersions, from theirs (reentry::campaign::expand::DRAW_OPTIONS).
+    if let Some(d) = DRAW_OPTIONS.iter().find(|d| d.key == key) {
+        (d.set)(&mut o.draws, num(key, v)?);
+        return Ok(());
+    }
     let d = &mut o.draws;
     match key {
         "vehicle" => o.vehicle = string(key, v)?,
@@ -153,14 +158,6 @@ fn set_option(o: &mut CaseOptions, key: &str, v: Value) -> Result<(), Refused> {
         "cl" => o.cl = opt_num(key, v)?,
         "area_m2" => o.area_m2 = opt_num(key, v)?,
         "nose_radius_m" => o.nose_radius_m = opt_num(key, v)?,
-        "density_scale" => d.density_scale = num(key, v)?,
-        "d_mass_pct" => d.d_mass_pct = num(key, v)?,
-        "d_cd_pct" => d.d_cd_pct = num(key, v)?,
-        "d_cl_pct" => d.d_cl_pct = num(key, v)?,
-        "d_gamma_deg" => d.d_gamma_deg = num(key, v)?,
-        "d_velocity_m_s" => d.d_velocity_m_s = num(key, v)?,
-        "d_heading_deg" => d.d_heading_deg = num(key, v)?,
-        "d_parachute_cd_pct" => d.d_parachute_cd_pct = num(key, v)?,
         "density_perturbation" => {
             d.density_perturbation = match v {
                 Value::Null => None,

@@ -351,6 +351,69 @@ impl Default for Draws {
     }
 }
 
+/// One scalar dispersion a single case may be given, as a campaign draws it: its case option
+/// (the `cases` column, the Python keyword and, in kebab case, the `reentry case` flag), a
+/// one-line doc, and its place in [`Draws`]. The ranges are checked with the case
+/// (`campaign::single`); the profile (`density_perturbation`, a vector) is given apart.
+pub struct DrawOption {
+    pub key: &'static str,
+    pub doc: &'static str,
+    pub get: fn(&Draws) -> f64,
+    pub set: fn(&mut Draws, f64),
+}
+
+/// The scalar dispersions, in the order of the `cases` columns.
+pub const DRAW_OPTIONS: [DrawOption; 8] = [
+    DrawOption {
+        key: "density_scale",
+        doc: "Dispersion: whole-profile density factor (default 1, in (0, 11])",
+        get: |d| d.density_scale,
+        set: |d, v| d.density_scale = v,
+    },
+    DrawOption {
+        key: "d_mass_pct",
+        doc: "Dispersion: entry mass, % of the nominal (default 0)",
+        get: |d| d.d_mass_pct,
+        set: |d, v| d.d_mass_pct = v,
+    },
+    DrawOption {
+        key: "d_cd_pct",
+        doc: "Dispersion: drag coefficient, % (default 0)",
+        get: |d| d.d_cd_pct,
+        set: |d, v| d.d_cd_pct = v,
+    },
+    DrawOption {
+        key: "d_cl_pct",
+        doc: "Dispersion: lift coefficient, % (default 0)",
+        get: |d| d.d_cl_pct,
+        set: |d, v| d.d_cl_pct = v,
+    },
+    DrawOption {
+        key: "d_gamma_deg",
+        doc: "Dispersion: flight-path angle added to the entry's, degrees (default 0)",
+        get: |d| d.d_gamma_deg,
+        set: |d, v| d.d_gamma_deg = v,
+    },
+    DrawOption {
+        key: "d_velocity_m_s",
+        doc: "Dispersion: entry speed added to the entry's, m/s (default 0)",
+        get: |d| d.d_velocity_m_s,
+        set: |d, v| d.d_velocity_m_s = v,
+    },
+    DrawOption {
+        key: "d_heading_deg",
+        doc: "Dispersion: heading added to the entry's, degrees (default 0)",
+        get: |d| d.d_heading_deg,
+        set: |d, v| d.d_heading_deg = v,
+    },
+    DrawOption {
+        key: "d_parachute_cd_pct",
+        doc: "Dispersion: both parachutes' drag coefficients, % (default 0)",
+        get: |d| d.d_parachute_cd_pct,
+        set: |d, v| d.d_parachute_cd_pct = v,
+    },
+];
+
 /// The case flown from a design point and its draws: the one place where dispersions are
 /// applied, for campaign cases and for cases given row by row (`reentry case`, Python).
 pub fn assemble(

@@ -3,7 +3,7 @@
 //! same messages (naming a flag or a keyword, [`Naming`]). The case is assembled by
 //! [`assemble`] and flown by [`fly_expanded`], as a campaign's cases are.
 
-use super::expand::{assemble, CaseIds, DesignPoint, Draws, ExpandedCase};
+use super::expand::{assemble, CaseIds, DesignPoint, Draws, ExpandedCase, DRAW_OPTIONS};
 use super::row::CaseRow;
 use super::runner::fly_expanded;
 use super::spec::{
@@ -87,23 +87,9 @@ pub const OPTION_KEYS: [&str; 51] = {
         "target_latitude_deg",
         "target_longitude_deg",
     ];
-    const AFTER: [&str; 14] = [
-        "g_limit",
-        "cd",
-        "cl",
-        "area_m2",
-        "nose_radius_m",
-        "density_scale",
-        "d_mass_pct",
-        "d_cd_pct",
-        "d_cl_pct",
-        "d_gamma_deg",
-        "d_velocity_m_s",
-        "d_heading_deg",
-        "d_parachute_cd_pct",
-        "density_perturbation",
-    ];
-    // BEFORE, then the guidance settings of the table, then AFTER.
+    const AFTER: [&str; 5] = ["g_limit", "cd", "cl", "area_m2", "nose_radius_m"];
+    // BEFORE, the guidance settings of their table, AFTER, the scalar dispersions of theirs,
+    // and the density profile.
     let mut keys = [""; 51];
     let mut i = 0;
     while i < BEFORE.len() {
@@ -122,6 +108,13 @@ pub const OPTION_KEYS: [&str; 51] = {
         i += 1;
         k += 1;
     }
+    let mut m = 0;
+    while m < DRAW_OPTIONS.len() {
+        keys[i] = DRAW_OPTIONS[m].key;
+        i += 1;
+        m += 1;
+    }
+    keys[i] = "density_perturbation";
     keys
 };
 

@@ -3,7 +3,7 @@
 use clap::{Args, ValueEnum};
 
 use super::{usage, EXIT_OK};
-use reentry::campaign::expand::Draws;
+use reentry::campaign::expand::{Draws, DRAW_OPTIONS};
 use reentry::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
 use reentry::campaign::single::{row_json, CaseOptions, Naming, FLAG_OPTIONS, OPTION_KEYS};
 use reentry::guidance::options::SETTINGS;
@@ -130,30 +130,9 @@ pub struct CaseArgs {
     /// Custom vehicle: nose radius, m.
     #[arg(long)]
     nose_radius_m: Option<f64>,
-    /// Dispersion: whole-profile density factor (default 1, in (0, 11]).
-    #[arg(long, default_value_t = 1.0)]
-    density_scale: f64,
-    /// Dispersion: entry mass, % of the nominal (default 0).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    d_mass_pct: f64,
-    /// Dispersion: drag coefficient, % (default 0).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    d_cd_pct: f64,
-    /// Dispersion: lift coefficient, % (default 0).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    d_cl_pct: f64,
-    /// Dispersion: flight-path angle added to --gamma-deg, degrees (default 0).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    d_gamma_deg: f64,
-    /// Dispersion: entry speed added to --velocity-m-s, m/s (default 0).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    d_velocity_m_s: f64,
-    /// Dispersion: heading added to --heading-deg, degrees (default 0).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    d_heading_deg: f64,
-    /// Dispersion: both parachutes' drag coefficients, % (default 0).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    d_parachute_cd_pct: f64,
+    /// The scalar dispersions (campaign::expand::DRAW_OPTIONS), one flag each.
+    #[command(flatten)]
+    draws: DrawFlags,
     /// Dispersion: the ln-density perturbation at the profile's 76 nodes (every 2 km from 0 to
     /// 150 km, comma-separated, as a campaign's `density_perturbation` column stores it).
     #[arg(
@@ -215,6 +194,50 @@ impl clap::Args for GuidanceFlags {
     }
 }
 
+/// The scalar dispersions' flags, one per row of the draws table, their defaults those of no
+/// dispersion.
+#[derive(Debug)]
+pub struct DrawFlags(Draws);
+
+impl clap::FromArgMatches for DrawFlags {
+    fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let mut d = Draws::default();
+        for o in &DRAW_OPTIONS {
+            if let Some(v) = m.get_one::<f64>(o.key) {
+                (o.set)(&mut d, *v);
+            }
+        }
+        Ok(Self(d))
+    }
+
+    fn update_from_arg_matches(&mut self, m: &clap::ArgMatches) -> Result<(), clap::Error> {
+        *self = Self::from_arg_matches(m)?;
+        Ok(())
+    }
+}
+
+impl clap::Args for DrawFlags {
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        DRAW_OPTIONS.iter().fold(cmd, |cmd, o| {
+            // As for the guidance flags: names made once, at start-up.
+            let long: &'static str = Box::leak(o.key.replace('_', "-").into_boxed_str());
+            let value: &'static str = Box::leak(o.key.to_uppercase().into_boxed_str());
+            cmd.arg(
+                clap::Arg::new(o.key)
+                    .long(long)
+                    .value_name(value)
+                    .value_parser(clap::value_parser!(f64))
+                    .allow_hyphen_values(true)
+                    .help(o.doc),
+            )
+        })
+    }
+
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_args(cmd)
+    }
+}
+
 /// The flags that describe a case (the library's case options that are flags, and
 /// --repeat); --from takes the case from a campaign instead.
 pub(super) const CASE_FLAGS: [&str; FLAG_OPTIONS + 1] = {
@@ -261,17 +284,7 @@ impl CaseArgs {
             cl: a.cl,
             area_m2: a.area_m2,
             nose_radius_m: a.nose_radius_m,
-            draws: Draws {
-                density_scale: a.density_scale,
-                d_mass_pct: a.d_mass_pct,
-                d_cd_pct: a.d_cd_pct,
-                d_cl_pct: a.d_cl_pct,
-                d_gamma_deg: a.d_gamma_deg,
-                d_velocity_m_s: a.d_velocity_m_s,
-                d_heading_deg: a.d_heading_deg,
-                d_parachute_cd_pct: a.d_parachute_cd_pct,
-                density_perturbation: None,
-            },
+            draws: a.draws.0,
             ..CaseOptions::new(
                 a.vehicle.clone().unwrap_or_default(),
                 a.alpha_deg.unwrap_or(f64::NAN),
