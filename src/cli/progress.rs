@@ -13,7 +13,10 @@ const LOG_INTERVAL: Duration = Duration::from_secs(10);
 
 /// The command line's observer of a run: a bar or log lines unless `quiet`, warnings always.
 pub struct Shown {
-    bar: Option<ProgressBar>,
+    /// Made when the run starts flying (not before: it would draw over the lines printed
+    /// until then), on a terminal only.
+    bar: Mutex<Option<ProgressBar>>,
+    draw_bar: bool,
     /// The latest ETA, s (NaN: unknown), for the bar's template key.
     eta_s: Arc<Mutex<f64>>,
     last_log: Mutex<Option<Instant>>,
@@ -22,49 +25,53 @@ pub struct Shown {
 
 impl Shown {
     pub fn new(quiet: bool) -> Self {
-        let eta_s = Arc::new(Mutex::new(f64::NAN));
-        let bar_eta = eta_s.clone();
-        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
-            let b = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-            b.set_style(
-                ProgressStyle::with_template(
-                    "{bar:40.cyan/blue} {pos}/{len} cases  {rate}  ETA {cost_eta}  {msg}",
-                )
-                .expect("valid template")
-                // The engine's ETA (cost-weighted when the laws cost differently); unknown
-                // ("?") until it has one, not indicatif's 0 s.
-                .with_key(
-                    "cost_eta",
-                    move |_: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                        let eta = bar_eta.lock().map_or(f64::NAN, |e| *e);
-                        let _ = write!(w, "{}", fmt_duration(eta));
-                    },
-                )
-                // indicatif's own {per_sec} prints "12,295.9902/s"; a whole number reads better.
-                .with_key(
-                    "rate",
-                    |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                        let _ = write!(w, "{:.0} cases/s", s.per_sec());
-                    },
-                ),
-            );
-            b.set_message("failed 0");
-            b
-        });
         Self {
-            bar,
-            eta_s,
+            bar: Mutex::new(None),
+            draw_bar: !quiet && std::io::stderr().is_terminal(),
+            eta_s: Arc::new(Mutex::new(f64::NAN)),
             last_log: Mutex::new(None),
             quiet,
         }
+    }
+
+    fn make_bar(&self, total: u64) -> ProgressBar {
+        let bar_eta = self.eta_s.clone();
+        let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+        b.set_style(
+            ProgressStyle::with_template(
+                "{bar:40.cyan/blue} {pos}/{len} cases  {rate}  ETA {cost_eta}  {msg}",
+            )
+            .expect("valid template")
+            // The engine's ETA (cost-weighted when the laws cost differently); unknown ("?")
+            // until it has one, not indicatif's 0 s.
+            .with_key(
+                "cost_eta",
+                move |_: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                    let eta = bar_eta.lock().map_or(f64::NAN, |e| *e);
+                    let _ = write!(w, "{}", fmt_duration(eta));
+                },
+            )
+            // indicatif's own {per_sec} prints "12,295.9902/s"; a whole number reads better.
+            .with_key(
+                "rate",
+                |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                    let _ = write!(w, "{:.0} cases/s", s.per_sec());
+                },
+            ),
+        );
+        b.set_message("failed 0");
+        b
+    }
+
+    fn bar(&self) -> std::sync::MutexGuard<'_, Option<ProgressBar>> {
+        self.bar.lock().unwrap_or_else(|e| e.into_inner())
     }
 }
 
 impl Observer for Shown {
     fn start(&self, total: u64) {
-        if let Some(b) = &self.bar {
-            b.set_length(total);
-            b.reset_elapsed();
+        if self.draw_bar {
+            *self.bar() = Some(self.make_bar(total));
         }
         // The first log line after LOG_INTERVAL (a short run logs only its last).
         *self.last_log.lock().unwrap_or_else(|e| e.into_inner()) = Some(Instant::now());
@@ -74,7 +81,7 @@ impl Observer for Shown {
         if let Ok(mut e) = self.eta_s.lock() {
             *e = r.eta_s.unwrap_or(f64::NAN);
         }
-        if let Some(b) = &self.bar {
+        if let Some(b) = self.bar().as_ref() {
             b.set_position(r.done);
             if r.failed > 0 {
                 b.set_message(format!("failed {}", r.failed));
@@ -101,14 +108,14 @@ impl Observer for Shown {
     }
 
     fn warning(&self, message: &str) {
-        match &self.bar {
+        match self.bar().as_ref() {
             Some(b) => b.suspend(|| eprintln!("warning: {message}")),
             None => eprintln!("warning: {message}"),
         }
     }
 
     fn finish(&self) {
-        if let Some(b) = &self.bar {
+        if let Some(b) = self.bar().take() {
             b.finish_and_clear();
         }
     }
