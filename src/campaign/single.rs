@@ -860,10 +860,7 @@ impl CaseOptions {
             } else {
                 Descent::QuasiSteady
             },
-            heating: HeatingModels {
-                radiative,
-                ..HeatingModels::default()
-            },
+            heating: HeatingModels { radiative },
             ..KernelSettings::default()
         };
         if o.altitude_m >= kernel.skip_out_altitude_m {

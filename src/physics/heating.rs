@@ -22,15 +22,9 @@ pub(crate) fn tps_mass_fraction_pct(heat_load_j_cm2: f64) -> f64 {
     0.091 * heat_load_j_cm2.max(0.0).powf(0.51575)
 }
 
-named_enum! {
-    /// Stagnation-point convective heating correlation.
-    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-    pub enum ConvectiveModel {
-        /// Eq. 14 with the campaign's K (the paper's model).
-        #[default]
-        SuttonGraves = "sutton-graves",
-    }
-}
+/// The one stagnation-point convective correlation, Eq. 14 with the campaign's K (the paper's
+/// model): the only value `[physics] heating.convective` takes.
+pub const CONVECTIVE_MODEL: &str = "sutton-graves";
 
 named_enum! {
     /// Stagnation-point radiative (shock-layer) heating correlation for Earth's air.
@@ -51,11 +45,23 @@ named_enum! {
     }
 }
 
-/// The heating models of a campaign (`[physics] heating = { convective, radiative }`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+/// The heating models of a campaign (`[physics] heating = { convective, radiative }`); the
+/// convective one is always [`CONVECTIVE_MODEL`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct HeatingModels {
-    pub convective: ConvectiveModel,
     pub radiative: RadiativeModel,
+}
+
+impl serde::Serialize for HeatingModels {
+    /// As `{ convective, radiative }`: the spec hash of a campaign with radiation has always
+    /// held the convective correlation's name, and keeps it.
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("HeatingModels", 2)?;
+        st.serialize_field("convective", CONVECTIVE_MODEL)?;
+        st.serialize_field("radiative", &self.radiative)?;
+        st.end()
+    }
 }
 
 impl HeatingModels {

@@ -41,7 +41,7 @@ use crate::guidance::options::{deadbands_crossed, SETTINGS};
 use crate::guidance::GuidanceLaw;
 use crate::integrate::{AdaptiveSettings, IntegratorChoice};
 use crate::kernel::{Descent, KernelSettings};
-use crate::physics::heating::{ConvectiveModel, RadiativeModel};
+use crate::physics::heating::{RadiativeModel, CONVECTIVE_MODEL};
 use crate::physics::vehicle::{builtin, Vehicle, BUILTIN_NAMES};
 
 // ---------------------------------------------------------------------------------------------
@@ -1942,10 +1942,9 @@ impl Check<'_> {
         }
         if let Some(h) = &t.heating {
             if let Some(name) = &h.convective {
-                let name =
-                    self.doc
-                        .choice("physics.heating.convective", name, &ConvectiveModel::NAMES)?;
-                kernel.heating.convective = name.parse().expect("a listed name parses");
+                // One correlation: the key is checked, and says what is flown.
+                self.doc
+                    .choice("physics.heating.convective", name, &[CONVECTIVE_MODEL])?;
             }
             if let Some(name) = &h.radiative {
                 let name =
