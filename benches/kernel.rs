@@ -74,10 +74,7 @@ fn benches(c: &mut Criterion) {
         RadiativeModel::BrandisJohnston,
     ] {
         let s = KernelSettings {
-            heating: HeatingModels {
-                radiative: model,
-                ..HeatingModels::default()
-            },
+            heating: HeatingModels { radiative: model },
             ..KernelSettings::default()
         };
         c.bench_function(&format!("case_adaptive_radiative_{model}"), |b| {

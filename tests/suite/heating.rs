@@ -37,10 +37,7 @@ fn settings(radiative: RadiativeModel, rtol: f64) -> KernelSettings {
             rtol,
             ..AdaptiveSettings::default()
         }),
-        heating: HeatingModels {
-            radiative,
-            ..HeatingModels::default()
-        },
+        heating: HeatingModels { radiative },
         ..KernelSettings::default()
     }
 }
