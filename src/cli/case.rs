@@ -151,6 +151,20 @@ pub struct CaseArgs {
     repeat: u32,
 }
 
+/// A number flag from a table row: `--key-in-kebab-case KEY`, negative values allowed (each is
+/// refused by its own range check, not taken for an unknown flag). clap takes the names as
+/// &'static str (without its `string` feature): the few dozen are made once, at start-up.
+fn number_flag(key: &'static str, help: String) -> clap::Arg {
+    let long: &'static str = Box::leak(key.replace('_', "-").into_boxed_str());
+    let value: &'static str = Box::leak(key.to_uppercase().into_boxed_str());
+    clap::Arg::new(key)
+        .long(long)
+        .value_name(value)
+        .value_parser(clap::value_parser!(f64))
+        .allow_hyphen_values(true)
+        .help(help)
+}
+
 /// The guidance settings' flags, one per row of the settings table: the flag is the case
 /// option in kebab case, its help the table's doc.
 #[derive(Debug)]
@@ -174,18 +188,10 @@ impl clap::FromArgMatches for GuidanceFlags {
 impl clap::Args for GuidanceFlags {
     fn augment_args(cmd: clap::Command) -> clap::Command {
         SETTINGS.iter().fold(cmd, |cmd, s| {
-            // clap takes a flag's name as &'static str (without its `string` feature): the
-            // fifteen names are made once, at start-up, as are their value names.
-            let long: &'static str = Box::leak(s.case_key.replace('_', "-").into_boxed_str());
-            let value: &'static str = Box::leak(s.case_key.to_uppercase().into_boxed_str());
-            cmd.arg(
-                clap::Arg::new(s.case_key)
-                    .long(long)
-                    .value_name(value)
-                    .value_parser(clap::value_parser!(f64))
-                    .allow_hyphen_values(true)
-                    .help(format!("{} (with --guidance)", s.doc)),
-            )
+            cmd.arg(number_flag(
+                s.case_key,
+                format!("{} (with --guidance)", s.doc),
+            ))
         })
     }
 
@@ -218,19 +224,9 @@ impl clap::FromArgMatches for DrawFlags {
 
 impl clap::Args for DrawFlags {
     fn augment_args(cmd: clap::Command) -> clap::Command {
-        DRAW_OPTIONS.iter().fold(cmd, |cmd, o| {
-            // As for the guidance flags: names made once, at start-up.
-            let long: &'static str = Box::leak(o.key.replace('_', "-").into_boxed_str());
-            let value: &'static str = Box::leak(o.key.to_uppercase().into_boxed_str());
-            cmd.arg(
-                clap::Arg::new(o.key)
-                    .long(long)
-                    .value_name(value)
-                    .value_parser(clap::value_parser!(f64))
-                    .allow_hyphen_values(true)
-                    .help(o.doc),
-            )
-        })
+        DRAW_OPTIONS
+            .iter()
+            .fold(cmd, |cmd, o| cmd.arg(number_flag(o.key, o.doc.to_string())))
     }
 
     fn augment_args_for_update(cmd: clap::Command) -> clap::Command {

@@ -480,6 +480,10 @@ impl VehicleDef {
 
 /// The shape of `kind` from its fields (the user's over the base's), each checked.
 fn shape_of(kind: ShapeKind, fields: &ShapeFields) -> Result<Shape, VehicleError> {
+    // A length the shape needs: given (or the base's), positive, at most MAX_LENGTH_M.
+    let length = |v: Option<f64>, field: &'static str| {
+        check_positive(field, require(v, field, kind)?, MAX_LENGTH_M, " m")
+    };
     Ok(match kind {
         ShapeKind::SphereCone => {
             let half = require(fields.half_angle_deg, "half_angle_deg", kind)?;
@@ -490,18 +494,8 @@ fn shape_of(kind: ShapeKind, fields: &ShapeFields) -> Result<Shape, VehicleError
                     "between 0 and 90 degrees, both excluded",
                 ));
             }
-            let r_n = check_positive(
-                "nose_radius_m",
-                require(fields.nose_radius_m, "nose_radius_m", kind)?,
-                MAX_LENGTH_M,
-                " m",
-            )?;
-            let r_b = check_positive(
-                "base_radius_m",
-                require(fields.base_radius_m, "base_radius_m", kind)?,
-                MAX_LENGTH_M,
-                " m",
-            )?;
+            let r_n = length(fields.nose_radius_m, "nose_radius_m")?;
+            let r_b = length(fields.base_radius_m, "base_radius_m")?;
             if r_n > r_b {
                 return Err(invalid(
                     "nose_radius_m",
@@ -524,12 +518,7 @@ fn shape_of(kind: ShapeKind, fields: &ShapeFields) -> Result<Shape, VehicleError
                     "greater than 0 and at most 90 degrees",
                 ));
             }
-            let r_b = check_positive(
-                "base_radius_m",
-                require(fields.base_radius_m, "base_radius_m", kind)?,
-                MAX_LENGTH_M,
-                " m",
-            )?;
+            let r_b = length(fields.base_radius_m, "base_radius_m")?;
             Shape::TruncatedSphere {
                 base_latitude_rad: lat.to_radians(),
                 base_radius_m: r_b,
@@ -549,12 +538,7 @@ fn shape_of(kind: ShapeKind, fields: &ShapeFields) -> Result<Shape, VehicleError
                 MAX_AREA_M2,
                 " m²",
             )?;
-            let nose_radius_m = check_positive(
-                "nose_radius_m",
-                require(fields.nose_radius_m, "nose_radius_m", kind)?,
-                MAX_LENGTH_M,
-                " m",
-            )?;
+            let nose_radius_m = length(fields.nose_radius_m, "nose_radius_m")?;
             Shape::Custom {
                 c_d,
                 c_l,
