@@ -18,7 +18,8 @@ use pyo3::exceptions::{
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyList, PyTuple};
 
-use reentry::campaign::expand::{ExpandedCase, Expansion, DRAW_OPTIONS};
+use reentry::campaign::dispersion::DISPERSIONS;
+use reentry::campaign::expand::{ExpandedCase, Expansion};
 use reentry::campaign::progress::{Cancel, Observer, Report};
 use reentry::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
 use reentry::campaign::runner::Watch;
@@ -124,9 +125,9 @@ fn set_option(o: &mut CaseOptions, key: &str, v: Value) -> Result<(), Refused> {
         *slot = opt_num(key, v)?;
         return Ok(());
     }
-    // The scalar dispersions, from theirs (reentry::campaign::expand::DRAW_OPTIONS).
-    if let Some(d) = DRAW_OPTIONS.iter().find(|d| d.key == key) {
-        (d.set)(&mut o.draws, num(key, v)?);
+    // The scalar dispersions, from theirs (reentry::campaign::dispersion::DISPERSIONS).
+    if let Some(i) = DISPERSIONS.iter().position(|d| d.column == key) {
+        o.draws.values[i] = num(key, v)?;
         return Ok(());
     }
     let d = &mut o.draws;

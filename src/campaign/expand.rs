@@ -9,24 +9,17 @@
 //! is enumerated or stored: any case can be rebuilt alone, which is what makes sharding,
 //! resuming and bit-identical results independent of how the work was split.
 
+use super::dispersion::{Flown, DISPERSIONS, NONE};
 use super::progress::Cancel;
 use super::references::References;
 use super::row::{CaseInputs, DENSITY_PROFILE_NODES, DENSITY_PROFILE_STEP_KM};
 use super::sampling::{dist, gauss_markov, lhs, rng, sobol};
-use super::spec::{CampaignSpec, Design, Distribution, Factor, FactorName, TargetSpec};
+use super::spec::{CampaignSpec, Design, Factor, FactorName, TargetSpec};
 use crate::guidance::{GuidanceLaw, Target};
 use crate::kernel::{Chute, EntryCase, EntryInterface, EntryVehicle};
 use crate::physics::vehicle::Vehicle;
 
-const P_DENSITY_SCALE: u64 = rng::purpose("dispersion.density_scale_pct");
 const P_DENSITY_PROFILE: u64 = rng::purpose("dispersion.density_profile");
-const P_MASS: u64 = rng::purpose("dispersion.mass_pct");
-const P_CD: u64 = rng::purpose("dispersion.cd_pct");
-const P_CL: u64 = rng::purpose("dispersion.cl_pct");
-const P_GAMMA: u64 = rng::purpose("dispersion.gamma_deg");
-const P_VELOCITY: u64 = rng::purpose("dispersion.velocity_m_s");
-const P_HEADING: u64 = rng::purpose("dispersion.heading_deg");
-const P_CHUTE: u64 = rng::purpose("dispersion.parachute_cd_pct");
 const P_MONTE_CARLO: u64 = rng::purpose("design.monte-carlo");
 
 /// One expanded case: the row's inputs and what the kernel flies.
@@ -236,23 +229,14 @@ impl<'a> Expansion<'a> {
 
         let d = &spec.dispersions;
         let seed = spec.seed;
-        let draw = |dist: &Option<Distribution>, purpose: u64| match dist {
-            Some(dist) => dist::sample(dist, &mut rng::stream(seed, draw_id, purpose)),
-            None => 0.0,
-        };
-        let d_density = draw(&d.density_scale_pct, P_DENSITY_SCALE);
-        let mut draws = Draws {
-            // Positive: validation keeps every draw of density_scale_pct above -100 %.
-            density_scale: 1.0 + d_density / 100.0,
-            d_mass_pct: draw(&d.mass_pct, P_MASS),
-            d_cd_pct: draw(&d.cd_pct, P_CD),
-            d_cl_pct: draw(&d.cl_pct, P_CL),
-            d_gamma_deg: draw(&d.gamma_deg, P_GAMMA),
-            d_velocity_m_s: draw(&d.velocity_m_s, P_VELOCITY),
-            d_heading_deg: draw(&d.heading_deg, P_HEADING),
-            d_parachute_cd_pct: draw(&d.parachute_cd_pct, P_CHUTE),
-            density_perturbation: None,
-        };
+        let mut draws = Draws::default();
+        for ((value, dist), kind) in draws.values.iter_mut().zip(&d.scalars).zip(&DISPERSIONS) {
+            if let Some(dist) = dist {
+                // A factor's draw stays above -100 % (validation), so the factor is positive.
+                let x = dist::sample(dist, &mut rng::stream(seed, draw_id, kind.purpose));
+                *value = kind.stored(x);
+            }
+        }
         if let Some(p) = &d.density_profile {
             let mut buf = [0f64; DENSITY_PROFILE_NODES];
             let mut r = rng::stream(seed, draw_id, P_DENSITY_PROFILE);
@@ -321,15 +305,8 @@ pub struct DesignPoint {
 /// A case's drawn dispersions, as the `cases` table stores them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Draws {
-    /// Whole-profile density factor (1: none).
-    pub density_scale: f64,
-    pub d_mass_pct: f64,
-    pub d_cd_pct: f64,
-    pub d_cl_pct: f64,
-    pub d_gamma_deg: f64,
-    pub d_velocity_m_s: f64,
-    pub d_heading_deg: f64,
-    pub d_parachute_cd_pct: f64,
+    /// The scalar dispersions, in the order of [`DISPERSIONS`].
+    pub values: [f64; DISPERSIONS.len()],
     /// ln-density perturbation at the profile nodes, as stored (None: no profile).
     pub density_perturbation: Option<[f32; DENSITY_PROFILE_NODES]>,
 }
@@ -338,81 +315,11 @@ impl Default for Draws {
     /// No dispersion.
     fn default() -> Self {
         Self {
-            density_scale: 1.0,
-            d_mass_pct: 0.0,
-            d_cd_pct: 0.0,
-            d_cl_pct: 0.0,
-            d_gamma_deg: 0.0,
-            d_velocity_m_s: 0.0,
-            d_heading_deg: 0.0,
-            d_parachute_cd_pct: 0.0,
+            values: NONE,
             density_perturbation: None,
         }
     }
 }
-
-/// One scalar dispersion a single case may be given, as a campaign draws it: its case option
-/// (the `cases` column, the Python keyword and, in kebab case, the `reentry case` flag), a
-/// one-line doc, and its place in [`Draws`]. The ranges are checked with the case
-/// (`campaign::single`); the profile (`density_perturbation`, a vector) is given apart.
-pub struct DrawOption {
-    pub key: &'static str,
-    pub doc: &'static str,
-    pub get: fn(&Draws) -> f64,
-    pub set: fn(&mut Draws, f64),
-}
-
-/// The scalar dispersions, in the order of the `cases` columns.
-pub const DRAW_OPTIONS: [DrawOption; 8] = [
-    DrawOption {
-        key: "density_scale",
-        doc: "Dispersion: whole-profile density factor (default 1, in (0, 11])",
-        get: |d| d.density_scale,
-        set: |d, v| d.density_scale = v,
-    },
-    DrawOption {
-        key: "d_mass_pct",
-        doc: "Dispersion: entry mass, % of the nominal (default 0)",
-        get: |d| d.d_mass_pct,
-        set: |d, v| d.d_mass_pct = v,
-    },
-    DrawOption {
-        key: "d_cd_pct",
-        doc: "Dispersion: drag coefficient, % (default 0)",
-        get: |d| d.d_cd_pct,
-        set: |d, v| d.d_cd_pct = v,
-    },
-    DrawOption {
-        key: "d_cl_pct",
-        doc: "Dispersion: lift coefficient, % (default 0)",
-        get: |d| d.d_cl_pct,
-        set: |d, v| d.d_cl_pct = v,
-    },
-    DrawOption {
-        key: "d_gamma_deg",
-        doc: "Dispersion: flight-path angle added to the entry's, degrees (default 0)",
-        get: |d| d.d_gamma_deg,
-        set: |d, v| d.d_gamma_deg = v,
-    },
-    DrawOption {
-        key: "d_velocity_m_s",
-        doc: "Dispersion: entry speed added to the entry's, m/s (default 0)",
-        get: |d| d.d_velocity_m_s,
-        set: |d, v| d.d_velocity_m_s = v,
-    },
-    DrawOption {
-        key: "d_heading_deg",
-        doc: "Dispersion: heading added to the entry's, degrees (default 0)",
-        get: |d| d.d_heading_deg,
-        set: |d, v| d.d_heading_deg = v,
-    },
-    DrawOption {
-        key: "d_parachute_cd_pct",
-        doc: "Dispersion: both parachutes' drag coefficients, % (default 0)",
-        get: |d| d.d_parachute_cd_pct,
-        set: |d, v| d.d_parachute_cd_pct = v,
-    },
-];
 
 /// The case flown from a design point and its draws: the one place where dispersions are
 /// applied, for campaign cases and for cases given row by row (`reentry case`, Python).
@@ -444,20 +351,28 @@ pub fn assemble(
 
     let mut onboard_vehicle = EntryVehicle::at_alpha(vehicle, alpha_deg.to_radians());
     onboard_vehicle.mass_kg = design.mass_kg;
-    let mut ev = onboard_vehicle;
-    ev.mass_kg = design.mass_kg * (1.0 + draws.d_mass_pct / 100.0);
-    ev.c_d *= 1.0 + draws.d_cd_pct / 100.0;
-    ev.c_l *= 1.0 + draws.d_cl_pct / 100.0;
-    let chute = 1.0 + draws.d_parachute_cd_pct / 100.0;
+    let mut flown = Flown {
+        vehicle: onboard_vehicle,
+        parachute_cd_factor: 1.0,
+        density_scale: 1.0,
+        gamma_deg,
+        velocity_m_s: design.velocity_m_s,
+        d_heading_deg: 0.0,
+    };
+    for (kind, &x) in DISPERSIONS.iter().zip(&draws.values) {
+        (kind.apply)(&mut flown, x);
+    }
+    let mut ev = flown.vehicle;
+    let chute = flown.parachute_cd_factor;
     ev.drogue = Chute::from_stage(&vehicle.parachutes.drogue, chute);
     ev.main = Chute::from_stage(&vehicle.parachutes.main, chute);
 
-    let entry_gamma_deg = gamma_deg + draws.d_gamma_deg;
-    let entry_velocity = design.velocity_m_s + draws.d_velocity_m_s;
-    let entry_heading_deg = heading_deg + draws.d_heading_deg;
+    let entry_gamma_deg = flown.gamma_deg;
+    let entry_velocity = flown.velocity_m_s;
+    let entry_heading_deg = heading_deg + flown.d_heading_deg;
     // The row keeps the degrees as given; what is flown is reduced first, so that a huge
     // angle keeps its precision (and the dispersion is not lost against it).
-    let flown_heading_deg = reduce_deg(reduce_deg(heading_deg) + draws.d_heading_deg);
+    let flown_heading_deg = reduce_deg(reduce_deg(heading_deg) + flown.d_heading_deg);
     let case = EntryCase {
         vehicle: ev,
         entry: EntryInterface {
@@ -514,14 +429,7 @@ pub fn assemble(
         c_d: ev.c_d,
         c_l: ev.c_l,
         ballistic_coefficient_kg_m2: ev.ballistic_coefficient(),
-        density_scale: draws.density_scale,
-        d_mass_pct: draws.d_mass_pct,
-        d_cd_pct: draws.d_cd_pct,
-        d_cl_pct: draws.d_cl_pct,
-        d_gamma_deg: draws.d_gamma_deg,
-        d_velocity_m_s: draws.d_velocity_m_s,
-        d_heading_deg: draws.d_heading_deg,
-        d_parachute_cd_pct: draws.d_parachute_cd_pct,
+        dispersions: draws.values,
         density_perturbation: stored,
         guidance_law: law,
         target_downrange_km,
@@ -536,7 +444,7 @@ pub fn assemble(
     ExpandedCase {
         inputs,
         case,
-        density_scale: draws.density_scale,
+        density_scale: flown.density_scale,
         density_profile,
         target,
         onboard_vehicle,

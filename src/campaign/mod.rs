@@ -1,6 +1,7 @@
 //! Campaign layer: spec → cases → kernel → rows, in memory. Files are the store's
 //! ([`crate::store`]).
 
+pub mod dispersion;
 pub mod estimate;
 pub mod expand;
 pub mod progress;

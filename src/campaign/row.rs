@@ -32,15 +32,9 @@ pub struct CaseInputs {
     pub c_d: f64,
     pub c_l: f64,
     pub ballistic_coefficient_kg_m2: f64,
-    /// Drawn dispersions (0 where not dispersed).
-    pub density_scale: f64,
-    pub d_mass_pct: f64,
-    pub d_cd_pct: f64,
-    pub d_cl_pct: f64,
-    pub d_gamma_deg: f64,
-    pub d_velocity_m_s: f64,
-    pub d_heading_deg: f64,
-    pub d_parachute_cd_pct: f64,
+    /// The drawn scalar dispersions, in the order (and as the columns) of
+    /// [`DISPERSIONS`](super::dispersion::DISPERSIONS); not dispersed: 0, or 1 for a factor.
+    pub dispersions: [f64; super::dispersion::COUNT],
     /// ln-density perturbation at the profile nodes (all 0 when the profile is off).
     pub density_perturbation: [f32; DENSITY_PROFILE_NODES],
     /// The guidance flown, and the design values of an along-track target (None for a point
@@ -48,6 +42,13 @@ pub struct CaseInputs {
     pub guidance_law: GuidanceLaw,
     pub target_downrange_km: Option<f64>,
     pub target_crossrange_km: Option<f64>,
+}
+
+impl CaseInputs {
+    /// The drawn value of the dispersion with `key` (its `[dispersions]` key or its column).
+    pub fn dispersion(&self, key: &str) -> Option<f64> {
+        super::dispersion::position(key).map(|i| self.dispersions[i])
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -3,7 +3,8 @@
 //! same messages (naming a flag or a keyword, [`Naming`]). The case is assembled by
 //! [`assemble`] and flown by [`fly_expanded`], as a campaign's cases are.
 
-use super::expand::{assemble, CaseIds, DesignPoint, Draws, ExpandedCase, DRAW_OPTIONS};
+use super::dispersion::{Base, Form, DISPERSIONS};
+use super::expand::{assemble, CaseIds, DesignPoint, Draws, ExpandedCase};
 use super::row::CaseRow;
 use super::runner::fly_expanded;
 use super::spec::{
@@ -109,8 +110,8 @@ pub const OPTION_KEYS: [&str; 51] = {
         k += 1;
     }
     let mut m = 0;
-    while m < DRAW_OPTIONS.len() {
-        keys[i] = DRAW_OPTIONS[m].key;
+    while m < DISPERSIONS.len() {
+        keys[i] = DISPERSIONS[m].column;
         i += 1;
         m += 1;
     }
@@ -304,7 +305,8 @@ impl PreparedCase {
 }
 
 /// The fields of `reentry case --json` for `row`, a flight of vehicle `vehicle`: the kernel's
-/// results, the inputs named as the cases table's columns, and a guided case's outcome.
+/// results, the inputs (the drawn dispersions among them) named as the cases table's columns,
+/// and a guided case's outcome.
 pub fn row_json(vehicle: &str, row: &CaseRow) -> serde_json::Map<String, serde_json::Value> {
     {
         let mut m = match serde_json::to_value(&row.result) {
@@ -333,6 +335,9 @@ pub fn row_json(vehicle: &str, row: &CaseRow) -> serde_json::Map<String, serde_j
             ),
         ] {
             m.insert(k.into(), v);
+        }
+        for (d, v) in DISPERSIONS.iter().zip(&i.dispersions) {
+            m.insert(d.column.into(), (*v).into());
         }
         if let Some(o) = &row.guidance {
             m.insert("guidance_law".into(), i.guidance_law.as_str().into());
@@ -543,68 +548,8 @@ impl Checker {
     /// "What each may draw"), so that every campaign row can be flown again from its draws.
     fn draws(&self, o: &CaseOptions) -> Result<(), CaseError> {
         let d = &o.draws;
-        let max_scale = 1.0 + MAX_DISPERSION_PCT / 100.0;
-        if !(d.density_scale.is_finite() && d.density_scale > 0.0 && d.density_scale <= max_scale) {
-            return Err(self.err(
-                "density_scale",
-                format!(
-                    "{} {}: must be in (0, {max_scale}]",
-                    self.n("density_scale"),
-                    num(d.density_scale)
-                ),
-            ));
-        }
-        for (key, v) in [
-            ("d_mass_pct", d.d_mass_pct),
-            ("d_cd_pct", d.d_cd_pct),
-            ("d_parachute_cd_pct", d.d_parachute_cd_pct),
-        ] {
-            if !(v.is_finite() && v > -100.0 && v <= MAX_DISPERSION_PCT) {
-                return Err(self.err(
-                    key,
-                    format!(
-                        "{} {}: must be in (-100, {MAX_DISPERSION_PCT}] %",
-                        self.n(key),
-                        num(v)
-                    ),
-                ));
-            }
-        }
-        if !(d.d_cl_pct.is_finite() && d.d_cl_pct.abs() <= MAX_DISPERSION_PCT) {
-            return Err(self.err(
-                "d_cl_pct",
-                format!(
-                    "{} {}: must be within ±{MAX_DISPERSION_PCT} %",
-                    self.n("d_cl_pct"),
-                    num(d.d_cl_pct)
-                ),
-            ));
-        }
-        self.finite("d_heading_deg", d.d_heading_deg)?;
-        let gamma = o.gamma_deg + d.d_gamma_deg;
-        if !(gamma.is_finite() && gamma.abs() < 90.0) {
-            return Err(self.err(
-                "d_gamma_deg",
-                format!(
-                    "{} {}: the flown flight-path angle {} must satisfy |gamma| < 90",
-                    self.n("d_gamma_deg"),
-                    num(d.d_gamma_deg),
-                    num(gamma)
-                ),
-            ));
-        }
-        let v = o.velocity_m_s + d.d_velocity_m_s;
-        if !(v.is_finite() && v > 0.0 && v <= MAX_VELOCITY_M_S) {
-            return Err(self.err(
-                "d_velocity_m_s",
-                format!(
-                    "{} {}: the flown entry speed {} m/s must be in (0, {}] m/s",
-                    self.n("d_velocity_m_s"),
-                    num(d.d_velocity_m_s),
-                    num(v),
-                    num(MAX_VELOCITY_M_S)
-                ),
-            ));
+        for (kind, &v) in DISPERSIONS.iter().zip(&d.values) {
+            self.dispersion(o, kind.column, kind.form, kind.base, v)?;
         }
         if let Some(p) = &d.density_perturbation {
             // A profile drawn with the largest sigma_pct stays within ±110 (e^±110).
@@ -617,6 +562,58 @@ impl Checker {
                     ),
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// One scalar dispersion's value, in the domain its [`Form`] draws from, and what it is
+    /// added to still physical as flown.
+    fn dispersion(
+        &self,
+        o: &CaseOptions,
+        key: &'static str,
+        form: Form,
+        base: Option<Base>,
+        v: f64,
+    ) -> Result<(), CaseError> {
+        let max_scale = 1.0 + MAX_DISPERSION_PCT / 100.0;
+        let refuse = |why: String| Err(self.err(key, format!("{} {}: {why}", self.n(key), num(v))));
+        match form {
+            Form::Factor if !(v.is_finite() && v > 0.0 && v <= max_scale) => {
+                return refuse(format!("must be in (0, {max_scale}]"));
+            }
+            Form::Percent if !(v.is_finite() && v > -100.0 && v <= MAX_DISPERSION_PCT) => {
+                return refuse(format!("must be in (-100, {MAX_DISPERSION_PCT}] %"));
+            }
+            Form::SignedPercent if !(v.is_finite() && v.abs() <= MAX_DISPERSION_PCT) => {
+                return refuse(format!("must be within ±{MAX_DISPERSION_PCT} %"));
+            }
+            Form::Added => self.finite(key, v)?,
+            _ => {}
+        }
+        match base {
+            Some(Base::Gamma) => {
+                let gamma = o.gamma_deg + v;
+                if !(gamma.is_finite() && gamma.abs() < 90.0) {
+                    return refuse(format!(
+                        "the flown flight-path angle {} must satisfy |gamma| < 90",
+                        num(gamma)
+                    ));
+                }
+            }
+            Some(Base::Velocity) => {
+                let speed = o.velocity_m_s + v;
+                if !(speed.is_finite() && speed > 0.0 && speed <= MAX_VELOCITY_M_S) {
+                    return refuse(format!(
+                        "the flown entry speed {} m/s must be in (0, {}] m/s",
+                        num(speed),
+                        num(MAX_VELOCITY_M_S)
+                    ));
+                }
+            }
+            // A percent departure above -100 % keeps a positive mass positive; a heading is
+            // any finite angle.
+            Some(Base::Mass | Base::Heading) | None => {}
         }
         Ok(())
     }

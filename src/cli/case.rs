@@ -3,7 +3,8 @@
 use clap::{Args, ValueEnum};
 
 use super::{usage, EXIT_OK};
-use reentry::campaign::expand::{Draws, DRAW_OPTIONS};
+use reentry::campaign::dispersion::DISPERSIONS;
+use reentry::campaign::expand::Draws;
 use reentry::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
 use reentry::campaign::single::{row_json, CaseOptions, Naming, FLAG_OPTIONS, OPTION_KEYS};
 use reentry::guidance::options::SETTINGS;
@@ -130,7 +131,7 @@ pub struct CaseArgs {
     /// Custom vehicle: nose radius, m.
     #[arg(long)]
     nose_radius_m: Option<f64>,
-    /// The scalar dispersions (campaign::expand::DRAW_OPTIONS), one flag each.
+    /// The scalar dispersions (campaign::dispersion::DISPERSIONS), one flag each.
     #[command(flatten)]
     draws: DrawFlags,
     /// Dispersion: the ln-density perturbation at the profile's 76 nodes (every 2 km from 0 to
@@ -200,17 +201,17 @@ impl clap::Args for GuidanceFlags {
     }
 }
 
-/// The scalar dispersions' flags, one per row of the draws table, their defaults those of no
-/// dispersion.
+/// The scalar dispersions' flags, one per row of the dispersions table (the flag is the
+/// column in kebab case), their defaults those of no dispersion.
 #[derive(Debug)]
 pub struct DrawFlags(Draws);
 
 impl clap::FromArgMatches for DrawFlags {
     fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
         let mut d = Draws::default();
-        for o in &DRAW_OPTIONS {
-            if let Some(v) = m.get_one::<f64>(o.key) {
-                (o.set)(&mut d, *v);
+        for (v, k) in d.values.iter_mut().zip(&DISPERSIONS) {
+            if let Some(x) = m.get_one::<f64>(k.column) {
+                *v = *x;
             }
         }
         Ok(Self(d))
@@ -224,9 +225,9 @@ impl clap::FromArgMatches for DrawFlags {
 
 impl clap::Args for DrawFlags {
     fn augment_args(cmd: clap::Command) -> clap::Command {
-        DRAW_OPTIONS
-            .iter()
-            .fold(cmd, |cmd, o| cmd.arg(number_flag(o.key, o.doc.to_string())))
+        DISPERSIONS.iter().fold(cmd, |cmd, k| {
+            cmd.arg(number_flag(k.column, format!("Dispersion: {}", k.doc)))
+        })
     }
 
     fn augment_args_for_update(cmd: clap::Command) -> clap::Command {

@@ -6,6 +6,7 @@ use clap::Args;
 
 use super::progress::{fmt_duration, Shown};
 use super::{usage, EXIT_OK};
+use reentry::campaign::dispersion::{DENSITY_SCALE, DISPERSIONS};
 use reentry::campaign::expand::Expansion;
 use reentry::campaign::runner::Watch;
 use reentry::campaign::shard::Shard;
@@ -358,20 +359,16 @@ pub fn print_plan(spec: &CampaignSpec) {
                 );
             }
         };
-        show("density_scale_pct", &d.density_scale_pct);
-        if let Some(p) = &d.density_profile {
-            println!(
-                "  {:<18} Gauss-Markov, correlation {} km, sigma_pct {:?}",
-                "density_profile", p.correlation_km, p.sigma_pct
-            );
+        for (i, (k, x)) in DISPERSIONS.iter().zip(&d.scalars).enumerate() {
+            show(k.key, x);
+            // The profile after the density scale, its neighbour.
+            if let (DENSITY_SCALE, Some(p)) = (i, &d.density_profile) {
+                println!(
+                    "  {:<18} Gauss-Markov, correlation {} km, sigma_pct {:?}",
+                    "density_profile", p.correlation_km, p.sigma_pct
+                );
+            }
         }
-        show("mass_pct", &d.mass_pct);
-        show("cd_pct", &d.cd_pct);
-        show("cl_pct", &d.cl_pct);
-        show("gamma_deg", &d.gamma_deg);
-        show("velocity_m_s", &d.velocity_m_s);
-        show("heading_deg", &d.heading_deg);
-        show("parachute_cd_pct", &d.parachute_cd_pct);
     } else {
         println!("dispersions none");
     }

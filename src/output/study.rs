@@ -33,6 +33,7 @@
 
 use serde::Serialize;
 
+use crate::campaign::dispersion::DENSITY_SCALE;
 use crate::campaign::sampling::dist::support;
 use crate::campaign::spec::{CampaignSpec, Distribution, Factor, FactorName};
 use crate::guidance::GuidanceLaw;
@@ -337,11 +338,9 @@ fn physics_variations(spec: &CampaignSpec, variations: &mut Vec<String>) -> Resu
 fn drawn(spec: &CampaignSpec, variations: &mut Vec<String>) -> bool {
     let d = &spec.dispersions;
     let mut random = d.any();
-    if let Some(s) = &d.density_scale_pct {
-        let others = crate::campaign::spec::Dispersions {
-            density_scale_pct: None,
-            ..d.clone()
-        };
+    if let Some(s) = &d.scalars[DENSITY_SCALE] {
+        let mut others = d.clone();
+        others.scalars[DENSITY_SCALE] = None;
         if width(s) < FIXED_SCALE_WIDTH_PCT {
             random = others.any();
             let (lo, hi) = support(s);

@@ -41,6 +41,7 @@ use super::schema::{
     DICTIONARY_ENCODED_COLUMNS, SCHEMA_VERSION, SCHEMA_VERSION_KEY, TABLE_KEY, TRAJECTORIES_TABLE,
     TRAJECTORY_F64,
 };
+use crate::campaign::dispersion::DISPERSIONS;
 use crate::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
 use crate::guidance::{GuidanceLaw, GuidanceStatus};
 use crate::kernel::{Phase, Status, TrajectorySample};
@@ -321,6 +322,9 @@ fn cases_batch_with_schema(
 
     for (_, get) in CASES_INPUT_F64 {
         columns.push(f64_column(rows, |r| get(&r.input)));
+    }
+    for k in 0..DISPERSIONS.len() {
+        columns.push(f64_column(rows, |r| r.input.dispersions[k]));
     }
 
     if density_profile {

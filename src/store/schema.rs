@@ -26,14 +26,7 @@
 //! | 14 | `c_d` | Float64 | – | drag coefficient as flown |
 //! | 15 | `c_l` | Float64 | – | lift coefficient as flown |
 //! | 16 | `ballistic_coefficient_kg_m2` | Float64 | kg/m² | m / (C_D S) as flown |
-//! | 17 | `density_scale` | Float64 | – | drawn multiplicative density factor (1 = nominal) |
-//! | 18 | `d_mass_pct` | Float64 | % | drawn mass dispersion (0 when not dispersed) |
-//! | 19 | `d_cd_pct` | Float64 | % | drawn C_D dispersion |
-//! | 20 | `d_cl_pct` | Float64 | % | drawn C_L dispersion |
-//! | 21 | `d_gamma_deg` | Float64 | deg | drawn entry flight-path angle dispersion |
-//! | 22 | `d_velocity_m_s` | Float64 | m/s | drawn entry velocity dispersion |
-//! | 23 | `d_heading_deg` | Float64 | deg | drawn entry heading dispersion |
-//! | 24 | `d_parachute_cd_pct` | Float64 | % | drawn parachute C_D dispersion |
+//! | 17–24 | the scalar dispersions' columns | Float64 | in the name | each drawn dispersion, in the order of [`DISPERSIONS`] (`density_scale`, then `d_<key>`: 0 when not dispersed, a factor 1) |
 //! | (25) | `density_perturbation` | FixedSizeList<Float32, 76> | – (ln ρ) | ln-density perturbation at altitude nodes 0, 2, …, 150 km; **present only when the campaign enables the density profile** |
 //! | 25 | `status` | Dictionary<Int32, Utf8> | – | how the case ended: `landed`, `skip_out`, `time_limit`, `failed` |
 //! | 26 | `message` | Utf8, nullable | – | why a case did not land (null when it did) |
@@ -117,6 +110,7 @@ use std::sync::Arc;
 
 use arrow_schema::{DataType, Field, Schema};
 
+use crate::campaign::dispersion::DISPERSIONS;
 use crate::campaign::row::{CaseInputs, CaseRow, DENSITY_PROFILE_NODES};
 use crate::guidance::{GuidanceLaw, GuidanceStatus};
 use crate::kernel::{CaseResult, Phase, Status, TrajectorySample};
@@ -168,9 +162,10 @@ pub(crate) type RowOptF64 = fn(&CaseRow) -> Option<f64>;
 pub(crate) type SampleF64 = fn(&TrajectorySample) -> f64;
 
 /// `cases` input columns that are non-null Float64, in table order (after `design_index`),
-/// each with the field it is read from. The schema and the writer are both built from
-/// this table, so a name cannot drift from its value.
-pub(crate) const CASES_INPUT_F64: [(&str, InputF64); 21] = [
+/// each with the field it is read from; the scalar dispersions follow, from [`DISPERSIONS`].
+/// The schema and the writer are both built from these tables, so a name cannot drift from
+/// its value.
+pub(crate) const CASES_INPUT_F64: [(&str, InputF64); 13] = [
     ("alpha_deg", |i| i.alpha_deg),
     ("gamma_deg", |i| i.gamma_deg),
     ("bank_deg", |i| i.bank_deg),
@@ -186,14 +181,6 @@ pub(crate) const CASES_INPUT_F64: [(&str, InputF64); 21] = [
     ("ballistic_coefficient_kg_m2", |i| {
         i.ballistic_coefficient_kg_m2
     }),
-    ("density_scale", |i| i.density_scale),
-    ("d_mass_pct", |i| i.d_mass_pct),
-    ("d_cd_pct", |i| i.d_cd_pct),
-    ("d_cl_pct", |i| i.d_cl_pct),
-    ("d_gamma_deg", |i| i.d_gamma_deg),
-    ("d_velocity_m_s", |i| i.d_velocity_m_s),
-    ("d_heading_deg", |i| i.d_heading_deg),
-    ("d_parachute_cd_pct", |i| i.d_parachute_cd_pct),
 ];
 
 /// `cases` Float64 result columns between `message` and `survivable`.
@@ -319,7 +306,11 @@ pub fn cases_schema(density_profile: bool) -> Schema {
     fields.push(Field::new("case_id", DataType::UInt64, false));
     fields.push(Field::new("vehicle", dictionary_utf8(), false));
     fields.push(Field::new("design_index", DataType::UInt64, false));
-    for (name, _) in CASES_INPUT_F64 {
+    for name in CASES_INPUT_F64
+        .iter()
+        .map(|c| c.0)
+        .chain(DISPERSIONS.iter().map(|d| d.column))
+    {
         fields.push(Field::new(name, DataType::Float64, false));
     }
     if density_profile {

@@ -215,6 +215,96 @@ fn every_guidance_setting_is_in_every_front_end_and_the_docs() {
     }
 }
 
+/// Every scalar dispersion of the table reaches every front end: the spec's `[dispersions]`
+/// key draws into its column and nowhere else, the `reentry case` flag's value comes back in
+/// the JSON under the column's name, the Python stub takes the column as a keyword with the
+/// no-dispersion default, and the README's table and the spec docs name it.
+#[test]
+fn every_dispersion_is_in_every_front_end_and_the_docs() {
+    use reentry::campaign::dispersion::{Form, DISPERSIONS};
+    use reentry::campaign::expand::Expansion;
+    use reentry::campaign::single::OPTION_KEYS;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let read = |p: &str| std::fs::read_to_string(root.join(p)).unwrap();
+    let (readme, stub, spec_docs) = (
+        read("README.md"),
+        read("python/reentry/__init__.pyi"),
+        read("src/campaign/spec/mod.rs"),
+    );
+    let schema = reentry::store::schema::cases_schema(false);
+    // One case with every flag, each its own value.
+    let given = |j: usize| 0.75 + 0.01 * j as f64;
+    let mut args: Vec<String> = [
+        "case",
+        "--vehicle",
+        "truncated-sphere",
+        "--alpha-deg",
+        "-20",
+    ]
+    .map(String::from)
+    .to_vec();
+    args.extend(["--gamma-deg", "-6.13", "--json"].map(String::from));
+    for (j, d) in DISPERSIONS.iter().enumerate() {
+        args.push(format!("--{}", d.column.replace('_', "-")));
+        args.push(format!("{}", given(j)));
+    }
+    let out = crate::common::run_ok(&args);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+
+    for (j, d) in DISPERSIONS.iter().enumerate() {
+        let none = if d.form == Form::Factor { 1.0 } else { 0.0 };
+        assert!(
+            OPTION_KEYS.contains(&d.column),
+            "{} is no case option",
+            d.column
+        );
+        assert!(
+            schema.field_with_name(d.column).is_ok(),
+            "no column {}",
+            d.column
+        );
+        assert!(
+            readme.contains(&format!("`{}`", d.column)),
+            "README: {}",
+            d.column
+        );
+        assert!(
+            spec_docs.contains(&format!("`{}`", d.key)),
+            "spec docs: {}",
+            d.key
+        );
+        let keyword = format!("    {}: float = {none:?},", d.column);
+        assert!(
+            stub.contains(&keyword),
+            "the Python stub has no `{keyword}`"
+        );
+        assert_eq!(json[d.column].as_f64(), Some(given(j)), "{}", d.column);
+
+        // Drawn from [0.5, 1.0] (as a percent for a factor), into its column alone.
+        let spec = format!(
+            "name = \"t\"\nseed = 7\nvehicles = [\"truncated-sphere\"]\n[design]\nkind = \"monte-carlo\"\n\
+             samples = 4\n[factors]\nalpha_deg = -20.0\ngamma_deg = -6.13\n[dispersions]\n\
+             {} = {{ distribution = \"uniform\", min = 0.5, max = 1.0 }}\n",
+            d.key
+        );
+        let spec = reentry::campaign::spec::parse_spec(&spec, Path::new("t.toml")).unwrap();
+        let x = Expansion::new(&spec).case(3);
+        let (lo, hi) = match d.form {
+            Form::Factor => (1.005, 1.01),
+            _ => (0.5, 1.0),
+        };
+        for (k, other) in DISPERSIONS.iter().enumerate() {
+            let v = x.inputs.dispersions[k];
+            if k == j {
+                assert!((lo - 1e-12..=hi + 1e-12).contains(&v), "{} drew {v}", d.key);
+            } else {
+                let none = if other.form == Form::Factor { 1.0 } else { 0.0 };
+                assert_eq!(v, none, "{} moved {}", d.key, other.column);
+            }
+        }
+    }
+}
+
 /// No function in `src/` is longer than 150 lines (signature to closing brace, as rustfmt lays
 /// it out): a longer one is split into named steps.
 #[test]

@@ -999,18 +999,18 @@ fn paper_grid_spec_converts_units() {
 
     let d = &s.dispersions;
     assert_eq!(
-        d.density_scale_pct,
+        d.get("density_scale_pct").cloned(),
         Some(Distribution::Normal { mean: 0.0, sd: 5.0 })
     );
     assert_eq!(
-        d.gamma_deg,
+        d.get("gamma_deg").cloned(),
         Some(Distribution::Normal {
             mean: 0.0,
             sd: 0.05
         })
     );
     assert_eq!(
-        d.parachute_cd_pct,
+        d.get("parachute_cd_pct").cloned(),
         Some(Distribution::Uniform {
             min: -10.0,
             max: 10.0
@@ -1095,7 +1095,7 @@ fn monte_carlo_spec_converts_units() {
     );
     assert_eq!(profile.correlation_km, 10.0);
     assert_eq!(
-        s.dispersions.cd_pct,
+        s.dispersions.get("cd_pct").cloned(),
         Some(Distribution::TruncatedNormal {
             mean: 0.0,
             sd: 3.0,
@@ -1103,7 +1103,7 @@ fn monte_carlo_spec_converts_units() {
             max: 9.0
         })
     );
-    assert_eq!(s.dispersions.mass_pct, None);
+    assert_eq!(s.dispersions.get("mass_pct"), None);
 
     assert_eq!(s.kernel.integrator, IntegratorChoice::Rk4 { dt_s: 0.05 });
     close(s.kernel.skip_out_altitude_m, 180_000.0);

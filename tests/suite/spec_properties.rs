@@ -225,6 +225,8 @@ proptest! {
             let x = exp.case(id);
             let (i, c) = (&x.inputs, &x.case);
             let ctx = || format!("case {id} of\n{}\n{i:?}\n{c:?}", g.text);
+            // A dispersion's column, which must exist.
+            let col = |name: &str| i.dispersion(name).unwrap_or_else(|| panic!("no column {name}"));
             // Design values, each inside its factor's range.
             for (pos, (name, _)) in spec.factors.iter().enumerate() {
                 // The row holds design value + draw for these two; taking the draw off again
@@ -234,13 +236,13 @@ proptest! {
                     "gamma_deg" => (i.gamma_deg, 0.0),
                     "bank_deg" => (i.bank_deg, 0.0),
                     "velocity_m_s" => (
-                        i.entry_velocity_m_s - i.d_velocity_m_s,
-                        i.entry_velocity_m_s.abs() + i.d_velocity_m_s.abs(),
+                        i.entry_velocity_m_s - col("d_velocity_m_s"),
+                        i.entry_velocity_m_s.abs() + col("d_velocity_m_s").abs(),
                     ),
                     "altitude_km" => (i.entry_altitude_m / 1e3, i.entry_altitude_m / 1e3),
                     "heading_deg" => (
-                        i.entry_heading_deg - i.d_heading_deg,
-                        i.entry_heading_deg.abs() + i.d_heading_deg.abs(),
+                        i.entry_heading_deg - col("d_heading_deg"),
+                        i.entry_heading_deg.abs() + col("d_heading_deg").abs(),
                     ),
                     "latitude_deg" => (i.entry_latitude_deg, 0.0),
                     "longitude_deg" => (i.entry_longitude_deg, 0.0),
@@ -256,13 +258,13 @@ proptest! {
             for (name, d) in &g.dispersions {
                 let drawn = match *name {
                     "density_scale_pct" => (x.density_scale - 1.0) * 100.0,
-                    "mass_pct" => i.d_mass_pct,
-                    "cd_pct" => i.d_cd_pct,
-                    "cl_pct" => i.d_cl_pct,
-                    "parachute_cd_pct" => i.d_parachute_cd_pct,
-                    "gamma_deg" => i.d_gamma_deg,
-                    "velocity_m_s" => i.d_velocity_m_s,
-                    "heading_deg" => i.d_heading_deg,
+                    "mass_pct" => col("d_mass_pct"),
+                    "cd_pct" => col("d_cd_pct"),
+                    "cl_pct" => col("d_cl_pct"),
+                    "parachute_cd_pct" => col("d_parachute_cd_pct"),
+                    "gamma_deg" => col("d_gamma_deg"),
+                    "velocity_m_s" => col("d_velocity_m_s"),
+                    "heading_deg" => col("d_heading_deg"),
                     other => panic!("dispersion {other} is not checked here: add it"),
                 };
                 let (lo, hi) = support(d);

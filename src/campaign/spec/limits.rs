@@ -57,9 +57,9 @@ pub const MAX_ALTITUDE_KM: f64 = 1000.0;
 /// Space Shuttle orbiter, about 100 t).
 pub const MAX_MASS_KG: f64 = 1.0e6;
 
-/// Largest percent departure of a dispersion (`mass_pct`, `cd_pct`, `cl_pct`,
-/// `parachute_cd_pct`, `density_scale_pct`): +1000 % is eleven times the nominal, far beyond a
-/// dispersion, and keeps every flown coefficient finite.
+/// Largest percent departure of a dispersion (those of the percent forms in
+/// [`DISPERSIONS`](crate::campaign::dispersion::DISPERSIONS)): +1000 % is eleven times the
+/// nominal, far beyond a dispersion, and keeps every flown coefficient finite.
 pub const MAX_DISPERSION_PCT: f64 = 1000.0;
 
 /// Largest 1σ of the density profile's ln ρ, percent: 100 % is a factor e at 1σ, several

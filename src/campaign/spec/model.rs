@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use crate::campaign::dispersion::{position, Base, COUNT, DENSITY_SCALE, DISPERSIONS};
 use crate::guidance::{GuidanceLaw, GuidanceSettings};
 use crate::kernel::control::ActuatorLimits;
 use crate::kernel::{EntryInterface, KernelSettings};
@@ -135,26 +136,54 @@ pub struct DensityProfileSpec {
 }
 
 /// Per-case random departures from the nominal case. `None` = not dispersed.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Dispersions {
-    /// Whole-profile density scale, percent departure from 1.
-    pub density_scale_pct: Option<Distribution>,
+    /// The scalar dispersions, in the order of [`DISPERSIONS`] (percent, or additive in the
+    /// unit of the key).
+    pub scalars: [Option<Distribution>; COUNT],
     pub density_profile: Option<DensityProfileSpec>,
-    pub mass_pct: Option<Distribution>,
-    pub cd_pct: Option<Distribution>,
-    pub cl_pct: Option<Distribution>,
-    /// Additive, degrees.
-    pub gamma_deg: Option<Distribution>,
-    /// Additive, m/s.
-    pub velocity_m_s: Option<Distribution>,
-    /// Additive, degrees.
-    pub heading_deg: Option<Distribution>,
-    pub parachute_cd_pct: Option<Distribution>,
 }
 
 impl Dispersions {
     pub fn any(&self) -> bool {
         *self != Dispersions::default()
+    }
+
+    /// The distribution of the dispersion with `key`, if dispersed.
+    pub fn get(&self, key: &str) -> Option<&Distribution> {
+        position(key).and_then(|i| self.scalars[i].as_ref())
+    }
+
+    /// Whether a dispersion is added to or scales `base`.
+    pub fn varies(&self, base: Base) -> bool {
+        DISPERSIONS
+            .iter()
+            .zip(&self.scalars)
+            .any(|(d, s)| d.base == Some(base) && s.is_some())
+    }
+}
+
+/// Number of the scalar dispersions the spec hash has always named (absent ones as null);
+/// one added later is named only when given, so that older specs keep their hash.
+const HASHED_ALWAYS: usize = 8;
+
+impl serde::Serialize for Dispersions {
+    /// As the struct of named fields this replaced: the density scale, the profile, the rest.
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let given = (HASHED_ALWAYS..COUNT)
+            .filter(|&i| self.scalars[i].is_some())
+            .count();
+        let mut st = s.serialize_struct("Dispersions", HASHED_ALWAYS + 1 + given)?;
+        for (i, (d, v)) in DISPERSIONS.iter().zip(&self.scalars).enumerate() {
+            if i < HASHED_ALWAYS || v.is_some() {
+                st.serialize_field(d.key, v)?;
+            }
+            if i == DENSITY_SCALE {
+                st.serialize_field("density_profile", &self.density_profile)?;
+            }
+        }
+        st.end()
     }
 }
 

@@ -34,6 +34,7 @@ use super::raw::{
     RawTrajectories, FACTOR_FORMS,
 };
 use super::vehicle::{VehicleDef, VehicleError};
+use crate::campaign::dispersion::{Base, Form, DISPERSIONS};
 use crate::campaign::sampling::dist::support;
 use crate::campaign::sampling::gauss_markov::{DEFAULT_CORRELATION_KM, DEFAULT_SIGMA_PCT};
 use crate::campaign::sampling::sobol::MAX_POINTS as MAX_SOBOL_POINTS;
@@ -443,15 +444,15 @@ fn round_down(x: f64) -> f64 {
 
 /// What the draws of a distribution must satisfy: the domain (and unit) of the quantity they
 /// make and, for a dispersion of a design value, how it combines with that value.
-struct Draws {
+struct Draws<'u> {
     domain: Domain,
-    unit: &'static str,
+    unit: &'u str,
     flown: Option<Flown>,
 }
 
-impl Draws {
+impl<'u> Draws<'u> {
     /// Draws that are the quantity itself.
-    fn own(domain: Domain, unit: &'static str) -> Self {
+    fn own(domain: Domain, unit: &'u str) -> Self {
         Self {
             domain,
             unit,
@@ -500,13 +501,22 @@ impl Op {
 
 /// The design values the additive and scaling dispersions apply to.
 struct Bases {
-    gamma: Draws,
-    velocity: Draws,
-    heading: Draws,
-    mass: Draws,
+    gamma: Draws<'static>,
+    velocity: Draws<'static>,
+    heading: Draws<'static>,
+    mass: Draws<'static>,
 }
 
 impl Bases {
+    fn of(&self, base: Base) -> &Draws<'static> {
+        match base {
+            Base::Gamma => &self.gamma,
+            Base::Velocity => &self.velocity,
+            Base::Heading => &self.heading,
+            Base::Mass => &self.mass,
+        }
+    }
+
     fn new(entry: &EntryRead, factors: &[(FactorName, Factor)], vehicles: &[Vehicle]) -> Self {
         let given = |key: &str| entry.given.iter().any(|k| k == key);
         // A factor's range, or the nominal value of [entry] (or its default).
@@ -1400,7 +1410,7 @@ impl Check<'_> {
         t: &RawDistribution,
         mean_default: Option<f64>,
         domain: Domain,
-        unit: &'static str,
+        unit: &str,
     ) -> Res<Distribution> {
         let doc = self.doc;
         let Some(kind) = &t.distribution else {
@@ -1510,65 +1520,28 @@ impl Check<'_> {
         // In document order, so that the first problem written is the one reported.
         for (key, _) in self.doc.keys("dispersions") {
             let field = format!("dispersions.{key}");
-            let (slot, given, domain, unit, flown) = match key.as_str() {
-                "density_profile" => {
-                    d.density_profile = self.density_profile(&field, r.density_profile.as_ref())?;
-                    continue;
-                }
-                "density_scale_pct" => (
-                    &mut d.density_scale_pct,
-                    &r.density_scale_pct,
-                    Domain::Percent,
-                    " %",
-                    None,
-                ),
-                "mass_pct" => (
-                    &mut d.mass_pct,
-                    &r.mass_pct,
-                    Domain::Percent,
-                    " %",
-                    Some(&bases.mass),
-                ),
-                "cd_pct" => (&mut d.cd_pct, &r.cd_pct, Domain::Percent, " %", None),
-                "parachute_cd_pct" => (
-                    &mut d.parachute_cd_pct,
-                    &r.parachute_cd_pct,
-                    Domain::Percent,
-                    " %",
-                    None,
-                ),
-                "cl_pct" => (&mut d.cl_pct, &r.cl_pct, Domain::SignedPercent, " %", None),
-                "gamma_deg" => (
-                    &mut d.gamma_deg,
-                    &r.gamma_deg,
-                    Domain::Any,
-                    " deg",
-                    Some(&bases.gamma),
-                ),
-                "heading_deg" => (
-                    &mut d.heading_deg,
-                    &r.heading_deg,
-                    Domain::Any,
-                    " deg",
-                    Some(&bases.heading),
-                ),
-                "velocity_m_s" => (
-                    &mut d.velocity_m_s,
-                    &r.velocity_m_s,
-                    Domain::Any,
-                    " m/s",
-                    Some(&bases.velocity),
-                ),
-                // Refused when deserializing.
-                _ => continue,
-            };
-            let Some(t) = given else { continue };
-            let dist = self.distribution(&field, t, Some(0.0), domain, unit)?;
-            // What the dispersion is added to or scales must stay physical as flown.
-            if let Some(f) = flown {
-                self.check_draws(&field, &dist, f)?;
+            if key == "density_profile" {
+                d.density_profile = self.density_profile(&field, r.density_profile.as_ref())?;
+                continue;
             }
-            *slot = Some(dist);
+            // Unknown keys are refused when deserializing.
+            let Some(i) = DISPERSIONS.iter().position(|k| k.key == key) else {
+                continue;
+            };
+            let Some(t) = &r.scalars[i] else { continue };
+            let kind = &DISPERSIONS[i];
+            let domain = match kind.form {
+                Form::Percent | Form::Factor => Domain::Percent,
+                Form::SignedPercent => Domain::SignedPercent,
+                Form::Added => Domain::Any,
+            };
+            let unit = format!(" {}", kind.key_unit());
+            let dist = self.distribution(&field, t, Some(0.0), domain, &unit)?;
+            // What the dispersion is added to or scales must stay physical as flown.
+            if let Some(base) = kind.base {
+                self.check_draws(&field, &dist, bases.of(base))?;
+            }
+            d.scalars[i] = Some(dist);
         }
         Ok(d)
     }
@@ -1988,29 +1961,8 @@ impl Check<'_> {
         let s = &mut g.settings;
         // The settings table (guidance::options): one domain and unit per setting, shared with
         // the case options; the integer one (max_predictions) is read below.
-        let given = |key: &str| -> Option<f64> {
-            match key {
-                "cycle_s" => t.cycle_s,
-                "activation_g" => t.activation_g,
-                "final_bank_deg" => t.final_bank_deg,
-                "end_speed_m_s" => t.end_speed_m_s,
-                "predictor_step_s" => t.predictor_step_s,
-                "deadband_high_deg" => t.deadband_high_deg,
-                "deadband_low_deg" => t.deadband_low_deg,
-                "estimator_gain" => t.estimator_gain,
-                "g_limiter_fraction" => t.g_limiter_fraction,
-                "bank_rate_deg_s" => t.bank_rate_deg_s,
-                "bank_accel_deg_s2" => t.bank_accel_deg_s2,
-                "min_bank_deg" => t.min_bank_deg,
-                "heat_rate_limit_w_cm2" => t.heat_rate_limit_w_cm2,
-                "q_limit_pa" => t.q_limit_pa,
-                _ => None,
-            }
-        };
-        for setting in SETTINGS.iter().filter(|x| !x.integer) {
-            let Some(v) = given(setting.key) else {
-                continue;
-            };
+        for (setting, v) in SETTINGS.iter().zip(&t.numbers) {
+            let Some(v) = *v else { continue };
             let field = format!("guidance.{}", setting.key);
             let v = self.number_in(
                 &field,
@@ -2020,7 +1972,8 @@ impl Check<'_> {
             )?;
             setting.apply(s, &mut g.limits, v);
         }
-        if let Some(m) = t.max_predictions {
+        let max_predictions = SETTINGS.iter().position(|x| x.key == "max_predictions");
+        if let Some(m) = max_predictions.and_then(|i| t.integers[i]) {
             let m = self.at_least("guidance.max_predictions", m, 1)?;
             if m > 100 {
                 return Err(doc.at(
@@ -2031,7 +1984,7 @@ impl Check<'_> {
             s.max_predictions = m as u32;
         }
         if let Some((low, high)) = deadbands_crossed(s) {
-            let field = if t.deadband_low_deg.is_some() {
+            let field = if t.given("deadband_low_deg") {
                 "guidance.deadband_low_deg"
             } else {
                 "guidance.deadband_high_deg"

@@ -17,6 +17,8 @@ use serde::{Deserialize, Deserializer};
 
 use super::document::{table, tables, OneOrMany};
 use super::vehicle::VehicleDef;
+use crate::campaign::dispersion::{COUNT, DISPERSIONS};
+use crate::guidance::options::SETTINGS;
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -147,26 +149,99 @@ pub(crate) struct RawDistribution {
     pub count: Option<i128>,
 }
 
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// `[dispersions]`: the density profile and the scalar dispersions of
+/// [`DISPERSIONS`](crate::campaign::dispersion::DISPERSIONS), each a distribution table. Read
+/// as a derived struct with `deny_unknown_fields` would read it (the same keys, in the same
+/// order, the same messages), from the one table of dispersions.
+#[derive(Debug, Default)]
 pub(crate) struct RawDispersions {
-    #[serde(default, deserialize_with = "table")]
-    pub density_scale_pct: Option<RawDistribution>,
     pub density_profile: Option<RawProfile>,
-    #[serde(default, deserialize_with = "table")]
-    pub mass_pct: Option<RawDistribution>,
-    #[serde(default, deserialize_with = "table")]
-    pub cd_pct: Option<RawDistribution>,
-    #[serde(default, deserialize_with = "table")]
-    pub cl_pct: Option<RawDistribution>,
-    #[serde(default, deserialize_with = "table")]
-    pub gamma_deg: Option<RawDistribution>,
-    #[serde(default, deserialize_with = "table")]
-    pub velocity_m_s: Option<RawDistribution>,
-    #[serde(default, deserialize_with = "table")]
-    pub heading_deg: Option<RawDistribution>,
-    #[serde(default, deserialize_with = "table")]
-    pub parachute_cd_pct: Option<RawDistribution>,
+    pub scalars: [Option<RawDistribution>; COUNT],
+}
+
+/// The keys of `[dispersions]`: the density scale, the profile, then the other scalars (the
+/// order of the struct this replaced, which messages list).
+static DISPERSION_KEYS: [&str; COUNT + 1] = {
+    let mut keys = [""; COUNT + 1];
+    keys[0] = DISPERSIONS[0].key;
+    keys[1] = "density_profile";
+    let mut i = 1;
+    while i < COUNT {
+        keys[i + 1] = DISPERSIONS[i].key;
+        i += 1;
+    }
+    keys
+};
+
+/// A key of `[dispersions]`: the profile, or the position of a scalar.
+enum DispersionKey {
+    Profile,
+    Scalar(usize),
+}
+
+impl<'de> Deserialize<'de> for DispersionKey {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = DispersionKey;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("field identifier")
+            }
+            fn visit_str<E: de::Error>(self, key: &str) -> Result<DispersionKey, E> {
+                if key == "density_profile" {
+                    return Ok(DispersionKey::Profile);
+                }
+                match DISPERSIONS.iter().position(|d| d.key == key) {
+                    Some(i) => Ok(DispersionKey::Scalar(i)),
+                    None => Err(de::Error::unknown_field(key, &DISPERSION_KEYS)),
+                }
+            }
+        }
+        d.deserialize_identifier(V)
+    }
+}
+
+/// A distribution table, never an array (as `deserialize_with = "table"` reads one).
+struct Table(Option<RawDistribution>);
+
+impl<'de> Deserialize<'de> for Table {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        table(d).map(Table)
+    }
+}
+
+impl<'de> Deserialize<'de> for RawDispersions {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawDispersions;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("struct RawDispersions")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawDispersions, A::Error> {
+                let mut r = RawDispersions::default();
+                while let Some(key) = map.next_key::<DispersionKey>()? {
+                    let name = match key {
+                        DispersionKey::Profile => "density_profile",
+                        DispersionKey::Scalar(i) => DISPERSIONS[i].key,
+                    };
+                    let duplicate = match key {
+                        DispersionKey::Profile => r.density_profile.is_some(),
+                        DispersionKey::Scalar(i) => r.scalars[i].is_some(),
+                    };
+                    if duplicate {
+                        return Err(de::Error::duplicate_field(name));
+                    }
+                    match key {
+                        DispersionKey::Profile => r.density_profile = Some(map.next_value()?),
+                        DispersionKey::Scalar(i) => r.scalars[i] = map.next_value::<Table>()?.0,
+                    }
+                }
+                Ok(r)
+            }
+        }
+        d.deserialize_struct("RawDispersions", &DISPERSION_KEYS, V)
+    }
 }
 
 /// The words for `density_profile`'s forms, in messages.
@@ -241,28 +316,101 @@ pub(crate) struct RawHeating {
     pub radiative: Option<String>,
 }
 
-/// `[guidance]`, of a campaign or of a mission's entry.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// `[guidance]`, of a campaign or of a mission's entry: the law, the target, and the settings
+/// of [`SETTINGS`] by their position there. Read as a derived struct with
+/// `deny_unknown_fields` would read it (the same keys in the same order, the same messages).
+#[derive(Debug, Default)]
 pub struct RawGuidance {
     pub law: Option<OneOrMany<String>>,
-    #[serde(default, deserialize_with = "table")]
     pub target: Option<RawTarget>,
-    pub cycle_s: Option<f64>,
-    pub activation_g: Option<f64>,
-    pub final_bank_deg: Option<f64>,
-    pub end_speed_m_s: Option<f64>,
-    pub predictor_step_s: Option<f64>,
-    pub max_predictions: Option<i128>,
-    pub deadband_high_deg: Option<f64>,
-    pub deadband_low_deg: Option<f64>,
-    pub estimator_gain: Option<f64>,
-    pub g_limiter_fraction: Option<f64>,
-    pub bank_rate_deg_s: Option<f64>,
-    pub bank_accel_deg_s2: Option<f64>,
-    pub min_bank_deg: Option<f64>,
-    pub heat_rate_limit_w_cm2: Option<f64>,
-    pub q_limit_pa: Option<f64>,
+    /// A number setting as given (None for an integer one).
+    pub numbers: [Option<f64>; SETTINGS.len()],
+    /// A whole-number setting as given, read as i128 so that a negative or oversized one is
+    /// reported as such.
+    pub integers: [Option<i128>; SETTINGS.len()],
+}
+
+impl RawGuidance {
+    /// Whether the setting with spec key `key` is given.
+    pub fn given(&self, key: &str) -> bool {
+        SETTINGS
+            .iter()
+            .position(|s| s.key == key)
+            .is_some_and(|i| self.numbers[i].is_some() || self.integers[i].is_some())
+    }
+}
+
+/// The keys of `[guidance]`: the law, the target, then the settings.
+static GUIDANCE_KEYS: [&str; SETTINGS.len() + 2] = {
+    let mut keys = [""; SETTINGS.len() + 2];
+    keys[0] = "law";
+    keys[1] = "target";
+    let mut i = 0;
+    while i < SETTINGS.len() {
+        keys[i + 2] = SETTINGS[i].key;
+        i += 1;
+    }
+    keys
+};
+
+/// A key of `[guidance]`: its position in [`GUIDANCE_KEYS`].
+struct GuidanceKey(usize);
+
+impl<'de> Deserialize<'de> for GuidanceKey {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = GuidanceKey;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("field identifier")
+            }
+            fn visit_str<E: de::Error>(self, key: &str) -> Result<GuidanceKey, E> {
+                match GUIDANCE_KEYS.iter().position(|k| *k == key) {
+                    Some(i) => Ok(GuidanceKey(i)),
+                    None => Err(de::Error::unknown_field(key, &GUIDANCE_KEYS)),
+                }
+            }
+        }
+        d.deserialize_identifier(V)
+    }
+}
+
+/// A target table, never an array (as `deserialize_with = "table"` reads one).
+struct TargetTable(Option<RawTarget>);
+
+impl<'de> Deserialize<'de> for TargetTable {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        table(d).map(TargetTable)
+    }
+}
+
+impl<'de> Deserialize<'de> for RawGuidance {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawGuidance;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("struct RawGuidance")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawGuidance, A::Error> {
+                let mut r = RawGuidance::default();
+                let mut seen = [false; SETTINGS.len() + 2];
+                while let Some(GuidanceKey(i)) = map.next_key()? {
+                    if std::mem::replace(&mut seen[i], true) {
+                        return Err(de::Error::duplicate_field(GUIDANCE_KEYS[i]));
+                    }
+                    match i {
+                        0 => r.law = map.next_value()?,
+                        1 => r.target = map.next_value::<TargetTable>()?.0,
+                        _ if SETTINGS[i - 2].integer => r.integers[i - 2] = map.next_value()?,
+                        _ => r.numbers[i - 2] = map.next_value()?,
+                    }
+                }
+                Ok(r)
+            }
+        }
+        d.deserialize_struct("RawGuidance", &GUIDANCE_KEYS, V)
+    }
 }
 
 /// A target along the entry track or a point: the validation pass checks which.

@@ -55,6 +55,7 @@ pub use footprint::{footprint_axis, miss_axes, RobustAxis};
 pub use mission::plot_mission;
 
 use super::fonts::ensure_fonts;
+use crate::campaign::dispersion::Base;
 use crate::campaign::spec::{Factor, FactorName};
 use crate::kernel::Status;
 use crate::store::cases::{CaseRecord, CasesTable};
@@ -528,7 +529,7 @@ fn fixed_entry_velocity(s: &crate::campaign::spec::CampaignSpec) -> Option<f64> 
         .factors
         .iter()
         .any(|(n, f)| *n == FactorName::VelocityMS && !matches!(f, Factor::Fixed(_)))
-        || s.dispersions.velocity_m_s.is_some();
+        || s.dispersions.varies(Base::Velocity);
     (!varied).then_some(
         s.factors
             .iter()
