@@ -7,6 +7,7 @@ mod plot;
 mod progress;
 mod report;
 mod run;
+mod shard;
 mod status;
 
 use clap::{Parser, Subcommand, ValueEnum};

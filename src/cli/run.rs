@@ -76,12 +76,14 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
             }
             Shard::WHOLE
         }
-        Some("auto") => Shard::from_env(|k| std::env::var(k).ok(), a.shards).map_err(usage)?,
+        Some("auto") => {
+            super::shard::from_env(|k| std::env::var(k).ok(), a.shards).map_err(usage)?
+        }
         Some(s) => {
             if a.shards.is_some() {
                 return Err(usage("--shards applies to --shard auto only"));
             }
-            Shard::parse(s).map_err(usage)?
+            super::shard::parse(s).map_err(usage)?
         }
     };
     match a.threads {

@@ -50,7 +50,7 @@ pub fn refly(dir: &Path, case_id: u64, interval_s: f64) -> Result<Reflown> {
     let id = &table.identity;
     if case_id >= id.total_cases {
         return Err(StoreError::BadRequest(format!(
-            "--case-id {case_id}: the campaign {} has case ids 0 to {}",
+            "case id {case_id}: the campaign {} has case ids 0 to {}",
             id.name,
             id.total_cases.saturating_sub(1)
         )));

@@ -205,7 +205,7 @@ impl ShardStatus {
 pub enum SplitSource {
     /// A journal `shard-IIII-of-NNNN.jsonl` names it.
     Journals,
-    /// Asked for with `--shards N`.
+    /// Asked for (a split other than the journals').
     Requested,
     /// No journal and no request: the directory as one shard.
     Whole,
@@ -409,7 +409,7 @@ pub fn inspect(dir: &Path, shards: Option<u64>) -> Result<CampaignStatus> {
     if let Some(n) = shards {
         if n == 0 || n > id.batch_count.max(1) {
             return Err(StoreError::BadRequest(format!(
-                "--shards {n}: the campaign has {} batches, so 1 to {} shards",
+                "a split into {n} shards: the campaign has {} batches, so 1 to {} shards",
                 id.batch_count,
                 id.batch_count.max(1)
             )));
