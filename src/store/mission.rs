@@ -18,16 +18,12 @@
 //! checksum. A rerun with a changed spec is refused (exit 2) unless `--fresh`; `reentry plot`
 //! draws only from files that verify.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::error::{Context, Result, StoreError};
-use ::parquet::arrow::ArrowWriter;
-use ::parquet::basic::{Compression, ZstdLevel};
-use ::parquet::file::metadata::KeyValue;
-use ::parquet::file::properties::{EnabledStatistics, WriterProperties};
 use arrow_array::builder::{Float64Builder, StringBuilder, UInt64Builder};
 use arrow_array::{ArrayRef, RecordBatch};
 use arrow_schema::{DataType, Field, Schema};
@@ -35,7 +31,7 @@ use serde::{Deserialize, Serialize};
 
 use super::fsio::{self, hash_bytes, Digest, Kind};
 use super::identity::TOOL_VERSION;
-use super::parquet::{write_trajectories_part, ZSTD_LEVEL};
+use super::parquet::{table_metadata, write_parquet, write_trajectories_part};
 use crate::dynamics::cislunar::{position, velocity, MASS};
 use crate::mission::flight::{BurnKind, CisSample};
 use crate::mission::spec::MissionSpec;
@@ -104,33 +100,15 @@ pub fn write_table(
     columns: &[Column],
     metadata: &[(String, String)],
 ) -> Result<(PathBuf, Digest)> {
-    let mut meta: HashMap<String, String> = metadata.iter().cloned().collect();
-    meta.insert("reentry.table".into(), table.into());
+    let meta = table_metadata(table, metadata)?;
     let (fields, arrays): (Vec<Field>, Vec<ArrayRef>) =
         columns.iter().map(Column::field_and_array).unzip();
-    let schema = Arc::new(Schema::new(fields).with_metadata(meta.clone()));
+    let schema = Arc::new(Schema::new(fields).with_metadata(meta));
     let batch = RecordBatch::try_new(schema.clone(), arrays)
         .with_context(|| format!("building {table}"))?;
-    let mut kv: Vec<KeyValue> = meta
-        .iter()
-        .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
-        .collect();
-    kv.sort_by(|a, b| a.key.cmp(&b.key));
-    let props = WriterProperties::builder()
-        .set_compression(Compression::ZSTD(
-            ZstdLevel::try_new(ZSTD_LEVEL).expect("a valid zstd level"),
-        ))
-        .set_statistics_enabled(EnabledStatistics::Page)
-        .set_created_by(format!("reentry {}", env!("CARGO_PKG_VERSION")))
-        .set_key_value_metadata(Some(kv))
-        .build();
-    fsio::write_atomically(dir, file_name, |file| {
-        let mut w = ArrowWriter::try_new(file, schema.clone(), Some(props))?;
-        w.write(&batch)?;
-        w.close()?;
-        Ok(())
-    })
-    .with_context(|| format!("writing {table}"))
+    let rows = batch.num_rows();
+    write_parquet(dir, file_name, &schema, [Ok(batch)], rows)
+        .with_context(|| format!("writing {table}"))
 }
 
 /// Columns of the one-row summary, in order (see `docs/lunar-return.md` for units).

@@ -94,20 +94,35 @@ pub fn write_cases_part(
         check_vehicle_index(row.input.case_id, row.input.vehicle_index, vehicles.len())?;
     }
     let metadata = table_metadata(CASES_TABLE, &opts.metadata)?;
-    let schema = Arc::new(cases_schema(opts.density_profile).with_metadata(metadata.clone()));
+    let schema = Arc::new(cases_schema(opts.density_profile).with_metadata(metadata));
+    let batches = rows
+        .chunks(MAX_ROW_GROUP_ROWS)
+        .map(|chunk| cases_batch_with_schema(&schema, chunk, &vehicles, opts.density_profile));
+    write_parquet(dir, file_name, &schema, batches, rows.len())
+}
+
+/// The one Parquet writer of the store: `batches` under `schema` (whose metadata becomes the
+/// file's key-value metadata) to `dir/file_name`, atomically, each batch a row group of at
+/// most [`MAX_ROW_GROUP_ROWS`] rows; the rows written are checked against `rows`.
+pub(super) fn write_parquet(
+    dir: &Path,
+    file_name: &str,
+    schema: &SchemaRef,
+    batches: impl IntoIterator<Item = Result<RecordBatch>>,
+    rows: usize,
+) -> Result<(PathBuf, Digest)> {
+    let props = properties(schema.metadata());
     fsio::write_atomically(dir, file_name, |file| {
-        let mut writer = ArrowWriter::try_new(file, schema.clone(), Some(properties(&metadata)))?;
-        for chunk in rows.chunks(MAX_ROW_GROUP_ROWS) {
-            let batch = cases_batch_with_schema(&schema, chunk, &vehicles, opts.density_profile)?;
-            writer.write(&batch)?;
+        let mut writer = ArrowWriter::try_new(file, schema.clone(), Some(props))?;
+        for batch in batches {
+            writer.write(&batch?)?;
             writer.flush()?;
         }
         let written = writer.close()?;
         ensure!(
-            written.file_metadata().num_rows() as u64 == rows.len() as u64,
-            "wrote {} rows instead of {}",
+            written.file_metadata().num_rows() as u64 == rows as u64,
+            "wrote {} rows instead of {rows}",
             written.file_metadata().num_rows(),
-            rows.len()
         );
         Ok(())
     })
@@ -148,22 +163,11 @@ pub fn write_trajectories_part(
 ) -> Result<(PathBuf, Digest)> {
     let vehicles = VehicleKeys::of(samples)?;
     let metadata = table_metadata(TRAJECTORIES_TABLE, metadata)?;
-    let schema = Arc::new(trajectories_schema().with_metadata(metadata.clone()));
-    fsio::write_atomically(dir, file_name, |file| {
-        let mut writer = ArrowWriter::try_new(file, schema.clone(), Some(properties(&metadata)))?;
-        for chunk in samples.chunks(MAX_ROW_GROUP_ROWS) {
-            writer.write(&trajectories_batch(&schema, chunk, &vehicles)?)?;
-            writer.flush()?;
-        }
-        let written = writer.close()?;
-        ensure!(
-            written.file_metadata().num_rows() as u64 == samples.len() as u64,
-            "wrote {} rows instead of {}",
-            written.file_metadata().num_rows(),
-            samples.len()
-        );
-        Ok(())
-    })
+    let schema = Arc::new(trajectories_schema().with_metadata(metadata));
+    let batches = samples
+        .chunks(MAX_ROW_GROUP_ROWS)
+        .map(|chunk| trajectories_batch(&schema, chunk, &vehicles));
+    write_parquet(dir, file_name, &schema, batches, samples.len())
 }
 
 /// Reads a part's footer only (row count, metadata, `case_id` range). Fails for a file that
@@ -576,7 +580,7 @@ pub(super) fn table_metadata(
     Ok(metadata)
 }
 
-pub(super) fn properties(metadata: &HashMap<String, String>) -> WriterProperties {
+fn properties(metadata: &arrow_schema::Metadata) -> WriterProperties {
     let mut kv: Vec<KeyValue> = metadata
         .iter()
         .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))

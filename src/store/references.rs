@@ -16,7 +16,6 @@ use std::fs::{self, File, OpenOptions};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use ::parquet::arrow::ArrowWriter;
 use arrow_array::builder::{
     BooleanBuilder, Float64Builder, StringBuilder, UInt32Builder, UInt64Builder,
 };
@@ -29,7 +28,7 @@ use super::error::{Result, StoreError};
 use super::fsio::{self, Digest, Kind};
 use super::identity::CampaignIdentity;
 use super::journal::manifests_dir;
-use super::parquet::{properties, read_part_footer, table_metadata};
+use super::parquet::{read_part_footer, table_metadata, write_parquet};
 use super::schema::TABLE_KEY;
 use crate::campaign::expand::Expansion;
 use crate::campaign::progress::Cancel;
@@ -350,7 +349,7 @@ fn write_table(
     for name in REFERENCE_ROW_COLUMNS {
         fields.push(f(name, true));
     }
-    let schema = Arc::new(arrow_schema::Schema::new(fields).with_metadata(metadata.clone()));
+    let schema = Arc::new(arrow_schema::Schema::new(fields).with_metadata(metadata));
     let mut id = UInt32Builder::new();
     let mut vehicle = StringBuilder::new();
     let mut design = UInt64Builder::new();
@@ -416,10 +415,6 @@ fn write_table(
     columns.push(Arc::new(message.finish()));
     columns.extend(cols.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
     let batch = RecordBatch::try_new(schema.clone(), columns)?;
-    fsio::write_atomically(dir, REFERENCE_FILE, |file| {
-        let mut writer = ArrowWriter::try_new(file, schema.clone(), Some(properties(&metadata)))?;
-        writer.write(&batch)?;
-        writer.close()?;
-        Ok(())
-    })
+    let rows = batch.num_rows();
+    write_parquet(dir, REFERENCE_FILE, &schema, [Ok(batch)], rows)
 }
