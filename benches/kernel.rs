@@ -1,7 +1,7 @@
 //! Kernel benchmarks: one atmosphere evaluation, one right-hand side of Eqs. 7–12, and one full
 //! case (entry interface to splashdown) with each integrator and with each radiative model.
 //!
-//! `cargo bench --bench kernel`; medians are quoted in the README with the machine.
+//! `cargo bench -p reentry-bench --bench kernel`; medians are quoted in the README with the machine.
 
 use std::hint::black_box;
 

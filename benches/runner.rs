@@ -1,7 +1,7 @@
 //! The campaign runner's overhead: one batch of 4096 cases flown by the kernel alone, and the
 //! same batch through the runner (expansion, dispersion draws, Parquet, fsync, journal).
 //!
-//! `cargo bench --bench runner`; the ratio of the two medians is the runner's overhead.
+//! `cargo bench -p reentry-bench --bench runner`; the ratio of the two medians is the runner's overhead.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
