@@ -63,35 +63,8 @@ impl CaseError {
 /// The options of one case by name (snake case), in the order `reentry case` lists its
 /// flags, the dispersions a campaign draws last: the Python module's keywords, and what
 /// `reentry case --from` excludes.
-pub const OPTION_KEYS: [&str; 51] = {
-    const BEFORE: [&str; 22] = [
-        "vehicle",
-        "alpha_deg",
-        "gamma_deg",
-        "velocity_m_s",
-        "altitude_m",
-        "heading_deg",
-        "latitude_deg",
-        "longitude_deg",
-        "mass_kg",
-        "bank_deg",
-        "integrator",
-        "dt_s",
-        "rtol",
-        "full_descent",
-        "no_rotation",
-        "heating_k",
-        "radiative",
-        "guidance",
-        "target_downrange_km",
-        "target_crossrange_km",
-        "target_latitude_deg",
-        "target_longitude_deg",
-    ];
-    const AFTER: [&str; 5] = ["g_limit", "cd", "cl", "area_m2", "nose_radius_m"];
-    // BEFORE, the guidance settings of their table, AFTER, the scalar dispersions of theirs,
-    // and the density profile.
-    let mut keys = [""; 51];
+pub const OPTION_KEYS: [&str; OPTION_COUNT] = {
+    let mut keys = [""; OPTION_COUNT];
     let mut i = 0;
     while i < BEFORE.len() {
         keys[i] = BEFORE[i];
@@ -118,6 +91,38 @@ pub const OPTION_KEYS: [&str; 51] = {
     keys[i] = "density_perturbation";
     keys
 };
+
+/// BEFORE, the guidance settings of their table, AFTER, the scalar dispersions of theirs,
+/// and the density profile.
+const OPTION_COUNT: usize = BEFORE.len() + SETTINGS.len() + AFTER.len() + DISPERSIONS.len() + 1;
+
+/// The case options before the guidance settings.
+const BEFORE: [&str; 22] = [
+    "vehicle",
+    "alpha_deg",
+    "gamma_deg",
+    "velocity_m_s",
+    "altitude_m",
+    "heading_deg",
+    "latitude_deg",
+    "longitude_deg",
+    "mass_kg",
+    "bank_deg",
+    "integrator",
+    "dt_s",
+    "rtol",
+    "full_descent",
+    "no_rotation",
+    "heating_k",
+    "radiative",
+    "guidance",
+    "target_downrange_km",
+    "target_crossrange_km",
+    "target_latitude_deg",
+    "target_longitude_deg",
+];
+/// The vehicle's case options, after the guidance settings.
+const AFTER: [&str; 5] = ["g_limit", "cd", "cl", "area_m2", "nose_radius_m"];
 
 /// How many of [`OPTION_KEYS`] are flags of `reentry case`: all of them.
 pub const FLAG_OPTIONS: usize = OPTION_KEYS.len();

@@ -109,7 +109,7 @@ fn row(
             c_d: 1.8,
             c_l: 0.1,
             ballistic_coefficient_kg_m2: 280.0,
-            dispersions: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            dispersions: reentry::campaign::dispersion::NONE,
             density_perturbation: [0.0; DENSITY_PROFILE_NODES],
             guidance_law: Default::default(),
             target_downrange_km: None,

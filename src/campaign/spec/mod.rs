@@ -243,16 +243,13 @@
 //! { downrange_km, crossrange_km }` (along the great circle leaving each design point's entry
 //! on its heading, then to its right; crossrange default 0; either may instead be a factor,
 //! not both) or `target = { latitude_deg, longitude_deg }` (latitude in [−90, 90]). The law's
-//! parameters, each with its range and default: `cycle_s` [0.1, 60] (1), `activation_g`
-//! [0.001, 1] (0.05), `final_bank_deg` [0, 180] (50), `end_speed_m_s` [100, 5000] (800),
-//! `predictor_step_s` [0.05, 30] (8: the longest step in the air), `max_predictions` 1 ..= 100 (4), `deadband_high_deg`
-//! and `deadband_low_deg` [0, 30] (0.8, 0.005; low ≤ high), `estimator_gain` [0, 1] (0.1),
-//! `g_limiter_fraction` [0, 1] (0.95: the load limiter holds the predicted peak to that share
-//! of `[limits] g_limit`; 0 turns it off), `min_bank_deg` [0, 45] (15: the predictor-corrector's
-//! lateral reserve), the path limits `heat_rate_limit_w_cm2` [1, 1e5] and `q_limit_pa`
-//! [100, 1e7] (none by default: the predictor-corrector holds the predicted stagnation heat
-//! rate and dynamic pressure below them as it holds the load), and the truth actuator's
-//! `bank_rate_deg_s` [0.1, 360] (20) and `bank_accel_deg_s2` [0.1, 3600] (10). A mission spec's `[guidance]` is the same section, for its entry (an
+//! parameters (the cycle, the activation load, the deadbands, the estimator gain, the load
+//! limiter's share of `[limits] g_limit`, the lateral reserve, the path limits, the truth
+//! actuator's rate and acceleration, …) are the rows of the settings table
+//! [`SETTINGS`](crate::guidance::options::SETTINGS), each with its key, range and default
+//! (listed in `docs/guidance.md`, which a test keeps in step with the table); the deadband at
+//! the end speed may not be wider than the one at entry speed. A mission spec's `[guidance]`
+//! is the same section, for its entry (an
 //! along-track target is laid out from the entry interface the mission reaches). See
 //! `docs/guidance.md`. A mission flies one law.
 //!
