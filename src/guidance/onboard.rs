@@ -12,7 +12,10 @@
 //!   (a filling canopy's drag grows within the step): the descent is drag-dominated, and RK4
 //!   on it is stable to about 1.4 V/D.
 //!
-//! The kernel stays the truth: `tests` pin this model against it on open-loop entries.
+//! The kernel stays the truth: `tests` pin this model against it on open-loop entries. Not
+//! flown by `integrate::driver`: a prediction is the flight computer's own integrator (fixed
+//! steps on a trigonometry-free state are its cost), with two stops, each interpolated in its
+//! last step, and no events to locate.
 
 use crate::dynamics::entry::{Canopy, EntryState, Planet, GAMMA, H, LAT, LON, PSI, V};
 use crate::physics::density::DensityModel;

@@ -75,7 +75,9 @@ const CONVERGED_M: f64 = 2_000.0;
 /// Rows of the velocity table.
 pub const REFERENCE_ROWS: usize = 256;
 
-/// Integration step of the reference and its adjoint, s.
+/// Integration step of the reference and its adjoint, s. The reference is flown by its own
+/// fixed-step RK4, not `integrate::driver`: the adjoint equations run backwards over the same
+/// uniform grid of stored states, and the stops (activation, Mach 1) are tests on a step.
 const STEP_S: f64 = 0.25;
 
 /// A reference flight longer than this has left, s.
