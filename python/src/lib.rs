@@ -19,7 +19,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyList, PyTuple};
 
 use reentry::campaign::dispersion::DISPERSIONS;
-use reentry::campaign::expand::{ExpandedCase, Expansion};
+use reentry::campaign::expand::ExpandedCase;
 use reentry::campaign::progress::{Cancel, Observer, Report};
 use reentry::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
 use reentry::campaign::runner::Watch;
@@ -1019,39 +1019,8 @@ fn load(path: &Path) -> PyResult<CampaignSpec> {
 #[pyfunction]
 fn validate(spec: PathBuf) -> PyResult<String> {
     let spec = load(&spec)?;
-    let exp = Expansion::new(&spec);
-    let factors: serde_json::Map<String, serde_json::Value> = spec
-        .factors
-        .iter()
-        .enumerate()
-        .map(|(pos, (name, f))| {
-            let (lo, hi) = exp.factor_range(pos);
-            (
-                name.key().to_string(),
-                serde_json::json!({ "min": lo, "max": hi, "factor": f }),
-            )
-        })
-        .collect();
-    let plan = serde_json::json!({
-        "spec": spec.source_path.display().to_string(),
-        "name": spec.name,
-        "description": spec.description.trim(),
-        "spec_hash": spec.spec_hash(),
-        "design": spec.design,
-        "vehicles": exp.vehicle_names(),
-        "laws": spec.guidance.law.as_slice().iter().map(|l| l.as_str()).collect::<Vec<_>>(),
-        "cases_per_vehicle": exp.cases_per_vehicle(),
-        "cases_per_law": exp.cases_per_law(),
-        "total_cases": exp.total_cases(),
-        "batch_size": spec.output.batch_size,
-        "batches": exp.total_cases().div_ceil(spec.output.batch_size),
-        "factors": factors,
-        "dispersions": spec.dispersions,
-        "entry": spec.entry,
-        "kernel": spec.kernel,
-        "guidance": spec.guidance,
-    });
-    serde_json::to_string(&plan).map_err(|e| PyValueError::new_err(e.to_string()))
+    serde_json::to_string(&reentry::campaign::plan::Plan::of(&spec))
+        .map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 /// Counts a run's progress for the thread that shows it.

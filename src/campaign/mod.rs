@@ -4,6 +4,7 @@
 pub mod dispersion;
 pub mod estimate;
 pub mod expand;
+pub mod plan;
 pub mod progress;
 pub mod references;
 pub mod row;

@@ -8,6 +8,7 @@ use super::progress::{fmt_duration, Shown};
 use super::{usage, EXIT_OK};
 use reentry::campaign::dispersion::{DENSITY_SCALE, DISPERSIONS};
 use reentry::campaign::expand::Expansion;
+use reentry::campaign::plan::Plan;
 use reentry::campaign::runner::Watch;
 use reentry::campaign::shard::Shard;
 use reentry::campaign::spec::{load_spec, CampaignSpec, Design, Factor, TargetSpec};
@@ -306,13 +307,13 @@ fn print_estimate(e: &reentry::campaign::estimate::Estimate, threads: usize) {
 }
 
 pub fn print_plan(spec: &CampaignSpec) {
-    let exp = Expansion::new(spec);
-    println!("spec        {}", spec.source_path.display());
-    println!("name        {}", spec.name);
-    if !spec.description.is_empty() {
-        println!("description {}", spec.description.trim());
+    let plan = Plan::of(spec);
+    println!("spec        {}", plan.spec);
+    println!("name        {}", plan.name);
+    if !plan.description.is_empty() {
+        println!("description {}", plan.description);
     }
-    println!("spec hash   {}", spec.spec_hash());
+    println!("spec hash   {}", plan.spec_hash);
     let design = match spec.design {
         Design::Grid => "full factorial grid".to_string(),
         Design::MonteCarlo { samples } => format!("Monte Carlo, {samples} samples"),
@@ -320,33 +321,30 @@ pub fn print_plan(spec: &CampaignSpec) {
         Design::Sobol { samples } => format!("scrambled Sobol, {samples} points"),
     };
     println!("design      {design}");
-    println!("vehicles    {}", spec.vehicles.len());
-    let laws = spec.guidance.law.len();
+    println!("vehicles    {}", plan.vehicles.len());
+    let laws = plan.laws.len();
     let per_law = if laws > 1 {
         format!(" under each of {laws} laws (the same draws)")
     } else {
         String::new()
     };
-    for v in &spec.vehicles {
-        println!(
-            "  {:<20} {} cases{per_law}",
-            v.name,
-            exp.cases_per_vehicle()
-        );
+    for v in &plan.vehicles {
+        println!("  {v:<20} {} cases{per_law}", plan.cases_per_vehicle);
     }
-    let batches = exp.total_cases().div_ceil(spec.output.batch_size);
     println!(
-        "total       {} cases in {batches} batches of up to {}",
-        exp.total_cases(),
-        spec.output.batch_size
+        "total       {} cases in {} batches of up to {}",
+        plan.total_cases, plan.batches, plan.batch_size
     );
     println!("factors");
-    for (pos, (name, f)) in spec.factors.iter().enumerate() {
-        let (lo, hi) = exp.factor_range(pos);
+    // In the spec's order (the plan's map is by key).
+    for (name, _) in &spec.factors {
+        let f = &plan.factors[name.key()];
         println!(
-            "  {:<14} {:<44} range [{lo}, {hi}]",
+            "  {:<14} {:<44} range [{}, {}]",
             name.key(),
-            describe_factor(f)
+            describe_factor(f.factor),
+            f.min,
+            f.max
         );
     }
     let d = &spec.dispersions;
