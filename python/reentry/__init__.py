@@ -73,7 +73,7 @@ def fly(
             ``"terminal-point"``),
             ``target_downrange_km``, ``target_crossrange_km`` (km), ``target_latitude_deg``,
             ``target_longitude_deg`` (deg), the guidance settings of a spec's ``[guidance]``
-            (``guidance_cycle_s`` (s; the spec's ``cycle_s``), ``activation_g`` (g),
+            (``cycle_s`` (s), ``activation_g`` (g),
             ``final_bank_deg`` (deg), ``end_speed_m_s`` (m/s), ``predictor_step_s`` (s),
             ``max_predictions``, ``deadband_high_deg``, ``deadband_low_deg`` (deg),
             ``estimator_gain``, ``g_limiter_fraction``, ``bank_rate_deg_s`` (deg/s),
@@ -105,6 +105,7 @@ def fly(
         KeyboardInterrupt: Ctrl-C during ``repeat`` flights (answered within tenths of a
             second).
     """
+    options = _renamed(options, "fly()")
     text, history = _reentry.fly(
         vehicle,
         alpha_deg,
@@ -119,6 +120,22 @@ def fly(
 
         result["trajectory"] = pa.ipc.open_stream(history).read_all()
     return result
+
+
+def _renamed(options: Dict[str, Any], where: str) -> Dict[str, Any]:
+    """The options with each renamed one (the extension's RENAMED, old to new) under its new
+    name, and a DeprecationWarning that names it."""
+    for old, new in _reentry.RENAMED:
+        if old in options:
+            if new in options:
+                raise TypeError(f"{where}: `{old}` is the old name of `{new}`; give one of them")
+            warnings.warn(
+                f"{where}: `{old}` is now `{new}`; the old name still works",
+                DeprecationWarning,
+                stacklevel=3,
+            )
+            options[new] = options.pop(old)
+    return options
 
 
 def _as_table(cases: Any):
@@ -283,6 +300,10 @@ def fly_many(cases: Any, *, threads: Optional[int] = None, **options: Any):
     import pyarrow.ipc  # noqa: F401
 
     table = _as_table(cases)
+    renamed = _renamed({n: n for n in table.column_names}, "fly_many()")
+    new_name = {old: new for new, old in renamed.items()}
+    table = table.rename_columns([new_name[n] for n in table.column_names])
+    options = _renamed(options, "fly_many()")
 
     def decode(part: bytes):
         # An Arrow IPC stream: the table's buffers are the bytes' (no copy).

@@ -44,7 +44,7 @@ def fly(
     target_latitude_deg: Optional[float] = None,  # deg
     target_longitude_deg: Optional[float] = None,  # deg
     # The guidance settings (the spec's [guidance] keys; reentry::guidance::options).
-    guidance_cycle_s: Optional[float] = None,  # s (default 1)
+    cycle_s: Optional[float] = None,  # s (default 1)
     activation_g: Optional[float] = None,  # g, sensed load at which guidance starts (default 0.05)
     final_bank_deg: Optional[float] = None,  # deg (default 50)
     end_speed_m_s: Optional[float] = None,  # m/s, end of the guidance profile (default 800)

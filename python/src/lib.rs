@@ -1209,6 +1209,7 @@ fn _reentry(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(verified_parts, m)?)?;
     m.add_function(wrap_pyfunction!(report, m)?)?;
     m.add("OPTION_KEYS", OPTION_KEYS.to_vec())?;
+    m.add("RENAMED", reentry::guidance::options::RENAMED.to_vec())?;
     m.add("ID_COLUMNS", ID_COLUMNS.to_vec())?;
     m.add("DENSITY_PROFILE_NODES", DENSITY_PROFILE_NODES)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -38,7 +38,7 @@ CASES = [
     dict(vehicle="truncated-sphere", alpha_deg=-20, gamma_deg=-6.13, guidance="apollo",
          target_downrange_km=3000, bank_rate_deg_s=15),
     dict(vehicle="sphere-cone-60", alpha_deg=-20, gamma_deg=-6.13, guidance="predictor-corrector",
-         target_latitude_deg=1, target_longitude_deg=25, guidance_cycle_s=2, final_bank_deg=60,
+         target_latitude_deg=1, target_longitude_deg=25, cycle_s=2, final_bank_deg=60,
          g_limiter_fraction=0.9, bank_accel_deg_s2=5),
     # Every guidance setting of the spec, and the dispersions, as keywords and as flags.
     dict(vehicle="truncated-sphere", alpha_deg=-20, gamma_deg=-6.13, heading_deg=37,
@@ -165,6 +165,27 @@ def test_fly_many_takes_pandas_and_dicts_and_keywords():
     t = reentry.fly_many(pa.table({"alpha_deg": pa.array([-5.0, None])}),
                          vehicle="truncated-sphere", alpha_deg=-20, gamma_deg=-6.13)
     assert t.column("alpha_deg").to_pylist() == [-5.0, -20.0]
+
+
+def test_a_renamed_option_still_works_and_names_the_new_one():
+    base = dict(vehicle="truncated-sphere", alpha_deg=-20, gamma_deg=-6.13,
+                guidance="predictor-corrector", target_downrange_km=3000)
+    new = reentry.fly(**base, cycle_s=2)
+    assert new["miss_km"] != reentry.fly(**base)["miss_km"]  # the setting takes effect
+    with pytest.warns(DeprecationWarning, match="`guidance_cycle_s` is now `cycle_s`"):
+        old = reentry.fly(**base, guidance_cycle_s=2)
+    assert old == new
+    with pytest.raises(TypeError, match="old name of `cycle_s`"):
+        reentry.fly(**base, guidance_cycle_s=2, cycle_s=2)
+    # As a column of fly_many, and as one of its keywords.
+    with pytest.warns(DeprecationWarning, match="`guidance_cycle_s` is now `cycle_s`"):
+        t = reentry.fly_many({"guidance_cycle_s": [2.0], "alpha_deg": [-20.0]},
+                             **{k: v for k, v in base.items() if k != "alpha_deg"})
+    assert t.column("miss_km").to_pylist() == [new["miss_km"]]
+    with pytest.warns(DeprecationWarning):
+        t = reentry.fly_many({"alpha_deg": [-20.0]}, guidance_cycle_s=2,
+                             **{k: v for k, v in base.items() if k != "alpha_deg"})
+    assert t.column("miss_km").to_pylist() == [new["miss_km"]]
 
 
 def test_fly_many_edge_cases():

@@ -12,7 +12,7 @@ use super::spec::{
     MAX_MASS_KG, MAX_RK4_DT_S, MAX_VELOCITY_M_S,
 };
 use crate::dynamics::entry::Planet;
-use crate::guidance::options::{by_case_key, deadbands_crossed, SETTINGS};
+use crate::guidance::options::{by_key, deadbands_crossed, SETTINGS};
 use crate::guidance::terminal_point::ReferenceError;
 use crate::guidance::{
     GuidanceLaw, GuidanceSettings, Law, ReferenceInputs, TerminalPointReference,
@@ -72,7 +72,7 @@ pub const OPTION_KEYS: [&str; OPTION_COUNT] = {
     }
     let mut j = 0;
     while j < SETTINGS.len() {
-        keys[i] = SETTINGS[j].case_key;
+        keys[i] = SETTINGS[j].key;
         i += 1;
         j += 1;
     }
@@ -207,9 +207,9 @@ impl CaseOptions {
         }
     }
 
-    /// The guidance setting whose case option is `case_key` (None: no such setting).
-    pub fn guidance_setting_mut(&mut self, case_key: &str) -> Option<&mut Option<f64>> {
-        by_case_key(case_key).map(|i| &mut self.guidance_settings[i])
+    /// The guidance setting whose case option is `key` (None: no such setting).
+    pub fn guidance_setting_mut(&mut self, key: &str) -> Option<&mut Option<f64>> {
+        by_key(key).map(|i| &mut self.guidance_settings[i])
     }
 }
 
@@ -749,7 +749,7 @@ impl Checker {
         let settings_given = SETTINGS
             .iter()
             .zip(&o.guidance_settings)
-            .map(|(s, v)| (s.case_key, v.is_some()));
+            .map(|(s, v)| (s.key, v.is_some()));
         let mut given = targets.into_iter().chain(settings_given);
         let law: GuidanceLaw = o.guidance.parse().map_err(|e| {
             self.err(
@@ -782,10 +782,10 @@ impl Checker {
                     ""
                 };
                 return Err(self.err(
-                    setting.case_key,
+                    setting.key,
                     format!(
                         "{} {}: must be {whole}in [{}, {}]{}",
-                        self.n(setting.case_key),
+                        self.n(setting.key),
                         num(v),
                         num(setting.lo),
                         num(setting.hi),

@@ -7,7 +7,7 @@ use reentry::campaign::dispersion::DISPERSIONS;
 use reentry::campaign::expand::Draws;
 use reentry::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
 use reentry::campaign::single::{row_json, CaseOptions, Naming, FLAG_OPTIONS, OPTION_KEYS};
-use reentry::guidance::options::SETTINGS;
+use reentry::guidance::options::{RENAMED, SETTINGS};
 use reentry::guidance::GuidanceLaw;
 use reentry::kernel::{EntryInterface, KernelSettings, TrajectorySample};
 use reentry::physics::heating::{RadiativeModel, SUTTON_GRAVES_K_EARTH};
@@ -156,7 +156,7 @@ pub struct CaseArgs {
 /// refused by its own range check, not taken for an unknown flag). clap takes the names as
 /// &'static str (without its `string` feature): the few dozen are made once, at start-up.
 fn number_flag(key: &'static str, help: String) -> clap::Arg {
-    let long: &'static str = Box::leak(key.replace('_', "-").into_boxed_str());
+    let long = kebab(key);
     let value: &'static str = Box::leak(key.to_uppercase().into_boxed_str());
     clap::Arg::new(key)
         .long(long)
@@ -164,6 +164,25 @@ fn number_flag(key: &'static str, help: String) -> clap::Arg {
         .value_parser(clap::value_parser!(f64))
         .allow_hyphen_values(true)
         .help(help)
+}
+
+/// A key as its flag's name (without the dashes), made once for clap.
+fn kebab(key: &str) -> &'static str {
+    Box::leak(key.replace('_', "-").into_boxed_str())
+}
+
+/// The renamed flags among `args`, each with its new name, for the warning that names it.
+fn renamed_flags_used(args: impl Iterator<Item = String>) -> Vec<(String, String)> {
+    let mut used = Vec::new();
+    for a in args {
+        for (old, new) in RENAMED {
+            let old_flag = format!("--{}", old.replace('_', "-"));
+            if a == old_flag || a.starts_with(&format!("{old_flag}=")) {
+                used.push((old_flag, format!("--{}", new.replace('_', "-"))));
+            }
+        }
+    }
+    used
 }
 
 /// The guidance settings' flags, one per row of the settings table: the flag is the case
@@ -175,7 +194,7 @@ impl clap::FromArgMatches for GuidanceFlags {
     fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
         let mut values = [None; SETTINGS.len()];
         for (v, s) in values.iter_mut().zip(&SETTINGS) {
-            *v = m.get_one::<f64>(s.case_key).copied();
+            *v = m.get_one::<f64>(s.key).copied();
         }
         Ok(Self(values))
     }
@@ -189,10 +208,12 @@ impl clap::FromArgMatches for GuidanceFlags {
 impl clap::Args for GuidanceFlags {
     fn augment_args(cmd: clap::Command) -> clap::Command {
         SETTINGS.iter().fold(cmd, |cmd, s| {
-            cmd.arg(number_flag(
-                s.case_key,
-                format!("{} (with --guidance)", s.doc),
-            ))
+            let flag = number_flag(s.key, format!("{} (with --guidance)", s.doc));
+            // A renamed setting's old flag, hidden, still taken (see `renamed_flags_used`).
+            cmd.arg(match RENAMED.iter().find(|(_, new)| *new == s.key) {
+                Some((old, _)) => flag.alias(kebab(old)),
+                None => flag,
+            })
         })
     }
 
@@ -368,6 +389,9 @@ fn write_trajectory(
 }
 
 pub fn run(a: CaseArgs) -> anyhow::Result<i32> {
+    for (old, new) in renamed_flags_used(std::env::args()) {
+        eprintln!("warning: {old} is now {new}; the old name still works");
+    }
     let history = trajectory_target(&a)?;
     if a.case_id.is_some() && a.from.is_none() {
         return Err(usage(

@@ -5,18 +5,16 @@
 //!
 //! Names: `key` is the spec's (`[guidance] bank_rate_deg_s`), and the same name is the case
 //! option and Python keyword (`bank_rate_deg_s`) and, in kebab case, the flag
-//! (`--bank-rate-deg-s`). The one exception is the cycle: among a case's flat options `cycle_s`
-//! would not say what cycles, so there it is `guidance_cycle_s`.
+//! (`--bank-rate-deg-s`): one name per setting everywhere. A case option that was renamed is
+//! in [`RENAMED`]: the old name still works, with a message naming the new.
 
 use super::predictor_corrector::GuidanceSettings;
 use crate::kernel::control::ActuatorLimits;
 
 /// One setting. Values are in edge units (degrees, W/cm²), the unit in the name.
 pub struct Setting {
-    /// The spec's key in `[guidance]`.
+    /// The spec's key in `[guidance]`, the case option and the Python keyword.
     pub key: &'static str,
-    /// The case option and Python keyword.
-    pub case_key: &'static str,
     /// Both ends included.
     pub lo: f64,
     pub hi: f64,
@@ -47,7 +45,6 @@ fn rad(deg: f64) -> f64 {
 pub const SETTINGS: [Setting; 15] = [
     Setting {
         key: "cycle_s",
-        case_key: "guidance_cycle_s",
         lo: 0.1,
         hi: 60.0,
         unit: " s",
@@ -57,7 +54,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "activation_g",
-        case_key: "activation_g",
         lo: 0.001,
         hi: 1.0,
         unit: " g",
@@ -67,7 +63,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "final_bank_deg",
-        case_key: "final_bank_deg",
         lo: 0.0,
         hi: 180.0,
         unit: " deg",
@@ -77,7 +72,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "end_speed_m_s",
-        case_key: "end_speed_m_s",
         lo: 100.0,
         hi: 5000.0,
         unit: " m/s",
@@ -87,7 +81,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "predictor_step_s",
-        case_key: "predictor_step_s",
         lo: 0.05,
         hi: 30.0,
         unit: " s",
@@ -97,7 +90,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "max_predictions",
-        case_key: "max_predictions",
         lo: 1.0,
         hi: 100.0,
         unit: "",
@@ -107,7 +99,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "deadband_high_deg",
-        case_key: "deadband_high_deg",
         lo: 0.0,
         hi: 30.0,
         unit: " deg",
@@ -117,7 +108,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "deadband_low_deg",
-        case_key: "deadband_low_deg",
         lo: 0.0,
         hi: 30.0,
         unit: " deg",
@@ -127,7 +117,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "estimator_gain",
-        case_key: "estimator_gain",
         lo: 0.0,
         hi: 1.0,
         unit: "",
@@ -137,7 +126,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "g_limiter_fraction",
-        case_key: "g_limiter_fraction",
         lo: 0.0,
         hi: 1.0,
         unit: "",
@@ -147,7 +135,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "bank_rate_deg_s",
-        case_key: "bank_rate_deg_s",
         lo: 0.1,
         hi: 360.0,
         unit: " deg/s",
@@ -157,7 +144,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "bank_accel_deg_s2",
-        case_key: "bank_accel_deg_s2",
         lo: 0.1,
         hi: 3600.0,
         unit: " deg/s²",
@@ -167,7 +153,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "min_bank_deg",
-        case_key: "min_bank_deg",
         lo: 0.0,
         hi: 45.0,
         unit: " deg",
@@ -177,7 +162,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "heat_rate_limit_w_cm2",
-        case_key: "heat_rate_limit_w_cm2",
         lo: 1.0,
         hi: 100_000.0,
         unit: " W/cm²",
@@ -187,7 +171,6 @@ pub const SETTINGS: [Setting; 15] = [
     },
     Setting {
         key: "q_limit_pa",
-        case_key: "q_limit_pa",
         lo: 100.0,
         hi: 10_000_000.0,
         unit: " Pa",
@@ -208,10 +191,14 @@ pub(crate) fn deadbands_crossed(s: &GuidanceSettings) -> Option<(f64, f64)> {
     })
 }
 
-/// The setting whose case option is `case_key`.
-pub(crate) fn by_case_key(case_key: &str) -> Option<usize> {
-    SETTINGS.iter().position(|s| s.case_key == case_key)
+/// The setting whose key is `key`.
+pub(crate) fn by_key(key: &str) -> Option<usize> {
+    SETTINGS.iter().position(|s| s.key == key)
 }
+
+/// Case options renamed, (old, new): each front-end still takes the old name and says the new
+/// one. (The cycle was `guidance_cycle_s` among a case's options, `cycle_s` in the spec.)
+pub const RENAMED: [(&str, &str); 1] = [("guidance_cycle_s", "cycle_s")];
 
 #[cfg(test)]
 mod tests {
@@ -224,7 +211,7 @@ mod tests {
         let base = (GuidanceSettings::default(), ActuatorLimits::default());
         let mut seen = std::collections::HashSet::new();
         for s in &SETTINGS {
-            assert!(seen.insert(s.case_key), "{} twice", s.case_key);
+            assert!(seen.insert(s.key), "{} twice", s.key);
             assert!(s.contains(s.lo) && s.contains(s.hi) && !s.contains(f64::NAN));
             assert!(!s.contains(s.hi * 1.5 + 1.0), "{}", s.key);
             let (mut g, mut l) = base;
@@ -232,11 +219,11 @@ mod tests {
             assert!(g != base.0 || l != base.1, "{} changed nothing", s.key);
         }
         let (mut g, mut l) = base;
-        SETTINGS[by_case_key("bank_rate_deg_s").unwrap()].apply(&mut g, &mut l, 180.0);
+        SETTINGS[by_key("bank_rate_deg_s").unwrap()].apply(&mut g, &mut l, 180.0);
         assert_eq!((g, l.rate_rad_s), (base.0, std::f64::consts::PI));
-        SETTINGS[by_case_key("heat_rate_limit_w_cm2").unwrap()].apply(&mut g, &mut l, 2.0);
+        SETTINGS[by_key("heat_rate_limit_w_cm2").unwrap()].apply(&mut g, &mut l, 2.0);
         assert_eq!(g.heat_rate_limit_w_m2, 2.0e4);
-        assert!(by_case_key("cycle_s").is_none() && by_case_key("guidance_cycle_s").is_some());
-        assert!(!SETTINGS[by_case_key("max_predictions").unwrap()].contains(2.5));
+        assert!(by_key("cycle_s").is_some() && by_key("guidance_cycle_s").is_none());
+        assert!(!SETTINGS[by_key("max_predictions").unwrap()].contains(2.5));
     }
 }

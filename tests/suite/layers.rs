@@ -179,12 +179,8 @@ fn every_guidance_setting_is_in_every_front_end_and_the_docs() {
     let help = String::from_utf8_lossy(&help.stdout);
     let fmt = |x: f64| format!("{x}");
     for s in &SETTINGS {
-        assert!(
-            OPTION_KEYS.contains(&s.case_key),
-            "{} is no case option",
-            s.case_key
-        );
-        let flag = format!("--{} ", s.case_key.replace('_', "-"));
+        assert!(OPTION_KEYS.contains(&s.key), "{} is no case option", s.key);
+        let flag = format!("--{} ", s.key.replace('_', "-"));
         assert!(help.contains(&flag), "{flag}is not in reentry case --help");
         let row = docs
             .lines()
@@ -302,6 +298,55 @@ fn every_dispersion_is_in_every_front_end_and_the_docs() {
                 assert_eq!(v, none, "{} moved {}", d.key, other.column);
             }
         }
+    }
+}
+
+/// A renamed case option's old flag still flies the same case, and says the new name.
+#[test]
+fn a_renamed_flag_still_works_and_names_the_new_one() {
+    use reentry::guidance::options::RENAMED;
+    let case = [
+        "case",
+        "--vehicle",
+        "truncated-sphere",
+        "--alpha-deg",
+        "-20",
+        "--gamma-deg",
+        "-6.13",
+        "--guidance",
+        "predictor-corrector",
+        "--target-downrange-km",
+        "3000",
+        "--json",
+    ];
+    for (old, new) in RENAMED {
+        let (old, new) = (old.replace('_', "-"), new.replace('_', "-"));
+        let run = |flag: &str| {
+            let mut args = case.map(String::from).to_vec();
+            args.extend([format!("--{flag}"), "2".into()]);
+            crate::common::run_ok(&args)
+        };
+        let (o, n) = (run(&old), run(&new));
+        let strip = |out: &[u8]| {
+            let mut v: serde_json::Value = serde_json::from_slice(out).unwrap();
+            v.as_object_mut().unwrap().remove("wall_time_s");
+            v
+        };
+        assert_eq!(
+            strip(&o.stdout),
+            strip(&n.stdout),
+            "--{old} and --{new} differ"
+        );
+        let warning = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            warning.contains(&format!("--{old} is now --{new}")),
+            "{warning}"
+        );
+        assert!(
+            n.stderr.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&n.stderr)
+        );
     }
 }
 
