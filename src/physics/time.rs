@@ -38,6 +38,10 @@ pub struct Epoch(hifitime::Epoch);
 impl Epoch {
     /// Parses `YYYY-MM-DD`, `YYYY-MM-DDTHH:MM` or `YYYY-MM-DDTHH:MM:SS[.s]` (a space may replace
     /// the `T`; an optional trailing `Z` or ` UTC`), as UTC, in [`EPOCH_YEARS`].
+    ///
+    /// Only the fields are split here; the calendar (month lengths, leap years, leap seconds)
+    /// is hifitime's. Its own string parser is not used: it takes other scales and offsets a
+    /// mission epoch must not carry, and its errors do not say which field is wrong.
     pub fn parse_utc(text: &str) -> Result<Self, String> {
         let t = text.trim();
         let t = t
