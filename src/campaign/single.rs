@@ -9,7 +9,7 @@ use super::row::CaseRow;
 use super::runner::fly_expanded;
 use super::spec::{
     TargetSpec, MAX_AREA_M2, MAX_COEFFICIENT, MAX_DISPERSION_PCT, MAX_HEATING_K, MAX_LENGTH_M,
-    MAX_MASS_KG, MAX_RK4_DT_S, MAX_VELOCITY_M_S,
+    MAX_MASS_KG, MAX_RK4_DT_S, MAX_TARGET_CROSSRANGE_KM, MAX_TARGET_DOWNRANGE_KM, MAX_VELOCITY_M_S,
 };
 use crate::dynamics::entry::Planet;
 use crate::guidance::options::{by_key, deadbands_crossed, SETTINGS};
@@ -632,22 +632,22 @@ impl Checker {
                 o.target_longitude_deg,
             ) {
                 (Some(r), None, None) => {
-                    if !(r.is_finite() && r > 0.0 && r <= 20_000.0) {
+                    if !(r.is_finite() && r > 0.0 && r <= MAX_TARGET_DOWNRANGE_KM) {
                         return Err(self.err(
                             "target_downrange_km",
                             format!(
-                                "{} {}: must be in (0, 20000] km",
+                                "{} {}: must be in (0, {MAX_TARGET_DOWNRANGE_KM}] km",
                                 self.n("target_downrange_km"),
                                 num(r)
                             ),
                         ));
                     }
                     let c = o.target_crossrange_km.unwrap_or(0.0);
-                    if !(c.is_finite() && c.abs() <= 5_000.0) {
+                    if !(c.is_finite() && c.abs() <= MAX_TARGET_CROSSRANGE_KM) {
                         return Err(self.err(
                             "target_crossrange_km",
                             format!(
-                                "{} {}: must be within ±5000 km",
+                                "{} {}: must be within ±{MAX_TARGET_CROSSRANGE_KM} km",
                                 self.n("target_crossrange_km"),
                                 num(c)
                             ),

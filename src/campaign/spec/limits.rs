@@ -57,6 +57,11 @@ pub const MAX_ALTITUDE_KM: f64 = 1000.0;
 /// Space Shuttle orbiter, about 100 t).
 pub const MAX_MASS_KG: f64 = 1.0e6;
 
+/// Target ranges: half the Earth's circumference (beyond it the short way round is the other
+/// way), and crossranges far beyond what a capsule's lift reaches, km.
+pub const MAX_TARGET_DOWNRANGE_KM: f64 = 20_000.0;
+pub const MAX_TARGET_CROSSRANGE_KM: f64 = 5_000.0;
+
 /// Largest percent departure of a dispersion (those of the percent forms in
 /// [`DISPERSIONS`](crate::campaign::dispersion::DISPERSIONS)): +1000 % is eleven times the
 /// nominal, far beyond a dispersion, and keeps every flown coefficient finite.

@@ -20,8 +20,8 @@ use super::document::{
 use super::file::read_spec_file;
 use super::limits::{
     MAX_ALTITUDE_KM, MAX_BATCHES, MAX_BATCH_SIZE, MAX_DISPERSION_PCT, MAX_HEATING_K, MAX_LIST_LEN,
-    MAX_MASS_KG, MAX_RK4_DT_S, MAX_SIGMA_PCT, MAX_TERMINAL_POINT_DESIGN_POINTS, MAX_TOTAL_CASES,
-    MAX_VEHICLES, MAX_VELOCITY_M_S, Z_MAX,
+    MAX_MASS_KG, MAX_RK4_DT_S, MAX_SIGMA_PCT, MAX_TARGET_CROSSRANGE_KM, MAX_TARGET_DOWNRANGE_KM,
+    MAX_TERMINAL_POINT_DESIGN_POINTS, MAX_TOTAL_CASES, MAX_VEHICLES, MAX_VELOCITY_M_S, Z_MAX,
 };
 use super::model::{
     CampaignSpec, DensityProfileSpec, Design, Dispersions, Distribution, Factor, FactorName,
@@ -269,10 +269,6 @@ const ALONG_TRACK_KEYS: &[&str] = &["downrange_km", "crossrange_km"];
 const GEOGRAPHIC_KEYS: &[&str] = &["latitude_deg", "longitude_deg"];
 const TARGET_EXAMPLE: &str = "a table, e.g. target = { downrange_km = 3000.0, crossrange_km = \
                               0.0 } or target = { latitude_deg = -10.0, longitude_deg = 27.0 }";
-/// Target ranges: half the Earth's circumference (beyond it the short way round is the other
-/// way), and crossranges far beyond what a capsule's lift reaches.
-const MAX_TARGET_DOWNRANGE_KM: f64 = 20_000.0;
-const MAX_TARGET_CROSSRANGE_KM: f64 = 5_000.0;
 const WHY_DOWNRANGE: &str = "half the Earth's circumference";
 
 fn is_sampling(design: Design) -> bool {
