@@ -616,9 +616,18 @@ impl Checker {
                     ));
                 }
             }
-            // A percent departure above -100 % keeps a positive mass positive; a heading is
-            // any finite angle.
-            Some(Base::Mass | Base::Heading) | None => {}
+            // The row keeps the heading as given plus its draw: any finite angle.
+            Some(Base::Heading) => {
+                let heading = o.heading_deg + v;
+                if !heading.is_finite() {
+                    return refuse(format!(
+                        "the flown heading {} must be a finite number",
+                        num(heading)
+                    ));
+                }
+            }
+            // A percent departure above -100 % keeps a positive mass positive.
+            Some(Base::Mass) | None => {}
         }
         Ok(())
     }

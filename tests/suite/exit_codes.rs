@@ -611,6 +611,26 @@ fn case_takes_the_dispersions_and_applies_them_as_campaigns_do() {
     ]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("--d-cd-pct -100: must be in (-100,"), "{err}");
+    // A draw whose sum with the design value is not a number is refused, as the spec refuses it
+    // (the row would hold an infinite heading).
+    let (code, err) = code_and_err(&[
+        "case",
+        "--vehicle",
+        "truncated-sphere",
+        "--alpha-deg",
+        "-3.5",
+        "--gamma-deg",
+        "-6.1",
+        "--heading-deg",
+        "1e308",
+        "--d-heading-deg",
+        "1e308",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("--d-heading-deg 1e308: the flown heading inf must be a finite number"),
+        "{err}"
+    );
     let (code, err) = code_and_err(&[
         "case",
         "--vehicle",
