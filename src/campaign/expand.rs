@@ -230,11 +230,27 @@ impl<'a> Expansion<'a> {
         let d = &spec.dispersions;
         let seed = spec.seed;
         let mut draws = Draws::default();
-        for ((value, dist), kind) in draws.values.iter_mut().zip(&d.scalars).zip(&DISPERSIONS) {
+        // Each dispersion's uniform from its own stream (as `dist::sample` draws it), then
+        // correlated by the spec's copula if it has one, then through its inverse CDF.
+        let mut u = [0.5; DISPERSIONS.len()];
+        for ((u, dist), kind) in u.iter_mut().zip(&d.scalars).zip(&DISPERSIONS) {
+            if dist.is_some() {
+                *u = rng::first_open_unit(seed, draw_id, kind.purpose);
+            }
+        }
+        if let Some(c) = &d.correlation {
+            c.copula.correlate(&mut u);
+        }
+        for (((value, dist), kind), u) in draws
+            .values
+            .iter_mut()
+            .zip(&d.scalars)
+            .zip(&DISPERSIONS)
+            .zip(u)
+        {
             if let Some(dist) = dist {
                 // A factor's draw stays above -100 % (validation), so the factor is positive.
-                let x = dist::sample(dist, &mut rng::stream(seed, draw_id, kind.purpose));
-                *value = kind.stored(x);
+                *value = kind.stored(dist::quantile(dist, u));
             }
         }
         if let Some(p) = &d.density_profile {

@@ -369,6 +369,18 @@ pub fn print_plan(spec: &CampaignSpec) {
                 );
             }
         }
+        if let Some(c) = &d.correlation {
+            let pairs: Vec<String> = c
+                .pairs
+                .iter()
+                .map(|(a, b, r)| format!("{a}~{b} {r}"))
+                .collect();
+            println!(
+                "  {:<18} Gaussian copula, normal scores {}",
+                "correlation",
+                pairs.join(", ")
+            );
+        }
     } else {
         println!("dispersions none");
     }

@@ -891,3 +891,151 @@ fn density_profile_zero_correlation_length_is_white() {
         assert!(r.abs() < 5.0 / (n as f64).sqrt(), "node {k}: {r}");
     }
 }
+
+// ------------------------------------------------------------------------------------
+// correlated dispersions (Gaussian copula)
+// ------------------------------------------------------------------------------------
+
+fn dispersed_spec(correlation: &str) -> reentry::campaign::spec::CampaignSpec {
+    let text = format!(
+        "name = \"copula\"\nseed = 11\nvehicles = [\"truncated-sphere\"]\n\
+         [design]\nkind = \"monte-carlo\"\nsamples = 20000\n\
+         [factors]\nalpha_deg = -20.0\ngamma_deg = -6.13\n\
+         [dispersions]\ncd_pct = {{ distribution = \"normal\", sd = 5.0 }}\n\
+         cl_pct = {{ distribution = \"uniform\", min = -10.0, max = 10.0 }}\n\
+         mass_pct = {{ distribution = \"truncated-normal\", sd = 2.0, min = -3.0, max = 3.0 }}\n\
+         gamma_deg = {{ distribution = \"normal\", sd = 0.05 }}\n{correlation}"
+    );
+    reentry::campaign::spec::parse_spec(&text, std::path::Path::new("copula.toml")).unwrap()
+}
+
+/// The normal scores of a correlated pair have the correlation asked for, each marginal stays
+/// as given (the uniform's quartiles, the normal's sd), and a dispersion outside the matrix
+/// draws exactly what it draws without one.
+#[test]
+fn correlated_dispersions_keep_their_marginals_and_take_the_correlation() {
+    use reentry::campaign::expand::Expansion;
+    let rho = 0.8;
+    let spec = dispersed_spec(&format!(
+        "correlation = [[\"cd_pct\", \"cl_pct\", {rho}], [\"cl_pct\", \"mass_pct\", -0.3]]\n"
+    ));
+    let free = dispersed_spec("");
+    assert_ne!(spec.spec_hash(), free.spec_hash());
+    let (exp, exp_free) = (Expansion::new(&spec), Expansion::new(&free));
+    let n = 20_000u64;
+    let (mut zc, mut zl, mut zm) = (Vec::new(), Vec::new(), Vec::new());
+    let mut cl_below = [0usize; 3];
+    for id in 0..n {
+        let i = exp.case(id).inputs;
+        let f = exp_free.case(id).inputs;
+        let (cd, cl, mass) = (
+            i.dispersion("cd_pct").unwrap(),
+            i.dispersion("cl_pct").unwrap(),
+            i.dispersion("mass_pct").unwrap(),
+        );
+        // The first member of the matrix (in the table's order: mass) keeps its draw exactly;
+        // gamma is outside the matrix.
+        assert_eq!(mass, f.dispersion("mass_pct").unwrap());
+        assert_eq!(i.dispersion("gamma_deg"), f.dispersion("gamma_deg"));
+        for (q, c) in [-5.0, 0.0, 5.0].iter().zip(cl_below.iter_mut()) {
+            *c += usize::from(cl < *q);
+        }
+        zc.push(cd / 5.0);
+        zl.push(normal_quantile((cl + 10.0) / 20.0));
+        // The truncated normal's CDF on [-3, 3] with sd 2, inverted to a score.
+        let (a, b) = (normal_cdf(-1.5), normal_cdf(1.5));
+        zm.push(normal_quantile((normal_cdf(mass / 2.0) - a) / (b - a)));
+    }
+    let corr = |x: &[f64], y: &[f64]| {
+        let m = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (mx, my) = (m(x), m(y));
+        let cov: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+        let vx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+        let vy: f64 = y.iter().map(|b| (b - my).powi(2)).sum();
+        cov / (vx * vy).sqrt()
+    };
+    // Standard error of a sample correlation: (1 − ρ²)/√n; 5 of them.
+    let se = |r: f64| 5.0 * (1.0 - r * r) / (n as f64).sqrt();
+    let r_cl = corr(&zc, &zl);
+    assert!((r_cl - rho).abs() < se(rho), "cd–cl {r_cl}");
+    let r_lm = corr(&zl, &zm);
+    assert!((r_lm + 0.3).abs() < se(0.3), "cl–mass {r_lm}");
+    // Not given: 0 (cd and mass are correlated only through cl: 0.8 × −0.3 = −0.24 would be
+    // the partial chain, but the matrix's cd–mass entry is 0 and the copula honours it).
+    let r_cm = corr(&zc, &zm);
+    assert!(r_cm.abs() < se(0.0), "cd–mass {r_cm}");
+    // Marginals: the uniform's quartiles (binomial sd √(n p (1−p))), the normal's sd.
+    for (c, p) in cl_below.iter().zip([0.25, 0.5, 0.75]) {
+        let sd = (n as f64 * p * (1.0 - p)).sqrt();
+        assert!(
+            (*c as f64 - n as f64 * p).abs() < 5.0 * sd,
+            "cl below: {c} of {n}"
+        );
+    }
+    let sd = (zc.iter().map(|z| z * z).sum::<f64>() / n as f64).sqrt();
+    assert!(
+        (sd - 1.0).abs() < 5.0 / (2.0 * n as f64).sqrt(),
+        "cd sd {sd}"
+    );
+}
+
+/// A matrix that is not positive definite, and pairs that name no dispersed scalar, are
+/// refused at their line, with what would fix them.
+#[test]
+fn a_correlation_that_cannot_be_drawn_is_refused_with_its_fix() {
+    let refused = |correlation: &str| {
+        let text = format!(
+            "name = \"copula\"\nseed = 11\nvehicles = [\"truncated-sphere\"]\n\
+             [design]\nkind = \"monte-carlo\"\nsamples = 10\n\
+             [factors]\nalpha_deg = -20.0\ngamma_deg = -6.13\n\
+             [dispersions]\ncd_pct = {{ distribution = \"normal\", sd = 5.0 }}\n\
+             cl_pct = {{ distribution = \"normal\", sd = 5.0 }}\n\
+             mass_pct = {{ distribution = \"normal\", sd = 1.0 }}\ncorrelation = {correlation}\n"
+        );
+        reentry::campaign::spec::parse_spec(&text, std::path::Path::new("c.toml")).unwrap_err()
+    };
+    // Eigenvalues 1.9, 1.9, −0.8: every correlation times less than 1/1.8 = 0.5555… fixes it.
+    let e = refused(
+        "[[\"cd_pct\", \"cl_pct\", 0.9], [\"cd_pct\", \"mass_pct\", 0.9], [\"cl_pct\", \"mass_pct\", -0.9]]",
+    );
+    assert_eq!(e.field.as_deref(), Some("dispersions.correlation"), "{e}");
+    assert!(e.to_string().contains("not positive definite"), "{e}");
+    assert!(e.to_string().contains("smallest eigenvalue is -0.8"), "{e}");
+    assert!(e.to_string().contains("less than 0.5555 "), "{e}");
+    for (pairs, field, fragment) in [
+        (
+            "[[\"cd_pct\", \"gamma_deg\", 0.5]]",
+            "dispersions.correlation[0]",
+            "\"gamma_deg\" is not dispersed",
+        ),
+        (
+            "[[\"cd_pct\", \"cl_pct\", 0.5], [\"cd_pct\", \"alpha\", 0.5]]",
+            "dispersions.correlation[1]",
+            "\"alpha\" is not a scalar dispersion",
+        ),
+        (
+            "[[\"cd_pct\", \"cd_pct\", 0.5]]",
+            "dispersions.correlation[0]",
+            "paired with itself",
+        ),
+        (
+            "[[\"cd_pct\", \"cl_pct\", 1.5]]",
+            "dispersions.correlation[0]",
+            "between -1 and 1, got 1.5",
+        ),
+        (
+            "[[\"cd_pct\", \"cl_pct\", 0.5], [\"cl_pct\", \"cd_pct\", 0.2]]",
+            "dispersions.correlation[1]",
+            "paired twice",
+        ),
+        (
+            "[[\"cd_pct\", \"cl_pct\", 1.0]]",
+            "dispersions.correlation",
+            "not positive definite",
+        ),
+    ] {
+        let e = refused(pairs);
+        assert_eq!(e.field.as_deref(), Some(field), "{pairs}: {e}");
+        assert!(e.to_string().contains(fragment), "{pairs}: {e}");
+    }
+}

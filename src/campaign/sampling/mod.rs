@@ -14,6 +14,7 @@
 //! transforms use IEEE arithmetic plus std's `exp`/`ln` family, so across different
 //! libms they may differ in the last bit.
 
+pub mod copula;
 pub mod dist;
 pub mod gauss_markov;
 pub mod lhs;

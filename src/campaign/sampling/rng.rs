@@ -95,6 +95,13 @@ pub fn unit(seed: u64, key: u64, purpose: u64, dim: u64) -> f64 {
     bits_to_unit(hash(seed, key, purpose, dim))
 }
 
+/// The first uniform of [`stream`]`(seed, key, purpose)` in the open interval (0, 1): the one
+/// [`dist::sample`](super::dist::sample) turns into that stream's first draw.
+pub fn first_open_unit(seed: u64, key: u64, purpose: u64) -> f64 {
+    use rand::Rng;
+    bits_to_open_unit(stream(seed, key, purpose).next_u64())
+}
+
 /// An independent xoshiro256++ generator for (seed, key, purpose).
 ///
 /// The 256-bit state is derived from the three 64-bit words with the SplitMix64

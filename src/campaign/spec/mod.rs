@@ -204,7 +204,15 @@
 //!   defaults, `false` is the same as leaving the key out;
 //! * `mass_pct`, `cd_pct`, `cl_pct`, `parachute_cd_pct`: percent departures of the mass, the
 //!   drag and lift coefficients and the parachutes' drag coefficient;
-//! * `gamma_deg`, `velocity_m_s`, `heading_deg`: additive, in the unit of the name.
+//! * `gamma_deg`, `velocity_m_s`, `heading_deg`: additive, in the unit of the name;
+//! * `correlation = [["cd_pct", "cl_pct", 0.8], …]`: correlated scalar dispersions, by a
+//!   Gaussian copula ([`copula`](crate::campaign::sampling::copula)): each keeps the marginal
+//!   its table gives, and the normal scores Φ⁻¹(F(x)) of the named ones have these
+//!   correlations (pairs not named: 0). Each name must be a dispersion given in this table,
+//!   each pair given once, each correlation in [−1, 1], and the matrix positive definite (a
+//!   matrix that is not is refused with its smallest eigenvalue and the factor by which
+//!   scaling every correlation would make it valid). Dispersions outside the matrix, and the
+//!   first of those in it (in the order above), draw exactly what they draw independently.
 //!
 //! What each may draw: `density_scale_pct`, `mass_pct`, `cd_pct` and `parachute_cd_pct` in
 //! (−100, 1000] % (a factor in (0, 11]); `cl_pct` in [−1000, 1000] %; `gamma_deg`,

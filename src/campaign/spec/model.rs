@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use crate::campaign::dispersion::{position, Base, COUNT, DENSITY_SCALE, DISPERSIONS};
+use crate::campaign::sampling::copula::Copula;
 use crate::guidance::{GuidanceLaw, GuidanceSettings};
 use crate::kernel::control::ActuatorLimits;
 use crate::kernel::{EntryInterface, KernelSettings};
@@ -142,6 +143,16 @@ pub struct Dispersions {
     /// unit of the key).
     pub scalars: [Option<Distribution>; COUNT],
     pub density_profile: Option<DensityProfileSpec>,
+    /// Correlations between scalar dispersions (a Gaussian copula; None: independent).
+    pub correlation: Option<Correlation>,
+}
+
+/// `[dispersions] correlation`: the pairs as given, and the copula they make.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Correlation {
+    /// (key, key, correlation of the normal scores), in the spec's order.
+    pub pairs: Vec<(&'static str, &'static str, f64)>,
+    pub copula: Copula,
 }
 
 impl Dispersions {
@@ -174,7 +185,8 @@ impl serde::Serialize for Dispersions {
         let given = (HASHED_ALWAYS..COUNT)
             .filter(|&i| self.scalars[i].is_some())
             .count();
-        let mut st = s.serialize_struct("Dispersions", HASHED_ALWAYS + 1 + given)?;
+        let correlated = usize::from(self.correlation.is_some());
+        let mut st = s.serialize_struct("Dispersions", HASHED_ALWAYS + 1 + given + correlated)?;
         for (i, (d, v)) in DISPERSIONS.iter().zip(&self.scalars).enumerate() {
             if i < HASHED_ALWAYS || v.is_some() {
                 st.serialize_field(d.key, v)?;
@@ -182,6 +194,10 @@ impl serde::Serialize for Dispersions {
             if i == DENSITY_SCALE {
                 st.serialize_field("density_profile", &self.density_profile)?;
             }
+        }
+        // Named only when given, so that independent dispersions keep their hash.
+        if let Some(c) = &self.correlation {
+            st.serialize_field("correlation", &c.pairs)?;
         }
         st.end()
     }

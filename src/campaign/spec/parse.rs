@@ -24,8 +24,8 @@ use super::limits::{
     MAX_TERMINAL_POINT_DESIGN_POINTS, MAX_TOTAL_CASES, MAX_VEHICLES, MAX_VELOCITY_M_S, Z_MAX,
 };
 use super::model::{
-    CampaignSpec, DensityProfileSpec, Design, Dispersions, Distribution, Factor, FactorName,
-    GuidanceSpec, Laws, NominalEntry, OutputSpec, TargetSpec, TrajectorySpec,
+    CampaignSpec, Correlation, DensityProfileSpec, Design, Dispersions, Distribution, Factor,
+    FactorName, GuidanceSpec, Laws, NominalEntry, OutputSpec, TargetSpec, TrajectorySpec,
 };
 use super::names::{check_name, check_text, printable};
 use super::raw::{
@@ -35,6 +35,7 @@ use super::raw::{
 };
 use super::vehicle::{VehicleDef, VehicleError};
 use crate::campaign::dispersion::{Base, Form, DISPERSIONS};
+use crate::campaign::sampling::copula::{Copula, NotPositiveDefinite};
 use crate::campaign::sampling::dist::support;
 use crate::campaign::sampling::gauss_markov::{DEFAULT_CORRELATION_KM, DEFAULT_SIGMA_PCT};
 use crate::campaign::sampling::sobol::MAX_POINTS as MAX_SOBOL_POINTS;
@@ -1520,6 +1521,10 @@ impl Check<'_> {
                 d.density_profile = self.density_profile(&field, r.density_profile.as_ref())?;
                 continue;
             }
+            // Read once every dispersion is (it names them).
+            if key == "correlation" {
+                continue;
+            }
             // Unknown keys are refused when deserializing.
             let Some(i) = DISPERSIONS.iter().position(|k| k.key == key) else {
                 continue;
@@ -1539,7 +1544,95 @@ impl Check<'_> {
             }
             d.scalars[i] = Some(dist);
         }
+        if let Some(given) = &r.correlation {
+            d.correlation = Some(self.correlation(given, &d)?);
+        }
         Ok(d)
+    }
+
+    /// `[dispersions] correlation`: pairs of dispersed scalars and the correlation of their
+    /// normal scores, making a positive-definite matrix (a Gaussian copula; each marginal
+    /// stays as given).
+    fn correlation(&self, given: &[(String, String, f64)], d: &Dispersions) -> Res<Correlation> {
+        let doc = self.doc;
+        let mut pairs: Vec<(usize, usize, f64)> = Vec::with_capacity(given.len());
+        for (i, (a, b, r)) in given.iter().enumerate() {
+            let field = format!("dispersions.correlation[{i}]");
+            let position = |name: &str| -> Res<usize> {
+                let keys: Vec<&str> = DISPERSIONS.iter().map(|k| k.key).collect();
+                match DISPERSIONS.iter().position(|k| k.key == name) {
+                    None => Err(doc.at(
+                        &field,
+                        format!(
+                            "\"{}\" is not a scalar dispersion; correlations are between {}",
+                            printable(name),
+                            quoted(&keys)
+                        ),
+                    )),
+                    Some(k) if d.scalars[k].is_none() => Err(doc.at(
+                        &field,
+                        format!(
+                            "\"{name}\" is not dispersed: give it a distribution in \
+                             [dispersions] to correlate it"
+                        ),
+                    )),
+                    Some(k) => Ok(k),
+                }
+            };
+            let (ka, kb) = (position(a)?, position(b)?);
+            if ka == kb {
+                return Err(doc.at(
+                    &field,
+                    format!("\"{a}\" is paired with itself; a correlation names two dispersions"),
+                ));
+            }
+            if !(r.is_finite() && r.abs() <= 1.0) {
+                return Err(doc.at(
+                    &field,
+                    format!("the correlation must be between -1 and 1, got {}", show(*r)),
+                ));
+            }
+            let same = |&(x, y, _): &(usize, usize, f64)| (x, y) == (ka, kb) || (x, y) == (kb, ka);
+            if let Some(j) = pairs.iter().position(same) {
+                return Err(doc.at(
+                    &field,
+                    format!("\"{a}\" and \"{b}\" are paired twice (already correlation[{j}]); give each pair once"),
+                ));
+            }
+            pairs.push((ka, kb, *r));
+        }
+        let mut members: Vec<usize> = pairs.iter().flat_map(|&(a, b, _)| [a, b]).collect();
+        members.sort_unstable();
+        members.dedup();
+        let at = |k: usize| members.iter().position(|&m| m == k).expect("a member");
+        let local: Vec<(usize, usize, f64)> =
+            pairs.iter().map(|&(a, b, r)| (at(a), at(b), r)).collect();
+        let names: Vec<&str> = members.iter().map(|&k| DISPERSIONS[k].key).collect();
+        let copula = Copula::new(members.clone(), &local).map_err(|e| {
+            let NotPositiveDefinite::Eigen {
+                smallest,
+                scale_below,
+            } = e;
+            doc.at(
+                "dispersions.correlation",
+                format!(
+                    "the correlation matrix of {} is not positive definite (its smallest \
+                     eigenvalue is {}), so no draws can have these correlations; weaken them: \
+                     every correlation multiplied by less than {} gives a valid matrix",
+                    quoted(&names),
+                    show((smallest * 1e4).round() / 1e4),
+                    // Rounded down, so that the factor said is one that works.
+                    show((scale_below * 1e4).floor() / 1e4)
+                ),
+            )
+        })?;
+        Ok(Correlation {
+            pairs: pairs
+                .iter()
+                .map(|&(a, b, r)| (DISPERSIONS[a].key, DISPERSIONS[b].key, r))
+                .collect(),
+            copula,
+        })
     }
 
     /// Refuses the distribution at `field` if a value it can draw ([`support`]: a uniform's

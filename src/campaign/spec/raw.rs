@@ -157,12 +157,14 @@ pub(crate) struct RawDistribution {
 pub(crate) struct RawDispersions {
     pub density_profile: Option<RawProfile>,
     pub scalars: [Option<RawDistribution>; COUNT],
+    /// `correlation = [["cd_pct", "cl_pct", 0.8], …]`.
+    pub correlation: Option<Vec<(String, String, f64)>>,
 }
 
-/// The keys of `[dispersions]`: the density scale, the profile, then the other scalars (the
-/// order of the struct this replaced, which messages list).
-static DISPERSION_KEYS: [&str; COUNT + 1] = {
-    let mut keys = [""; COUNT + 1];
+/// The keys of `[dispersions]`: the density scale, the profile, the other scalars (the order
+/// of the struct this replaced, which messages list), then the correlations.
+static DISPERSION_KEYS: [&str; COUNT + 2] = {
+    let mut keys = [""; COUNT + 2];
     keys[0] = DISPERSIONS[0].key;
     keys[1] = "density_profile";
     let mut i = 1;
@@ -170,12 +172,14 @@ static DISPERSION_KEYS: [&str; COUNT + 1] = {
         keys[i + 1] = DISPERSIONS[i].key;
         i += 1;
     }
+    keys[COUNT + 1] = "correlation";
     keys
 };
 
 /// A key of `[dispersions]`: the profile, or the position of a scalar.
 enum DispersionKey {
     Profile,
+    Correlation,
     Scalar(usize),
 }
 
@@ -190,6 +194,9 @@ impl<'de> Deserialize<'de> for DispersionKey {
             fn visit_str<E: de::Error>(self, key: &str) -> Result<DispersionKey, E> {
                 if key == "density_profile" {
                     return Ok(DispersionKey::Profile);
+                }
+                if key == "correlation" {
+                    return Ok(DispersionKey::Correlation);
                 }
                 match DISPERSIONS.iter().position(|d| d.key == key) {
                     Some(i) => Ok(DispersionKey::Scalar(i)),
@@ -223,10 +230,12 @@ impl<'de> Deserialize<'de> for RawDispersions {
                 while let Some(key) = map.next_key::<DispersionKey>()? {
                     let name = match key {
                         DispersionKey::Profile => "density_profile",
+                        DispersionKey::Correlation => "correlation",
                         DispersionKey::Scalar(i) => DISPERSIONS[i].key,
                     };
                     let duplicate = match key {
                         DispersionKey::Profile => r.density_profile.is_some(),
+                        DispersionKey::Correlation => r.correlation.is_some(),
                         DispersionKey::Scalar(i) => r.scalars[i].is_some(),
                     };
                     if duplicate {
@@ -234,6 +243,7 @@ impl<'de> Deserialize<'de> for RawDispersions {
                     }
                     match key {
                         DispersionKey::Profile => r.density_profile = Some(map.next_value()?),
+                        DispersionKey::Correlation => r.correlation = Some(map.next_value()?),
                         DispersionKey::Scalar(i) => r.scalars[i] = map.next_value::<Table>()?.0,
                     }
                 }
