@@ -469,6 +469,19 @@ const BAD: &[(&str, usize, Option<&str>, &str)] = &[
         "must be at most 1000 %",
     ),
     (
+        "correlation-not-positive-definite.toml",
+        18,
+        Some("dispersions.correlation"),
+        "is not positive definite (its smallest eigenvalue is -0.8), so no draws can have these \
+         correlations; weaken them: every correlation multiplied by less than 0.5555",
+    ),
+    (
+        "correlation-undispersed.toml",
+        16,
+        Some("dispersions.correlation[0]"),
+        "\"cl_pct\" is not dispersed: give it a distribution in [dispersions] to correlate it",
+    ),
+    (
         "cl-pct-huge.toml",
         15,
         Some("dispersions.cl_pct.min"),
