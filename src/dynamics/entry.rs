@@ -107,6 +107,8 @@ pub(crate) struct Observables {
     pub mach: f64,
     /// √(L² + D²)/(m g0), g.
     pub load_factor: f64,
+    /// ½ ρ V², Pa.
+    pub dynamic_pressure: f64,
     /// Stagnation heat rate, convective plus radiative, W/m².
     pub heat_rate: f64,
     /// Convective stagnation heat rate, W/m² (Eq. 14).
@@ -130,6 +132,7 @@ impl<D: DensityModel> EntryDynamics<'_, D> {
         Observables {
             mach: v / a,
             load_factor: q * (cd * cd + cl * cl).sqrt() / (self.mass_kg * G0_M_S2),
+            dynamic_pressure: q,
             heat_rate: convective + radiative,
             convective,
             radiative,
@@ -141,6 +144,12 @@ impl<D: DensityModel> EntryDynamics<'_, D> {
     #[inline]
     pub(crate) fn convective_rate(&self, rho: f64, v: f64) -> f64 {
         self.heat_coeff * rho.sqrt() * v * v * v
+    }
+
+    /// Dynamic pressure ½ ρ V², Pa.
+    #[inline]
+    pub(crate) fn dynamic_pressure(&self, y: &EntryState) -> f64 {
+        0.5 * self.density.density(y[H]) * y[V] * y[V]
     }
 
     /// Aerodynamic load factor √(L² + D²) / (m g0), in g.

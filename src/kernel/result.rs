@@ -69,4 +69,11 @@ pub struct CaseResult {
     /// Highest apogee of a skip: an altitude maximum after the first entry with the load
     /// below [`SKIP_LOAD_G`](crate::kernel::SKIP_LOAD_G) (null when the flight did not skip).
     pub skip_apogee_km: Option<f64>,
+    /// Peak dynamic pressure ½ρV² over the whole flight (Earth-relative speed), Pa, and its
+    /// time.
+    pub q_max_pa: f64,
+    pub q_max_time_s: f64,
+    /// Mach number and dynamic pressure at drogue deploy (None: no drogue deploy).
+    pub mach_drogue: Option<f64>,
+    pub q_drogue_pa: Option<f64>,
 }

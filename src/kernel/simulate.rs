@@ -138,6 +138,8 @@ struct EntryFlight<'a, D: DensityModel, S, C> {
     g_canopy: PeakTracker,
     /// Total heat rate; with radiation, the convective and radiative rates on their own too.
     heat: PeakTracker,
+    /// Dynamic pressure over the whole flight (continuous across canopy openings).
+    q: PeakTracker,
     heat_convective: PeakTracker,
     heat_radiative: PeakTracker,
     /// Radiative heat load taken outside the correlation's fit range, J/m² (trapezoids over
@@ -263,6 +265,7 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> EntryFlight
             &mut self.g_entry,
             &mut self.g_canopy,
             &mut self.heat,
+            &mut self.q,
             &mut self.heat_convective,
             &mut self.heat_radiative,
         ] {
@@ -416,6 +419,9 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
         };
         let rates = (self.here.heat_rate, at_end.heat_rate);
         self.heat.observe(prev, step, t_end, rates, kinks, qdot);
+        let pressures = (self.here.dynamic_pressure, at_end.dynamic_pressure);
+        let q = |_t: f64, s: &EntryState| dyn_.dynamic_pressure(s);
+        self.q.observe(prev, step, t_end, pressures, kinks, q);
         if radiates(self.settings) {
             let (a, b) = (&self.here, &at_end);
             let conv = |_t: f64, s: &EntryState| dyn_.convective_rate(air.density(s[H]), s[V]);
@@ -566,6 +572,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
         g_entry: PeakTracker::default(),
         g_canopy: PeakTracker::default(),
         heat: PeakTracker::default(),
+        q: PeakTracker::default(),
         heat_convective: PeakTracker::default(),
         heat_radiative: PeakTracker::default(),
         radiative_outside_j_m2: 0.0,
@@ -609,6 +616,10 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
             heat_load_radiative_j_cm2: 0.0,
             heating_extrapolated: false,
             skip_apogee_km: None,
+            q_max_pa: 0.0,
+            q_max_time_s: 0.0,
+            mach_drogue: None,
+            q_drogue_pa: None,
         },
     };
     f.guided = f.next_guidance.is_finite();
@@ -631,6 +642,8 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
     r.g_max = f.g_entry.value.max(f.g_canopy.value);
     r.peak_heat_rate_w_cm2 = f.heat.value / J_M2_PER_J_CM2;
     r.peak_heat_rate_time_s = f.heat.time_s;
+    r.q_max_pa = f.q.value;
+    r.q_max_time_s = f.q.time_s;
     r.heat_load_convective_j_cm2 = y[HEAT] / J_M2_PER_J_CM2;
     r.heat_load_radiative_j_cm2 = y[HEAT_RAD] / J_M2_PER_J_CM2;
     r.heat_load_j_cm2 = (y[HEAT] + y[HEAT_RAD]) / J_M2_PER_J_CM2;
@@ -699,8 +712,11 @@ fn deploy<D: DensityModel>(
     let v = &case.vehicle;
     match phase {
         Phase::Entry => {
+            let at = dyn_.observe(t, y);
             r.drogue_time_s = Some(t);
             r.drogue_altitude_m = Some(y[H]);
+            r.mach_drogue = Some(at.mach);
+            r.q_drogue_pa = Some(at.dynamic_pressure);
             dyn_.aero.cl_area_m2 = 0.0;
             dyn_.aero.cd_area_m2 = capsule_cd_area;
             dyn_.aero.canopy = Some(Canopy {
@@ -825,6 +841,8 @@ fn sanitize(r: &mut CaseResult) {
         &mut r.peak_radiative_w_cm2,
         &mut r.heat_load_convective_j_cm2,
         &mut r.heat_load_radiative_j_cm2,
+        &mut r.q_max_pa,
+        &mut r.q_max_time_s,
     ] {
         if !x.is_finite() {
             *x = 0.0;
@@ -849,6 +867,8 @@ fn sanitize(r: &mut CaseResult) {
         &mut r.splash_speed_m_s,
         &mut r.downrange_km,
         &mut r.skip_apogee_km,
+        &mut r.mach_drogue,
+        &mut r.q_drogue_pa,
     ] {
         if x.is_some_and(|v| !v.is_finite()) {
             *x = None;

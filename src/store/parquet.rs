@@ -36,10 +36,10 @@ use arrow_schema::{DataType, Field, SchemaRef};
 use super::fsio::{self, Digest};
 use super::schema::{
     cases_schema, guidance_law_key, guidance_status_key, phase_key, status_key,
-    trajectories_schema, CASES_EVENT_F64, CASES_HEATING_F64, CASES_INPUT_F64, CASES_LIMITED_F64,
-    CASES_LOAD_F64, CASES_MISS_F64, CASES_PEAK_F64, CASES_TABLE, CASES_TARGET_F64,
-    DICTIONARY_ENCODED_COLUMNS, SCHEMA_VERSION, SCHEMA_VERSION_KEY, TABLE_KEY, TRAJECTORIES_TABLE,
-    TRAJECTORY_F64,
+    trajectories_schema, CASES_DEPLOY_F64, CASES_DYNAMIC_F64, CASES_EVENT_F64, CASES_HEATING_F64,
+    CASES_INPUT_F64, CASES_LIMITED_F64, CASES_LOAD_F64, CASES_MISS_F64, CASES_PEAK_F64,
+    CASES_TABLE, CASES_TARGET_F64, DICTIONARY_ENCODED_COLUMNS, SCHEMA_VERSION, SCHEMA_VERSION_KEY,
+    TABLE_KEY, TRAJECTORIES_TABLE, TRAJECTORY_F64,
 };
 use crate::campaign::dispersion::DISPERSIONS;
 use crate::campaign::row::{CaseRow, DENSITY_PROFILE_NODES};
@@ -374,11 +374,7 @@ fn cases_batch_with_schema(
         columns.push(f64_column(rows, |r| get(&r.result)));
     }
     for (_, get) in CASES_EVENT_F64 {
-        let mut b = Float64Builder::with_capacity(n);
-        for row in rows {
-            b.append_option(get(&row.result));
-        }
-        columns.push(Arc::new(b.finish()));
+        columns.push(opt_f64_column(rows, |r| get(&r.result)));
     }
     columns.push(f64_column(rows, |r| r.result.final_time_s));
     let mut steps = UInt64Builder::with_capacity(n);
@@ -410,11 +406,7 @@ fn cases_batch_with_schema(
         law_values,
     )?));
     for (_, get) in CASES_TARGET_F64.iter().chain(&CASES_MISS_F64) {
-        let mut b = Float64Builder::with_capacity(n);
-        for row in rows {
-            b.append_option(get(row));
-        }
-        columns.push(Arc::new(b.finish()));
+        columns.push(opt_f64_column(rows, get));
     }
     let mut reversals = UInt32Builder::with_capacity(n);
     let mut gstatus = Int32Builder::with_capacity(n);
@@ -432,14 +424,24 @@ fn cases_batch_with_schema(
     )?));
     columns.push(Arc::new(predictions.finish()));
     for (_, get) in CASES_LIMITED_F64 {
-        let mut b = Float64Builder::with_capacity(n);
-        for row in rows {
-            b.append_option(get(row));
-        }
-        columns.push(Arc::new(b.finish()));
+        columns.push(opt_f64_column(rows, get));
+    }
+    for (_, get) in CASES_DYNAMIC_F64 {
+        columns.push(f64_column(rows, |r| get(&r.result)));
+    }
+    for (_, get) in CASES_DEPLOY_F64 {
+        columns.push(opt_f64_column(rows, |r| get(&r.result)));
     }
 
     Ok(RecordBatch::try_new(schema.clone(), columns)?)
+}
+
+fn opt_f64_column(rows: &[CaseRow], get: impl Fn(&CaseRow) -> Option<f64>) -> ArrayRef {
+    let mut b = Float64Builder::with_capacity(rows.len());
+    for row in rows {
+        b.append_option(get(row));
+    }
+    Arc::new(b.finish())
 }
 
 fn f64_column(rows: &[CaseRow], get: impl Fn(&CaseRow) -> f64) -> ArrayRef {

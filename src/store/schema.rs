@@ -70,6 +70,10 @@
 //! | 64 | `limited_load_s` | Float64, nullable | s | time the predictor-corrector's path limiter held its command for the load limit (0 for Apollo's law) |
 //! | 65 | `limited_heat_rate_s` | Float64, nullable | s | the same for the heat-rate limit |
 //! | 66 | `limited_dynamic_pressure_s` | Float64, nullable | s | the same for the dynamic-pressure limit |
+//! | 67 | `q_max_pa` | Float64 | Pa | peak dynamic pressure ½ρV² over the whole flight (Earth-relative speed) |
+//! | 68 | `q_max_time_s` | Float64 | s | time of `q_max_pa` |
+//! | 69 | `mach_drogue` | Float64, nullable | – | Mach number at drogue deploy (null: no deploy) |
+//! | 70 | `q_drogue_pa` | Float64, nullable | Pa | dynamic pressure at drogue deploy |
 //!
 //! Times are from the entry interface. Numbers are those of the case with the density
 //! profile off; with it on, every column from `status` on moves one place to the right.
@@ -120,7 +124,7 @@ pub const TABLE_KEY: &str = "reentry.table";
 /// Metadata key holding [`SCHEMA_VERSION`].
 pub const SCHEMA_VERSION_KEY: &str = "reentry.schema_version";
 /// Version of the column contract described in this module.
-pub const SCHEMA_VERSION: &str = "3";
+pub const SCHEMA_VERSION: &str = "4";
 
 /// Value of [`TABLE_KEY`] in `cases` parts.
 pub const CASES_TABLE: &str = "cases";
@@ -242,6 +246,18 @@ pub(crate) const CASES_MISS_F64: [(&str, RowOptF64); 3] = [
     }),
 ];
 
+/// `cases` Float64 dynamic-pressure columns after the limiter's (schema version 4).
+pub(crate) const CASES_DYNAMIC_F64: [(&str, ResultF64); 2] = [
+    ("q_max_pa", |r| r.q_max_pa),
+    ("q_max_time_s", |r| r.q_max_time_s),
+];
+
+/// `cases` nullable Float64 drogue-deploy columns, last (schema version 4).
+pub(crate) const CASES_DEPLOY_F64: [(&str, ResultOptF64); 2] = [
+    ("mach_drogue", |r| r.mach_drogue),
+    ("q_drogue_pa", |r| r.q_drogue_pa),
+];
+
 /// `cases` nullable Float64 columns of the path limiter, after `guidance_predictions`.
 pub(crate) const CASES_LIMITED_F64: [(&str, RowOptF64); 3] = [
     ("limited_load_s", |r| r.guidance.map(|g| g.limited_load_s)),
@@ -348,6 +364,12 @@ pub fn cases_schema(density_profile: bool) -> Schema {
     fields.push(Field::new("guidance_status", dictionary_utf8(), true));
     fields.push(Field::new("guidance_predictions", DataType::UInt64, true));
     for (name, _) in CASES_LIMITED_F64 {
+        fields.push(Field::new(name, DataType::Float64, true));
+    }
+    for (name, _) in CASES_DYNAMIC_F64 {
+        fields.push(Field::new(name, DataType::Float64, false));
+    }
+    for (name, _) in CASES_DEPLOY_F64 {
         fields.push(Field::new(name, DataType::Float64, true));
     }
     Schema::new(fields)

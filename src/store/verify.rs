@@ -24,7 +24,7 @@ use super::fsio::{self, Digest};
 use super::identity::CampaignIdentity;
 use super::journal::{batch_file_name, cases_dir, trajectories_dir, BatchRecord};
 use super::parquet::read_part_footer;
-use super::schema::{CASES_TABLE, TABLE_KEY};
+use super::schema::{CASES_TABLE, SCHEMA_VERSION, SCHEMA_VERSION_KEY, TABLE_KEY};
 use crate::kernel::Status;
 
 /// The best survivable case seen for one vehicle (lowest TPS fraction).
@@ -225,6 +225,15 @@ pub(crate) fn verify_batch(
         return Err(Damage::WrongShape(
             "is not a part of this campaign's cases table".into(),
         ));
+    }
+    // A part of an older schema (written by an earlier build of the same version) has other
+    // columns: mixed into the table it would break every reader, so it is flown again.
+    let version = footer.metadata.get(SCHEMA_VERSION_KEY).map(String::as_str);
+    if version != Some(SCHEMA_VERSION) {
+        return Err(Damage::WrongShape(format!(
+            "holds the columns of schema version {} (this build writes {SCHEMA_VERSION})",
+            version.unwrap_or("none")
+        )));
     }
     if footer.num_rows != rows {
         return Err(Damage::WrongShape(format!(

@@ -203,6 +203,54 @@ fn rewrite_as_other_tool(p: &Path) {
     fs::write(p, out).unwrap();
 }
 
+/// Rewrites a cases part as an earlier build wrote it, schema version 3 in its metadata, and
+/// records its new bytes in the journal, as that build's run would have.
+fn rewrite_as_older_schema(dir: &Path, batch: u64) {
+    let p = dir.join(format!("cases/batch-{batch:08}.parquet"));
+    let batches = read_parquet(&p).unwrap();
+    let schema = batches[0].schema();
+    let mut metadata = schema.metadata().clone();
+    assert_eq!(
+        metadata
+            .insert("reentry.schema_version", "3")
+            .as_deref(),
+        Some(reentry::store::schema::SCHEMA_VERSION)
+    );
+    let older = Arc::new(Schema::new(schema.fields().clone()).with_metadata(metadata.clone()));
+    let kv = metadata
+        .iter()
+        .map(|(k, v)| parquet::file::metadata::KeyValue::new(k.clone(), v.clone()))
+        .collect();
+    let props = WriterProperties::builder()
+        .set_key_value_metadata(Some(kv))
+        .build();
+    let mut out = Vec::new();
+    {
+        let mut w = ArrowWriter::try_new(&mut out, older.clone(), Some(props)).unwrap();
+        for b in &batches {
+            w.write(&RecordBatch::try_new(older.clone(), b.columns().to_vec()).unwrap())
+                .unwrap();
+        }
+        w.close().unwrap();
+    }
+    fs::write(&p, &out).unwrap();
+    let j = dir.join("manifests/shard-0000-of-0001.jsonl");
+    let lines: Vec<String> = fs::read_to_string(&j)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: Value = serde_json::from_str(l).unwrap();
+            if v["batch"] == batch {
+                v["cases"]["bytes"] = out.len().into();
+                v["cases"]["xxh3"] =
+                    format!("{:016x}", twox_hash::XxHash3_64::oneshot(&out)).into();
+            }
+            v.to_string()
+        })
+        .collect();
+    fs::write(&j, lines.join("\n") + "\n").unwrap();
+}
+
 type Damage = fn(&Path, &Path);
 
 /// Each damage: its name, the problem kinds `status` must report (any one of them), and what
@@ -299,6 +347,11 @@ fn corpus() -> Vec<(&'static str, &'static [&'static str], Damage)> {
                 // The rewrite itself must be readable by our reader (no panic, no codec error).
                 rewrite_as_other_tool(&d.join("cases/batch-00000008.parquet"));
             },
+        ),
+        (
+            "a part of an older schema, its journal agreeing",
+            &["wrong_shape"],
+            |d, _| rewrite_as_older_schema(d, 6),
         ),
         ("a symlink in place of a part", &["not_a_file"], |d, _| {
             let p = d.join("cases/batch-00000010.parquet");

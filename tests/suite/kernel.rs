@@ -184,6 +184,62 @@ fn deploy_events_sit_on_their_mach_numbers() {
     );
 }
 
+/// Dynamic pressure at drogue deploy is ½ρ(Ma)² of the air at the deploy altitude, with M the
+/// drogue's deploy Mach number (the air here a third-party 1976 standard atmosphere, not the
+/// program's table); the peak dynamic pressure is the maximum of the flight's history sampled
+/// every 10 ms (a peak is flat to second order: 10 ms off it changes it by ~1e-7), never below
+/// a sample.
+#[test]
+fn dynamic_pressure_columns_are_the_air_s_and_the_history_s() {
+    let vehicle =
+        EntryVehicle::at_alpha(&builtin("sphere-cone-60").unwrap(), (-5.0f64).to_radians());
+    let case = EntryCase {
+        vehicle,
+        entry: EntryInterface {
+            heading_rad: 0.6,
+            latitude_rad: 0.3,
+            ..EntryInterface::default()
+        },
+        bank_rad: 0.0,
+    };
+    let mut rec = TrajectoryRecorder::new(0.01);
+    let r = simulate_recorded(&case, &KernelSettings::default(), &Fluids1976, &mut rec);
+    assert_eq!(r.status, Status::Landed);
+    let m = r.mach_drogue.unwrap();
+    assert!(
+        (m - vehicle.drogue.deploy_mach).abs() < 1e-5,
+        "Mach at drogue {m}"
+    );
+    let air = Fluids1976::state(r.drogue_altitude_m.unwrap());
+    let v = vehicle.drogue.deploy_mach * air.speed_of_sound_m_s;
+    let q = 0.5 * air.density_kg_m3 * v * v;
+    assert!(
+        rel(r.q_drogue_pa.unwrap(), q) < 3e-5,
+        "{:?} vs {q}",
+        r.q_drogue_pa
+    );
+
+    let samples = rec.into_samples();
+    let (t_peak, q_peak) = samples
+        .iter()
+        .map(|s| (s.time_s, s.dynamic_pressure_pa))
+        .fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    assert!(
+        r.q_max_pa >= q_peak * (1.0 - 1e-12),
+        "{} < {q_peak}",
+        r.q_max_pa
+    );
+    assert!(rel(r.q_max_pa, q_peak) < 1e-6, "{} vs {q_peak}", r.q_max_pa);
+    assert!(
+        (r.q_max_time_s - t_peak).abs() <= 0.01,
+        "{} vs {t_peak}",
+        r.q_max_time_s
+    );
+    // Near the load peak, as it must be for a ballistic-like entry (q and the load differ
+    // only by the drag area, constant before the drogue).
+    assert!((r.q_max_time_s - r.g_max_entry_time_s).abs() < 1e-2);
+}
+
 /// No air: Eqs. 7–12 must conserve the Jacobi integral ½V² − μ/r − ½ω²r²cos²φ of the rotating
 /// frame (Coriolis does no work), and with ω = 0 the angular momentum r V cos γ too.
 struct Vacuum;

@@ -116,6 +116,10 @@ fn landed(k: f64, g_max_entry: f64) -> CaseResult {
         heat_load_radiative_j_cm2: 10_000.0 + 1.0 / (1.0 + k),
         heating_extrapolated: k > 2.0,
         skip_apogee_km: None,
+        q_max_pa: 40_000.0 + k,
+        q_max_time_s: 75.0 + k,
+        mach_drogue: Some(0.7 + k / 100.0),
+        q_drogue_pa: Some(5_000.0 + k),
     }
 }
 
@@ -134,6 +138,8 @@ fn not_landed(status: Status, k: f64, message: &str) -> CaseResult {
         splash_longitude_deg: None,
         splash_speed_m_s: None,
         downrange_km: None,
+        mach_drogue: None,
+        q_drogue_pa: None,
         ..landed(k, 3.0 + k)
     }
 }
@@ -148,6 +154,8 @@ fn sample_rows() -> Vec<CaseRow> {
     );
     failed.drogue_time_s = Some(401.5);
     failed.drogue_altitude_m = Some(7_100.25);
+    failed.mach_drogue = Some(0.75);
+    failed.q_drogue_pa = Some(4_321.5);
     failed.g_max_entry = f64::MAX;
     failed.final_time_s = 123.4;
     vec![
@@ -332,7 +340,7 @@ fn check_cases_columns(batch: &RecordBatch, rows: &[CaseRow], names: &[String], 
     let expected: Vec<bool> = rows.iter().map(|r| r.result.survivable).collect();
     assert_eq!(survivable, expected);
 
-    let results: [(&str, ResultF64); 12] = [
+    let results: [(&str, ResultF64); 14] = [
         ("g_max_entry", |r| r.g_max_entry),
         ("g_max", |r| r.g_max),
         ("peak_heat_rate_w_cm2", |r| r.peak_heat_rate_w_cm2),
@@ -347,11 +355,13 @@ fn check_cases_columns(batch: &RecordBatch, rows: &[CaseRow], names: &[String], 
             r.heat_load_convective_j_cm2
         }),
         ("heat_load_radiative_j_cm2", |r| r.heat_load_radiative_j_cm2),
+        ("q_max_pa", |r| r.q_max_pa),
+        ("q_max_time_s", |r| r.q_max_time_s),
     ];
     for (name, f) in results {
         assert_eq!(bits(&f64s(batch, name)), bits(&res(f)), "{name}");
     }
-    let events: [(&str, ResultOptF64); 9] = [
+    let events: [(&str, ResultOptF64); 11] = [
         ("drogue_time_s", |r| r.drogue_time_s),
         ("drogue_altitude_m", |r| r.drogue_altitude_m),
         ("main_time_s", |r| r.main_time_s),
@@ -361,6 +371,8 @@ fn check_cases_columns(batch: &RecordBatch, rows: &[CaseRow], names: &[String], 
         ("splash_longitude_deg", |r| r.splash_longitude_deg),
         ("splash_speed_m_s", |r| r.splash_speed_m_s),
         ("downrange_km", |r| r.downrange_km),
+        ("mach_drogue", |r| r.mach_drogue),
+        ("q_drogue_pa", |r| r.q_drogue_pa),
     ];
     for (name, f) in events {
         assert_eq!(opt_f64s(batch, name), opt(f), "{name}");
@@ -383,7 +395,7 @@ fn bits(xs: &[f64]) -> Vec<u64> {
 }
 
 /// The contract column list without the density profile, independent of the schema module.
-const CASES_COLUMNS: [&str; 66] = [
+const CASES_COLUMNS: [&str; 70] = [
     "case_id",
     "vehicle",
     "design_index",
@@ -450,6 +462,10 @@ const CASES_COLUMNS: [&str; 66] = [
     "limited_load_s",
     "limited_heat_rate_s",
     "limited_dynamic_pressure_s",
+    "q_max_pa",
+    "q_max_time_s",
+    "mach_drogue",
+    "q_drogue_pa",
 ];
 
 /// The contract column list; the profile column goes after the inputs.
@@ -497,7 +513,9 @@ fn expected_type(name: &str) -> (DataType, bool) {
         | "miss_crossrange_km"
         | "limited_load_s"
         | "limited_heat_rate_s"
-        | "limited_dynamic_pressure_s" => (DataType::Float64, true),
+        | "limited_dynamic_pressure_s"
+        | "mach_drogue"
+        | "q_drogue_pa" => (DataType::Float64, true),
         _ => (DataType::Float64, false),
     }
 }

@@ -145,6 +145,10 @@ fn row(
             heat_load_radiative_j_cm2: 0.0,
             heating_extrapolated: false,
             skip_apogee_km: None,
+            q_max_pa: 30_000.0,
+            q_max_time_s: 90.0,
+            mach_drogue: landed.then_some(0.7),
+            q_drogue_pa: landed.then_some(4_000.0),
         },
         guidance: None,
     }
