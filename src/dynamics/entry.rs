@@ -146,12 +146,6 @@ impl<D: DensityModel> EntryDynamics<'_, D> {
         self.heat_coeff * rho.sqrt() * v * v * v
     }
 
-    /// Dynamic pressure ½ ρ V², Pa.
-    #[inline]
-    pub(crate) fn dynamic_pressure(&self, y: &EntryState) -> f64 {
-        0.5 * self.density.density(y[H]) * y[V] * y[V]
-    }
-
     /// Aerodynamic load factor √(L² + D²) / (m g0), in g.
     #[inline]
     pub(crate) fn load_factor(&self, t: f64, y: &EntryState) -> f64 {

@@ -18,6 +18,7 @@ use crate::dynamics::entry::{
 use crate::integrate::driver::{offer, propagate, Earliest, Flight, Next, Sink};
 use crate::integrate::events::{locate_zero, Direction};
 use crate::integrate::{DormandPrince54, IntegratorChoice, Propagator, Rk4, State, Stats, Step};
+use crate::physics::constants::G0_M_S2;
 use crate::physics::density::DensityModel;
 use crate::physics::geo::central_angle;
 use crate::physics::heating::{tps_mass_fraction_pct, Radiative, RadiativeModel, J_M2_PER_J_CM2};
@@ -138,8 +139,9 @@ struct EntryFlight<'a, D: DensityModel, S, C> {
     g_canopy: PeakTracker,
     /// Total heat rate; with radiation, the convective and radiative rates on their own too.
     heat: PeakTracker,
-    /// Dynamic pressure over the whole flight (continuous across canopy openings).
-    q: PeakTracker,
+    /// The highest dynamic pressure at a step end under the canopies, and its time (before
+    /// them it is the load's peak: see `q_max`).
+    q_canopy: (f64, f64),
     heat_convective: PeakTracker,
     heat_radiative: PeakTracker,
     /// Radiative heat load taken outside the correlation's fit range, J/m² (trapezoids over
@@ -265,7 +267,6 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> EntryFlight
             &mut self.g_entry,
             &mut self.g_canopy,
             &mut self.heat,
-            &mut self.q,
             &mut self.heat_convective,
             &mut self.heat_radiative,
         ] {
@@ -419,9 +420,9 @@ impl<'a, D: DensityModel, S: Sink<TrajectorySample>, C: BankControl> Flight<N>
         };
         let rates = (self.here.heat_rate, at_end.heat_rate);
         self.heat.observe(prev, step, t_end, rates, kinks, qdot);
-        let pressures = (self.here.dynamic_pressure, at_end.dynamic_pressure);
-        let q = |_t: f64, s: &EntryState| dyn_.dynamic_pressure(s);
-        self.q.observe(prev, step, t_end, pressures, kinks, q);
+        if self.phase != Phase::Entry && at_end.dynamic_pressure > self.q_canopy.0 {
+            self.q_canopy = (at_end.dynamic_pressure, t_end);
+        }
         if radiates(self.settings) {
             let (a, b) = (&self.here, &at_end);
             let conv = |_t: f64, s: &EntryState| dyn_.convective_rate(air.density(s[H]), s[V]);
@@ -572,7 +573,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
         g_entry: PeakTracker::default(),
         g_canopy: PeakTracker::default(),
         heat: PeakTracker::default(),
-        q: PeakTracker::default(),
+        q_canopy: (0.0, 0.0),
         heat_convective: PeakTracker::default(),
         heat_radiative: PeakTracker::default(),
         radiative_outside_j_m2: 0.0,
@@ -642,8 +643,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
     r.g_max = f.g_entry.value.max(f.g_canopy.value);
     r.peak_heat_rate_w_cm2 = f.heat.value / J_M2_PER_J_CM2;
     r.peak_heat_rate_time_s = f.heat.time_s;
-    r.q_max_pa = f.q.value;
-    r.q_max_time_s = f.q.time_s;
+    (r.q_max_pa, r.q_max_time_s) = q_max(&f.g_entry, f.q_canopy, &case.vehicle);
     r.heat_load_convective_j_cm2 = y[HEAT] / J_M2_PER_J_CM2;
     r.heat_load_radiative_j_cm2 = y[HEAT_RAD] / J_M2_PER_J_CM2;
     r.heat_load_j_cm2 = (y[HEAT] + y[HEAT_RAD]) / J_M2_PER_J_CM2;
@@ -661,6 +661,21 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
     r.survivable = r.status == Status::Landed && r.g_max_entry < settings.g_limit;
     sanitize(&mut r);
     r
+}
+
+/// The peak dynamic pressure and its time. Before the drogues the aerodynamic load is
+/// q·√(C_D² + C_L²)·A/(m g0) with every factor but q constant, so its refined peak is q's
+/// (no second search on the hot path); under the canopies q only falls toward its terminal
+/// value, and the highest step end there stands in, in case it is higher.
+fn q_max(g_entry: &PeakTracker, canopy: (f64, f64), v: &super::case::EntryVehicle) -> (f64, f64) {
+    let per_q =
+        (v.c_d * v.c_d + v.c_l * v.c_l).sqrt() * v.reference_area_m2 / (v.mass_kg * G0_M_S2);
+    let entry = (g_entry.value / per_q, g_entry.time_s);
+    if canopy.0 > entry.0 {
+        canopy
+    } else {
+        entry
+    }
 }
 
 /// Records splashdown at `(t, y)`.

@@ -211,9 +211,7 @@ fn rewrite_as_older_schema(dir: &Path, batch: u64) {
     let schema = batches[0].schema();
     let mut metadata = schema.metadata().clone();
     assert_eq!(
-        metadata
-            .insert("reentry.schema_version", "3")
-            .as_deref(),
+        metadata.insert("reentry.schema_version", "3").as_deref(),
         Some(reentry::store::schema::SCHEMA_VERSION)
     );
     let older = Arc::new(Schema::new(schema.fields().clone()).with_metadata(metadata.clone()));
