@@ -58,6 +58,9 @@ pub struct Chute {
     pub cd_area_m2: f64,
     pub deploy_mach: f64,
     pub fill_time_s: f64,
+    /// The stated deploy envelope (None: not stated).
+    pub max_deploy_mach: Option<f64>,
+    pub max_deploy_q_pa: Option<f64>,
 }
 
 impl Chute {
@@ -66,6 +69,8 @@ impl Chute {
             cd_area_m2: stage.c_d * cd_scale * stage.area_m2,
             deploy_mach: stage.deploy_mach,
             fill_time_s: stage.fill_time_s,
+            max_deploy_mach: stage.max_deploy_mach,
+            max_deploy_q_pa: stage.max_deploy_q_pa,
         }
     }
 }

@@ -76,4 +76,7 @@ pub struct CaseResult {
     /// Mach number and dynamic pressure at drogue deploy (None: no drogue deploy).
     pub mach_drogue: Option<f64>,
     pub q_drogue_pa: Option<f64>,
+    /// Whether the drogue deployed inside its stated envelope (None: no deploy, or no
+    /// envelope stated).
+    pub drogue_in_envelope: Option<bool>,
 }

@@ -621,6 +621,7 @@ fn fly<P: Propagator<N>, D: DensityModel, S: Sink<TrajectorySample>, C: BankCont
             q_max_time_s: 0.0,
             mach_drogue: None,
             q_drogue_pa: None,
+            drogue_in_envelope: None,
         },
     };
     f.guided = f.next_guidance.is_finite();
@@ -732,6 +733,10 @@ fn deploy<D: DensityModel>(
             r.drogue_altitude_m = Some(y[H]);
             r.mach_drogue = Some(at.mach);
             r.q_drogue_pa = Some(at.dynamic_pressure);
+            let (mach, q) = (v.drogue.max_deploy_mach, v.drogue.max_deploy_q_pa);
+            r.drogue_in_envelope = (mach.is_some() || q.is_some()).then(|| {
+                mach.is_none_or(|m| at.mach <= m) && q.is_none_or(|q| at.dynamic_pressure <= q)
+            });
             dyn_.aero.cl_area_m2 = 0.0;
             dyn_.aero.cd_area_m2 = capsule_cd_area;
             dyn_.aero.canopy = Some(Canopy {

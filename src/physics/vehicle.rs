@@ -173,6 +173,12 @@ pub struct ParachuteStage {
     /// Time from deployment to full inflation (s); 0 means the full drag area at once, the
     /// paper's instantaneous switch of β.
     pub fill_time_s: f64,
+    /// The deploy envelope the canopy is qualified for: highest Mach number and dynamic
+    /// pressure (Pa) at deployment (None: not stated). Left out of the spec hash when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_deploy_mach: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_deploy_q_pa: Option<f64>,
 }
 
 impl ParachuteStage {
@@ -250,6 +256,8 @@ impl Default for Parachutes {
                 area_m2: 36.75, // Eq. 28, printed total (2 × 18.37 = 36.74)
                 deploy_mach: 1.0,
                 fill_time_s: 1.0,
+                max_deploy_mach: None,
+                max_deploy_q_pa: None,
             },
             main: ParachuteStage {
                 count: 3,
@@ -257,6 +265,8 @@ impl Default for Parachutes {
                 area_m2: 1400.79, // Eq. 30, 3 × 466.93
                 deploy_mach: 0.5,
                 fill_time_s: 10.0,
+                max_deploy_mach: None,
+                max_deploy_q_pa: None,
             },
             release_drogues_at_main: true,
         }

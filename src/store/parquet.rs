@@ -432,6 +432,11 @@ fn cases_batch_with_schema(
     for (_, get) in CASES_DEPLOY_F64 {
         columns.push(opt_f64_column(rows, |r| get(&r.result)));
     }
+    let mut envelope = BooleanBuilder::with_capacity(n);
+    for row in rows {
+        envelope.append_option(row.result.drogue_in_envelope);
+    }
+    columns.push(Arc::new(envelope.finish()));
 
     Ok(RecordBatch::try_new(schema.clone(), columns)?)
 }

@@ -74,6 +74,7 @@
 //! | 68 | `q_max_time_s` | Float64 | s | time of `q_max_pa` |
 //! | 69 | `mach_drogue` | Float64, nullable | – | Mach number at drogue deploy (null: no deploy) |
 //! | 70 | `q_drogue_pa` | Float64, nullable | Pa | dynamic pressure at drogue deploy |
+//! | 71 | `drogue_in_envelope` | Boolean, nullable | – | the drogue deployed within the Mach and dynamic-pressure envelope its vehicle states (null: no deploy, or no envelope stated) |
 //!
 //! Times are from the entry interface. Numbers are those of the case with the density
 //! profile off; with it on, every column from `status` on moves one place to the right.
@@ -252,7 +253,8 @@ pub(crate) const CASES_DYNAMIC_F64: [(&str, ResultF64); 2] = [
     ("q_max_time_s", |r| r.q_max_time_s),
 ];
 
-/// `cases` nullable Float64 drogue-deploy columns, last (schema version 4).
+/// `cases` nullable Float64 drogue-deploy columns, before `drogue_in_envelope` (schema version
+/// 4).
 pub(crate) const CASES_DEPLOY_F64: [(&str, ResultOptF64); 2] = [
     ("mach_drogue", |r| r.mach_drogue),
     ("q_drogue_pa", |r| r.q_drogue_pa),
@@ -372,6 +374,7 @@ pub fn cases_schema(density_profile: bool) -> Schema {
     for (name, _) in CASES_DEPLOY_F64 {
         fields.push(Field::new(name, DataType::Float64, true));
     }
+    fields.push(Field::new("drogue_in_envelope", DataType::Boolean, true));
     Schema::new(fields)
 }
 

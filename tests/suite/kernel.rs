@@ -236,6 +236,21 @@ fn dynamic_pressure_columns_are_the_air_s_and_the_history_s() {
         r.q_max_time_s
     );
     assert!(r.q_max_time_s < r.drogue_time_s.unwrap());
+
+    // The envelope: none stated, none judged; the deploy's q just inside or just outside a
+    // stated limit, and a Mach limit below the deploy Mach.
+    assert_eq!(r.drogue_in_envelope, None);
+    let q = r.q_drogue_pa.unwrap();
+    let with = |mach: Option<f64>, q_pa: Option<f64>| {
+        let mut c = case;
+        c.vehicle.drogue.max_deploy_mach = mach;
+        c.vehicle.drogue.max_deploy_q_pa = q_pa;
+        simulate(&c, &KernelSettings::default(), &Fluids1976).drogue_in_envelope
+    };
+    assert_eq!(with(None, Some(q * 1.001)), Some(true));
+    assert_eq!(with(None, Some(q * 0.999)), Some(false));
+    assert_eq!(with(Some(m * 0.99), None), Some(false));
+    assert_eq!(with(Some(m * 1.01), Some(q * 1.001)), Some(true));
 }
 
 /// No air: Eqs. 7–12 must conserve the Jacobi integral ½V² − μ/r − ½ω²r²cos²φ of the rotating

@@ -120,6 +120,7 @@ fn landed(k: f64, g_max_entry: f64) -> CaseResult {
         q_max_time_s: 75.0 + k,
         mach_drogue: Some(0.7 + k / 100.0),
         q_drogue_pa: Some(5_000.0 + k),
+        drogue_in_envelope: (k > 1.5).then_some(k < 2.5),
     }
 }
 
@@ -140,6 +141,7 @@ fn not_landed(status: Status, k: f64, message: &str) -> CaseResult {
         downrange_km: None,
         mach_drogue: None,
         q_drogue_pa: None,
+        drogue_in_envelope: None,
         ..landed(k, 3.0 + k)
     }
 }
@@ -155,6 +157,7 @@ fn sample_rows() -> Vec<CaseRow> {
     failed.drogue_time_s = Some(401.5);
     failed.drogue_altitude_m = Some(7_100.25);
     failed.mach_drogue = Some(0.75);
+    failed.drogue_in_envelope = Some(false);
     failed.q_drogue_pa = Some(4_321.5);
     failed.g_max_entry = f64::MAX;
     failed.final_time_s = 123.4;
@@ -388,6 +391,12 @@ fn check_cases_columns(batch: &RecordBatch, rows: &[CaseRow], names: &[String], 
         .collect();
     let expected: Vec<bool> = rows.iter().map(|r| r.result.heating_extrapolated).collect();
     assert_eq!(flags, expected);
+    let envelope: Vec<Option<bool>> = col(batch, "drogue_in_envelope")
+        .as_boolean()
+        .iter()
+        .collect();
+    let expected: Vec<Option<bool>> = rows.iter().map(|r| r.result.drogue_in_envelope).collect();
+    assert_eq!(envelope, expected);
 }
 
 fn bits(xs: &[f64]) -> Vec<u64> {
@@ -395,7 +404,7 @@ fn bits(xs: &[f64]) -> Vec<u64> {
 }
 
 /// The contract column list without the density profile, independent of the schema module.
-const CASES_COLUMNS: [&str; 70] = [
+const CASES_COLUMNS: [&str; 71] = [
     "case_id",
     "vehicle",
     "design_index",
@@ -466,6 +475,7 @@ const CASES_COLUMNS: [&str; 70] = [
     "q_max_time_s",
     "mach_drogue",
     "q_drogue_pa",
+    "drogue_in_envelope",
 ];
 
 /// The contract column list; the profile column goes after the inputs.
@@ -485,6 +495,7 @@ fn expected_type(name: &str) -> (DataType, bool) {
         "guidance_status" => (dictionary_utf8(), true),
         "bank_reversals" => (DataType::UInt32, true),
         "guidance_predictions" => (DataType::UInt64, true),
+        "drogue_in_envelope" => (DataType::Boolean, true),
         "message" => (DataType::Utf8, true),
         "survivable" | "heating_extrapolated" => (DataType::Boolean, false),
         "density_perturbation" => (

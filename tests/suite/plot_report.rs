@@ -149,6 +149,7 @@ fn row(
             q_max_time_s: 90.0,
             mach_drogue: landed.then_some(0.7),
             q_drogue_pa: landed.then_some(4_000.0),
+            drogue_in_envelope: None,
         },
         guidance: None,
     }

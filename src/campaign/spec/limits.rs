@@ -88,5 +88,8 @@ pub(crate) const MAX_LENGTH_M: f64 = 100.0;
 pub(crate) const MAX_AREA_M2: f64 = 1e5;
 /// Largest |aerodynamic coefficient|: Newtonian flow gives C_D ≤ 2 (a flat plate, C_p,max 2).
 pub(crate) const MAX_COEFFICIENT: f64 = 10.0;
+/// Highest parachute deploy dynamic pressure an envelope may state, Pa (10 MPa: a thousand
+/// times what any canopy is qualified for).
+pub(crate) const MAX_DEPLOY_Q_PA: f64 = 1e7;
 /// Highest parachute deploy Mach number.
 pub(crate) const MAX_DEPLOY_MACH: f64 = 10.0;

@@ -111,7 +111,10 @@
 //! [`VehicleDef`]: `name`, `shape` (`"sphere-cone"`,
 //! `"truncated-sphere"` or `"custom"`) and the shape's parameters, or `base = "<built-in>"`
 //! to start from a built-in vehicle and override some fields; optional `mass_kg`, `cp_max`
-//! and `[vehicle.parachutes.drogue]` / `[vehicle.parachutes.main]` overrides. A user-defined
+//! and `[vehicle.parachutes.drogue]` / `[vehicle.parachutes.main]` overrides (`count`, `c_d`,
+//! `area_m2` or `area_each_m2`, `deploy_mach`, `fill_time_s`, and the deploy envelope the
+//! canopy is qualified for, `max_deploy_mach` and `max_deploy_q_pa`: each row's
+//! `drogue_in_envelope` says whether its drogue deployed inside it). A user-defined
 //! vehicle needs a name of its own (not a built-in's, not another `[[vehicle]]`'s), so
 //! `base = "sphere-cone-45"` comes with e.g. `name = "light-45"`. Definitions are validated
 //! even if `vehicles` does not list them. Names follow [`check_name`], and `mass_kg` is at most

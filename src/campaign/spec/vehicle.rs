@@ -6,7 +6,7 @@ use std::fmt;
 use serde::Deserialize;
 
 use super::document::table;
-use super::limits::{MAX_AREA_M2, MAX_COEFFICIENT, MAX_DEPLOY_MACH, MAX_LENGTH_M};
+use super::limits::{MAX_AREA_M2, MAX_COEFFICIENT, MAX_DEPLOY_MACH, MAX_DEPLOY_Q_PA, MAX_LENGTH_M};
 use crate::physics::mass;
 use crate::physics::vehicle::{
     builtin, ParachuteStage, Parachutes, Shape, ShapeKind, Vehicle, BUILTIN_NAMES, DEFAULT_CP_MAX,
@@ -106,6 +106,10 @@ pub struct ParachuteStageDef {
     pub deploy_mach: Option<f64>,
     /// Fill time (s, ≥ 0; 0 = instantaneous).
     pub fill_time_s: Option<f64>,
+    /// The deploy envelope: highest Mach number and dynamic pressure (Pa) at deployment; a row
+    /// says whether its drogue deploy was inside it (`drogue_in_envelope`).
+    pub max_deploy_mach: Option<f64>,
+    pub max_deploy_q_pa: Option<f64>,
 }
 
 /// Why a [`VehicleDef`] does not describe a valid vehicle. Every message names the offending
@@ -611,12 +615,32 @@ impl ParachuteStageDef {
             None => stage.fill_time_s,
         };
 
+        let max_deploy_mach = match self.max_deploy_mach {
+            Some(m) => Some(check_positive(
+                &field("max_deploy_mach"),
+                m,
+                MAX_DEPLOY_MACH,
+                "",
+            )?),
+            None => stage.max_deploy_mach,
+        };
+        let max_deploy_q_pa = match self.max_deploy_q_pa {
+            Some(q) => Some(check_positive(
+                &field("max_deploy_q_pa"),
+                q,
+                MAX_DEPLOY_Q_PA,
+                " Pa",
+            )?),
+            None => stage.max_deploy_q_pa,
+        };
         *stage = ParachuteStage {
             count,
             c_d,
             area_m2,
             deploy_mach,
             fill_time_s,
+            max_deploy_mach,
+            max_deploy_q_pa,
         };
         Ok(())
     }
