@@ -46,6 +46,9 @@ CATEGORY_COLUMNS = {"vehicle", "status", "guidance_law", "guidance_status"}
 # where null) as it does every integer column with nulls.
 NULLABLE_UINT_COLUMNS = {"bank_reversals": "UINTEGER", "guidance_predictions": "UBIGINT"}
 BOOL_COLUMNS = {"survivable", "heating_extrapolated"}
+# Null where the vehicle states no deploy envelope: DuckDB keeps BOOLEAN, pandas holds
+# True/False/None as objects (or bool when no row is null).
+NULLABLE_BOOL_COLUMNS = {"drogue_in_envelope"}
 STRING_COLUMNS = {"message"}
 LIST_COLUMNS = {"density_perturbation"}
 
@@ -73,7 +76,7 @@ def expected_duckdb_type(name):
         return {"UBIGINT"}
     if name in CATEGORY_COLUMNS or name in STRING_COLUMNS:
         return {"VARCHAR"}
-    if name in BOOL_COLUMNS:
+    if name in BOOL_COLUMNS or name in NULLABLE_BOOL_COLUMNS:
         return {"BOOLEAN"}
     if name in LIST_COLUMNS:
         return {"FLOAT[76]", "FLOAT[]"}
@@ -89,6 +92,8 @@ def pandas_dtype_ok(name, dtype):
         return isinstance(dtype, pd.CategoricalDtype)
     if name in BOOL_COLUMNS:
         return str(dtype) == "bool"
+    if name in NULLABLE_BOOL_COLUMNS:
+        return str(dtype) in ("object", "bool", "boolean")
     if name in STRING_COLUMNS:
         return str(dtype) in ("object", "str", "string")
     if name in LIST_COLUMNS:

@@ -86,7 +86,7 @@ fn duckdb_and_pandas_read_what_the_kernel_computed() {
         .map(|(k, v)| (k, Value::String(v)))
         .collect();
     metadata.insert("reentry.table".into(), "cases".into());
-    metadata.insert("reentry.schema_version".into(), "3".into());
+    metadata.insert("reentry.schema_version".into(), "4".into());
     let expected = json!({
         "rows": exp.total_cases(),
         "per_vehicle": per_vehicle.iter().map(|(k, (n, s, m, h))| (k.clone(), json!({
