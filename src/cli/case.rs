@@ -582,9 +582,20 @@ fn print_table(vehicle: &str, row: &CaseRow) {
     }
     println!("tps_fraction_pct      {:.3}", r.tps_fraction_pct);
     println!(
-        "drogue                t {} s, h {} m",
+        "q_max_pa              {:.1} at {:.2} s",
+        r.q_max_pa, r.q_max_time_s
+    );
+    let envelope = match r.drogue_in_envelope {
+        Some(true) => ", within its envelope",
+        Some(false) => ", OUTSIDE its envelope",
+        None => "",
+    };
+    println!(
+        "drogue                t {} s, h {} m, Mach {}, q {} Pa{envelope}",
         opt(r.drogue_time_s, 3),
-        opt(r.drogue_altitude_m, 1)
+        opt(r.drogue_altitude_m, 1),
+        opt(r.mach_drogue, 3),
+        opt(r.q_drogue_pa, 1)
     );
     println!(
         "main                  t {} s, h {} m",
