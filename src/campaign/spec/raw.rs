@@ -208,10 +208,11 @@ impl<'de> Deserialize<'de> for DispersionKey {
     }
 }
 
-/// A distribution table, never an array (as `deserialize_with = "table"` reads one).
-struct Table(Option<RawDistribution>);
+/// A value that must be a table, never an array, as `deserialize_with = "table"` reads a
+/// field: for the hand-written visitors of `[dispersions]` and `[guidance]`.
+struct Table<T>(Option<T>);
 
-impl<'de> Deserialize<'de> for Table {
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Table<T> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         table(d).map(Table)
     }
@@ -244,7 +245,7 @@ impl<'de> Deserialize<'de> for RawDispersions {
                     match key {
                         DispersionKey::Profile => r.density_profile = Some(map.next_value()?),
                         DispersionKey::Correlation => r.correlation = Some(map.next_value()?),
-                        DispersionKey::Scalar(i) => r.scalars[i] = map.next_value::<Table>()?.0,
+                        DispersionKey::Scalar(i) => r.scalars[i] = map.next_value::<Table<_>>()?.0,
                     }
                 }
                 Ok(r)
@@ -385,15 +386,6 @@ impl<'de> Deserialize<'de> for GuidanceKey {
     }
 }
 
-/// A target table, never an array (as `deserialize_with = "table"` reads one).
-struct TargetTable(Option<RawTarget>);
-
-impl<'de> Deserialize<'de> for TargetTable {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        table(d).map(TargetTable)
-    }
-}
-
 impl<'de> Deserialize<'de> for RawGuidance {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct V;
@@ -411,7 +403,7 @@ impl<'de> Deserialize<'de> for RawGuidance {
                     }
                     match i {
                         0 => r.law = map.next_value()?,
-                        1 => r.target = map.next_value::<TargetTable>()?.0,
+                        1 => r.target = map.next_value::<Table<_>>()?.0,
                         _ if SETTINGS[i - 2].integer => r.integers[i - 2] = map.next_value()?,
                         _ => r.numbers[i - 2] = map.next_value()?,
                     }
